@@ -1,0 +1,30 @@
+# Compiler flags shared by every sepsim target, through the interface target sepsim_options.
+add_library(sepsim_options INTERFACE)
+target_compile_options(sepsim_options INTERFACE -Wall -Wextra -Wno-unused-parameter)
+if(SEPSIM_ARCH STREQUAL "avx2")
+  target_compile_options(sepsim_options INTERFACE -mavx2 -mfma)
+elseif(SEPSIM_ARCH STREQUAL "avx512")
+  target_compile_options(sepsim_options INTERFACE -mavx512f -mavx512dq -mavx512vl -mfma)
+elseif(SEPSIM_ARCH STREQUAL "native")
+  target_compile_options(sepsim_options INTERFACE -march=native)
+elseif(NOT SEPSIM_ARCH STREQUAL "portable")
+  message(FATAL_ERROR "SEPSIM_ARCH must be portable, avx2, avx512 or native (got '${SEPSIM_ARCH}')")
+endif()
+if(SEPSIM_SANITIZE)
+  target_compile_options(sepsim_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                         -fno-sanitize-recover=undefined)
+  target_link_options(sepsim_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# sepsim_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, registered with CTest.
+function(sepsim_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main sepsim_options)
+  target_compile_definitions(${name} PRIVATE
+      SEPSIM_SHARED_DATA_DIR="${SEPSIM_SHARED_DATA_DIR}"
+      SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_MODE PRE_TEST
+                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                       PROPERTIES ENVIRONMENT "SEPSIM_BINARY_DIR=${PROJECT_BINARY_DIR}")
+endfunction()

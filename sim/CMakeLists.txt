@@ -1,0 +1,26 @@
+# sepsim::sim — the templated simulator. Each folder is one physical concern; sources are
+# collected per folder, unit tests (*_test.cc) beside them form one test program per folder.
+set(SEPSIM_SIM_FOLDERS core environment aero integrators dynamics)
+
+set(sim_sources)
+foreach(folder ${SEPSIM_SIM_FOLDERS})
+  file(GLOB folder_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cc)
+  list(FILTER folder_sources EXCLUDE REGEX "_test\\.cc$")
+  list(APPEND sim_sources ${folder_sources})
+endforeach()
+
+add_library(sepsim_sim ${sim_sources})
+add_library(sepsim::sim ALIAS sepsim_sim)
+target_include_directories(sepsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sepsim_sim
+  PUBLIC Eigen3::Eigen Ceres::ceres glog::glog sepsim_options
+  PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
+
+if(SEPSIM_BUILD_TESTS)
+  foreach(folder ${SEPSIM_SIM_FOLDERS})
+    file(GLOB folder_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
+    if(folder_tests)
+      sepsim_add_test(sim_${folder}_test SOURCES ${folder_tests} LIBS sepsim::sim)
+    endif()
+  endforeach()
+endif()

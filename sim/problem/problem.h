@@ -1,0 +1,142 @@
+// Problem: the scenario as plain double data, SI units and radians, as the io layer
+// parsed and validated it. BuildModel<T>(problem, parameters) is the only place where
+// these numbers become T (see sim/dynamics/build_model.h); each number there has a
+// dotted path equal to its key path in the scenario file (bodies.ball.mass, …).
+//
+// Later issues extend this (joints, tables, propulsion, control); keep it plain data.
+#pragma once
+
+#include <array>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace sepsim::sim {
+
+/// The Earth and the simulation (inertial) frame W.
+struct EarthProblem {
+  /// flat: a non-rotating local frame (x north, y east, z down at the origin), for
+  /// separation studies; sphere / wgs84: integration in ECI (coincident with ECEF at t=0).
+  enum class Shape { kFlat, kSphere, kWgs84 } shape = Shape::kFlat;
+  bool rotating = false;          ///< Earth rotates at omega about ECI z (sphere/wgs84)
+  double equatorial_radius = 6378137.0;   ///< [m] a (wgs84), or the sphere's radius
+  double inverse_flattening = 298.257223563;  ///< [-] 1/f (wgs84)
+  double omega = 7.292115e-5;             ///< [rad/s] rotation rate
+  double mu = 3.986004418e14;             ///< [m^3/s^2] gravitational parameter
+  double flat_origin_altitude = 0.0;      ///< [m] altitude of the flat frame origin (z = 0)
+};
+
+struct GravityProblem {
+  /// constant: g0 along +z of the flat frame (or local down);
+  /// inverse_square: −μ r/|r|³; centrifugal: Appendix B (inverse square minus V²/r relief);
+  /// j2, j2j3j4: zonal harmonics of WGS-84/EGM96.
+  enum class Model { kConstant, kInverseSquare, kInverseSquareCentrifugal, kJ2, kJ2J3J4 }
+      model = Model::kConstant;
+  double g0 = 9.80665;        ///< [m/s^2] constant gravity
+  double j2 = 1.08262982e-3;  ///< [-]
+  double j3 = -2.5326564853e-6;
+  double j4 = -1.6196215914e-6;
+  double reference_radius = 6378137.0;  ///< [m] radius of the zonal expansion
+};
+
+struct AtmosphereProblem {
+  /// none: vacuum; us1976; exponential (Appendix B: ρ = ρ0 exp(−(h − h0)/H), with ρ0
+  /// chosen so that q matches q0 at the start when q0 is given).
+  enum class Model { kNone, kUs1976, kExponential } model = Model::kUs1976;
+  double scale_height = 7254.24;      ///< [m] 23,800 ft (Appendix B)
+  double reference_altitude = 0.0;    ///< [m] h0
+  double reference_density = 1.225;   ///< [kg/m^3] ρ0 at h0
+  double temperature = 288.15;        ///< [K] isothermal temperature (speed of sound)
+  std::optional<double> match_dynamic_pressure;  ///< [Pa] q0 at t0 of the first body
+};
+
+struct WindProblem {
+  std::array<double, 3> steady_ned{0.0, 0.0, 0.0};   ///< [m/s] air velocity, NED
+  std::array<double, 3> shear_ned{0.0, 0.0, 0.0};    ///< [1/s] d(air velocity)/d(altitude)
+  double shear_reference_altitude = 0.0;             ///< [m] altitude where shear term is 0
+};
+
+/// Constant aerodynamic coefficients and damping derivatives (the check-case vehicles);
+/// table and DAVE-ML models come with the aerodynamics issue.
+struct AeroProblem {
+  enum class Model { kNone, kConstant } model = Model::kNone;
+  double reference_area = 0.0;   ///< [m^2] S
+  double reference_span = 0.0;   ///< [m] b
+  double reference_chord = 0.0;  ///< [m] c̄
+  /// Body-axis force coefficients, and CD / CL / CY_wind in wind axes; all default 0.
+  double CA = 0.0, CY = 0.0, CN = 0.0;
+  double CD = 0.0, CL = 0.0, CS = 0.0;
+  double Cl = 0.0, Cm = 0.0, Cn = 0.0;
+  double Clp = 0.0, Cmq = 0.0, Cnr = 0.0;  ///< [-] per (p b/2V), (q c̄/2V), (r b/2V)
+  double min_airspeed_for_damping = 0.1524;  ///< [m/s] 0.5 ft/s floor in the damping terms
+  std::array<double, 3> moment_reference_B{0.0, 0.0, 0.0};  ///< [m] from the CG, body axes
+};
+
+/// Initial state of a body. Position either geodetic (round Earth) or in W (flat).
+struct InitialStateProblem {
+  double latitude = 0.0;    ///< [rad] geodetic
+  double longitude = 0.0;   ///< [rad]
+  double altitude = 0.0;    ///< [m] above the ellipsoid / sphere / flat origin
+  std::array<double, 3> position_W{0.0, 0.0, 0.0};  ///< [m] flat Earth: x north, y east, z down
+  std::array<double, 3> velocity_ned{0.0, 0.0, 0.0};  ///< [m/s] Earth-relative, NED
+  std::array<double, 3> euler{0.0, 0.0, 0.0};        ///< [rad] roll, pitch, yaw w.r.t. NED
+  std::array<double, 3> rate_B{0.0, 0.0, 0.0};       ///< [rad/s] body rates p, q, r
+  /// rate_B is relative to the Earth (true) or inertial (false).
+  bool rate_relative_to_earth = false;
+};
+
+struct BodyProblem {
+  std::string name;
+  double mass = 1.0;                                  ///< [kg]
+  /// Inertia about the CG in body axes: Ixx, Iyy, Izz, Ixy, Ixz, Iyz [kg m^2], with the
+  /// sign convention I = [[Ixx, −Ixy, −Ixz], [−Ixy, Iyy, −Iyz], [−Ixz, −Iyz, Izz]]
+  /// (products of inertia as tabulated, e.g. Ixz of Table 3).
+  double Ixx = 1.0, Iyy = 1.0, Izz = 1.0, Ixy = 0.0, Ixz = 0.0, Iyz = 0.0;
+  /// CG in the vehicle's reference coordinates: station aft of the nose, butt line
+  /// (right), waterline (up) [m]. Body axes: x = −station, y = butt line, z = −waterline.
+  std::array<double, 3> cg_reference{0.0, 0.0, 0.0};
+  AeroProblem aero;
+  InitialStateProblem initial;
+};
+
+/// A continuous event: a named output channel crossing a threshold.
+struct EventProblem {
+  std::string name;
+  std::string channel;  ///< e.g. "ball.altitude" (SI value)
+  double threshold = 0.0;  ///< [SI unit of the channel]
+  enum class Direction { kRising, kFalling, kEither } direction = Direction::kEither;
+  bool stop = true;
+};
+
+struct IntegratorProblem {
+  std::string method = "dopri5";
+  double rtol = 1e-9;
+  double atol = 1e-9;
+  double fixed_step = 1e-3;   ///< [s]
+  double max_step = 0.0;      ///< [s]
+  long max_steps = 1000000;
+  double event_tolerance = 1e-10;  ///< [s]
+};
+
+struct OutputProblem {
+  double interval = 0.1;      ///< [s]
+  enum class Units { kSi, kUs } units = Units::kSi;
+};
+
+struct Problem {
+  std::string name;
+  std::string source_file;
+  double start_time = 0.0;   ///< [s]
+  double stop_time = 30.0;   ///< [s]
+  EarthProblem earth;
+  GravityProblem gravity;
+  AtmosphereProblem atmosphere;
+  WindProblem wind;
+  std::vector<BodyProblem> bodies;
+  std::vector<EventProblem> events;
+  IntegratorProblem integrator;
+  OutputProblem output;
+};
+
+}  // namespace sepsim::sim
