@@ -1,0 +1,92 @@
+#include "cli/commands.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <glog/logging.h>
+
+#include "io/run_output.h"
+#include "io/scenario.h"
+#include "sim/dynamics/simulate.h"
+
+namespace sepsim::cli {
+
+namespace {
+
+// Load and validate; prints every error and returns false when the scenario is invalid.
+bool Load(const std::string& path, const std::vector<std::string>& overrides, sim::Problem* problem) {
+  try {
+    *problem = io::LoadScenario(path, overrides);
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return false;
+  }
+}
+
+}  // namespace
+
+int RunCommand(const RunOptions& opt) {
+  sim::Problem problem;
+  if (!Load(opt.scenario, opt.overrides, &problem)) return 2;
+  if (opt.units == "si") problem.output.units = sim::OutputProblem::Units::kSi;
+  if (opt.units == "us") problem.output.units = sim::OutputProblem::Units::kUs;
+  sim::Model<double> model;
+  try {
+    model = sim::BuildModel(problem, sim::Parameters<double>());
+  } catch (const std::exception& e) {
+    std::cerr << opt.scenario << ": " << e.what() << "\n";
+    return 2;
+  }
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::cerr << opt.out_dir << ": cannot create the output folder: " << ec.message() << "\n";
+    return 2;
+  }
+  {
+    std::ofstream resolved(fs::path(opt.out_dir) / "resolved.json");
+    io::WriteResolvedScenario(problem, resolved);
+  }
+  LOG(INFO) << "running " << opt.scenario;
+  const sim::SimulationResult<double> result = sim::Simulate(model);
+  {
+    std::ofstream csv(fs::path(opt.out_dir) / "history.csv");
+    io::WriteTimeHistoryCsv(result.trajectory, model.output_units, csv);
+  }
+  {
+    std::ofstream js(fs::path(opt.out_dir) / "summary.json");
+    js << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
+  }
+  const fs::path out = fs::absolute(opt.out_dir);
+  if (!result.ok()) {
+    std::cerr << "run failed: " << result.integration.message << "\n"
+              << "outputs up to the failure are in " << out.string() << "\n";
+    return 1;
+  }
+  std::cout << problem.name << ": " << (result.integration.events.empty() ? "reached " : "stopped at ")
+            << "t = " << result.integration.t_final << " s in " << result.integration.stats.steps
+            << " steps (" << result.wall_time * 1e3 << " ms)\n"
+            << "results: " << (out / "history.csv").string() << "\n"
+            << "         " << (out / "summary.json").string() << "\n"
+            << "         " << (out / "resolved.json").string() << "\n";
+  return 0;
+}
+
+int ParamsCommand(const ParamsOptions& opt) {
+  sim::Problem problem;
+  if (!Load(opt.scenario, opt.overrides, &problem)) return 2;
+  sim::Parameters<double> params;
+  try {
+    sim::BuildModel(problem, params);
+  } catch (const std::exception& e) {
+    std::cerr << opt.scenario << ": " << e.what() << "\n";
+    return 2;
+  }
+  for (const auto& [path, value] : params.Known()) std::cout << path << " = " << value << "\n";
+  return 0;
+}
+
+}  // namespace sepsim::cli

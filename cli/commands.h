@@ -1,0 +1,25 @@
+// The sepsim commands, one function each (the CLI's main only parses arguments).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sepsim::cli {
+
+struct RunOptions {
+  std::string scenario;
+  std::string out_dir = "out/run";
+  std::vector<std::string> overrides;
+  std::string units;  ///< "", "si" or "us"
+};
+/// Exit status: 0 run completed (reached the end or a stop event), 1 run failed
+/// (outputs so far are written), 2 invalid input (nothing ran).
+int RunCommand(const RunOptions& options);
+
+struct ParamsOptions {
+  std::string scenario;
+  std::vector<std::string> overrides;
+};
+int ParamsCommand(const ParamsOptions& options);
+
+}  // namespace sepsim::cli

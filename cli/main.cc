@@ -1,0 +1,60 @@
+// sepsim — command-line front end. Thin: parse arguments, call the libraries.
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <glog/logging.h>
+
+#include "cli/commands.h"
+
+int main(int argc, char** argv) {
+  FLAGS_logtostderr = true;
+  FLAGS_minloglevel = 1;  // warnings and errors only, unless -v
+  google::InitGoogleLogging(argv[0]);
+
+  CLI::App app{
+      "sepsim — separation dynamics of clustered launch vehicles.\n"
+      "Simulates a core and its auxiliaries in six degrees of freedom each, with joints,\n"
+      "release events, aerodynamics, thrust and control; writes time histories (CSV with\n"
+      "units), a JSON summary and the resolved scenario.",
+      "sepsim"};
+  app.set_version_flag("--version", std::string("sepsim ") + SEPSIM_VERSION);
+  app.require_subcommand(1);
+  int verbosity = 0;
+  app.add_flag("-v,--verbose", verbosity, "More diagnostics on stderr (repeat for more)");
+
+  sepsim::cli::RunOptions run;
+  CLI::App* run_cmd = app.add_subcommand(
+      "run", "Run one scenario: writes DIR/history.csv, DIR/summary.json, DIR/resolved.json");
+  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("-o,--out", run.out_dir, "Output folder (created)")->capture_default_str();
+  run_cmd->add_option("-s,--set", run.overrides,
+                      "Override an input: PATH=VALUE, e.g. --set 'bodies.ball.mass=2 slug'; repeatable");
+  run_cmd->add_option("--units", run.units, "Units of the CSV: si or us (default: the scenario's)")
+      ->check(CLI::IsMember({"si", "us"}));
+
+  sepsim::cli::ParamsOptions params;
+  CLI::App* params_cmd = app.add_subcommand(
+      "params", "List every numeric input of a scenario by dotted path, with its SI value");
+  params_cmd->add_option("scenario", params.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
+  params_cmd->add_option("-s,--set", params.overrides, "Override an input: PATH=VALUE; repeatable");
+
+  app.footer(
+      "Examples:\n"
+      "  sepsim run problems/nesc/atmos_09_eastward_cannonball.yaml --out out/case09\n"
+      "  sepsim run SCENARIO.yaml --set 'bodies.ball.mass=2 slug' --units us\n"
+      "  sepsim params SCENARIO.yaml\n"
+      "Run 'sepsim COMMAND --help' for a command's options.");
+
+  CLI11_PARSE(app, argc, argv);
+  if (verbosity > 0) {
+    FLAGS_minloglevel = 0;
+    FLAGS_v = verbosity - 1;
+  }
+  if (*run_cmd) return sepsim::cli::RunCommand(run);
+  if (*params_cmd) return sepsim::cli::ParamsCommand(params);
+  return 2;
+}

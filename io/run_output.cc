@@ -1,0 +1,115 @@
+#include "io/run_output.h"
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace sepsim::io {
+
+void WriteTimeHistoryCsv(const sim::Trajectory<double>& trajectory, sim::OutputProblem::Units units,
+                         std::ostream& out) {
+  const bool us = units == sim::OutputProblem::Units::kUs;
+  const auto& ch = trajectory.channels;
+  for (size_t c = 0; c < ch.size(); ++c) {
+    out << (c ? "," : "") << ch[c].name << " {" << (us ? ch[c].us_unit : ch[c].si_unit) << "}";
+  }
+  out << "\n";
+  char buf[64];
+  for (const auto& row : trajectory.samples) {
+    for (size_t c = 0; c < ch.size(); ++c) {
+      const double v = row[c] * (us ? ch[c].us_scale : ch[c].si_scale);
+      std::snprintf(buf, sizeof buf, "%.12g", v);
+      out << (c ? "," : "") << buf;
+    }
+    out << "\n";
+  }
+}
+
+nlohmann::json RunSummary(const sim::Model<double>& model, const sim::SimulationResult<double>& r,
+                          const std::string& tool_version) {
+  using nlohmann::json;
+  json s;
+  s["tool"] = "sepsim " + tool_version;
+  s["scenario"] = model.name;
+  const auto status = r.integration.status;
+  s["status"] = status == sim::IntegrationStatus::kReachedEnd       ? "reached_end"
+                : status == sim::IntegrationStatus::kStoppedByEvent ? "stopped_by_event"
+                                                                    : "failed";
+  s["message"] = r.integration.message;
+  s["final_time_s"] = r.integration.t_final;
+  json fin = json::object();
+  if (!r.trajectory.samples.empty()) {
+    const auto& last = r.trajectory.samples.back();
+    for (size_t c = 0; c < r.trajectory.channels.size(); ++c) {
+      const auto& ch = r.trajectory.channels[c];
+      // Final values in SI display units (angles in degrees), keyed "name {unit}".
+      fin[ch.name + " {" + ch.si_unit + "}"] = last[c] * ch.si_scale;
+    }
+  }
+  s["final"] = fin;
+  json ev = json::array();
+  for (const auto& e : r.integration.events) ev.push_back({{"name", e.name}, {"time_s", e.time}});
+  s["events"] = ev;
+  const auto& st = r.integration.stats;
+  s["integrator"] = {{"method", sim::IntegratorMethodName(model.integrator.method)},
+                     {"rtol", model.integrator.rtol},
+                     {"atol", model.integrator.atol},
+                     {"steps", st.steps},
+                     {"rejected_steps", st.rejected},
+                     {"rhs_evaluations", st.evaluations},
+                     {"events", st.events},
+                     {"wall_time_s", r.wall_time}};
+  return s;
+}
+
+int CsvTable::Column(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+CsvTable ReadCsv(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open");
+  CsvTable t;
+  std::string line;
+  int line_no = 0;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string cell;
+    if (t.names.empty()) {
+      while (std::getline(ss, cell, ',')) {
+        std::string name = cell, unit;
+        const auto open = cell.find(" {");
+        if (open != std::string::npos && cell.back() == '}') {
+          name = cell.substr(0, open);
+          unit = cell.substr(open + 2, cell.size() - open - 3);
+        }
+        t.names.push_back(name);
+        t.units.push_back(unit);
+      }
+      continue;
+    }
+    std::vector<double> row;
+    while (std::getline(ss, cell, ',')) {
+      char* end = nullptr;
+      const double v = std::strtod(cell.c_str(), &end);
+      if (end == cell.c_str())
+        throw std::runtime_error(path.string() + ":" + std::to_string(line_no) +
+                                 ": not a number: '" + cell + "'");
+      row.push_back(v);
+    }
+    if (row.size() != t.names.size())
+      throw std::runtime_error(path.string() + ":" + std::to_string(line_no) + ": " +
+                               std::to_string(row.size()) + " values, header has " +
+                               std::to_string(t.names.size()));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+}  // namespace sepsim::io

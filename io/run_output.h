@@ -1,0 +1,34 @@
+// Outputs of `sepsim run`: the time-history CSV (units in the header), the JSON summary.
+#pragma once
+
+#include <filesystem>
+#include <ostream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "sim/dynamics/simulate.h"
+
+namespace sepsim::io {
+
+/// Write the trajectory as CSV: header `time {s},ball.altitude {ft},…`, one row per sample,
+/// values in the display units of `units` (angles in degrees).
+void WriteTimeHistoryCsv(const sim::Trajectory<double>& trajectory, sim::OutputProblem::Units units,
+                         std::ostream& out);
+
+/// The run summary: status, message, final values of every channel (SI), events,
+/// integrator statistics, wall time.
+nlohmann::json RunSummary(const sim::Model<double>& model, const sim::SimulationResult<double>& result,
+                          const std::string& tool_version);
+
+/// Read a CSV written by WriteTimeHistoryCsv (or any CSV with a header row of names
+/// `name {unit}` or bare names): column names (without units), units, and rows.
+struct CsvTable {
+  std::vector<std::string> names;
+  std::vector<std::string> units;
+  std::vector<std::vector<double>> rows;
+  int Column(const std::string& name) const;  ///< -1 when absent
+};
+CsvTable ReadCsv(const std::filesystem::path& path);
+
+}  // namespace sepsim::io

@@ -1,0 +1,205 @@
+// BuildModel<T>: Problem (plain double) + parameters by path → Model<T>.
+// The paths mirror the scenario file's keys (io/SCENARIO.md).
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+
+#include "sim/core/rotation.h"
+#include "sim/dynamics/environment_eval.h"
+#include "sim/dynamics/model.h"
+#include "sim/dynamics/multibody_system.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+int Model<T>::FindBody(const std::string& body_name) const {
+  for (size_t i = 0; i < bodies.size(); ++i)
+    if (bodies[i].name == body_name) return static_cast<int>(i);
+  return -1;
+}
+
+namespace build_detail {
+
+template <typename T>
+Vector3<T> Vec3(const Parameters<T>& P, const std::string& path, const std::array<double, 3>& v) {
+  return Vector3<T>(P.Get(Path(path, 0), v[0]), P.Get(Path(path, 1), v[1]),
+                    P.Get(Path(path, 2), v[2]));
+}
+
+inline Vector3<double> Vec3d(const std::array<double, 3>& v) { return {v[0], v[1], v[2]}; }
+
+inline EnvironmentModel BuildEnvironment(const Problem& pr) {
+  EnvironmentModel e;
+  e.shape = pr.earth.shape;
+  e.rotating = pr.earth.rotating && pr.earth.shape != EarthProblem::Shape::kFlat;
+  e.earth.equatorial_radius = pr.earth.equatorial_radius;
+  e.earth.inverse_flattening =
+      pr.earth.shape == EarthProblem::Shape::kWgs84 ? pr.earth.inverse_flattening : 0.0;
+  e.earth.rotation_rate = e.rotating ? pr.earth.omega : 0.0;
+  e.earth.gravitational_parameter = pr.earth.mu;
+  e.gravity = pr.gravity.model;
+  e.g0 = pr.gravity.g0;
+  e.zonal.mu = pr.earth.mu;
+  e.zonal.radius = pr.gravity.reference_radius;
+  e.zonal.j2 = pr.gravity.j2;
+  const bool j234 = pr.gravity.model == GravityProblem::Model::kJ2J3J4;
+  e.zonal.j3 = j234 ? pr.gravity.j3 : 0.0;
+  e.zonal.j4 = j234 ? pr.gravity.j4 : 0.0;
+  e.relief.g0 = pr.gravity.g0;
+  e.relief.radius = pr.earth.equatorial_radius;
+  e.atmosphere = pr.atmosphere.model;
+  e.exponential.scale_height = pr.atmosphere.scale_height;
+  e.exponential.reference_altitude = pr.atmosphere.reference_altitude;
+  e.exponential.reference_density = pr.atmosphere.reference_density;
+  if (pr.atmosphere.temperature) e.exponential.temperature = *pr.atmosphere.temperature;
+  e.wind_steady_N = Vec3d(pr.wind.steady_ned);
+  e.wind_shear_N = Vec3d(pr.wind.shear_ned);
+  e.wind_shear_reference_altitude = pr.wind.shear_reference_altitude;
+  return e;
+}
+
+template <typename T>
+BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
+  const std::string b = "bodies." + bp.name;
+  BodyModel<T> m;
+  m.name = bp.name;
+  m.mass = P.Get(b + ".mass", bp.mass);
+  const std::string in = b + ".inertia";
+  const T Ixx = P.Get(in + ".xx", bp.Ixx), Iyy = P.Get(in + ".yy", bp.Iyy),
+          Izz = P.Get(in + ".zz", bp.Izz), Ixy = P.Get(in + ".xy", bp.Ixy),
+          Ixz = P.Get(in + ".xz", bp.Ixz), Iyz = P.Get(in + ".yz", bp.Iyz);
+  m.I_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
+  m.I_inv_B = m.I_B.inverse();
+  m.p_RefCg_Ref = Vec3(P, b + ".cg", bp.cg_reference);
+  const AeroProblem& a = bp.aero;
+  const std::string ap = b + ".aero";
+  m.aero.enabled = a.model == AeroProblem::Model::kConstant;
+  m.aero_ref.area = P.Get(ap + ".reference.area", a.reference_area);
+  m.aero_ref.span = P.Get(ap + ".reference.span", a.reference_span);
+  m.aero_ref.chord = P.Get(ap + ".reference.chord", a.reference_chord);
+  m.aero_ref.p_CgRef_B = Vec3(P, ap + ".reference.moment_point", a.moment_reference_B);
+  const std::string c = ap + ".coefficients";
+  m.aero.CA = P.Get(c + ".CA", a.CA);
+  m.aero.CY = P.Get(c + ".CY", a.CY);
+  m.aero.CN = P.Get(c + ".CN", a.CN);
+  m.aero.CD = P.Get(c + ".CD", a.CD);
+  m.aero.CL = P.Get(c + ".CL", a.CL);
+  m.aero.CYw = P.Get(c + ".CS", a.CS);
+  m.aero.Cl = P.Get(c + ".Cl", a.Cl);
+  m.aero.Cm = P.Get(c + ".Cm", a.Cm);
+  m.aero.Cn = P.Get(c + ".Cn", a.Cn);
+  const std::string d = ap + ".damping";
+  m.aero.Clp = P.Get(d + ".Clp", a.Clp);
+  m.aero.Cmq = P.Get(d + ".Cmq", a.Cmq);
+  m.aero.Cnr = P.Get(d + ".Cnr", a.Cnr);
+  m.aero.min_airspeed = a.min_airspeed_for_damping;
+  return m;
+}
+
+/// Initial 13-state of a body from its geodetic (or flat) position, NED velocity,
+/// Euler angles and body rates.
+template <typename T>
+void InitialBodyState(const EnvironmentModel& env, const T& t0, const BodyProblem& bp,
+                      const Parameters<T>& P, VectorX<T>* x, int o) {
+  const std::string ip = "bodies." + bp.name + ".initial";
+  const InitialStateProblem& ic = bp.initial;
+  const T lat = P.Get(ip + ".latitude", ic.latitude);
+  const T lon = P.Get(ip + ".longitude", ic.longitude);
+  const T alt = P.Get(ip + ".altitude", ic.altitude);
+  const Vector3<T> v_N = Vec3(P, ip + ".velocity_ned", ic.velocity_ned);
+  const T roll = P.Get(ip + ".euler.roll", ic.euler[0]);
+  const T pitch = P.Get(ip + ".euler.pitch", ic.euler[1]);
+  const T yaw = P.Get(ip + ".euler.yaw", ic.euler[2]);
+  const Vector3<T> rate(P.Get(ip + ".rates.p", ic.rate_B[0]), P.Get(ip + ".rates.q", ic.rate_B[1]),
+                        P.Get(ip + ".rates.r", ic.rate_B[2]));
+  Vector3<T> p_W, v_W;
+  Matrix3<T> R_WN;
+  if (env.shape == EarthProblem::Shape::kFlat) {
+    p_W = Vector3<T>(P.Get(ip + ".position[0]", ic.position_W[0]),
+                     P.Get(ip + ".position[1]", ic.position_W[1]), T(-alt));
+    R_WN.setIdentity();
+    v_W = v_N;
+  } else {
+    const Matrix3<T> R_WE = RotationEciFromEcef(t0, env.earth.rotation_rate);
+    const Vector3<T> p_E = EcefFromGeodetic(lat, lon, alt, env.earth);
+    p_W = R_WE * p_E;
+    R_WN = R_WE * RotationEcefFromNed(lat, lon);
+    const Vector3<T> w_E_W(T(0.0), T(0.0), T(env.earth.rotation_rate));
+    v_W = R_WN * v_N + w_E_W.cross(p_W);
+  }
+  const Matrix3<T> R_WB = R_WN * RotationFromEuler321(roll, pitch, yaw);
+  Vector3<T> w_B = rate;
+  if (ic.rate_relative_to_earth) {
+    const Vector3<T> w_E_W(T(0.0), T(0.0), T(env.earth.rotation_rate));
+    w_B += R_WB.transpose() * w_E_W;
+  }
+  x->template segment<3>(o) = p_W;
+  x->template segment<3>(o + 3) = v_W;
+  x->template segment<4>(o + 6) = QuaternionFromRotation(R_WB);
+  x->template segment<3>(o + 10) = w_B;
+}
+
+}  // namespace build_detail
+
+template <typename T>
+Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
+  Model<T> m;
+  m.name = problem.name;
+  m.env = build_detail::BuildEnvironment(problem);
+  for (const BodyProblem& bp : problem.bodies) m.bodies.push_back(build_detail::BuildBody(bp, P));
+  if (m.bodies.empty()) throw std::invalid_argument("the problem has no bodies");
+  m.start_time = P.Get("start_time", problem.start_time);
+  m.stop_time = problem.stop_time;
+  m.x0.resize(m.StateSize());
+  for (size_t b = 0; b < problem.bodies.size(); ++b)
+    build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
+                                   m.BodyOffset(static_cast<int>(b)));
+
+  // Appendix B: ρ0 chosen so that q̄ equals q0 at the start for the first body.
+  if (problem.atmosphere.model == AtmosphereProblem::Model::kExponential &&
+      problem.atmosphere.match_dynamic_pressure) {
+    // Values only: the environment's constants are double (see EnvironmentModel).
+    const double q0 = *problem.atmosphere.match_dynamic_pressure;
+    m.env.exponential.reference_density = 1.0;
+    Data<T> data(m);
+    EvaluateBody(m, 0, m.start_time, m.x0, &data);
+    const double V = ValueOf(data.bodies[0].aero_in.airspeed);
+    if (V <= 0.0)
+      throw std::invalid_argument("atmosphere.match_dynamic_pressure needs a moving first body");
+    const double rho_at_start = ValueOf(data.bodies[0].density);  // with ρ0 = 1
+    m.env.exponential.reference_density = ReferenceDensityForDynamicPressure(q0, V) / rho_at_start;
+  }
+
+  // Integrator settings.
+  const IntegratorProblem& ip = problem.integrator;
+  if (!ParseIntegratorMethod(ip.method, &m.integrator.method))
+    throw std::invalid_argument("unknown integrator method '" + ip.method + "'");
+  m.integrator.rtol = ip.rtol;
+  m.integrator.atol = ip.atol;
+  m.integrator.fixed_step = ip.fixed_step;
+  m.integrator.max_step = ip.max_step;
+  m.integrator.max_steps = ip.max_steps;
+  m.integrator.event_tolerance = ip.event_tolerance;
+  m.integrator.output_interval = problem.output.interval;
+  m.output_units = problem.output.units;
+
+  // Events on channels.
+  const std::vector<Channel> channels = ModelChannels(m);
+  for (const EventProblem& ep : problem.events) {
+    EventModel e;
+    e.name = ep.name;
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].name == ep.channel) e.channel = static_cast<int>(c);
+    if (e.channel < 0) throw std::invalid_argument("event '" + ep.name + "': unknown channel '" + ep.channel + "'");
+    e.threshold = ep.threshold;
+    e.direction = ep.direction == EventProblem::Direction::kRising    ? EventDirection::kRising
+                  : ep.direction == EventProblem::Direction::kFalling ? EventDirection::kFalling
+                                                                      : EventDirection::kEither;
+    e.stop = ep.stop;
+    m.events.push_back(e);
+  }
+  return m;
+}
+
+}  // namespace sepsim::sim

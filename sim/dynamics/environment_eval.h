@@ -1,0 +1,89 @@
+// Environment at a body: Earth-fixed position, geodetic coordinates, local NED axes,
+// Earth-relative velocity, wind, gravitation and atmosphere, from its state in W.
+//
+// Flat Earth: W is the local NED frame at altitude 0 (altitude = −z), non-rotating.
+// Round Earth: W is ECI; ECEF = R_EI(t) ECI, v_rel = v − ω × p (in W).
+#pragma once
+
+#include <cmath>
+
+#include "sim/core/rotation.h"
+#include "sim/dynamics/model.h"
+#include "sim/environment/wind.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<T>& p_W,
+                         const Vector3<T>& v_W, BodyData<T>* bd) {
+  using std::atan2;
+  using std::sqrt;
+  const Vector3<T> w_E_W(T(0.0), T(0.0), T(env.earth.rotation_rate));
+  if (env.shape == EarthProblem::Shape::kFlat) {
+    bd->p_E = p_W;
+    bd->latitude = T(0.0);
+    bd->longitude = T(0.0);
+    bd->altitude = -p_W[2];
+    bd->R_WN.setIdentity();
+    bd->v_rel_W = v_W;
+  } else {
+    const Matrix3<T> R_WE = RotationEciFromEcef(t, env.earth.rotation_rate);
+    bd->p_E = R_WE.transpose() * p_W;
+    const Geodetic<T> geo = GeodeticFromEcef(bd->p_E, env.earth);
+    bd->latitude = geo.latitude;
+    bd->longitude = geo.longitude;
+    bd->altitude = geo.altitude;
+    bd->R_WN = R_WE * RotationEcefFromNed(geo.latitude, geo.longitude);
+    bd->v_rel_W = v_W - w_E_W.cross(p_W);
+  }
+  // Wind (air velocity, NED) → W.
+  bd->wind_W = bd->R_WN * WindNed(bd->altitude, env.wind_steady_N, env.wind_shear_N,
+                                  env.wind_shear_reference_altitude);
+  // Gravitation.
+  switch (env.gravity) {
+    case GravityProblem::Model::kConstant:
+      bd->g_W = bd->R_WN * Vector3<T>(T(0.0), T(0.0), T(env.g0));
+      break;
+    case GravityProblem::Model::kInverseSquare:
+      bd->g_W = InverseSquareGravity(env.shape == EarthProblem::Shape::kFlat
+                                         ? Vector3<T>(T(0.0), T(0.0), T(-env.earth.equatorial_radius) + p_W[2])
+                                         : p_W,
+                                     env.earth.gravitational_parameter);
+      break;
+    case GravityProblem::Model::kInverseSquareCentrifugal: {
+      // Appendix B: magnitude along local down, inverse square minus the relief of the
+      // horizontal Earth-relative speed.
+      const Vector3<T> v_N = bd->R_WN.transpose() * bd->v_rel_W;
+      const T v_h = SafeNorm(Vector3<T>(v_N[0], v_N[1], T(0.0)));
+      const T speed = SafeNorm(v_N);
+      const T gamma = ValueOf(speed) > 0.0 ? T(atan2(-v_N[2], v_h)) : T(0.0);
+      const T g = CentrifugalReliefGravity(bd->altitude, speed, gamma, env.relief);
+      bd->g_W = bd->R_WN * Vector3<T>(T(0.0), T(0.0), g);
+      break;
+    }
+    case GravityProblem::Model::kJ2:
+    case GravityProblem::Model::kJ2J3J4:
+      // The zonal field is axisymmetric about the spin axis: the same in ECI and ECEF.
+      bd->g_W = ZonalGravity(p_W, env.zonal);
+      break;
+  }
+  // Atmosphere.
+  AtmosphereState<T> atm{T(0.0), T(0.0), T(0.0), T(1.0)};
+  switch (env.atmosphere) {
+    case AtmosphereProblem::Model::kNone:
+      atm.temperature = T(0.0);
+      break;
+    case AtmosphereProblem::Model::kUs1976:
+      atm = Us1976(bd->altitude, Us1976OutOfRange::kExtrapolate);
+      break;
+    case AtmosphereProblem::Model::kExponential:
+      atm = ExponentialAtmosphere(bd->altitude, env.exponential);
+      break;
+  }
+  bd->density = atm.density;
+  bd->pressure = atm.pressure;
+  bd->temperature = atm.temperature;
+  bd->speed_of_sound = atm.speed_of_sound;
+}
+
+}  // namespace sepsim::sim

@@ -1,0 +1,124 @@
+// Model<T> (constant description) and Data<T> (workspace) of a multibody simulation,
+// after Pinocchio's Model/Data split. BuildModel<T> makes a Model from the Problem and the
+// parameters; algorithms take (model, data, …) and never modify the model.
+//
+// State layout (maximal coordinates, 13 numbers per body, in body order):
+//   p_WBo_W [m] (3)   position of the mass centre in the simulation frame W
+//   v_WBo_W [m/s] (3) its velocity in W
+//   q_WB (4)          unit quaternion (w, x, y, z), v_W = R_WB v_B
+//   w_WB_B [rad/s] (3) inertial angular velocity, body axes
+// W is inertial: the flat non-rotating local frame (x north, y east, z down, origin at
+// altitude 0) or ECI (coincident with ECEF at t = 0) for round Earths.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/aero/aero_model.h"
+#include "sim/environment/atmosphere.h"
+#include "sim/environment/earth.h"
+#include "sim/environment/gravity.h"
+#include "sim/core/eigen_types.h"
+#include "sim/core/scalar.h"
+#include "sim/integrators/integrator.h"
+#include "sim/problem/parameters.h"
+#include "sim/problem/problem.h"
+
+namespace sepsim::sim {
+
+inline constexpr int kBodyStateSize = 13;
+
+/// Offsets of a body's state components.
+struct BodyStateIndex {
+  int p = 0, v = 3, q = 6, w = 10;
+};
+
+/// The environment's constants. Plain double: Earth, gravity, atmosphere and wind
+/// constants are not differentiated (a Jet run treats them as exact).
+struct EnvironmentModel {
+  EarthProblem::Shape shape = EarthProblem::Shape::kFlat;
+  bool rotating = false;
+  EarthParams earth;  ///< ellipsoid or sphere; rotation_rate = 0 when not rotating
+  GravityProblem::Model gravity = GravityProblem::Model::kConstant;
+  double g0 = 9.80665;  ///< [m/s^2] constant gravity
+  ZonalGravityParams zonal;
+  CentrifugalReliefGravityParams relief;
+  AtmosphereProblem::Model atmosphere = AtmosphereProblem::Model::kUs1976;
+  ExponentialAtmosphereParams exponential;
+  Vector3<double> wind_steady_N = Vector3<double>::Zero();  ///< [m/s] air velocity, NED
+  Vector3<double> wind_shear_N = Vector3<double>::Zero();   ///< [1/s] per metre of altitude
+  double wind_shear_reference_altitude = 0.0;               ///< [m]
+};
+
+template <typename T>
+struct BodyModel {
+  std::string name;
+  T mass{1.0};                  ///< [kg]
+  Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
+  Matrix3<T> I_inv_B;           ///< [1/(kg m^2)]
+  Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
+  AeroReference<T> aero_ref;
+  ConstantAeroModel<T> aero;
+};
+
+/// A continuous event on an output channel.
+struct EventModel {
+  std::string name;
+  int channel = -1;       ///< index into the channel list
+  double threshold = 0.0; ///< [SI]
+  EventDirection direction = EventDirection::kEither;
+  bool stop = true;
+};
+
+template <typename T>
+struct Model {
+  std::string name;
+  EnvironmentModel env;
+  std::vector<BodyModel<T>> bodies;
+  std::vector<EventModel> events;
+  T start_time{0.0};       ///< [s]
+  double stop_time = 0.0;  ///< [s]
+  VectorX<T> x0;           ///< initial state
+  IntegratorOptions integrator;
+  OutputProblem::Units output_units = OutputProblem::Units::kSi;
+
+  int StateSize() const { return kBodyStateSize * static_cast<int>(bodies.size()); }
+  int BodyOffset(int body) const { return kBodyStateSize * body; }
+  int FindBody(const std::string& body_name) const;
+};
+
+/// Per-body quantities computed by the right-hand side (and by the output functions).
+template <typename T>
+struct BodyData {
+  Matrix3<T> R_WB;            ///< rotation body → W
+  Vector3<T> p_E;             ///< [m] position in Earth-fixed axes (W for flat)
+  T latitude{0}, longitude{0}, altitude{0};  ///< [rad, rad, m] geodetic
+  Matrix3<T> R_WN;            ///< rotation local NED → W
+  Vector3<T> v_rel_W;         ///< [m/s] Earth-relative velocity in W
+  Vector3<T> wind_W;          ///< [m/s] air velocity in W
+  Vector3<T> g_W;             ///< [m/s^2] gravitation (plus relief for the Appendix B model)
+  T density{0}, pressure{0}, temperature{0}, speed_of_sound{1};
+  AeroInputs<T> aero_in;
+  AeroCoefficients<T> aero_coeff;
+  Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
+  Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
+  Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
+};
+
+/// Workspace: everything the right-hand side writes, allocated once.
+template <typename T>
+struct Data {
+  explicit Data(const Model<T>& model) : bodies(model.bodies.size()) {}
+  std::vector<BodyData<T>> bodies;
+};
+
+/// Build the model from the problem. Every number is read through `params` by its path
+/// (bodies.<name>.mass, …), so set parameters replace the Problem's values.
+/// @throws std::invalid_argument on an inconsistent problem (the loader validates first).
+template <typename T>
+Model<T> BuildModel(const Problem& problem, const Parameters<T>& params);
+
+extern template Model<double> BuildModel(const Problem&, const Parameters<double>&);
+extern template Model<Jet8> BuildModel(const Problem&, const Parameters<Jet8>&);
+
+}  // namespace sepsim::sim

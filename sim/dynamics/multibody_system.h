@@ -1,0 +1,82 @@
+// The equations of motion of the bodies as an OdeSystem for the integrators.
+//
+// Order of evaluation in Derivative() (written once, here, because later models read
+// what earlier ones computed):
+//   1. kinematics: R_WB from the quaternion; Earth-fixed position, geodetic
+//      latitude/longitude/altitude, local NED axes, Earth-relative velocity;
+//   2. environment at the body: atmosphere (needs altitude), wind (needs altitude and
+//      NED axes), gravitation (needs position; Appendix B relief needs velocity);
+//   3. air data: air-relative velocity and rates in body axes, α, β, Mach, q̄;
+//   4. force and moment contributions, summed in this order: aerodynamics (needs the air
+//      data), [propulsion, control effectors, joint reactions: later issues];
+//   5. Newton–Euler: v̇ = F/m + g, ω̇ = I⁻¹(M − ω × Iω), q̇ = ½ q ⊗ ω, ṗ = v.
+// Nothing here allocates: Data<T> holds every buffer.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/dynamics/model.h"
+#include "sim/integrators/ode_system.h"
+
+namespace sepsim::sim {
+
+/// Steps 1–4 for one body: fills data->bodies[b]. Returns !ok for a non-finite input.
+template <typename T>
+RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
+                       Data<T>* data);
+
+/// An output channel. Values are computed in SI (angles in rad); when written they are
+/// scaled to the display unit of the chosen system (angles in deg in both).
+struct Channel {
+  std::string name;         ///< "ball.altitude"
+  std::string si_unit;      ///< display unit in SI output, e.g. "m", "deg"
+  double si_scale = 1.0;    ///< display = value · si_scale
+  std::string us_unit;      ///< display unit in US output, e.g. "ft", "deg"
+  double us_scale = 1.0;    ///< display = value · us_scale
+};
+
+/// The channel list of a model (time first).
+template <typename T>
+std::vector<Channel> ModelChannels(const Model<T>& model);
+
+/// Evaluate every channel at (t, x) into out (size = ModelChannels().size()).
+template <typename T>
+void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Data<T>* data,
+                     T* out);
+
+/// Samples recorded by the observer.
+template <typename T>
+struct Trajectory {
+  std::vector<Channel> channels;
+  std::vector<std::vector<T>> samples;  ///< samples[k][c]: channel c at output k
+};
+
+template <typename T>
+class MultibodySystem final : public OdeSystem<T> {
+ public:
+  explicit MultibodySystem(const Model<T>& model);
+
+  int StateSize() const override { return model_.StateSize(); }
+  RhsStatus Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) override;
+  const std::vector<EventSpec>& Events() const override { return event_specs_; }
+  void EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) override;
+  EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
+  void Output(const T& t, const VectorX<T>& x) override;
+  std::string StateName(int i) const;
+
+  const Trajectory<T>& trajectory() const { return trajectory_; }
+  Data<T>& data() { return data_; }
+
+ private:
+  const Model<T>& model_;
+  Data<T> data_;
+  std::vector<EventSpec> event_specs_;
+  Trajectory<T> trajectory_;
+  std::vector<T> channel_buffer_;
+};
+
+extern template class MultibodySystem<double>;
+extern template class MultibodySystem<Jet8>;
+
+}  // namespace sepsim::sim

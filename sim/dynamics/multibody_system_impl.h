@@ -1,0 +1,123 @@
+// Definitions of MultibodySystem<T>; included by one .cc per scalar type.
+#pragma once
+
+#include <cmath>
+#include <sstream>
+
+#include "sim/core/rotation.h"
+#include "sim/dynamics/environment_eval.h"
+#include "sim/dynamics/multibody_system.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
+                       Data<T>* data) {
+  using std::atan2;
+  using std::asin;
+  const BodyModel<T>& body = model.bodies[b];
+  BodyData<T>& bd = data->bodies[b];
+  const int o = model.BodyOffset(b);
+  const Vector3<T> p_W = x.template segment<3>(o);
+  const Vector3<T> v_W = x.template segment<3>(o + 3);
+  const Vector4<T> q_WB = x.template segment<4>(o + 6);
+  const Vector3<T> w_B = x.template segment<3>(o + 10);
+
+  // 1–2. Kinematics and environment at the body.
+  bd.R_WB = RotationFromQuaternion(q_WB);
+  EvaluateEnvironment(model.env, t, p_W, v_W, &bd);
+
+  // 3. Air data. Rates relative to the air mass: the atmosphere turns with the Earth.
+  const Vector3<T> v_air_W = bd.v_rel_W - bd.wind_W;
+  AeroInputs<T>& in = bd.aero_in;
+  in.v_air_B = bd.R_WB.transpose() * v_air_W;
+  const Vector3<T> w_E_W(T(0.0), T(0.0), T(model.env.earth.rotation_rate));
+  in.w_air_B = w_B - bd.R_WB.transpose() * w_E_W;
+  in.airspeed = SafeNorm(in.v_air_B);
+  in.qbar = T(0.5) * bd.density * in.airspeed * in.airspeed;
+  in.mach = in.airspeed / bd.speed_of_sound;
+  const T uw2 = in.v_air_B[0] * in.v_air_B[0] + in.v_air_B[2] * in.v_air_B[2];
+  // α, β are undefined at rest; zero them there (q̄ = 0 too) so derivatives stay finite.
+  in.alpha = ValueOf(uw2) > 0.0 ? T(atan2(in.v_air_B[2], in.v_air_B[0])) : T(0.0);
+  in.beta = ValueOf(in.airspeed) > 0.0 ? T(asin(Clamp(T(in.v_air_B[1] / in.airspeed), -1.0, 1.0)))
+                                       : T(0.0);
+
+  // 4. Loads: aerodynamics.
+  bd.F_aero_B.setZero();
+  bd.M_aero_B.setZero();
+  if (body.aero.enabled) {
+    bd.aero_coeff = EvaluateConstantAero(body.aero, body.aero_ref, in);
+    AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
+  }
+  bd.F_total_W = bd.R_WB * bd.F_aero_B;
+  bd.M_total_B = bd.M_aero_B;
+  return RhsStatus{};
+}
+
+template <typename T>
+MultibodySystem<T>::MultibodySystem(const Model<T>& model)
+    : model_(model), data_(model) {
+  trajectory_.channels = ModelChannels(model);
+  channel_buffer_.resize(trajectory_.channels.size());
+  for (const EventModel& e : model.events) {
+    EventSpec spec;
+    spec.name = e.name;
+    spec.direction = e.direction;
+    event_specs_.push_back(spec);
+  }
+}
+
+template <typename T>
+std::string MultibodySystem<T>::StateName(int i) const {
+  static const char* kNames[kBodyStateSize] = {"x", "y", "z", "vx", "vy", "vz", "qw",
+                                               "qx", "qy", "qz", "p", "q", "r"};
+  const int b = i / kBodyStateSize;
+  if (b < 0 || b >= static_cast<int>(model_.bodies.size())) return "x[" + std::to_string(i) + "]";
+  return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
+}
+
+template <typename T>
+RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) {
+  const int n = static_cast<int>(model_.bodies.size());
+  for (int b = 0; b < n; ++b) {
+    RhsStatus s = EvaluateBody(model_, b, t, x, &data_);
+    if (!s.ok) return s;
+  }
+  // 5. Newton–Euler per body (joint reactions join here with the mechanics issue).
+  for (int b = 0; b < n; ++b) {
+    const BodyModel<T>& body = model_.bodies[b];
+    const BodyData<T>& bd = data_.bodies[b];
+    const int o = model_.BodyOffset(b);
+    const Vector3<T> w_B = x.template segment<3>(o + 10);
+    xdot->template segment<3>(o) = x.template segment<3>(o + 3);
+    xdot->template segment<3>(o + 3) = bd.F_total_W / body.mass + bd.g_W;
+    xdot->template segment<4>(o + 6) =
+        QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
+    const Vector3<T> h_B = body.I_B * w_B;
+    xdot->template segment<3>(o + 10) = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
+  }
+  return RhsStatus{};
+}
+
+template <typename T>
+void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) {
+  if (model_.events.empty()) return;
+  ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
+  for (size_t k = 0; k < model_.events.size(); ++k) {
+    const EventModel& e = model_.events[k];
+    (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
+  }
+}
+
+template <typename T>
+EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
+  return model_.events[k].stop ? EventAction::kStop : EventAction::kContinue;
+}
+
+template <typename T>
+void MultibodySystem<T>::Output(const T& t, const VectorX<T>& x) {
+  ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
+  trajectory_.samples.push_back(channel_buffer_);
+}
+
+}  // namespace sepsim::sim
