@@ -53,9 +53,9 @@ inline EnvironmentModel BuildEnvironment(const Problem& pr) {
   e.exponential.reference_altitude = pr.atmosphere.reference_altitude;
   e.exponential.reference_density = pr.atmosphere.reference_density;
   if (pr.atmosphere.temperature) e.exponential.temperature = *pr.atmosphere.temperature;
-  e.wind_steady_N = Vec3d(pr.wind.steady_ned);
-  e.wind_shear_N = Vec3d(pr.wind.shear_ned);
-  e.wind_shear_reference_altitude = pr.wind.shear_reference_altitude;
+  e.wind.steady_N = Vec3d(pr.wind.steady_ned);
+  e.wind.shear_N = Vec3d(pr.wind.shear_ned);
+  e.wind.reference_altitude = pr.wind.shear_reference_altitude;
   return e;
 }
 

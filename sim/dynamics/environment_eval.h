@@ -37,8 +37,7 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
     bd->v_rel_W = v_W - w_E_W.cross(p_W);
   }
   // Wind (air velocity, NED) → W.
-  bd->wind_W = bd->R_WN * WindNed(bd->altitude, env.wind_steady_N, env.wind_shear_N,
-                                  env.wind_shear_reference_altitude);
+  bd->wind_W = bd->R_WN * WindVelocityNed(bd->altitude, env.wind);
   // Gravitation.
   switch (env.gravity) {
     case GravityProblem::Model::kConstant:

@@ -18,9 +18,11 @@
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
+#include "sim/environment/wind.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/integrator.h"
+#include "sim/mechanics/mechanism.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
 
@@ -45,9 +47,7 @@ struct EnvironmentModel {
   CentrifugalReliefGravityParams relief;
   AtmosphereProblem::Model atmosphere = AtmosphereProblem::Model::kUs1976;
   ExponentialAtmosphereParams exponential;
-  Vector3<double> wind_steady_N = Vector3<double>::Zero();  ///< [m/s] air velocity, NED
-  Vector3<double> wind_shear_N = Vector3<double>::Zero();   ///< [1/s] per metre of altitude
-  double wind_shear_reference_altitude = 0.0;               ///< [m]
+  WindParams wind;
 };
 
 template <typename T>
@@ -76,6 +76,7 @@ struct Model {
   EnvironmentModel env;
   std::vector<BodyModel<T>> bodies;
   std::vector<EventModel> events;
+  MechanismModel<T> mechanism;  ///< joints between the bodies (sim/mechanics)
   T start_time{0.0};       ///< [s]
   double stop_time = 0.0;  ///< [s]
   VectorX<T> x0;           ///< initial state
@@ -103,13 +104,17 @@ struct BodyData {
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
+  Vector3<T> a_W;                 ///< [m/s^2] acceleration of the CG (joint reactions included)
+  Vector3<T> alpha_B;             ///< [rad/s^2] angular acceleration, body axes
 };
 
 /// Workspace: everything the right-hand side writes, allocated once.
 template <typename T>
 struct Data {
-  explicit Data(const Model<T>& model) : bodies(model.bodies.size()) {}
+  explicit Data(const Model<T>& model)
+      : bodies(model.bodies.size()), mechanism(model.mechanism, model.bodies.size()) {}
   std::vector<BodyData<T>> bodies;
+  MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
 };
 
 /// Build the model from the problem. Every number is read through `params` by its path

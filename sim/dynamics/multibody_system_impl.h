@@ -7,6 +7,7 @@
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/multibody_system.h"
+#include "sim/mechanics/joint_reactions.h"
 
 namespace sepsim::sim {
 
@@ -83,18 +84,31 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
     RhsStatus s = EvaluateBody(model_, b, t, x, &data_);
     if (!s.ok) return s;
   }
-  // 5. Newton–Euler per body (joint reactions join here with the mechanics issue).
+  // 5. Newton–Euler per body, without joint reactions.
   for (int b = 0; b < n; ++b) {
     const BodyModel<T>& body = model_.bodies[b];
+    BodyData<T>& bd = data_.bodies[b];
+    const Vector3<T> w_B = x.template segment<3>(model_.BodyOffset(b) + 10);
+    bd.a_W = bd.F_total_W / body.mass + bd.g_W;
+    const Vector3<T> h_B = body.I_B * w_B;
+    bd.alpha_B = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
+  }
+  // 6. Joint reactions: the constraint multipliers λ that make the accelerations satisfy
+  //    the joint rows G a = γ are added (a += M⁻¹ Gᵀ λ); λ are kept as the joint loads.
+  if (!model_.mechanism.joints.empty()) {
+    RhsStatus s = ApplyJointReactions(model_, t, x, &data_);
+    if (!s.ok) return s;
+  }
+  // 7. State derivative.
+  for (int b = 0; b < n; ++b) {
     const BodyData<T>& bd = data_.bodies[b];
     const int o = model_.BodyOffset(b);
     const Vector3<T> w_B = x.template segment<3>(o + 10);
     xdot->template segment<3>(o) = x.template segment<3>(o + 3);
-    xdot->template segment<3>(o + 3) = bd.F_total_W / body.mass + bd.g_W;
+    xdot->template segment<3>(o + 3) = bd.a_W;
     xdot->template segment<4>(o + 6) =
         QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
-    const Vector3<T> h_B = body.I_B * w_B;
-    xdot->template segment<3>(o + 10) = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
+    xdot->template segment<3>(o + 10) = bd.alpha_B;
   }
   return RhsStatus{};
 }

@@ -1,0 +1,179 @@
+// Free-flight physics that needs no reference data: conservation laws of a torque-free
+// body, and exact derivatives (Jet runs) against central differences.
+#include <cmath>
+#include <functional>
+
+#include <gtest/gtest.h>
+
+#include "sim/core/rotation.h"
+#include "sim/dynamics/simulate.h"
+
+namespace sepsim {
+namespace {
+
+using sim::Parameters;
+using sim::Problem;
+
+// A body in vacuum with no gravity: torque-free rotation about an asymmetric inertia
+// (the intermediate axis is unstable, so the motion is a real tumble).
+Problem TorqueFreeTumbler() {
+  Problem p;
+  p.name = "torque_free";
+  p.earth.shape = sim::EarthProblem::Shape::kFlat;
+  p.gravity.model = sim::GravityProblem::Model::kConstant;
+  p.gravity.g0 = 0.0;
+  p.atmosphere.model = sim::AtmosphereProblem::Model::kNone;
+  sim::BodyProblem b;
+  b.name = "tumbler";
+  b.mass = 100.0;
+  b.Ixx = 10.0;
+  b.Iyy = 20.0;
+  b.Izz = 25.0;
+  b.Ixz = 1.5;  // a product of inertia, as Table 3's Ixz
+  b.initial.altitude = 1000.0;
+  b.initial.rate_B = {0.3, 2.0, -0.4};  // [rad/s] near the intermediate axis
+  p.bodies.push_back(b);
+  p.stop_time = 100.0;
+  p.integrator.rtol = 1e-11;
+  p.integrator.atol = 1e-11;
+  p.output.interval = 1.0;
+  return p;
+}
+
+TEST(TorqueFree, KeepsAngularMomentumEnergyAndUnitQuaternion) {
+  const Problem p = TorqueFreeTumbler();
+  const sim::Model<double> model = sim::BuildModel(p, Parameters<double>());
+  sim::MultibodySystem<double> system(model);
+  const auto r = sim::Integrate(system, model.start_time, model.x0, model.stop_time, model.integrator);
+  ASSERT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  const Matrix3<double>& I = model.bodies[0].I_B;
+  auto invariants = [&](const VectorX<double>& x, Vector3<double>* h_W, double* energy, double* qnorm) {
+    const Vector4<double> q = x.segment<4>(6);
+    const Vector3<double> w = x.segment<3>(10);
+    *h_W = RotationFromQuaternion(q) * (I * w);
+    *energy = 0.5 * w.dot(I * w);
+    *qnorm = q.norm();
+  };
+  Vector3<double> h0, h1;
+  double e0, e1, n0, n1;
+  invariants(model.x0, &h0, &e0, &n0);
+  invariants(r.x_final, &h1, &e1, &n1);
+  // rtol 1e-11 per step over ~1e4 steps: drift a few 1e-9 relative; 1e-8 leaves margin.
+  EXPECT_LT((h1 - h0).norm() / h0.norm(), 1e-8);
+  EXPECT_LT(std::abs(e1 - e0) / e0, 1e-8);
+  // The quaternion rate carries a norm-restoring term; the norm stays 1 to roundoff-level.
+  EXPECT_NEAR(n1, 1.0, 1e-10);
+  // It did tumble: the body z axis moved by more than a radian.
+  const Vector3<double> z0 = RotationFromQuaternion(Vector4<double>(model.x0.segment<4>(6))).col(2);
+  const Vector3<double> z1 = RotationFromQuaternion(Vector4<double>(r.x_final.segment<4>(6))).col(2);
+  EXPECT_GT(std::acos(std::clamp(z0.dot(z1), -1.0, 1.0)), 1.0);
+}
+
+// A draggy, damped tumbling brick over a flat Earth in an exponential atmosphere, with a
+// lift coefficient so that mass, inertia, CG-free aero and initial conditions all matter.
+Problem DampedBrick() {
+  Problem p;
+  p.name = "damped_brick";
+  p.earth.shape = sim::EarthProblem::Shape::kFlat;
+  p.gravity.model = sim::GravityProblem::Model::kConstant;
+  p.atmosphere.model = sim::AtmosphereProblem::Model::kUs1976;
+  sim::BodyProblem b;
+  b.name = "brick";
+  b.mass = 2.0;
+  b.Ixx = 0.02;
+  b.Iyy = 0.06;
+  b.Izz = 0.07;
+  b.Ixz = 0.003;
+  b.aero.model = sim::AeroProblem::Model::kConstant;
+  b.aero.reference_area = 0.05;
+  b.aero.reference_span = 0.2;
+  b.aero.reference_chord = 0.3;
+  b.aero.CD = 0.8;
+  b.aero.CL = 0.2;
+  b.aero.Cm = 0.01;
+  b.aero.Clp = -0.5;
+  b.aero.Cmq = -2.0;
+  b.aero.Cnr = -0.7;
+  b.aero.moment_reference_B = {0.02, 0.0, 0.01};
+  b.initial.altitude = 3000.0;
+  b.initial.velocity_ned = {60.0, 5.0, -10.0};
+  b.initial.euler = {0.1, 0.2, 0.3};
+  b.initial.rate_B = {0.5, 1.0, 0.0};  // r = 0: derivatives at a zero rate must be finite
+  p.bodies.push_back(b);
+  p.stop_time = 5.0;
+  p.integrator.rtol = 1e-12;
+  p.integrator.atol = 1e-12;
+  p.output.interval = 0.5;
+  return p;
+}
+
+TEST(Gradients, FinalStateMatchesCentralDifferences) {
+  const Problem p = DampedBrick();
+  const std::vector<std::string> paths = {
+      "bodies.brick.mass",
+      "bodies.brick.inertia.yy",
+      "bodies.brick.inertia.xz",
+      "bodies.brick.aero.coefficients.CD",
+      "bodies.brick.aero.damping.Cmq",
+      "bodies.brick.initial.velocity_ned[0]",
+      "bodies.brick.initial.euler.pitch",
+      "bodies.brick.initial.rates.r",
+  };
+  Parameters<double> known;
+  sim::BuildModel(p, known);
+  Parameters<Jet8> jp;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    ASSERT_TRUE(known.Known().count(paths[i])) << paths[i];
+    Jet8 j(known.Known().at(paths[i]));
+    j.v[i] = 1.0;
+    jp.Set(paths[i], j);
+  }
+  const sim::Model<Jet8> jm = sim::BuildModel(p, jp);
+  EXPECT_TRUE(jp.Unused().empty());
+  const sim::SimulationResult<Jet8> jr = sim::Simulate(jm);
+  ASSERT_TRUE(jr.ok()) << jr.integration.message;
+  const VectorX<Jet8>& xj = jr.integration.x_final;
+  for (int k = 0; k < xj.size(); ++k) ASSERT_TRUE(IsFiniteScalar(xj[k])) << "state " << k;
+
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const double v0 = known.Known().at(paths[i]);
+    const double h = 1e-5 * std::max(1.0, std::abs(v0));
+    auto final_state = [&](double v) {
+      Parameters<double> dp;
+      dp.Set(paths[i], v);
+      return sim::Simulate(sim::BuildModel(p, dp)).integration.x_final;
+    };
+    const VectorX<double> fd = (final_state(v0 + h) - final_state(v0 - h)) / (2 * h);
+    for (int k = 0; k < xj.size(); ++k) {
+      // 1e-6 relative (of the largest derivative of this state's block) — central
+      // differences with h = 1e-5 have truncation ~h² ≈ 1e-10 and integration noise
+      // ~rtol/h ≈ 1e-7; the scale floor keeps near-zero entries from dominating.
+      const double scale = std::max(1.0, fd.cwiseAbs().maxCoeff());
+      EXPECT_NEAR(xj[k].v[i], fd[k], 1e-6 * scale) << paths[i] << " state " << k;
+    }
+  }
+}
+
+TEST(Gradients, NoNaNAtZeroVelocityAndRate) {
+  // A body at rest with zero rates in an atmosphere: α, β, |v| and the damping terms are
+  // all at their singular points.
+  Problem p = DampedBrick();
+  p.bodies[0].initial.velocity_ned = {0.0, 0.0, 0.0};
+  p.bodies[0].initial.rate_B = {0.0, 0.0, 0.0};
+  p.stop_time = 1.0;
+  Parameters<Jet8> jp;
+  jp.Set("bodies.brick.initial.velocity_ned[0]", Jet8(0.0, 0));
+  jp.Set("bodies.brick.initial.velocity_ned[1]", Jet8(0.0, 1));
+  jp.Set("bodies.brick.initial.rates.p", Jet8(0.0, 2));
+  jp.Set("bodies.brick.aero.coefficients.CD", Jet8(0.8, 3));
+  jp.Set("bodies.brick.mass", Jet8(2.0, 4));
+  const sim::Model<Jet8> jm = sim::BuildModel(p, jp);
+  const sim::SimulationResult<Jet8> jr = sim::Simulate(jm);
+  ASSERT_TRUE(jr.ok()) << jr.integration.message;
+  for (const auto& row : jr.trajectory.samples)
+    for (size_t c = 0; c < row.size(); ++c)
+      ASSERT_TRUE(IsFiniteScalar(row[c])) << jr.trajectory.channels[c].name << " at t = " << row[0].a;
+}
+
+}  // namespace
+}  // namespace sepsim
