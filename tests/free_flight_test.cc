@@ -31,7 +31,7 @@ Problem TorqueFreeTumbler() {
   b.Izz = 25.0;
   b.Ixz = 1.5;  // a product of inertia, as Table 3's Ixz
   b.initial.altitude = 1000.0;
-  b.initial.rate_B = {0.3, 2.0, -0.4};  // [rad/s] near the intermediate axis
+  b.initial.rate_B = {0.05, 2.0, -0.05};  // [rad/s] near the (unstable) intermediate axis
   p.bodies.push_back(b);
   p.stop_time = 100.0;
   p.integrator.rtol = 1e-11;
@@ -63,10 +63,16 @@ TEST(TorqueFree, KeepsAngularMomentumEnergyAndUnitQuaternion) {
   EXPECT_LT(std::abs(e1 - e0) / e0, 1e-8);
   // The quaternion rate carries a norm-restoring term; the norm stays 1 to roundoff-level.
   EXPECT_NEAR(n1, 1.0, 1e-10);
-  // It did tumble: the body z axis moved by more than a radian.
-  const Vector3<double> z0 = RotationFromQuaternion(Vector4<double>(model.x0.segment<4>(6))).col(2);
-  const Vector3<double> z1 = RotationFromQuaternion(Vector4<double>(r.x_final.segment<4>(6))).col(2);
-  EXPECT_GT(std::acos(std::clamp(z0.dot(z1), -1.0, 1.0)), 1.0);
+  // It did tumble: spinning near the intermediate axis, the body flips over, so the pitch
+  // rate q (initially +2 rad/s) changes sign during the run.
+  const auto& tr = system.trajectory();
+  int q_channel = -1;
+  for (size_t c = 0; c < tr.channels.size(); ++c)
+    if (tr.channels[c].name == "tumbler.q") q_channel = static_cast<int>(c);
+  ASSERT_GE(q_channel, 0);
+  double q_min = 1e9;
+  for (const auto& row : tr.samples) q_min = std::min(q_min, row[q_channel]);
+  EXPECT_LT(q_min, -1.0);
 }
 
 // A draggy, damped tumbling brick over a flat Earth in an exponential atmosphere, with a
@@ -107,8 +113,18 @@ Problem DampedBrick() {
   return p;
 }
 
-TEST(Gradients, FinalStateMatchesCentralDifferences) {
-  const Problem p = DampedBrick();
+class Gradients : public ::testing::TestWithParam<const char*> {};
+
+// With DOPRI5 the Jet run follows the double run's steps; a perturbed double run may
+// choose other steps, so central differences carry integration noise ~rtol·|x|/h. At
+// rtol 1e-13 and h ≈ 1e-4 of the value that is ~1e-7 relative; RK4 with a fixed step has
+// no such noise (the Jet gives the exact derivative of the same discrete map).
+TEST_P(Gradients, FinalStateMatchesCentralDifferences) {
+  Problem p = DampedBrick();
+  p.integrator.method = GetParam();
+  p.integrator.rtol = p.integrator.atol = 1e-13;
+  p.integrator.fixed_step = 1e-3;
+  p.stop_time = 2.0;  // long enough for aero and tumbling to couple, short of chaos
   const std::vector<std::string> paths = {
       "bodies.brick.mass",
       "bodies.brick.inertia.yy",
@@ -137,7 +153,9 @@ TEST(Gradients, FinalStateMatchesCentralDifferences) {
 
   for (size_t i = 0; i < paths.size(); ++i) {
     const double v0 = known.Known().at(paths[i]);
-    const double h = 1e-5 * std::max(1.0, std::abs(v0));
+    // Relative step (1e-5 of the value; 1e-5 absolute for a zero nominal): truncation error
+    // ~1e-10 of the derivative even where it varies like 1/I.
+    const double h = 1e-5 * (v0 != 0.0 ? std::abs(v0) : 1.0);
     auto final_state = [&](double v) {
       Parameters<double> dp;
       dp.Set(paths[i], v);
@@ -154,7 +172,9 @@ TEST(Gradients, FinalStateMatchesCentralDifferences) {
   }
 }
 
-TEST(Gradients, NoNaNAtZeroVelocityAndRate) {
+INSTANTIATE_TEST_SUITE_P(Methods, Gradients, ::testing::Values("dopri5", "rk4"));
+
+TEST(GradientsAtRest, NoNaNAtZeroVelocityAndRate) {
   // A body at rest with zero rates in an atmosphere: α, β, |v| and the damping terms are
   // all at their singular points.
   Problem p = DampedBrick();

@@ -3,13 +3,15 @@
 //
 // Tolerance. The TM gives no pass/fail band; it plots each simulation against the ensemble.
 // We score each quantity against the spread of the reference simulations themselves: at
-// every sample, our value must lie within the ensemble's [min, max] widened on each side by
-// the largest spread of that quantity over the run (max over t of max−min across sims),
-// plus a floor of 2 units in the references' last printed digit (rounding). So a quantity
-// on which the references agree to 1e-9 must agree with us to about that, and one on which
-// they differ by 1e-3 may differ from their envelope by at most that. Known faults of the
-// references (CASES.md) are left out of the ensemble.
+// every sample, our value must lie within the ensemble's [min, max], widened on each side
+// by a quarter of the largest spread of that quantity over the run (max over t of max−min
+// across sims) plus a floor of 2 units in the references' last printed digits (their
+// rounding). So a quantity on which the references agree to 1e-9 must agree with us to
+// about that. Measured (2026-12): the worst case is 0.085 of the spread (case 9/10 ECEF X,
+// 0.33 ft outside an envelope 3.9 ft wide), so the quarter leaves margin without letting
+// a real error through. Known faults of the references (CASES.md) are left out.
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -130,7 +132,7 @@ TEST_P(NescCheckCase, MatchesReferenceEnsemble) {
       }
       spread = std::max(spread, hi - lo);
     }
-    const double tol = spread + 2.0 * col.floor;
+    const double tol = 0.25 * spread + 2.0 * col.floor;
     double worst = 0.0, worst_t = 0.0;
     for (size_t r = 0; r < n && r < samples.size(); ++r) {
       const double t_ref = ens[0]->rows[r][0];
@@ -151,6 +153,8 @@ TEST_P(NescCheckCase, MatchesReferenceEnsemble) {
         worst_t = t_ref;
       }
     }
+    std::printf("case %2d %-34s outside envelope %.3g (tolerance %.3g, ensemble spread %.3g)\n",
+                c.number, col.reference, worst, tol, spread);
     EXPECT_LE(worst, tol) << "case " << c.number << " " << col.reference << ": outside the reference "
                           << "envelope by " << worst << " at t = " << worst_t << " s (tolerance " << tol
                           << " = ensemble spread " << spread << " + floor)";
@@ -168,7 +172,7 @@ const Case kCases[] = {
      {{2, "euler"}, {2, "aero_bodyForce_lbf_X"}, {2, "localGravity"}, {2, "gePosition"}, {2, "feVelocity"}}},
     {5, "Atmos_05_DroppedSphereRoundRotation", "atmos_05_sphere_round_rotating.yaml", "ball",
      {{2, "euler"}, {2, "aero_bodyForce_lbf_X"}, {2, "localGravity"}, {2, "gePosition"}, {2, "feVelocity"}}},
-    {6, "Atmos_06_DroppedSphereEllipsoidalNoWind", "atmos_06_sphere_ellipsoidal_rotating.yaml", "ball",
+    {6, "Atmos_06_DroppedSphereEllipsoidalNoWind", "atmos_06_sphere_ellipsoidal_no_wind.yaml", "ball",
      {{2, "euler"}, {3, "aero_bodyForce_lbf_Y"}}},
     {7, "Atmos_07_DroppedSphereSteadyWind", "atmos_07_sphere_steady_wind.yaml", "ball",
      {{2, "euler"}, {3, "aero_bodyForce_lbf_Y"}}},
