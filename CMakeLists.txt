@@ -38,6 +38,7 @@ endif()
 
 add_subdirectory(sim)
 add_subdirectory(io)
+add_subdirectory(optimize)
 add_subdirectory(cli)
 if(SEPSIM_BUILD_TESTS)
   add_subdirectory(tests)

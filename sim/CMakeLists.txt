@@ -1,6 +1,6 @@
 # sepsim::sim — the templated simulator. Each folder is one physical concern; sources are
 # collected per folder, unit tests (*_test.cc) beside them form one test program per folder.
-set(SEPSIM_SIM_FOLDERS core environment aero integrators mechanics dynamics)
+set(SEPSIM_SIM_FOLDERS core environment aero geometry propulsion control integrators mechanics dynamics)
 
 set(sim_sources)
 foreach(folder ${SEPSIM_SIM_FOLDERS})

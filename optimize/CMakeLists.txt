@@ -1,0 +1,24 @@
+# sepsim::optimize — calibration (Ceres), design optimization (NLopt), Monte Carlo, and the
+# gradient driver that runs the simulator with Jets in ceil(P/N) passes.
+find_package(NLopt REQUIRED)
+find_package(Threads REQUIRED)
+file(GLOB optimize_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+list(FILTER optimize_sources EXCLUDE REGEX "_test\\.cc$")
+if(optimize_sources)
+  add_library(sepsim_optimize ${optimize_sources})
+else()
+  add_library(sepsim_optimize INTERFACE)
+endif()
+add_library(sepsim::optimize ALIAS sepsim_optimize)
+if(optimize_sources)
+  target_include_directories(sepsim_optimize PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(sepsim_optimize PUBLIC sepsim::io sepsim::sim Ceres::ceres NLopt::nlopt
+                        Threads::Threads sepsim_options)
+endif()
+
+if(SEPSIM_BUILD_TESTS)
+  file(GLOB optimize_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+  if(optimize_tests)
+    sepsim_add_test(optimize_test SOURCES ${optimize_tests} LIBS sepsim::optimize)
+  endif()
+endif()
