@@ -1,17 +1,167 @@
-// Joint reactions: solve for the constraint multipliers λ and add M⁻¹ Gᵀ λ to the bodies'
-// accelerations (Data::bodies[b].a_W, alpha_B). Called by the equations of motion after
-// the unconstrained accelerations are known (sim/dynamics/multibody_system.h, step 6).
+// Joint reactions of the maximal-coordinate constraint solver (DESIGN.md §3; the second
+// paper's Constraint Force Equation method): solve for the multipliers λ and add M⁻¹ Gᵀ λ
+// to the bodies' accelerations. Called by the equations of motion after the unconstrained
+// accelerations are known (sim/dynamics/multibody_system.h, step 6).
+//
+// EQUATIONS. Per body the accelerations a_b = [a_W (3), alpha_B (3)] and the block-diagonal
+// mass M_b = diag(m I₃, I_B). Newton–Euler with the constraint forces:
+//     M a = f + Gᵀ λ,    G a = γ      (G: one row per scalar constraint, rows × 6·bodies)
+// so with a_free = M⁻¹ f (what the dynamics computed):
+//     (G M⁻¹ Gᵀ) λ = γ − G a_free,    a = a_free + M⁻¹ Gᵀ λ.
+// G M⁻¹ Gᵀ is only rows × rows (≤ 6 per joint) and is factored densely (LDLᵀ in place);
+// the whole system is never factored. Each row touches two bodies.
+//
+// ROWS (A = parent, B = child; vectors in W; r_P = R_A p_AoP_A, r_Q = R_B p_BoQ_B;
+// d = p_B + r_Q − p_A − r_P, ḋ = v_B + ω_B × r_Q − v_A − ω_A × r_P,
+// κ = ω_B × (ω_B × r_Q) − ω_A × (ω_A × r_P), r_AQ = d + r_P; u fixed in A, w fixed in B):
+//   P(u)   c = u·d          ċ = u·ḋ + (ω_A×u)·d
+//          G_A = [−uᵀ, −(r_AQ × u)ᵀ R_A],  G_B = [uᵀ, (r_Q × u)ᵀ R_B]
+//          c̈ − G a = u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d
+//   O(u,w) c = u·w          ċ = (u×w)·(ω_A − ω_B)
+//          G_A = [0, (u×w)ᵀ R_A],  G_B = [0, −(u×w)ᵀ R_B]
+//          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·(ω_A − ω_B)
+//   D      n = d/|d|, c = |d| − L(t)     ċ = n·ḋ − L̇
+//          G_A = [−nᵀ, −(r_P × n)ᵀ R_A],  G_B = [nᵀ, (r_Q × n)ᵀ R_B]
+//          c̈ − G a = n·κ + (|ḋ|² − (n·ḋ)²)/|d| − L̈     (rheonomic: the L̈ = L1DD term)
+// and γ = −(c̈ − G a) − 2α ċ − β² c (Baumgarte).
+//
+// SIGN CONVENTIONS. Gᵀλ is the generalised force of the joint on each body, so λ of a P
+// row is the force of the parent on the child along u [N] (the parent gets the opposite
+// force at the same point Q: action and reaction are collinear, momentum is conserved
+// exactly); λ of an O row is a couple; λ of a D row is the link's axial load, positive when
+// it pushes the child away from the parent: compression positive, the paper's T1, T2.
+// Reported (JointState): the resultant force of the parent on the child and its moment
+// about the child joint point Jc, in W, parent axes, child axes and parent joint axes.
+//
+// BAUMGARTE. c̈ + 2α ċ + β² c = 0 with α = β = ω_n = 10 1/s (critically damped, error
+// time constant 0.1 s): ten times faster than the mechanisms' own motion (the hinge
+// pendulum ω ≈ 1 1/s of the Table 3 cases, releases over 1–3 s), so integration error
+// cannot accumulate into drift, yet slow enough that an explicit integrator is not made
+// stiff (|h λ| = 10 h stays inside DOPRI5's stability region, |hλ| < 3.3, for every step
+// h < 0.3 s that the motion itself allows). The position error is monitored
+// (JointState::drift_position, drift_angle; channels <joint>.drift_*) and bounded by test.
 #pragma once
+
+#include <string>
+#include <vector>
 
 #include "sim/dynamics/model.h"
 #include "sim/integrators/ode_system.h"
 
 namespace sepsim::sim {
 
+/// Steps the equations of motion call: G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ.
+/// Fills data->mechanism (rows, λ, per-joint reactions, θ, L1, drift). Never allocates.
+/// @pre data->bodies[b].a_W [m/s²] and alpha_B [rad/s²] hold the unconstrained
+///      accelerations; x is the state (13 per body).
+/// @return !ok with a message naming the joint when G M⁻¹ Gᵀ is singular (redundant
+///      joints, a linkage at a dead point) or the kinematics is not finite.
 template <typename T>
-RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x, Data<T>* data) {
-  // No joint types yet: a model with joints cannot be built (BuildModel adds none).
-  return RhsStatus{false, "joints are not implemented yet"};
+RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
+                              Data<T>* data);
+
+/// Kinematic outputs only (θ, θ̇, L1, L̇1 per joint) from the state; no loads.
+template <typename T>
+void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& x,
+                           Data<T>* data);
+
+/// Mechanism event functions into data->mechanism.event_values (one per
+/// model.mechanism.events entry; −1 while not armed). Calls UpdateJointKinematics.
+/// @pre when model.mechanism.has_load_conditions, ApplyJointReactions ran at (t, x).
+template <typename T>
+void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>& x,
+                             Data<T>* data);
+
+/// The load a kLoad condition watches.
+template <typename T>
+T JointLoadComponent(const JointState<T>& s, JointLoad load);
+
+/// Moves joint j to its next phase; appends the names it emits ("<joint>.phase<k>", and
+/// "<joint>.released" when the new phase is free). Returns false at the last phase.
+template <typename T>
+bool AdvanceJointPhase(const MechanismModel<T>& mech, int j, MechanismData<T>* md,
+                       std::vector<std::string>* emitted);
+
+/// Applies event `names` (kOnEvent conditions) and every armed condition already
+/// satisfied (value ≥ 0), repeatedly, until nothing changes. `evaluate` must fill
+/// md->event_values for the current phases. Returns the number of phase changes.
+template <typename T, typename Evaluate>
+int SettleMechanism(const MechanismModel<T>& mech, MechanismData<T>* md,
+                    std::vector<std::string> names, Evaluate&& evaluate) {
+  int changes = 0;
+  const int bound = 1 + [&] {
+    int n = 0;
+    for (const JointModel<T>& j : mech.joints) n += static_cast<int>(j.phases.size());
+    return n;
+  }();
+  for (int iter = 0; iter < bound; ++iter) {
+    bool changed = false;
+    while (!names.empty()) {
+      const std::string name = names.back();
+      names.pop_back();
+      for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
+        const int p = md->joints[j].phase;
+        for (const JointCondition<T>& c : mech.joints[j].phases[p].until) {
+          if (c.kind == JointCondition<T>::Kind::kOnEvent && c.event == name) {
+            if (AdvanceJointPhase(mech, j, md, &names)) {
+              ++changes;
+              changed = true;
+            }
+            break;
+          }
+        }
+      }
+    }
+    if (!mech.events.empty()) {
+      evaluate();
+      for (int e = 0; e < static_cast<int>(mech.events.size()); ++e) {
+        const JointEventRef& ref = mech.events[e];
+        if (md->joints[ref.joint].phase != ref.phase) continue;
+        if (ValueOf(md->event_values[e]) >= 0.0 &&
+            AdvanceJointPhase(mech, ref.joint, md, &names)) {
+          ++changes;
+          changed = true;
+          break;  // re-evaluate with the new phase
+        }
+      }
+    }
+    if (!changed && names.empty()) break;
+  }
+  return changes;
 }
+
+/// Places the child of joint j from the parent's state at hinge angle θ0 and rate θ̇0
+/// (and L1(t0), L̇1(t0) of the profile): position, attitude, velocity and rate of the
+/// child in *x so that the joint's phase-0 rows hold at position and velocity level.
+/// @return empty, or a message (linkage without assembly, singular velocity system).
+template <typename T>
+std::string AssembleJointChild(const Model<T>& model, int j, const T& theta0,
+                               const T& theta_dot0, VectorX<T>* x);
+
+/// Relative placement of body j seen from body i: p = R_iᵀ (p_j − p_i) [m] in body-i
+/// axes, and the 3-2-1 Euler angles (roll, pitch, yaw) [rad] of R_iᵀ R_j.
+template <typename T>
+void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<T>* p_IJ_I,
+                       Vector3<T>* euler_IJ);
+
+#define SEPSIM_DECLARE_JOINT_REACTIONS(T)                                                    \
+  extern template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&, \
+                                                Data<T>*);                                    \
+  extern template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&,    \
+                                             Data<T>*);                                       \
+  extern template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,  \
+                                               Data<T>*);                                     \
+  extern template T JointLoadComponent(const JointState<T>&, JointLoad);                      \
+  extern template bool AdvanceJointPhase(const MechanismModel<T>&, int, MechanismData<T>*,    \
+                                         std::vector<std::string>*);                          \
+  extern template std::string AssembleJointChild(const Model<T>&, int, const T&, const T&,    \
+                                                 VectorX<T>*);                                \
+  extern template void RelativePlacement(const VectorX<T>&, int, int, Vector3<T>*,            \
+                                         Vector3<T>*);                                        \
+  extern template struct MechanismModel<T>;                                                   \
+  extern template struct LengthProfile<T>;
+
+SEPSIM_DECLARE_JOINT_REACTIONS(double)
+SEPSIM_DECLARE_JOINT_REACTIONS(Jet8)
 
 }  // namespace sepsim::sim

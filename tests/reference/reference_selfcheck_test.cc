@@ -5,7 +5,9 @@
 // Numbers: the first paper's staging case (Table 3) in SI — core 485,397 lb,
 // Iyy 10.02e6 slug ft²; auxiliary 94,860 lb, Iyy 4.92e6 slug ft²; two nozzles of
 // 400,400 lbf. Pivot positions are not in the paper; ours are plausible placeholders.
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -21,7 +23,9 @@ PinnedPairModel StagingHinge(CoreAttitude attitude) {
   PinnedPairModel m;
   m.core = {485397.0 * kLb, 10.02e6 * kSlugFt2};
   m.aux = {94860.0 * kLb, 4.92e6 * kSlugFt2};
-  m.p_CoP_C = Vector2(-12.0, -4.0);  // aft of and above the core CG (auxiliary on top)
+  // Aft of and above the core CG (auxiliary on top). A larger offset makes the free core
+  // pitch so much that θ runs negative and never reaches θR.
+  m.p_CoP_C = Vector2(-12.0, -1.0);
   m.p_AoH_A = Vector2(-15.0, 2.5);   // aft of and below (towards the core) the aux CG
   m.thrust = 2.0 * 400400.0 * kLbf;
   m.core_attitude = attitude;
@@ -91,30 +95,45 @@ TEST(PinnedPairReference, WorkOfThrustEqualsKineticEnergyChangeThroughRelease) {
   // RK4 error is O(h⁴): halving h must shrink the defect ~16×; both runs must be tiny.
   for (CoreAttitude att : {CoreAttitude::kFree, CoreAttitude::kHeld}) {
     const PinnedPairModel m = StagingHinge(att);
-    const PairRun r1 = SimulatePinnedPair(m, {}, 4.0, 2e-2);
-    const PairRun r2 = SimulatePinnedPair(m, {}, 4.0, 1e-2);
+    // The free core pitches too (θ first dips below 0), so it releases later: 6 s.
+    const PairRun r1 = SimulatePinnedPair(m, {}, 6.0, 2e-2);
+    const PairRun r2 = SimulatePinnedPair(m, {}, 6.0, 1e-2);
     ASSERT_TRUE(std::isfinite(r1.release_time));
     const double d1 = EnergyDefect(r1), d2 = EnergyDefect(r2);
     EXPECT_LT(d2, 1e-9);
     // Ratio 16 in theory; > 8 leaves room for the partial step at the release.
-    if (d2 > 1e-14) EXPECT_GT(d1 / d2, 8.0) << d1 << " " << d2;
+    if (d2 > 1e-14) {
+      EXPECT_GT(d1 / d2, 8.0) << d1 << " " << d2;
+    }
+    std::printf("hinge (%s core): energy defect %.2e (h = 2e-2 s), %.2e (h = 1e-2 s)\n",
+                att == CoreAttitude::kFree ? "free" : "held", d1, d2);
   }
 }
 
 TEST(PinnedPairReference, MomentumChangesOnlyByTheThrustImpulse) {
   for (CoreAttitude att : {CoreAttitude::kFree, CoreAttitude::kHeld}) {
     const PinnedPairModel m = StagingHinge(att);
-    const PairRun run = SimulatePinnedPair(m, {}, 4.0, 1e-2);
+    const PairRun run = SimulatePinnedPair(m, {}, 6.0, 1e-2);
+    ASSERT_TRUE(std::isfinite(run.release_time));
     const PairSample& s0 = run.samples.front();
+    // Scales: the largest impulse and angular momentum of the run (both start at zero).
+    double pscale = 0.0, hscale = 0.0;
     for (const PairSample& s : run.samples) {
-      const double pscale = s.thrust_impulse.norm() + 1.0;
-      // Linear momentum is linear in the velocities but not in the angles, so RK4 keeps
-      // it only to its truncation error: ~1e-12 relative at h = 1e-2 s here.
-      EXPECT_LT((s.momentum - s0.momentum - s.thrust_impulse).norm() / pscale, 1e-10);
-      const double hscale = std::abs(s.external_angular_impulse) + 1.0;
-      EXPECT_LT(std::abs(s.angular_momentum - s0.angular_momentum - s.external_angular_impulse) /
-                    hscale, 1e-10);
+      pscale = std::max(pscale, s.thrust_impulse.norm());
+      hscale = std::max({hscale, std::abs(s.angular_momentum), std::abs(s.external_angular_impulse)});
     }
+    double pworst = 0.0, hworst = 0.0;
+    for (const PairSample& s : run.samples) {
+      pworst = std::max(pworst, (s.momentum - s0.momentum - s.thrust_impulse).norm() / pscale);
+      hworst = std::max(hworst, std::abs(s.angular_momentum - s0.angular_momentum -
+                                         s.external_angular_impulse) / hscale);
+    }
+    // Momenta are linear in the velocities but not in the angles, so RK4 keeps the balances
+    // only to its truncation error, measured to fall 16× per halving of h (≈ 1e-11 here).
+    EXPECT_LT(pworst, 1e-10);
+    EXPECT_LT(hworst, 1e-10);
+    std::printf("hinge (%s core): momentum defect %.2e, angular momentum defect %.2e\n",
+                att == CoreAttitude::kFree ? "free" : "held", pworst, hworst);
   }
 }
 
@@ -193,7 +212,7 @@ TEST(PinnedPairReference, FreeCoreTendsToHeldCoreAsCoreInertiaGrows) {
 
 TEST(PinnedPairReference, ReleaseIsLocatedAndAuxiliaryIsBallisticAfterwards) {
   const PinnedPairModel m = StagingHinge(CoreAttitude::kFree);
-  const PairRun run = SimulatePinnedPair(m, {}, 4.0, 1e-2);
+  const PairRun run = SimulatePinnedPair(m, {}, 6.0, 1e-2);
   ASSERT_TRUE(std::isfinite(run.release_time));
   const PairSample* rel = nullptr;
   for (const PairSample& s : run.samples)
@@ -206,9 +225,15 @@ TEST(PinnedPairReference, ReleaseIsLocatedAndAuxiliaryIsBallisticAfterwards) {
   // After release the auxiliary keeps its velocity and rate (integrated: exact to rounding).
   EXPECT_LT((last.v_a - rel->v_a).norm(), 1e-12 * rel->v_a.norm());
   EXPECT_NEAR(last.w_a, rel->w_a, 1e-15);
-  // The core: Δv = F e Δt / Mc with φc constant after release.
-  const Vector2 e(std::cos(rel->phi_c), -std::sin(rel->phi_c));
-  const Vector2 dv = m.thrust / m.core.mass * (last.t - rel->t) * e;
+  // The core keeps its pitch rate w and thrusts along e(φ) = (cos φ, −sin φ):
+  // Δv = F/(Mc w) (sin φ − sin φ0, cos φ − cos φ0). RK4 at h = 1e-2 s, w ~ 0.1 rad/s:
+  // (wh)⁴ ~ 1e-12 relative; 1e-9 leaves margin for the cancellation in the differences.
+  EXPECT_NEAR(last.w_c, rel->w_c, 1e-15);
+  ASSERT_GT(std::abs(rel->w_c), 1e-3);
+  EXPECT_NEAR(last.phi_c, rel->phi_c + rel->w_c * (last.t - rel->t), 1e-12);
+  const double k = m.thrust / (m.core.mass * rel->w_c);
+  const Vector2 dv(k * (std::sin(last.phi_c) - std::sin(rel->phi_c)),
+                   k * (std::cos(last.phi_c) - std::cos(rel->phi_c)));
   EXPECT_LT((last.v_c - rel->v_c - dv).norm(), 1e-9 * dv.norm());
   std::printf("simple hinge, free core: release at t = %.6f s, theta_dot = %.4f deg/s\n",
               run.release_time, rel->theta_dot / kDeg);
@@ -264,14 +289,16 @@ TEST(PinnedPairReference, ActuatedLinkageWorkBalanceIncludesTheActuator) {
     EXPECT_GT(act, 0.0);
     const double d1 = EnergyDefect(r1), d2 = EnergyDefect(r2);
     EXPECT_LT(d2, 1e-9);
-    if (d2 > 1e-14) EXPECT_GT(d1 / d2, 8.0) << d1 << " " << d2;
+    if (d2 > 1e-14) {
+      EXPECT_GT(d1 / d2, 8.0) << d1 << " " << d2;
+    }
     // The actuator's own share is resolved as well: dropping it breaks the balance.
     const PairSample& end = r2.samples.back();
     const double ke = end.kinetic_energy - r2.samples.front().kinetic_energy;
     EXPECT_GT(std::abs(ke - end.thrust_work), 1e3 * d2 * std::abs(end.thrust_work));
     std::printf("linkage (%s core): release t = %.4f s, L1 = %.4f m, actuator work %.4g J\n",
-                att == CoreAttitude::kFree ? "free" : "held", r2.release_time, end.l1,
-                end.actuator_work);
+                att == CoreAttitude::kFree ? "free" : "held", r2.release_time,
+                AttachmentAt(m, r2.release_time).l1, end.actuator_work);
   }
 }
 

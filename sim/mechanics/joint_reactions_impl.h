@@ -1,0 +1,615 @@
+// Definitions of the joint solver (joint_reactions.h); included by one .cc per scalar type.
+#pragma once
+
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Dense>
+
+#include "sim/core/rotation.h"
+#include "sim/mechanics/joint_reactions.h"
+#include "sim/mechanics/linkage_geometry.h"
+
+namespace sepsim::sim {
+
+// ---------------------------------------------------------------------------------------
+// Model setup.
+
+template <typename T>
+void LengthProfile<T>::Finalize() {
+  const std::size_t n = knot_times.size();
+  if (knot_accel.size() != n)
+    throw std::invalid_argument("L1DD profile: " + std::to_string(n) + " knot times but " +
+                                std::to_string(knot_accel.size()) + " values");
+  if (n > 0 && knot_times[0] != 0.0)
+    throw std::invalid_argument("L1DD profile: the first knot time must be 0 (the start)");
+  for (std::size_t k = 1; k < n; ++k)
+    if (!(knot_times[k] > knot_times[k - 1]))
+      throw std::invalid_argument("L1DD profile: knot times must increase");
+  knot_l.assign(n, T(0.0));
+  knot_ld.assign(n, T(0.0));
+  if (n == 0) return;
+  knot_l[0] = l0;
+  knot_ld[0] = ld0;
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    const double h = knot_times[k + 1] - knot_times[k];
+    const T s = (knot_accel[k + 1] - knot_accel[k]) / h;
+    knot_ld[k + 1] = knot_ld[k] + knot_accel[k] * h + s * (h * h / 2.0);
+    knot_l[k + 1] = knot_l[k] + knot_ld[k] * h + knot_accel[k] * (h * h / 2.0) + s * (h * h * h / 6.0);
+  }
+}
+
+template <typename T>
+void LengthProfile<T>::Evaluate(const T& t, T* l, T* ld, T* ldd) const {
+  const T tau = t - T(t0);
+  const std::size_t n = knot_times.size();
+  if (n == 0) {
+    *ldd = T(0.0);
+    *ld = ld0;
+    *l = l0 + ld0 * tau;
+    return;
+  }
+  // Segment by value (a Jet run takes the same segment as the double run).
+  const double v = ValueOf(tau);
+  std::size_t k = 0;
+  while (k + 1 < n && v >= knot_times[k + 1]) ++k;
+  T s(0.0);
+  if (k + 1 < n) s = (knot_accel[k + 1] - knot_accel[k]) / (knot_times[k + 1] - knot_times[k]);
+  const T dt = tau - T(knot_times[k]);
+  *ldd = knot_accel[k] + s * dt;
+  *ld = knot_ld[k] + knot_accel[k] * dt + s * (dt * dt * 0.5);
+  *l = knot_l[k] + knot_ld[k] * dt + knot_accel[k] * (dt * dt * 0.5) + s * (dt * dt * dt / 6.0);
+}
+
+template <typename T>
+int MechanismModel<T>::FindJoint(const std::string& joint_name) const {
+  for (std::size_t i = 0; i < joints.size(); ++i)
+    if (joints[i].name == joint_name) return static_cast<int>(i);
+  return -1;
+}
+
+template <typename T>
+void MechanismModel<T>::Finalize() {
+  max_rows = 0;
+  events.clear();
+  has_load_conditions = false;
+  using Kind = typename JointCondition<T>::Kind;
+  for (int j = 0; j < static_cast<int>(joints.size()); ++j) {
+    JointModel<T>& jm = joints[j];
+    if (jm.phases.empty()) throw std::invalid_argument("joint '" + jm.name + "' has no phases");
+    if (jm.parent < 0 || jm.child < 0 || jm.parent == jm.child)
+      throw std::invalid_argument("joint '" + jm.name + "' needs two different bodies");
+    jm.max_rows = 0;
+    for (int p = 0; p < static_cast<int>(jm.phases.size()); ++p) {
+      const JointPhase<T>& ph = jm.phases[p];
+      jm.max_rows = std::max(jm.max_rows, RowCount(ph.type));
+      if (p + 1 < static_cast<int>(jm.phases.size()) && ph.until.empty())
+        throw std::invalid_argument("joint '" + jm.name + "': phase " + std::to_string(p) +
+                                    " has no condition, so the phases after it never start");
+      // A switch to more rows would need an impulse to make the velocities consistent.
+      if (p > 0 && RowCount(ph.type) > RowCount(jm.phases[p - 1].type))
+        throw std::invalid_argument("joint '" + jm.name + "': phase " + std::to_string(p) + " (" +
+                                    JointTypeName(ph.type) + ") constrains more than phase " +
+                                    std::to_string(p - 1) + " (" +
+                                    JointTypeName(jm.phases[p - 1].type) +
+                                    "); joints may only loosen (that needs no impulse)");
+      if (p + 1 == static_cast<int>(jm.phases.size()) && !ph.until.empty())
+        throw std::invalid_argument("joint '" + jm.name + "': the last phase has conditions but "
+                                    "no phase follows it (add a phase, e.g. free)");
+      for (int c = 0; c < static_cast<int>(ph.until.size()); ++c) {
+        const JointCondition<T>& cond = ph.until[c];
+        if (cond.kind == Kind::kOnEvent) continue;
+        if (cond.kind == Kind::kLoad) has_load_conditions = true;
+        static const char* kNames[] = {"angle", "time", "load", "link_length", "event"};
+        JointEventRef ref;
+        ref.joint = j;
+        ref.phase = p;
+        ref.condition = c;
+        ref.name = jm.name + ".phase" + std::to_string(p) + "." + kNames[static_cast<int>(cond.kind)];
+        events.push_back(ref);
+      }
+    }
+    jm.l1.Finalize();
+    max_rows += jm.max_rows;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// Rows.
+
+namespace mech_detail {
+
+template <typename T>
+using Kin = MechanismBodyKinematics<T>;
+
+template <typename T>
+void BodyKinematicsFromState(const VectorX<T>& x, int o, Kin<T>* k) {
+  k->R_WB = RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6)));
+  k->p_W = x.template segment<3>(o);
+  k->v_W = x.template segment<3>(o + 3);
+  k->w_W = k->R_WB * Vector3<T>(x.template segment<3>(o + 10));
+}
+
+/// A parent point P and a child point Q and their relative motion (header of
+/// joint_reactions.h).
+template <typename T>
+struct PointPair {
+  Vector3<T> rP, rQ, rAQ, d, dd, kappa;
+};
+
+template <typename T>
+PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
+                           const Vector3<T>& p_BoQ_B) {
+  PointPair<T> pp;
+  pp.rP = A.R_WB * p_AoP_A;
+  pp.rQ = B.R_WB * p_BoQ_B;
+  pp.d = B.p_W + pp.rQ - A.p_W - pp.rP;
+  pp.dd = B.v_W + B.w_W.cross(pp.rQ) - A.v_W - A.w_W.cross(pp.rP);
+  pp.kappa = B.w_W.cross(B.w_W.cross(pp.rQ)) - A.w_W.cross(A.w_W.cross(pp.rP));
+  pp.rAQ = pp.d + pp.rP;
+  return pp;
+}
+
+template <typename T>
+struct Stabilisation {
+  double alpha, beta;
+  T Gamma(const T& bias, const T& c, const T& cdot) const {
+    return -bias - (2.0 * alpha) * cdot - (beta * beta) * c;
+  }
+};
+
+template <typename T>
+void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const Vector3<T>& u,
+          const Stabilisation<T>& st, ConstraintRow<T>* r) {
+  r->kind = ConstraintRow<T>::Kind::kTranslation;
+  r->G[0].template head<3>() = -u;
+  r->G[0].template tail<3>() = A.R_WB.transpose() * Vector3<T>(-pp.rAQ.cross(u));
+  r->G[1].template head<3>() = u;
+  r->G[1].template tail<3>() = B.R_WB.transpose() * Vector3<T>(pp.rQ.cross(u));
+  const Vector3<T> wu = A.w_W.cross(u);
+  r->c = u.dot(pp.d);
+  r->cdot = u.dot(pp.dd) + wu.dot(pp.d);
+  const T bias = u.dot(pp.kappa) + T(2.0) * wu.dot(pp.dd) + A.w_W.cross(wu).dot(pp.d);
+  r->gamma = st.Gamma(bias, r->c, r->cdot);
+}
+
+template <typename T>
+void ORow(const Kin<T>& A, const Kin<T>& B, const Vector3<T>& u, const Vector3<T>& w,
+          const Stabilisation<T>& st, ConstraintRow<T>* r) {
+  r->kind = ConstraintRow<T>::Kind::kRotation;
+  const Vector3<T> uw = u.cross(w);
+  r->G[0].template head<3>().setZero();
+  r->G[0].template tail<3>() = A.R_WB.transpose() * uw;
+  r->G[1].template head<3>().setZero();
+  r->G[1].template tail<3>() = -(B.R_WB.transpose() * uw);
+  const Vector3<T> dw = A.w_W - B.w_W;
+  r->c = u.dot(w);
+  r->cdot = uw.dot(dw);
+  const Vector3<T> duw = A.w_W.cross(u).cross(w) + u.cross(B.w_W.cross(w));
+  r->gamma = st.Gamma(T(duw.dot(dw)), r->c, r->cdot);
+}
+
+template <typename T>
+void DRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const T& l, const T& ld,
+          const T& ldd, const Stabilisation<T>& st, ConstraintRow<T>* r) {
+  r->kind = ConstraintRow<T>::Kind::kLink;
+  const T len = SafeNorm(pp.d);
+  const Vector3<T> n = pp.d / len;
+  r->G[0].template head<3>() = -n;
+  r->G[0].template tail<3>() = A.R_WB.transpose() * Vector3<T>(-pp.rP.cross(n));
+  r->G[1].template head<3>() = n;
+  r->G[1].template tail<3>() = B.R_WB.transpose() * Vector3<T>(pp.rQ.cross(n));
+  const T nd = n.dot(pp.dd);
+  r->c = len - l;
+  r->cdot = nd - ld;
+  const T bias = n.dot(pp.kappa) + (pp.dd.squaredNorm() - nd * nd) / len - ldd;
+  r->gamma = st.Gamma(bias, r->c, r->cdot);
+}
+
+/// Upper-link points of a linkage: P2 on the parent, Q2 on the child (body axes).
+template <typename T>
+void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_CoQ2_C) {
+  *p_PoP2_P = jm.p_PoJp_P + jm.R_PJp.col(0) * jm.lc;
+  *p_CoQ2_C = jm.p_CoJc_C + jm.R_CJc.col(0) * jm.la;
+}
+
+/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)).
+template <typename T>
+void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
+               const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+  const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
+  const Matrix3<T> R_WJc = B.R_WB * jm.R_CJc;
+  const Vector3<T> xp = R_WJp.col(0), yp = R_WJp.col(1), zp = R_WJp.col(2);
+  const Vector3<T> xc = R_WJc.col(0), yc = R_WJc.col(1), zc = R_WJc.col(2);
+  const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
+  switch (type) {
+    case JointType::kFree:
+      return;
+    case JointType::kFixed:
+      PRow(A, B, pp, xp, st, &rows[0]);
+      PRow(A, B, pp, yp, st, &rows[1]);
+      PRow(A, B, pp, zp, st, &rows[2]);
+      ORow(A, B, xp, yc, st, &rows[3]);
+      ORow(A, B, zp, yc, st, &rows[4]);
+      ORow(A, B, xp, zc, st, &rows[5]);
+      return;
+    case JointType::kRevolute:
+      PRow(A, B, pp, xp, st, &rows[0]);
+      PRow(A, B, pp, yp, st, &rows[1]);
+      PRow(A, B, pp, zp, st, &rows[2]);
+      ORow(A, B, xp, yc, st, &rows[3]);
+      ORow(A, B, zp, yc, st, &rows[4]);
+      return;
+    case JointType::kSpherical:
+      PRow(A, B, pp, xp, st, &rows[0]);
+      PRow(A, B, pp, yp, st, &rows[1]);
+      PRow(A, B, pp, zp, st, &rows[2]);
+      return;
+    case JointType::kPrismatic:
+      PRow(A, B, pp, yp, st, &rows[0]);
+      PRow(A, B, pp, zp, st, &rows[1]);
+      ORow(A, B, xp, yc, st, &rows[2]);
+      ORow(A, B, zp, yc, st, &rows[3]);
+      ORow(A, B, xp, zc, st, &rows[4]);
+      return;
+    case JointType::kPlanar:
+      PRow(A, B, pp, yp, st, &rows[0]);
+      ORow(A, B, xp, yc, st, &rows[1]);
+      ORow(A, B, zp, yc, st, &rows[2]);
+      return;
+    case JointType::kDistance: {
+      T l, ld, ldd;
+      jm.l1.Evaluate(t, &l, &ld, &ldd);
+      DRow(A, B, pp, l, ld, ldd, st, &rows[0]);
+      return;
+    }
+    case JointType::kLinkage: {
+      PRow(A, B, pp, yp, st, &rows[0]);
+      ORow(A, B, xp, yc, st, &rows[1]);
+      ORow(A, B, zp, yc, st, &rows[2]);
+      T l, ld, ldd;
+      jm.l1.Evaluate(t, &l, &ld, &ldd);
+      DRow(A, B, pp, l, ld, ldd, st, &rows[3]);
+      Vector3<T> p2, q2;
+      LinkagePoints(jm, &p2, &q2);
+      const PointPair<T> pp2 = MakePointPair(A, p2, B, q2);
+      DRow(A, B, pp2, jm.l2, T(0.0), T(0.0), st, &rows[4]);
+      return;
+    }
+  }
+}
+
+/// θ, θ̇, L1, L̇1 of a joint from the bodies' kinematics.
+template <typename T>
+void JointKinematics(const JointModel<T>& jm, const Kin<T>& A, const Kin<T>& B,
+                     JointState<T>* js) {
+  using std::atan2;
+  const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
+  const Matrix3<T> R_JpJc = R_WJp.transpose() * (B.R_WB * jm.R_CJc);
+  // RotY(θ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]]: both sine and both cosine entries, so
+  // small out-of-plane errors do not bias θ.
+  js->theta = atan2(R_JpJc(0, 2) - R_JpJc(2, 0), R_JpJc(0, 0) + R_JpJc(2, 2));
+  js->theta_dot = R_WJp.col(1).dot(B.w_W - A.w_W);
+  const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
+  js->l1 = SafeNorm(pp.d);
+  js->l1_dot = ValueOf(js->l1) > 0.0 ? T(pp.d.dot(pp.dd) / js->l1) : T(0.0);
+}
+
+}  // namespace mech_detail
+
+// ---------------------------------------------------------------------------------------
+// The solver.
+
+template <typename T>
+void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& x,
+                           Data<T>* data) {
+  MechanismData<T>& md = data->mechanism;
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
+    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+  for (int j = 0; j < static_cast<int>(model.mechanism.joints.size()); ++j) {
+    const JointModel<T>& jm = model.mechanism.joints[j];
+    mech_detail::JointKinematics(jm, md.bodies[jm.parent], md.bodies[jm.child], &md.joints[j]);
+  }
+}
+
+template <typename T>
+RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
+                              Data<T>* data) {
+  const MechanismModel<T>& mech = model.mechanism;
+  MechanismData<T>& md = data->mechanism;
+  UpdateJointKinematics(model, t, x, data);
+  const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
+
+  // 1. Rows of the joints in their current phases.
+  int n = 0;
+  for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
+    const JointModel<T>& jm = mech.joints[j];
+    JointState<T>& js = md.joints[j];
+    js.row_begin = n;
+    js.row_count = RowCount(js.type);
+    mech_detail::JointRows(jm, js.type, md.bodies[jm.parent], md.bodies[jm.child], t, st,
+                           &md.rows[n]);
+    for (int r = n; r < n + js.row_count; ++r) {
+      md.rows[r].body[0] = jm.parent;
+      md.rows[r].body[1] = jm.child;
+    }
+    n += js.row_count;
+  }
+  md.num_rows = n;
+
+  // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
+  for (int r = 0; r < n; ++r) {
+    ConstraintRow<T>& row = md.rows[r];
+    T ga(0.0);
+    for (int s = 0; s < 2; ++s) {
+      const BodyModel<T>& body = model.bodies[row.body[s]];
+      const BodyData<T>& bd = data->bodies[row.body[s]];
+      row.MinvGt[s].template head<3>() = row.G[s].template head<3>() / body.mass;
+      row.MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row.G[s].template tail<3>());
+      ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
+    }
+    md.rhs[r] = row.gamma - ga;
+  }
+
+  // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle): rows couple through shared bodies.
+  for (int i = 0; i < n; ++i) {
+    const ConstraintRow<T>& ri = md.rows[i];
+    for (int k = 0; k <= i; ++k) {
+      const ConstraintRow<T>& rk = md.rows[k];
+      T s(0.0);
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b)
+          if (ri.body[a] == rk.body[b]) s += ri.G[a].dot(rk.MinvGt[b]);
+      md.S(i, k) = s;
+    }
+    md.work[i] = md.S(i, i);
+  }
+
+  // 4. LDLᵀ in place (S is symmetric positive definite for independent rows). A pivot
+  //    below 1e-10 of its diagonal means the row is (numerically) a combination of
+  //    earlier rows: rounding alone leaves pivots ~1e-16 relative, and a genuine
+  //    mechanism near a dead point reaches 1e-10 only within ~1e-5 rad of it.
+  for (int j = 0; j < n; ++j) {
+    T d = md.S(j, j);
+    for (int k = 0; k < j; ++k) d -= md.S(j, k) * md.S(j, k) * md.S(k, k);
+    if (!(ValueOf(d) > 1e-10 * ValueOf(md.work[j]))) {
+      int joint = 0;
+      while (joint + 1 < static_cast<int>(mech.joints.size()) &&
+             md.joints[joint + 1].row_begin <= j)
+        ++joint;
+      return RhsStatus{false, "joint '" + mech.joints[joint].name + "' (" +
+                                  JointTypeName(md.joints[joint].type) + ", row " +
+                                  std::to_string(j - md.joints[joint].row_begin) +
+                                  "): constraint rows are dependent (redundant joints between "
+                                  "the same bodies, or a linkage at a dead point) at t = " +
+                                  std::to_string(ValueOf(t)) + " s"};
+    }
+    md.S(j, j) = d;
+    for (int i = j + 1; i < n; ++i) {
+      T s = md.S(i, j);
+      for (int k = 0; k < j; ++k) s -= md.S(i, k) * md.S(j, k) * md.S(k, k);
+      md.S(i, j) = s / d;
+    }
+  }
+  for (int i = 0; i < n; ++i) {  // L y = rhs
+    T s = md.rhs[i];
+    for (int k = 0; k < i; ++k) s -= md.S(i, k) * md.lambda[k];
+    md.lambda[i] = s;
+  }
+  for (int i = 0; i < n; ++i) md.lambda[i] /= md.S(i, i);
+  for (int i = n - 1; i >= 0; --i) {  // Lᵀ λ = y
+    T s = md.lambda[i];
+    for (int k = i + 1; k < n; ++k) s -= md.S(k, i) * md.lambda[k];
+    md.lambda[i] = s;
+  }
+
+  // 5. a += M⁻¹ Gᵀ λ.
+  for (int r = 0; r < n; ++r) {
+    const ConstraintRow<T>& row = md.rows[r];
+    for (int s = 0; s < 2; ++s) {
+      BodyData<T>& bd = data->bodies[row.body[s]];
+      bd.a_W += row.MinvGt[s].template head<3>() * md.lambda[r];
+      bd.alpha_B += row.MinvGt[s].template tail<3>() * md.lambda[r];
+    }
+  }
+
+  // 6. Per-joint reactions, link loads and drift.
+  for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
+    const JointModel<T>& jm = mech.joints[j];
+    JointState<T>& js = md.joints[j];
+    const mech_detail::Kin<T>& A = md.bodies[jm.parent];
+    const mech_detail::Kin<T>& B = md.bodies[jm.child];
+    Vector3<T> F_W = Vector3<T>::Zero(), M_B = Vector3<T>::Zero();
+    T e_pos(0.0), e_ang(0.0);
+    for (int r = js.row_begin; r < js.row_begin + js.row_count; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      F_W += row.G[1].template head<3>() * md.lambda[r];
+      M_B += row.G[1].template tail<3>() * md.lambda[r];
+      if (row.kind == ConstraintRow<T>::Kind::kRotation)
+        e_ang += row.c * row.c;
+      else
+        e_pos += row.c * row.c;
+    }
+    const Vector3<T> r_Jc_W = B.R_WB * jm.p_CoJc_C;
+    js.F_W = F_W;
+    js.M_W = B.R_WB * M_B - r_Jc_W.cross(F_W);
+    js.F_P = A.R_WB.transpose() * js.F_W;
+    js.M_P = A.R_WB.transpose() * js.M_W;
+    js.F_C = B.R_WB.transpose() * js.F_W;
+    js.M_C = B.R_WB.transpose() * js.M_W;
+    js.F_Jp = jm.R_PJp.transpose() * js.F_P;
+    js.M_Jp = jm.R_PJp.transpose() * js.M_P;
+    const bool links = js.type == JointType::kLinkage || js.type == JointType::kDistance;
+    const int r1 = js.row_begin + (js.type == JointType::kLinkage ? 3 : 0);
+    js.t1 = links ? md.lambda[r1] : T(0.0);
+    js.t2 = js.type == JointType::kLinkage ? md.lambda[r1 + 1] : T(0.0);
+    js.drift_position = SafeSqrt(e_pos);
+    js.drift_angle = SafeSqrt(e_ang);
+  }
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+    const BodyData<T>& bd = data->bodies[b];
+    for (int i = 0; i < 3; ++i)
+      if (!IsFiniteScalar(bd.a_W[i]) || !IsFiniteScalar(bd.alpha_B[i]))
+        return RhsStatus{false, "non-finite acceleration of body '" + model.bodies[b].name +
+                                    "' after the joint reactions at t = " +
+                                    std::to_string(ValueOf(t)) + " s"};
+  }
+  return RhsStatus{};
+}
+
+template <typename T>
+T JointLoadComponent(const JointState<T>& s, JointLoad load) {
+  switch (load) {
+    case JointLoad::kForceX: return s.F_Jp[0];
+    case JointLoad::kForceY: return s.F_Jp[1];
+    case JointLoad::kForceZ: return s.F_Jp[2];
+    case JointLoad::kMomentX: return s.M_Jp[0];
+    case JointLoad::kMomentY: return s.M_Jp[1];
+    case JointLoad::kMomentZ: return s.M_Jp[2];
+    case JointLoad::kT1: return s.t1;
+    case JointLoad::kT2: return s.t2;
+  }
+  return T(0.0);
+}
+
+template <typename T>
+void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>& x,
+                             Data<T>* data) {
+  using Kind = typename JointCondition<T>::Kind;
+  const MechanismModel<T>& mech = model.mechanism;
+  MechanismData<T>& md = data->mechanism;
+  if (mech.events.empty()) return;
+  if (!mech.has_load_conditions) UpdateJointKinematics(model, t, x, data);
+  for (int e = 0; e < static_cast<int>(mech.events.size()); ++e) {
+    const JointEventRef& ref = mech.events[e];
+    const JointState<T>& js = md.joints[ref.joint];
+    if (js.phase != ref.phase) {
+      md.event_values[e] = T(-1.0);  // not armed: constant, never crosses
+      continue;
+    }
+    const JointCondition<T>& c = mech.joints[ref.joint].phases[ref.phase].until[ref.condition];
+    switch (c.kind) {
+      case Kind::kAngle: md.event_values[e] = js.theta - c.threshold; break;
+      case Kind::kTime: md.event_values[e] = t - c.threshold; break;
+      case Kind::kLinkLength: md.event_values[e] = js.l1 - c.threshold; break;
+      case Kind::kLoad: md.event_values[e] = -c.sign * JointLoadComponent(js, c.load); break;
+      case Kind::kOnEvent: md.event_values[e] = T(-1.0); break;
+    }
+  }
+}
+
+template <typename T>
+bool AdvanceJointPhase(const MechanismModel<T>& mech, int j, MechanismData<T>* md,
+                       std::vector<std::string>* emitted) {
+  JointState<T>& js = md->joints[j];
+  const JointModel<T>& jm = mech.joints[j];
+  if (js.phase + 1 >= static_cast<int>(jm.phases.size())) return false;
+  ++js.phase;
+  js.type = jm.phases[js.phase].type;
+  if (emitted) {
+    emitted->push_back(jm.name + ".phase" + std::to_string(js.phase));
+    if (js.type == JointType::kFree) emitted->push_back(jm.name + ".released");
+  }
+  return true;
+}
+
+template <typename T>
+std::string AssembleJointChild(const Model<T>& model, int j, const T& theta0,
+                               const T& theta_dot0, VectorX<T>* x) {
+  const JointModel<T>& jm = model.mechanism.joints[j];
+  const int oa = model.BodyOffset(jm.parent), ob = model.BodyOffset(jm.child);
+  mech_detail::Kin<T> A;
+  mech_detail::BodyKinematicsFromState(*x, oa, &A);
+  const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
+  const Matrix3<T> R_WJc = R_WJp * RotY(theta0);
+  const Matrix3<T> R_WB = R_WJc * jm.R_CJc.transpose();
+  const Vector3<T> p_Jp_W = A.p_W + A.R_WB * jm.p_PoJp_P;
+  const JointType type = jm.phases[0].type;
+  Vector3<T> p_Jc_W = p_Jp_W;
+  T l, ld, ldd;
+  jm.l1.Evaluate(model.start_time, &l, &ld, &ldd);
+  if (type == JointType::kLinkage) {
+    mechanics::LinkageGeometry<T> g{jm.l2, jm.la, jm.lc, jm.p_CoJc_C[0], jm.p_CoJc_C[2]};
+    const mechanics::LinkageSolution<T> s = mechanics::SolveLinkage(theta0, l, g);
+    if (s.status != mechanics::LinkageStatus::kOk) {
+      mechanics::LinkageGeometry<double> gd{ValueOf(jm.l2), ValueOf(jm.la), ValueOf(jm.lc),
+                                            ValueOf(jm.p_CoJc_C[0]), ValueOf(jm.p_CoJc_C[2])};
+      return "joint '" + jm.name + "': " +
+             mechanics::DescribeLinkageStatus(s.status, ValueOf(theta0), ValueOf(l), gd);
+    }
+    p_Jc_W = p_Jp_W + R_WJp * s.p_P1Q1_K;
+  } else if (type == JointType::kDistance) {
+    // Q1 straight outboard of P1 (−z_Jp) at L1: the only placement a single link defines.
+    p_Jc_W = p_Jp_W - R_WJp.col(2) * l;
+  }
+  const Vector3<T> p_B = p_Jc_W - R_WB * jm.p_CoJc_C;
+  x->template segment<3>(ob) = p_B;
+  x->template segment<4>(ob + 6) = QuaternionFromRotation(R_WB);
+
+  // Velocities: the child moves with the parent, turning at θ̇0 about y_Jp relative to it
+  // (exact for the point joints, whose joint points coincide and do not slide).
+  const Vector3<T> w_B_W = A.w_W + R_WJp.col(1) * theta_dot0;
+  const Vector3<T> v_Jc = A.v_W + A.w_W.cross(Vector3<T>(p_Jc_W - A.p_W));
+  Vector3<T> v_B = v_Jc + w_B_W.cross(Vector3<T>(p_B - p_Jc_W));
+  Vector3<T> w_B_B = R_WB.transpose() * w_B_W;
+  if (type == JointType::kDistance) v_B += R_WJp.col(2) * (-ld);
+  x->template segment<3>(ob + 3) = v_B;
+  x->template segment<3>(ob + 10) = w_B_B;
+  if (type != JointType::kLinkage) return "";
+
+  // Linkage: the rows at velocity level, ċ = G ν = 0 for the child's 6 velocities, plus
+  // y_Jp·(ω_B − ω_A) = θ̇0 — a 6 × 6 system (regular away from dead points).
+  mech_detail::Kin<T> B;
+  mech_detail::BodyKinematicsFromState(*x, ob, &B);
+  const mech_detail::Stabilisation<T> st{0.0, 0.0};
+  ConstraintRow<T> rows[5];
+  Eigen::Matrix<T, 6, 6> K = Eigen::Matrix<T, 6, 6>::Zero();
+  Vector6<T> rhs = Vector6<T>::Zero();
+  for (int it = 0; it < 2; ++it) {  // ċ is affine in ν_B: one Newton step is exact
+    mech_detail::JointRows(jm, type, A, B, model.start_time, st, rows);
+    for (int r = 0; r < 5; ++r) {
+      K.row(r) = rows[r].G[1].transpose();
+      rhs[r] = -rows[r].cdot;
+    }
+    K.row(5).template head<3>().setZero();
+    K.row(5).template tail<3>() = (B.R_WB.transpose() * R_WJp.col(1)).transpose();
+    rhs[5] = theta_dot0 - R_WJp.col(1).dot(B.w_W - A.w_W);
+    const Eigen::FullPivLU<Eigen::Matrix<T, 6, 6>> lu(K);
+    if (!lu.isInvertible())
+      return "joint '" + jm.name + "': the linkage velocities are not determined (dead point)";
+    const Vector6<T> dnu = lu.solve(rhs);
+    Vector3<T> v = x->template segment<3>(ob + 3), w = x->template segment<3>(ob + 10);
+    v += dnu.template head<3>();
+    w += dnu.template tail<3>();
+    x->template segment<3>(ob + 3) = v;
+    x->template segment<3>(ob + 10) = w;
+    mech_detail::BodyKinematicsFromState(*x, ob, &B);
+  }
+  return "";
+}
+
+template <typename T>
+void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
+                       Vector3<T>* euler_IJ) {
+  const Matrix3<T> R_i = RotationFromQuaternion(Vector4<T>(x.template segment<4>(oi + 6)));
+  const Matrix3<T> R_j = RotationFromQuaternion(Vector4<T>(x.template segment<4>(oj + 6)));
+  *p_IJ_I = R_i.transpose() * Vector3<T>(x.template segment<3>(oj) - x.template segment<3>(oi));
+  *euler_IJ = Euler321FromRotation(Matrix3<T>(R_i.transpose() * R_j));
+}
+
+#define SEPSIM_DEFINE_JOINT_REACTIONS(T)                                                      \
+  template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&,         \
+                                         Data<T>*);                                            \
+  template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&, Data<T>*); \
+  template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,         \
+                                        Data<T>*);                                             \
+  template T JointLoadComponent(const JointState<T>&, JointLoad);                              \
+  template bool AdvanceJointPhase(const MechanismModel<T>&, int, MechanismData<T>*,           \
+                                  std::vector<std::string>*);                                  \
+  template std::string AssembleJointChild(const Model<T>&, int, const T&, const T&,           \
+                                          VectorX<T>*);                                        \
+  template void RelativePlacement(const VectorX<T>&, int, int, Vector3<T>*, Vector3<T>*);     \
+  template struct MechanismModel<T>;                                                           \
+  template struct LengthProfile<T>;
+
+}  // namespace sepsim::sim
