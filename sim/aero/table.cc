@@ -1,0 +1,241 @@
+#include "sim/aero/table.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include <glog/logging.h>
+
+namespace sepsim::sim {
+namespace {
+
+// Derivative at x of the Lagrange basis polynomial of node j over nodes xs[0..n).
+double LagrangeDerivative(const double* xs, int n, int j, double x) {
+  double sum = 0.0;
+  for (int k = 0; k < n; ++k) {
+    if (k == j) continue;
+    double prod = 1.0 / (xs[j] - xs[k]);
+    for (int m = 0; m < n; ++m) {
+      if (m == j || m == k) continue;
+      prod *= (x - xs[m]) / (xs[j] - xs[m]);
+    }
+    sum += prod;
+  }
+  return sum;
+}
+
+// Largest c in [0, n−2] with bp[c] ≤ v (value-based cell lookup; v at a breakpoint takes the
+// cell to its right, except at the last breakpoint).
+int FindCell(const std::vector<double>& bp, double v) {
+  const int n = static_cast<int>(bp.size());
+  int lo = 0, hi = n - 2;
+  if (v <= bp[0]) return 0;
+  if (v >= bp[n - 2]) return n - 2;
+  while (lo < hi) {  // invariant: bp[lo] ≤ v < bp[hi + 1]
+    const int mid = (lo + hi + 1) / 2;
+    if (bp[mid] <= v) lo = mid; else hi = mid - 1;
+  }
+  return lo;
+}
+
+}  // namespace
+
+std::string TableStatus::Message(const std::string& table_name,
+                                 const std::vector<TableAxis>& axes) const {
+  if (ok) return "";
+  std::ostringstream os;
+  os << "table '" << table_name << "': " << (axis >= 0 && axis < static_cast<int>(axes.size())
+                                                 ? "axis '" + axes[axis].name + "'"
+                                                 : std::string("axis"))
+     << " value " << value << " is outside [" << lo << ", " << hi << "]";
+  return os.str();
+}
+
+GriddedTable GriddedTable::Create(std::string name, std::vector<TableAxis> axes,
+                                  std::vector<double> values, Interpolation interpolation,
+                                  OutOfRange out_of_range) {
+  const auto fail = [&](const std::string& what) {
+    throw std::invalid_argument("table '" + name + "': " + what);
+  };
+  if (axes.empty()) fail("needs at least one axis");
+  if (static_cast<int>(axes.size()) > kMaxTableAxes)
+    fail("has " + std::to_string(axes.size()) + " axes; at most " +
+         std::to_string(kMaxTableAxes) + " are supported");
+  size_t total = 1;
+  for (const TableAxis& a : axes) {
+    if (a.breakpoints.empty()) fail("axis '" + a.name + "' has no breakpoints");
+    for (size_t i = 0; i < a.breakpoints.size(); ++i) {
+      if (!std::isfinite(a.breakpoints[i])) fail("axis '" + a.name + "' has a non-finite breakpoint");
+      if (i > 0 && !(a.breakpoints[i] > a.breakpoints[i - 1]))
+        fail("axis '" + a.name + "' breakpoints are not strictly increasing at index " +
+             std::to_string(i) + " (" + std::to_string(a.breakpoints[i - 1]) + ", " +
+             std::to_string(a.breakpoints[i]) + ")");
+    }
+    total *= a.breakpoints.size();
+  }
+  if (values.size() != total)
+    fail("has " + std::to_string(values.size()) + " values; the axes need " +
+         std::to_string(total));
+  GriddedTable t;
+  t.name_ = std::move(name);
+  t.axes_ = std::move(axes);
+  t.values_ = std::move(values);
+  t.interpolation_ = interpolation;
+  t.out_of_range_ = out_of_range;
+  t.warned_ = std::make_shared<std::atomic<bool>>(false);
+  const int d = static_cast<int>(t.axes_.size());
+  t.strides_.assign(d, 1);
+  for (int k = d - 2; k >= 0; --k)
+    t.strides_[k] = t.strides_[k + 1] * static_cast<int>(t.axes_[k + 1].breakpoints.size());
+  // Node slopes of the cubic option (see the header).
+  t.slopes_.resize(d);
+  for (int k = 0; k < d; ++k) {
+    const std::vector<double>& x = t.axes_[k].breakpoints;
+    const int n = static_cast<int>(x.size());
+    t.slopes_[k].resize(n);
+    for (int i = 0; i < n; ++i) {
+      SlopeStencil& s = t.slopes_[k][i];
+      if (n == 1) continue;
+      if (n <= 3) {
+        s.first = 0;
+        s.count = n;
+        for (int j = 0; j < n; ++j) s.w[j] = LagrangeDerivative(x.data(), n, j, x[i]);
+        continue;
+      }
+      const bool w1 = i - 2 >= 0 && i + 1 <= n - 1;
+      const bool w2 = i - 1 >= 0 && i + 2 <= n - 1;
+      if (w1 && w2) {
+        s.first = i - 2;
+        s.count = 5;
+        for (int j = 0; j < 4; ++j) {
+          s.w[j] += 0.5 * LagrangeDerivative(&x[i - 2], 4, j, x[i]);
+          s.w[j + 1] += 0.5 * LagrangeDerivative(&x[i - 1], 4, j, x[i]);
+        }
+      } else {
+        const int first = w1 ? i - 2 : w2 ? i - 1 : (i == 0 ? 0 : n - 4);
+        s.first = first;
+        s.count = 4;
+        for (int j = 0; j < 4; ++j) s.w[j] = LagrangeDerivative(&x[first], 4, j, x[i]);
+      }
+    }
+  }
+  return t;
+}
+
+template <typename T>
+TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
+  constexpr int kMaxNodes = 6;  // cubic: cell nodes plus the slope stencils (c−2 … c+3)
+  const int d = dimension();
+  std::array<int, kMaxTableAxes> first{}, count{};
+  std::array<std::array<T, kMaxNodes>, kMaxTableAxes> w;
+  TableStatus status;
+  for (int k = 0; k < d; ++k) {
+    const TableAxis& a = axes_[k];
+    const std::vector<double>& bp = a.breakpoints;
+    const int n = static_cast<int>(bp.size());
+    if (n == 1) {  // a single breakpoint: the value does not depend on this input
+      first[k] = 0;
+      count[k] = 1;
+      w[k][0] = T(1.0);
+      continue;
+    }
+    T xk = x[k];
+    const double v = ValueOf(xk);
+    const bool below = v < bp.front() && !a.extrapolate_below;
+    const bool above = v > bp.back() && !a.extrapolate_above;
+    if (below || above || !std::isfinite(v)) {
+      if (out_of_range_ == OutOfRange::kError || !std::isfinite(v)) {
+        status.ok = false;
+        status.axis = k;
+        status.value = v;
+        status.lo = bp.front();
+        status.hi = bp.back();
+        return status;
+      }
+      if (warned_ && !warned_->exchange(true))
+        LOG(WARNING) << "table '" << name_ << "': axis '" << a.name << "' value " << v
+                     << " is outside [" << bp.front() << ", " << bp.back()
+                     << "]; clamped (warned once per table)";
+      xk = T(below ? bp.front() : bp.back());
+    }
+    const int c = FindCell(bp, ValueOf(xk));
+    const double h = bp[c + 1] - bp[c];
+    const T t = (xk - T(bp[c])) / h;
+    if (interpolation_ == Interpolation::kLinear) {
+      first[k] = c;
+      count[k] = 2;
+      w[k][0] = T(1.0) - t;
+      w[k][1] = t;
+      continue;
+    }
+    // Cubic Hermite on the cell, as weights over the nodes the slopes reach.
+    const SlopeStencil& s0 = slopes_[k][c];
+    const SlopeStencil& s1 = slopes_[k][c + 1];
+    const int lo = std::min(c, s0.first);
+    const int hi = std::max(c + 1, s1.first + s1.count - 1);
+    first[k] = lo;
+    count[k] = hi - lo + 1;
+    const T t2 = t * t, t3 = t2 * t;
+    const T h00 = T(2.0) * t3 - T(3.0) * t2 + T(1.0);
+    const T h01 = T(3.0) * t2 - T(2.0) * t3;
+    const T h10 = (t3 - T(2.0) * t2 + t) * h;
+    const T h11 = (t3 - t2) * h;
+    for (int j = 0; j < count[k]; ++j) w[k][j] = T(0.0);
+    w[k][c - lo] += h00;
+    w[k][c + 1 - lo] += h01;
+    for (int j = 0; j < s0.count; ++j) w[k][s0.first + j - lo] += h10 * s0.w[j];
+    for (int j = 0; j < s1.count; ++j) w[k][s1.first + j - lo] += h11 * s1.w[j];
+  }
+  // Tensor-product sum over the node boxes (odometer over the axes).
+  std::array<int, kMaxTableAxes> idx{};
+  T sum(0.0);
+  while (true) {
+    int flat = 0;
+    T weight(1.0);
+    for (int k = 0; k < d; ++k) {
+      flat += (first[k] + idx[k]) * strides_[k];
+      weight *= w[k][idx[k]];
+    }
+    sum += weight * values_[flat];
+    int k = d - 1;
+    while (k >= 0 && ++idx[k] == count[k]) idx[k--] = 0;
+    if (k < 0) break;
+  }
+  *y = sum;
+  return status;
+}
+
+template TableStatus GriddedTable::Evaluate(const double*, double*) const;
+template TableStatus GriddedTable::Evaluate(const Jet8*, Jet8*) const;
+
+bool ParseInterpolation(const std::string& word, Interpolation* out) {
+  if (word == "linear") *out = Interpolation::kLinear;
+  else if (word == "cubic") *out = Interpolation::kCubic;
+  else return false;
+  return true;
+}
+
+bool ParseOutOfRange(const std::string& word, OutOfRange* out) {
+  if (word == "clamp") *out = OutOfRange::kClamp;
+  else if (word == "error") *out = OutOfRange::kError;
+  else return false;
+  return true;
+}
+
+const char* ToString(Interpolation i) { return i == Interpolation::kLinear ? "linear" : "cubic"; }
+const char* ToString(OutOfRange o) { return o == OutOfRange::kClamp ? "clamp" : "error"; }
+
+int TableSet::FindOutput(const std::string& output_name) const {
+  for (size_t i = 0; i < outputs.size(); ++i)
+    if (outputs[i].name == output_name) return static_cast<int>(i);
+  return -1;
+}
+
+int TableSet::FindAxis(const std::string& axis_name) const {
+  for (size_t i = 0; i < axes.size(); ++i)
+    if (axes[i].name == axis_name) return static_cast<int>(i);
+  return -1;
+}
+
+}  // namespace sepsim::sim
