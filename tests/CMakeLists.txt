@@ -1,6 +1,18 @@
-# Cross-module validation and regression tests (NESC check-cases, conservation, gradients).
+# Cross-module validation and regression tests (NESC check-cases, conservation, gradients),
+# and the minimal-coordinate reference models (tests/reference/) they validate against.
+file(GLOB reference_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*.cc)
+list(FILTER reference_sources EXCLUDE REGEX "_test\\.cc$")
+add_library(sepsim_reference STATIC ${reference_sources})
+target_include_directories(sepsim_reference PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(sepsim_reference PUBLIC Eigen3::Eigen sepsim_options)
+
+file(GLOB reference_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*_test.cc)
+if(reference_tests)
+  sepsim_add_test(reference_test SOURCES ${reference_tests} LIBS sepsim_reference)
+endif()
+
 file(GLOB cross_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 if(cross_tests)
-  sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::io sepsim::sim)
+  sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::io sepsim::sim sepsim_reference)
   add_dependencies(validation_test sepsim)
 endif()

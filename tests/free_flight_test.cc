@@ -197,3 +197,70 @@ TEST(GradientsAtRest, NoNaNAtZeroVelocityAndRate) {
 
 }  // namespace
 }  // namespace sepsim
+
+namespace sepsim {
+namespace {
+
+// Vacuum drop under constant gravity onto the ground event: t_hit = sqrt(2 h / g).
+sim::Problem VacuumDrop(double altitude) {
+  sim::Problem p;
+  p.name = "vacuum_drop";
+  p.atmosphere.model = sim::AtmosphereProblem::Model::kNone;
+  sim::BodyProblem b;
+  b.name = "ball";
+  b.initial.altitude = altitude;
+  p.bodies.push_back(b);
+  sim::EventProblem e;
+  e.name = "ground";
+  e.channel = "ball.altitude";
+  e.threshold = 0.0;
+  e.direction = sim::EventProblem::Direction::kFalling;
+  p.events.push_back(e);
+  p.stop_time = 100.0;
+  return p;
+}
+
+TEST(Events, GroundImpactTimeAndItsDerivative) {
+  const double h = 1000.0, g = 9.80665;
+  const sim::Problem p = VacuumDrop(h);
+  sim::Parameters<Jet8> jp;
+  jp.Set("bodies.ball.initial.altitude", Jet8(h, 0));
+  const sim::SimulationResult<Jet8> r = sim::Simulate(sim::BuildModel(p, jp));
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  ASSERT_EQ(r.integration.status, sim::IntegrationStatus::kStoppedByEvent);
+  ASSERT_EQ(r.integration.events.size(), 1u);
+  EXPECT_EQ(r.integration.events[0].name, "ground");
+  // Located to the event tolerance (1e-10 s); the polynomial dense output is exact for
+  // this quadratic, so only the root-finder's tolerance remains.
+  EXPECT_NEAR(r.integration.t_final.a, std::sqrt(2 * h / g), 1e-9);
+  // d t_hit / d h = 1 / sqrt(2 g h), analytic; the IFT step is exact here up to rounding.
+  EXPECT_NEAR(r.integration.t_final.v[0], 1.0 / std::sqrt(2 * g * h), 1e-9);
+  // Central differences of the double run agree (step 1 m; the function is smooth).
+  auto t_hit = [&](double alt) {
+    return sim::Simulate(sim::BuildModel(VacuumDrop(alt), sim::Parameters<double>())).integration.t_final;
+  };
+  EXPECT_NEAR(r.integration.t_final.v[0], (t_hit(h + 1.0) - t_hit(h - 1.0)) / 2.0, 1e-8);
+  // The last sample is at the event, at altitude 0.
+  const auto& last = r.trajectory.samples.back();
+  EXPECT_NEAR(last[0].a, r.integration.t_final.a, 1e-12);
+}
+
+TEST(Failures, NonFiniteStateStopsWithTimeBodyAndQuantity) {
+  sim::Problem p = VacuumDrop(1000.0);
+  p.events.clear();
+  p.bodies[0].mass = 0.0;  // the loader rejects this; built directly it makes F/m = NaN
+  p.bodies[0].aero.model = sim::AeroProblem::Model::kConstant;
+  p.bodies[0].aero.reference_area = 1.0;
+  p.bodies[0].aero.CD = 1.0;
+  p.atmosphere.model = sim::AtmosphereProblem::Model::kUs1976;
+  p.bodies[0].initial.velocity_ned = {100.0, 0.0, 0.0};
+  const sim::SimulationResult<double> r = sim::Simulate(sim::BuildModel(p, sim::Parameters<double>()));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.integration.message.find("t = "), std::string::npos) << r.integration.message;
+  EXPECT_NE(r.integration.message.find("ball."), std::string::npos) << r.integration.message;
+  // The output written so far is kept (at least the initial sample).
+  EXPECT_GE(r.trajectory.samples.size(), 1u);
+}
+
+}  // namespace
+}  // namespace sepsim

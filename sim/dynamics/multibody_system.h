@@ -26,6 +26,14 @@ template <typename T>
 RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
                        Data<T>* data);
 
+/// Steps 1–6 of the equations of motion at (t, x): every body's loads and the
+/// accelerations data->bodies[b].a_W, alpha_B including the joint reactions (which are
+/// left in data->mechanism). Used by Derivative and by the joint-load channels and events.
+/// [mechanics] wiring.
+template <typename T>
+RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
+                                Data<T>* data);
+
 /// An output channel. Values are computed in SI (angles in rad); when written they are
 /// scaled to the display unit of the chosen system (angles in deg in both).
 struct Channel {
@@ -63,7 +71,7 @@ class MultibodySystem final : public OdeSystem<T> {
   void EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) override;
   EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
   void Output(const T& t, const VectorX<T>& x) override;
-  std::string StateName(int i) const;
+  std::string StateName(int i) const override;
 
   const Trajectory<T>& trajectory() const { return trajectory_; }
   Data<T>& data() { return data_; }
@@ -74,6 +82,10 @@ class MultibodySystem final : public OdeSystem<T> {
   std::vector<EventSpec> event_specs_;
   Trajectory<T> trajectory_;
   std::vector<T> channel_buffer_;
+  // [mechanics] joint phases: apply the named events and every armed condition that
+  // already holds at (t, x); returns the number of joint phase changes.
+  int SettleJoints(const T& t, const VectorX<T>& x, std::vector<std::string> names);
+  void JointEventValues(const T& t, const VectorX<T>& x);
 };
 
 extern template class MultibodySystem<double>;
