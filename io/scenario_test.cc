@@ -1,0 +1,393 @@
+#include "io/scenario.h"
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+namespace sepsim::io {
+namespace {
+
+constexpr double kFt = 0.3048;
+constexpr double kSlug = 14.593902937206364;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDeg = kPi / 180.0;
+
+// A minimal valid scenario; the error tests edit one line of it. Line numbers matter.
+const char* kBase =
+    "name: t\n"                                                  // 1
+    "bodies:\n"                                                  // 2
+    "  ball:\n"                                                  // 3
+    "    mass: 2 kg\n"                                           // 4
+    "    inertia: {xx: 1 kg*m^2, yy: 1 kg*m^2, zz: 1 kg*m^2}\n"  // 5
+    "    initial:\n"                                             // 6
+    "      altitude: 1000 m\n"                                   // 7
+    "wind:\n"                                                    // 8
+    "  steady_ned: [0, 0, 0]\n"                                  // 9
+    "integrator:\n"                                              // 10
+    "  rtol: 1e-9\n";                                            // 11
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::vector<std::string> Errors(const std::string& text,
+                                const std::vector<std::string>& overrides = {}) {
+  try {
+    LoadScenarioFromString(text, "test.yaml", overrides);
+  } catch (const LoadError& e) {
+    std::vector<std::string> out;
+    for (const Diagnostic& d : e.diagnostics()) out.push_back(d.ToString());
+    return out;
+  }
+  ADD_FAILURE() << "expected errors";
+  return {};
+}
+
+// The one error of a scenario that should have exactly one.
+std::string OnlyError(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  std::vector<std::string> errors = Errors(text, overrides);
+  EXPECT_EQ(errors.size(), 1u);
+  std::string all;
+  for (const std::string& e : errors) all += e + "\n";
+  return errors.size() == 1 ? errors[0] : all;
+}
+
+bool Contains(const std::vector<std::string>& v, const std::string& s) {
+  return std::find(v.begin(), v.end(), s) != v.end();
+}
+
+std::string NescFile(int n) {
+  static const char* kNames[] = {"",
+                                 "atmos_01_dropped_sphere",
+                                 "atmos_02_tumbling_brick_no_damping",
+                                 "atmos_03_tumbling_brick_damping",
+                                 "atmos_04_sphere_round_nonrotating",
+                                 "atmos_05_sphere_round_rotating",
+                                 "atmos_06_sphere_ellipsoidal_no_wind",
+                                 "atmos_07_sphere_steady_wind",
+                                 "atmos_08_sphere_wind_shear",
+                                 "atmos_09_eastward_cannonball",
+                                 "atmos_10_northward_cannonball"};
+  return std::string(SEPSIM_SOURCE_DIR) + "/problems/nesc/" + kNames[n] + ".yaml";
+}
+
+// ------------------------------------------------------------------------ valid input
+
+TEST(Scenario, BaseLoadsWithDefaults) {
+  sim::Problem p = LoadScenarioFromString(kBase, "dir/base.yaml");
+  EXPECT_EQ(p.name, "t");
+  EXPECT_EQ(p.source_file, "dir/base.yaml");
+  ASSERT_EQ(p.bodies.size(), 1u);
+  EXPECT_EQ(p.bodies[0].name, "ball");
+  EXPECT_EQ(p.bodies[0].mass, 2.0);
+  EXPECT_EQ(p.bodies[0].Izz, 1.0);
+  EXPECT_EQ(p.bodies[0].Ixy, 0.0);
+  EXPECT_EQ(p.earth.shape, sim::EarthProblem::Shape::kFlat);
+  EXPECT_EQ(p.gravity.model, sim::GravityProblem::Model::kConstant);
+  EXPECT_EQ(p.bodies[0].aero.model, sim::AeroProblem::Model::kNone);
+  // Flat Earth: altitude and position_W (z down) agree.
+  EXPECT_EQ(p.bodies[0].initial.altitude, 1000.0);
+  EXPECT_EQ(p.bodies[0].initial.position_W[2], -1000.0);
+  EXPECT_EQ(p.integrator.rtol, 1e-9);
+  EXPECT_EQ(p.stop_time, 30.0);
+  // The name defaults to the file's stem.
+  sim::Problem q = LoadScenarioFromString(Replace(kBase, "name: t\n", ""), "dir/base.yaml");
+  EXPECT_EQ(q.name, "base");
+}
+
+TEST(Scenario, BareAnglesAreDegreesAndRatesRadPerSecond) {
+  std::string text = Replace(kBase, "      altitude: 1000 m\n",
+                             "      altitude: 1000 m\n"
+                             "      euler: {roll: 10, pitch: 20 deg, yaw: 0.5 rad}\n"
+                             "      rates: {p: 0.1, q: 10 deg/s}\n");
+  sim::Problem p = LoadScenarioFromString(text, "test.yaml");
+  const sim::InitialStateProblem& s = p.bodies[0].initial;
+  EXPECT_DOUBLE_EQ(s.euler[0], 10 * kDeg);
+  EXPECT_DOUBLE_EQ(s.euler[1], 20 * kDeg);
+  EXPECT_DOUBLE_EQ(s.euler[2], 0.5);
+  EXPECT_DOUBLE_EQ(s.rate_B[0], 0.1);
+  EXPECT_DOUBLE_EQ(s.rate_B[1], 10 * kDeg);
+}
+
+TEST(Scenario, EveryNescFileLoads) {
+  for (int n = 1; n <= 10; ++n) {
+    SCOPED_TRACE(NescFile(n));
+    sim::Problem p;
+    try {
+      p = LoadScenario(NescFile(n));
+    } catch (const LoadError& e) {
+      ADD_FAILURE() << e.what();
+      continue;
+    }
+    ASSERT_EQ(p.bodies.size(), 1u);
+    const sim::BodyProblem& b = p.bodies[0];
+    EXPECT_EQ(p.stop_time, 30.0);
+    EXPECT_DOUBLE_EQ(p.output.interval, 0.1);
+    EXPECT_EQ(p.output.units, sim::OutputProblem::Units::kUs);
+    EXPECT_EQ(p.integrator.method, "dopri5");
+    EXPECT_EQ(p.integrator.rtol, 1e-10);
+    EXPECT_EQ(p.atmosphere.model, sim::AtmosphereProblem::Model::kUs1976);
+    EXPECT_DOUBLE_EQ(p.earth.mu, 3.986004418e14);
+    EXPECT_DOUBLE_EQ(p.earth.omega, 7.292115e-5);
+    if (n == 4 || n == 5) {
+      EXPECT_EQ(p.earth.shape, sim::EarthProblem::Shape::kSphere);
+      EXPECT_EQ(p.earth.rotating, n == 5);
+      EXPECT_DOUBLE_EQ(p.earth.equatorial_radius, 20902254.5305 * kFt);
+      EXPECT_EQ(p.gravity.model, sim::GravityProblem::Model::kInverseSquare);
+    } else {
+      EXPECT_EQ(p.earth.shape, sim::EarthProblem::Shape::kWgs84);
+      EXPECT_TRUE(p.earth.rotating);
+      // 20925646.32546 ft is the TM's rounding of 6378137 m (to 1e-5 ft).
+      EXPECT_NEAR(p.earth.equatorial_radius, 6378137.0, 1e-5 * kFt);
+      EXPECT_EQ(p.gravity.model, sim::GravityProblem::Model::kJ2);
+      EXPECT_DOUBLE_EQ(p.gravity.j2, 0.00108262982);
+    }
+    EXPECT_EQ(b.aero.model, sim::AeroProblem::Model::kConstant);
+    if (n == 2 || n == 3) {
+      EXPECT_EQ(b.name, "brick");
+      EXPECT_DOUBLE_EQ(b.mass, 0.155404754 * kSlug);
+      EXPECT_DOUBLE_EQ(b.Ixx, 0.00189422 * kSlug * kFt * kFt);
+      EXPECT_DOUBLE_EQ(b.aero.reference_span, 0.33333 * kFt);
+      EXPECT_EQ(b.aero.CD, 0.0);
+      EXPECT_EQ(b.aero.Clp, n == 3 ? -1.0 : 0.0);
+      EXPECT_DOUBLE_EQ(b.aero.min_airspeed_for_damping, 0.5 * kFt);
+    } else {
+      EXPECT_EQ(b.name, "ball");
+      EXPECT_DOUBLE_EQ(b.mass, kSlug);
+      EXPECT_DOUBLE_EQ(b.Iyy, 3.6 * kSlug * kFt * kFt);
+      EXPECT_DOUBLE_EQ(b.aero.reference_area, 0.1963495 * kFt * kFt);
+      EXPECT_EQ(b.aero.CD, n == 1 ? 0.0 : 0.1);
+    }
+    const sim::InitialStateProblem& s = b.initial;
+    EXPECT_EQ(s.latitude, 0.0);
+    EXPECT_EQ(s.longitude, 0.0);
+    EXPECT_DOUBLE_EQ(s.altitude, n >= 9 ? 0.0 : 30000 * kFt);
+    EXPECT_EQ(s.rate_relative_to_earth, n >= 9);
+    const bool tumbling = n >= 2 && n <= 5;
+    EXPECT_DOUBLE_EQ(s.rate_B[0], tumbling ? 10 * kDeg : 0.0);
+    EXPECT_DOUBLE_EQ(s.rate_B[2], tumbling ? 30 * kDeg : 0.0);
+    EXPECT_DOUBLE_EQ(s.euler[2], n == 9 ? 90 * kDeg : 0.0);
+    EXPECT_DOUBLE_EQ(s.velocity_ned[0], n == 10 ? 1000 * kFt : 0.0);
+    EXPECT_DOUBLE_EQ(s.velocity_ned[1], n == 9 ? 1000 * kFt : 0.0);
+    EXPECT_DOUBLE_EQ(s.velocity_ned[2], n >= 9 ? -1000 * kFt : 0.0);
+    EXPECT_DOUBLE_EQ(p.wind.steady_ned[1], n == 7 ? 20 * kFt : n == 8 ? -20 * kFt : 0.0);
+    EXPECT_DOUBLE_EQ(p.wind.shear_ned[1], n == 8 ? 0.003 : 0.0);
+    ASSERT_EQ(p.events.size(), 1u);
+    EXPECT_EQ(p.events[0].channel, b.name + ".altitude");
+    EXPECT_EQ(p.events[0].direction, sim::EventProblem::Direction::kFalling);
+    EXPECT_TRUE(p.events[0].stop);
+  }
+}
+
+TEST(Scenario, ResolvedOutputRoundTrips) {
+  for (int n = 1; n <= 10; ++n) {
+    SCOPED_TRACE(n);
+    const sim::Problem p = LoadScenario(NescFile(n));
+    const std::string json = ResolvedScenarioJson(p);
+    // JSON is YAML: the resolved problem loads again, to the same numbers.
+    const sim::Problem q = LoadScenarioFromString(json, p.source_file);
+    EXPECT_EQ(ResolvedScenarioJson(q), json);
+  }
+  const sim::Problem flat = LoadScenarioFromString(kBase, "base.yaml");
+  const std::string json = ResolvedScenarioJson(flat);
+  EXPECT_EQ(ResolvedScenarioJson(LoadScenarioFromString(json, "base.yaml")), json);
+  EXPECT_NE(json.find("\"bare_angle_unit\": \"rad\""), std::string::npos);
+}
+
+TEST(Scenario, OverridesApplyBeforeValidation) {
+  sim::Problem p = LoadScenarioFromString(
+      kBase, "test.yaml",
+      {"bodies.ball.mass=2 slug", "wind.steady_ned[1]=20 ft/s", "integrator.atol=1e-12",
+       "output.units=us", "bodies.ball.initial.euler.yaw=90"});
+  EXPECT_DOUBLE_EQ(p.bodies[0].mass, 2 * kSlug);
+  EXPECT_DOUBLE_EQ(p.wind.steady_ned[1], 20 * kFt);
+  EXPECT_EQ(p.integrator.atol, 1e-12);  // a key absent from the file
+  EXPECT_EQ(p.output.units, sim::OutputProblem::Units::kUs);  // a section absent from the file
+  EXPECT_DOUBLE_EQ(p.bodies[0].initial.euler[2], 90 * kDeg);
+  sim::Problem q = LoadScenarioFromString(kBase, "test.yaml", {"wind.steady_ned=[1, 2 ft/s, 3]"});
+  EXPECT_DOUBLE_EQ(q.wind.steady_ned[1], 2 * kFt);
+
+  YAML::Node root = YAML::Load(kBase);
+  ApplyOverride(root, "bodies.ball.mass", "7 lbm");
+  EXPECT_EQ(root["bodies"]["ball"]["mass"].as<std::string>(), "7 lbm");
+  EXPECT_THROW(ApplyOverride(root, "wind.steady_ned[5]", "1"), LoadError);
+}
+
+// ------------------------------------------------------------- one test per error class
+
+TEST(ScenarioErrors, UnknownKeyWithSuggestion) {
+  std::vector<std::string> e = Errors(Replace(kBase, "    mass: 2 kg", "    mas: 2 kg"));
+  EXPECT_TRUE(Contains(e, "test.yaml:4:5: unknown key 'mas' in bodies.ball (did you mean 'mass'?)"))
+      << e[0];
+  EXPECT_TRUE(Contains(e, "test.yaml:4:5: missing required key 'mass' in bodies.ball"));
+  EXPECT_EQ(OnlyError(Replace(kBase, "integrator:", "integrater:")),
+            "test.yaml:10:1: unknown key 'integrater' in the top level (did you mean "
+            "'integrator'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "  rtol: 1e-9", "  rtol: 1e-9\n  colour: red")),
+            "test.yaml:12:3: unknown key 'colour' in integrator");
+}
+
+TEST(ScenarioErrors, MissingRequiredKey) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "    mass: 2 kg\n", "")),
+            "test.yaml:4:5: missing required key 'mass' in bodies.ball");
+  EXPECT_EQ(OnlyError(Replace(kBase, "zz: 1 kg*m^2", "xy: 0 kg*m^2")),
+            "test.yaml:5:14: missing required key 'zz' in bodies.ball.inertia");
+  EXPECT_EQ(OnlyError("name: nothing\n"), "test.yaml:1:1: missing required key 'bodies' in the top level");
+}
+
+TEST(ScenarioErrors, WrongType) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: heavy")),
+            "test.yaml:4:11: bodies.ball.mass: expected a mass (a number with an optional unit), "
+            "got 'heavy'");
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: [1, 2]")),
+            "test.yaml:4:11: bodies.ball.mass: expected a mass, got a list");
+  EXPECT_EQ(OnlyError(Replace(kBase, "  rtol: 1e-9", "  rtol: 1e-9\n  max_steps: many")),
+            "test.yaml:12:14: integrator.max_steps: expected an integer, got 'many'");
+  EXPECT_EQ(OnlyError(Replace(kBase, "  rtol: 1e-9", "  method: dopri")),
+            "test.yaml:11:11: integrator.method: unknown method 'dopri' (choose dopri5, merson, "
+            "rk4, cvode; did you mean 'dopri5'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "wind:\n  steady_ned: [0, 0, 0]", "wind: 3")),
+            "test.yaml:8:7: wind: expected a section (key: value pairs), got '3'");
+}
+
+TEST(ScenarioErrors, WrongDimension) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: 2 ft")),
+            "test.yaml:4:11: bodies.ball.mass: expected a mass, got 'ft' (length)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "steady_ned: [0, 0, 0]", "steady_ned: [0, 3 ft, 0]")),
+            "test.yaml:9:19: wind.steady_ned[1]: expected a velocity, got 'ft' (length)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: 2 slg")),
+            "test.yaml:4:11: bodies.ball.mass: unknown unit 'slg' (did you mean 'slug'?)");
+}
+
+TEST(ScenarioErrors, NegativeMass) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: -2 kg")),
+            "test.yaml:4:11: bodies.ball.mass: mass must be positive, got '-2 kg'");
+}
+
+TEST(ScenarioErrors, BadInertia) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "zz: 1 kg*m^2", "zz: 3 kg*m^2")),
+            "test.yaml:5:14: bodies.ball.inertia: inertia violates the triangle inequality "
+            "(need Ixx + Iyy >= Izz, Iyy + Izz >= Ixx, Izz + Ixx >= Iyy; got 1, 1, 3 kg*m^2)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "zz: 1 kg*m^2", "zz: 1 kg*m^2, xy: 2 kg*m^2")),
+            "test.yaml:5:14: bodies.ball.inertia: inertia is not positive definite (principal "
+            "moments -1, 1, 3 kg*m^2)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "xx: 1 kg*m^2", "xx: -1 kg*m^2")),
+            "test.yaml:5:19: bodies.ball.inertia.xx: a moment of inertia must be positive, got "
+            "-1 kg*m^2");
+  // A thin disc sits exactly on the bound (Ixx + Iyy = Izz) and is accepted.
+  LoadScenarioFromString(Replace(kBase, "zz: 1 kg*m^2", "zz: 2 kg*m^2"), "test.yaml");
+}
+
+TEST(ScenarioErrors, ListOfWrongLength) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "steady_ned: [0, 0, 0]", "steady_ned: [0, 0]")),
+            "test.yaml:9:15: wind.steady_ned: expected a list of 3 values (velocity), got 2 "
+            "elements");
+  EXPECT_EQ(OnlyError(Replace(kBase, "steady_ned: [0, 0, 0]", "steady_ned: 5")),
+            "test.yaml:9:15: wind.steady_ned: expected a list of 3 values (velocity), got '5'");
+}
+
+TEST(ScenarioErrors, BadSetPath) {
+  EXPECT_EQ(OnlyError(kBase, {"bodies.ball.mas=3 kg"}),
+            "--set bodies.ball.mas=3 kg: unknown key 'mas' in bodies.ball (did you mean 'mass'?)");
+  EXPECT_EQ(OnlyError(kBase, {"bodies.bal.mass=3 kg"}),
+            "--set bodies.bal.mass=3 kg: no body 'bal' in bodies (did you mean 'ball'?)");
+  EXPECT_EQ(OnlyError(kBase, {"integrater.rtol=1e-6"}),
+            "--set integrater.rtol=1e-6: unknown key 'integrater' in the top level (did you mean "
+            "'integrator'?)");
+  EXPECT_EQ(OnlyError(kBase, {"wind.steady_ned[3]=1"}),
+            "--set wind.steady_ned[3]=1: index 3 is out of range: 'wind.steady_ned' has 3 "
+            "elements");
+  EXPECT_EQ(OnlyError(kBase, {"bodies.ball.mass.value=1"}),
+            "--set bodies.ball.mass.value=1: 'bodies.ball.mass' is '2 kg', not a section: cannot "
+            "set 'bodies.ball.mass.value'");
+  EXPECT_EQ(OnlyError(kBase, {"wind.shear_ned[0]=1"}),
+            "--set wind.shear_ned[0]=1: 'wind.shear_ned' is not in the scenario, so "
+            "'wind.shear_ned[0]' cannot be set; set the whole list (--set 'wind.shear_ned=[...]')");
+  EXPECT_EQ(OnlyError(kBase, {"mass"}), "--set mass: expected PATH=VALUE, got 'mass'");
+  EXPECT_EQ(OnlyError(kBase, {"bodies..mass=1"}),
+            "--set bodies..mass=1: bad path 'bodies..mass': expected a key name at character 8");
+  // A valid path with a bad value is reported at the override, not at the file.
+  EXPECT_EQ(OnlyError(kBase, {"bodies.ball.mass=-1 kg"}),
+            "--set bodies.ball.mass=-1 kg: bodies.ball.mass: mass must be positive, got '-1 kg'");
+  EXPECT_EQ(OnlyError(kBase, {"bodies.ball.inertia.zz=5"}),
+            "--set bodies.ball.inertia.zz=5: bodies.ball.inertia: inertia violates the triangle "
+            "inequality (need Ixx + Iyy >= Izz, Iyy + Izz >= Ixx, Izz + Ixx >= Iyy; got 1, 1, 5 "
+            "kg*m^2)");
+}
+
+TEST(ScenarioErrors, NonPhysicalValues) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "rtol: 1e-9", "rtol: 0")),
+            "test.yaml:11:9: integrator.rtol: must be positive");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    initial:",
+                              "    aero:\n      reference: {area: 0 m^2}\n    initial:")),
+            "test.yaml:7:25: bodies.ball.aero.reference.area: the reference area must be "
+            "positive when aero is on, got 0 m^2");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    initial:",
+                              "    aero:\n      coefficients: {CD: 0.1}\n    initial:")),
+            "test.yaml:7:7: missing required key 'reference' in bodies.ball.aero");
+  EXPECT_EQ(OnlyError(Replace(kBase, "name: t", "name: t\nstop_time: -1 s")),
+            "test.yaml:2:12: stop_time: must be later than start_time (0 s)");
+}
+
+TEST(ScenarioErrors, AllErrorsOfAFileAreCollected) {
+  std::string text = kBase;
+  text = Replace(text, "mass: 2 kg", "mass: -2 kg");                 // line 4
+  text = Replace(text, "zz: 1 kg*m^2", "zz: 3 kg*m^2");              // line 5
+  text = Replace(text, "steady_ned: [0, 0, 0]", "steady_ned: [0]");  // line 9
+  text = Replace(text, "rtol: 1e-9", "rtl: 1e-9");                   // line 11
+  std::vector<std::string> e = Errors(text, {"bodies.bal.mass=1"});
+  ASSERT_EQ(e.size(), 5u);
+  // File order, then the overrides.
+  EXPECT_EQ(e[0].rfind("test.yaml:4:11: bodies.ball.mass: mass must be positive", 0), 0u) << e[0];
+  EXPECT_EQ(e[1].rfind("test.yaml:5:14: bodies.ball.inertia: inertia violates", 0), 0u) << e[1];
+  EXPECT_EQ(e[2].rfind("test.yaml:9:15: wind.steady_ned: expected a list of 3", 0), 0u) << e[2];
+  EXPECT_EQ(e[3], "test.yaml:11:3: unknown key 'rtl' in integrator (did you mean 'rtol'?)");
+  EXPECT_EQ(e[4].rfind("--set bodies.bal.mass=1: no body 'bal'", 0), 0u) << e[4];
+  try {
+    LoadScenarioFromString(text, "test.yaml");
+    FAIL();
+  } catch (const LoadError& error) {
+    // what() lists every error, one per line.
+    const std::string what = error.what();
+    EXPECT_EQ(std::count(what.begin(), what.end(), '\n'), 3);
+  }
+}
+
+TEST(ScenarioErrors, SyntaxAndDuplicates) {
+  EXPECT_EQ(OnlyError("bodies: [1, 2\n"),
+            "test.yaml:2:1: YAML syntax error: end of sequence flow not found");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    mass: 2 kg\n", "    mass: 2 kg\n    mass: 3 kg\n")),
+            "test.yaml:5:5: duplicate key 'mass' in bodies.ball (first at line 4)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "altitude: 1000 m", "latitude: 10 deg")),
+            "test.yaml:7:17: bodies.ball.initial.latitude: 'latitude' needs a round Earth "
+            "(earth.shape sphere or wgs84); on a flat Earth give position or altitude");
+  try {
+    LoadScenario("/nonexistent/x.yaml");
+    FAIL();
+  } catch (const LoadError& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent/x.yaml: cannot open the scenario file");
+  }
+}
+
+TEST(ScenarioErrors, Events) {
+  const std::string events =
+      "events:\n"
+      "  - {name: ground, channel: bal.altitude, threshold: 0 deg, direction: down}\n";
+  std::vector<std::string> e = Errors(std::string(kBase) + events);
+  ASSERT_EQ(e.size(), 3u);
+  EXPECT_TRUE(Contains(e, "test.yaml:13:29: events[0].channel: no body 'bal' for channel "
+                          "'bal.altitude' (did you mean 'ball'?)"));
+  EXPECT_TRUE(Contains(e, "test.yaml:13:54: events[0].threshold: expected a length, got 'deg' "
+                          "(angle)"));
+  EXPECT_TRUE(Contains(e, "test.yaml:13:72: events[0].direction: unknown direction 'down' "
+                          "(choose rising, falling, either)"));
+}
+
+}  // namespace
+}  // namespace sepsim::io
