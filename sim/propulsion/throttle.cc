@@ -1,0 +1,38 @@
+#include "sim/propulsion/throttle.h"
+
+#include "sim/control/saturation.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+T ThrottleSchedule<T>::Command(const T& time) const {
+  if (ValueOf(time) < ValueOf(start_time) || command.x.empty()) return initial_level;
+  return command.Evaluate(T(time - start_time));
+}
+
+template <typename T>
+T ThrottleSchedule<T>::LevelRate(const T& time, const T& level) const {
+  return RateLimitedFollowerRate(Command(time), level, time_constant, rate_limit, min_level,
+                                 max_level);
+}
+
+template <typename T>
+std::string ValidateThrottleSchedule(const ThrottleSchedule<T>& s) {
+  if (!s.command.x.empty()) {
+    const std::string e = ValidatePiecewiseLinear(s.command);
+    if (!e.empty()) return "throttle command table: " + e;
+  }
+  if (!(ValueOf(s.rate_limit) > 0.0)) return "throttle rate limit must be > 0";
+  if (!(ValueOf(s.time_constant) > 0.0)) return "throttle time constant must be > 0";
+  if (!(ValueOf(s.min_level) >= 0.0 && ValueOf(s.min_level) <= ValueOf(s.initial_level) &&
+        ValueOf(s.initial_level) <= ValueOf(s.max_level)))
+    return "throttle levels must satisfy 0 <= min <= initial <= max";
+  return "";
+}
+
+template struct ThrottleSchedule<double>;
+template struct ThrottleSchedule<Jet8>;
+template std::string ValidateThrottleSchedule(const ThrottleSchedule<double>&);
+template std::string ValidateThrottleSchedule(const ThrottleSchedule<Jet8>&);
+
+}  // namespace sepsim::sim

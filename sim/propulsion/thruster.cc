@@ -1,0 +1,34 @@
+#include "sim/propulsion/thruster.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+T ThrusterThrust(const ThrusterModel<T>& thruster, const T& time) {
+  if (!thruster.armed || thruster.thrust.x.empty()) return T(0.0);
+  return thruster.thrust.Evaluate(T(time - thruster.fire_time));
+}
+
+template <typename T>
+ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>& thruster, const T& time) {
+  ThrustLoads<T> out;
+  out.thrust = ThrusterThrust(thruster, time);
+  out.F_B = out.thrust * thruster.d_B;
+  out.M_B = thruster.p_CgJ_B.cross(out.F_B);
+  return out;
+}
+
+template <typename T>
+T ThrusterImpulse(const ThrusterModel<T>& thruster) {
+  if (thruster.thrust.x.empty()) return T(0.0);
+  return thruster.thrust.Integral(T(thruster.thrust.x.back()));
+}
+
+#define SEPSIM_INSTANTIATE_THRUSTER(T)                                      \
+  template T ThrusterThrust(const ThrusterModel<T>&, const T&);             \
+  template ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>&, const T&); \
+  template T ThrusterImpulse(const ThrusterModel<T>&);
+SEPSIM_INSTANTIATE_THRUSTER(double)
+SEPSIM_INSTANTIATE_THRUSTER(Jet8)
+#undef SEPSIM_INSTANTIATE_THRUSTER
+
+}  // namespace sepsim::sim
