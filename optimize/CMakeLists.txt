@@ -10,6 +10,10 @@ else()
   add_library(sepsim_optimize INTERFACE)
 endif()
 add_library(sepsim::optimize ALIAS sepsim_optimize)
+# Monte Carlo draws must not change with the instruction set: no FMA contraction in the
+# distribution code (optimize/random.h).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/random.cc PROPERTIES
+                            COMPILE_OPTIONS -ffp-contract=off)
 if(optimize_sources)
   target_include_directories(sepsim_optimize PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(sepsim_optimize PUBLIC sepsim::io sepsim::sim Ceres::ceres NLopt::nlopt
