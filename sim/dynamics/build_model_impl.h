@@ -9,6 +9,7 @@
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
+#include "sim/mechanics/build_mechanism_impl.h"  // [mechanics]
 
 namespace sepsim::sim {
 
@@ -155,6 +156,8 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
                                    m.BodyOffset(static_cast<int>(b)));
+  // [mechanics] joints; the children's initial states are assembled from their parents'.
+  BuildMechanism(problem, P, &m);
 
   // Appendix B: ρ0 chosen so that q̄ equals q0 at the start for the first body.
   if (problem.atmosphere.model == AtmosphereProblem::Model::kExponential &&

@@ -5,6 +5,7 @@
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/multibody_system.h"
+#include "sim/mechanics/joint_reactions.h"  // [mechanics]
 
 namespace sepsim::sim {
 
@@ -51,6 +52,39 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     for (const char* a : {"aero_fx", "aero_fy", "aero_fz"}) add(a, "N", 1.0, "lbf", kLbf);
     for (const char* a : {"aero_l", "aero_m", "aero_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
   }
+  // [mechanics] per joint: phase, hinge angle and rate, link length, link loads (compression
+  // +), the reaction of the parent on the child at the child pivot in parent (core) axes,
+  // child (auxiliary) axes and parent joint axes, and the position-level constraint error.
+  for (const JointModel<T>& j : model.mechanism.joints) {
+    auto add = [&](const std::string& q, const char* si, double si_s, const char* us, double us_s) {
+      c.push_back({j.name + "." + q, si, si_s, us, us_s});
+    };
+    add("phase", "-", 1.0, "-", 1.0);
+    add("theta", "deg", kDeg, "deg", kDeg);
+    add("theta_rate", "deg/s", kDeg, "deg/s", kDeg);
+    add("l1", "m", 1.0, "ft", kFt);
+    add("l1_rate", "m/s", 1.0, "ft/s", kFt);
+    add("t1", "N", 1.0, "lbf", kLbf);
+    add("t2", "N", 1.0, "lbf", kLbf);
+    for (const char* frame : {"parent", "child", "joint"}) {
+      for (const char* a : {"x", "y", "z"})
+        add(std::string("force_") + frame + "_" + a, "N", 1.0, "lbf", kLbf);
+      for (const char* a : {"x", "y", "z"})
+        add(std::string("moment_") + frame + "_" + a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
+    }
+    add("drift_position", "m", 1.0, "ft", kFt);
+    add("drift_angle", "deg", kDeg, "deg", kDeg);
+  }
+  // [mechanics] every pair of bodies (i < j): body j relative to body i in body-i axes.
+  if (!model.mechanism.joints.empty()) {
+    for (size_t i = 0; i < model.bodies.size(); ++i)
+      for (size_t j = i + 1; j < model.bodies.size(); ++j) {
+        const std::string pre = model.bodies[i].name + "." + model.bodies[j].name + ".";
+        for (const char* a : {"dx", "dy", "dz"}) c.push_back({pre + a, "m", 1.0, "ft", kFt});
+        for (const char* a : {"dphi", "dtheta", "dpsi"})
+          c.push_back({pre + a, "deg", kDeg, "deg", kDeg});
+      }
+  }
   return c;
 }
 
@@ -90,6 +124,30 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     for (int i = 0; i < 3; ++i) out[k++] = bd.F_aero_B[i];
     for (int i = 0; i < 3; ++i) out[k++] = bd.M_aero_B[i];
   }
+  // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
+  if (model.mechanism.joints.empty()) return;
+  EvaluateAccelerations(model, t, x, data);
+  for (const JointState<T>& js : data->mechanism.joints) {
+    out[k++] = T(static_cast<double>(js.phase));
+    out[k++] = js.theta;
+    out[k++] = js.theta_dot;
+    out[k++] = js.l1;
+    out[k++] = js.l1_dot;
+    out[k++] = js.t1;
+    out[k++] = js.t2;
+    for (const Vector3<T>* v : {&js.F_P, &js.M_P, &js.F_C, &js.M_C, &js.F_Jp, &js.M_Jp})
+      for (int i = 0; i < 3; ++i) out[k++] = (*v)[i];
+    out[k++] = js.drift_position;
+    out[k++] = js.drift_angle;
+  }
+  const int nb = static_cast<int>(model.bodies.size());
+  for (int i = 0; i < nb; ++i)
+    for (int j = i + 1; j < nb; ++j) {
+      Vector3<T> p, e;
+      RelativePlacement(x, model.BodyOffset(i), model.BodyOffset(j), &p, &e);
+      for (int a = 0; a < 3; ++a) out[k++] = p[a];
+      for (int a = 0; a < 3; ++a) out[k++] = e[a];
+    }
 }
 
 }  // namespace sepsim::sim

@@ -66,6 +66,56 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.direction = e.direction;
     event_specs_.push_back(spec);
   }
+  // [mechanics] one rising event function per joint release/switch condition, after the
+  // model's events; conditions that already hold at the start apply at once.
+  for (const JointEventRef& e : model.mechanism.events) {
+    EventSpec spec;
+    spec.name = e.name;
+    spec.direction = EventDirection::kRising;
+    event_specs_.push_back(spec);
+  }
+  if (!model.mechanism.joints.empty() && model.x0.size() == model.StateSize())
+    SettleJoints(model.start_time, model.x0, {});
+}
+
+template <typename T>
+RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
+                                Data<T>* data) {
+  const int n = static_cast<int>(model.bodies.size());
+  for (int b = 0; b < n; ++b) {
+    RhsStatus s = EvaluateBody(model, b, t, x, data);
+    if (!s.ok) return s;
+  }
+  // 5. Newton–Euler per body, without joint reactions.
+  for (int b = 0; b < n; ++b) {
+    const BodyModel<T>& body = model.bodies[b];
+    BodyData<T>& bd = data->bodies[b];
+    const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(b) + 10);
+    bd.a_W = bd.F_total_W / body.mass + bd.g_W;
+    const Vector3<T> h_B = body.I_B * w_B;
+    bd.alpha_B = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
+  }
+  // 6. Joint reactions: the constraint multipliers λ that make the accelerations satisfy
+  //    the joint rows G a = γ are added (a += M⁻¹ Gᵀ λ); λ are kept as the joint loads.
+  if (!model.mechanism.joints.empty()) {
+    RhsStatus s = ApplyJointReactions(model, t, x, data);
+    if (!s.ok) return s;
+  }
+  return RhsStatus{};
+}
+
+template <typename T>
+void MultibodySystem<T>::JointEventValues(const T& t, const VectorX<T>& x) {
+  // Load conditions need the reactions, hence the whole right-hand side.
+  if (model_.mechanism.has_load_conditions) EvaluateAccelerations(model_, t, x, &data_);
+  MechanismEventFunctions(model_, t, x, &data_);
+}
+
+template <typename T>
+int MultibodySystem<T>::SettleJoints(const T& t, const VectorX<T>& x,
+                                     std::vector<std::string> names) {
+  return SettleMechanism(model_.mechanism, &data_.mechanism, std::move(names),
+                         [&] { JointEventValues(t, x); });
 }
 
 template <typename T>
@@ -80,23 +130,9 @@ std::string MultibodySystem<T>::StateName(int i) const {
 template <typename T>
 RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) {
   const int n = static_cast<int>(model_.bodies.size());
-  for (int b = 0; b < n; ++b) {
-    RhsStatus s = EvaluateBody(model_, b, t, x, &data_);
-    if (!s.ok) return s;
-  }
-  // 5. Newton–Euler per body, without joint reactions.
-  for (int b = 0; b < n; ++b) {
-    const BodyModel<T>& body = model_.bodies[b];
-    BodyData<T>& bd = data_.bodies[b];
-    const Vector3<T> w_B = x.template segment<3>(model_.BodyOffset(b) + 10);
-    bd.a_W = bd.F_total_W / body.mass + bd.g_W;
-    const Vector3<T> h_B = body.I_B * w_B;
-    bd.alpha_B = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
-  }
-  // 6. Joint reactions: the constraint multipliers λ that make the accelerations satisfy
-  //    the joint rows G a = γ are added (a += M⁻¹ Gᵀ λ); λ are kept as the joint loads.
-  if (!model_.mechanism.joints.empty()) {
-    RhsStatus s = ApplyJointReactions(model_, t, x, &data_);
+  // 1–6 ([mechanics]: moved into EvaluateAccelerations, shared with the load channels).
+  {
+    RhsStatus s = EvaluateAccelerations(model_, t, x, &data_);
     if (!s.ok) return s;
   }
   // 7. State derivative.
@@ -115,17 +151,40 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
 
 template <typename T>
 void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) {
-  if (model_.events.empty()) return;
-  ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
-  for (size_t k = 0; k < model_.events.size(); ++k) {
-    const EventModel& e = model_.events[k];
-    (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
+  const int nm = static_cast<int>(model_.events.size());
+  if (nm > 0) {
+    ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
+    for (int k = 0; k < nm; ++k) {
+      const EventModel& e = model_.events[k];
+      (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
+    }
+  }
+  // [mechanics] joint conditions (−1 while not armed).
+  const int ne = static_cast<int>(model_.mechanism.events.size());
+  if (ne > 0) {
+    JointEventValues(t, x);
+    for (int e = 0; e < ne; ++e) (*g)[nm + e] = data_.mechanism.event_values[e];
   }
 }
 
 template <typename T>
 EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
-  return model_.events[k].stop ? EventAction::kStop : EventAction::kContinue;
+  const int nm = static_cast<int>(model_.events.size());
+  if (k < nm) {
+    if (model_.events[k].stop) return EventAction::kStop;
+    // [mechanics] a joint may switch on a model event (kOnEvent).
+    if (!model_.mechanism.joints.empty() && SettleJoints(t, *x, {model_.events[k].name}) > 0)
+      return EventAction::kRestart;
+    return EventAction::kContinue;
+  }
+  // [mechanics] a joint condition fired: next phase (type change or release), then the
+  // conditions it triggers; the rows change, so the integrator restarts.
+  const JointEventRef& ref = model_.mechanism.events[k - nm];
+  std::vector<std::string> names;
+  if (data_.mechanism.joints[ref.joint].phase == ref.phase)
+    AdvanceJointPhase(model_.mechanism, ref.joint, &data_.mechanism, &names);
+  SettleJoints(t, *x, std::move(names));
+  return EventAction::kRestart;
 }
 
 template <typename T>

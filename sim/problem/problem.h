@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/problem/joint_problem.h"  // [mechanics] joints
+
 namespace sepsim::sim {
 
 /// The Earth and the simulation (inertial) frame W.
@@ -134,6 +136,8 @@ struct Problem {
   AtmosphereProblem atmosphere;
   WindProblem wind;
   std::vector<BodyProblem> bodies;
+  std::vector<JointProblem> joints;  ///< [mechanics] joints between bodies, in assembly order
+  MechanismProblem mechanism;        ///< [mechanics] constraint solver settings
   std::vector<EventProblem> events;
   IntegratorProblem integrator;
   OutputProblem output;
