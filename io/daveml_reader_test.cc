@@ -1,0 +1,222 @@
+// DAVE-ML import: the HL-20 check cases, the NESC models, Jet vs central differences,
+// and error messages for malformed files.
+#include "io/daveml_reader.h"
+
+#include <cmath>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+namespace sepsim::io {
+namespace {
+
+std::filesystem::path Shared(const std::string& rel) {
+  return std::filesystem::path(SEPSIM_SHARED_DATA_DIR) / rel;
+}
+
+#define REQUIRE_FILE(p)                                                                   \
+  if (!std::filesystem::exists(p))                                                        \
+  GTEST_SKIP() << "reference data absent: " << (p) << " (../shared/data beside the "     \
+               << "project, SEPSIM_SHARED_DATA_DIR) is needed for this check"
+
+double Eval(const sim::DavemlModel& m, const std::vector<std::pair<std::string, double>>& in,
+            const std::string& out) {
+  sim::DavemlWorkspace<double> ws(m);
+  for (const auto& [name, value] : in) {
+    const int v = m.FindVariable(name);
+    EXPECT_GE(v, 0) << name;
+    if (v >= 0) ws.slots[v] = value;
+  }
+  const sim::DavemlStatus st = m.Evaluate(&ws);
+  EXPECT_TRUE(st.ok) << st.message;
+  const int o = m.FindVariable(out);
+  EXPECT_GE(o, 0) << out;
+  return o >= 0 ? ws.slots[o] : NAN;
+}
+
+TEST(DavemlReader, Hl20AllCheckCasesPassAtTheFileTolerance) {
+  const auto path = Shared("hl20/HL20_aero.dml");
+  REQUIRE_FILE(path);
+  const sim::DavemlModel m = ReadDavemlFile(path.string());
+  ASSERT_EQ(m.check_cases.size(), 25u);
+  const auto results = sim::RunDavemlCheckCases(m);
+  int passed = 0;
+  for (const auto& r : results) {
+    // The file's <tol> (1e-6 absolute on every output) is the criterion.
+    EXPECT_TRUE(r.pass) << r.name << ": " << r.error;
+    EXPECT_GE(r.lines.size(), 10u) << r.name;  // CL, CD, CY, Cl, Cm, Cn and the references
+    for (const auto& l : r.lines)
+      if (!l.internal) EXPECT_TRUE(l.pass) << r.name << " " << l.signal << " expected " << l.expected
+                                           << " got " << l.actual << " tol " << l.tolerance;
+    passed += r.pass;
+  }
+  EXPECT_EQ(passed, 25);
+}
+
+TEST(DavemlReader, Hl20JetDerivativeMatchesCentralDifferences) {
+  const auto path = Shared("hl20/HL20_aero.dml");
+  REQUIRE_FILE(path);
+  const sim::DavemlModel m = ReadDavemlFile(path.string());
+  const int alpha = m.FindVariable("ALP_UNLIM"), mach = m.FindVariable("XMACH");
+  const int vt = m.FindVariable("VRW"), q = m.FindVariable("QB");
+  const int cl = m.FindVariable("totalCoefficientOfLift"), cm = m.FindVariable("aeroBodyMomentCoefficient_Pitch");
+  ASSERT_TRUE(alpha >= 0 && mach >= 0 && vt >= 0 && q >= 0 && cl >= 0 && cm >= 0);
+  // α = 12.34°, M = 0.77 (inside a Mach cell, away from breakpoints), q = 0.1 rad/s.
+  const double a0 = 12.34, m0 = 0.77;
+  sim::DavemlWorkspace<Jet8> wj(m);
+  wj.slots[alpha] = Jet8(a0, 0);
+  wj.slots[mach] = Jet8(m0, 1);
+  wj.slots[vt] = Jet8(300.0);
+  wj.slots[q] = Jet8(0.1, 2);
+  ASSERT_TRUE(m.Evaluate(&wj).ok);
+  const auto f = [&](double a, double mm, double qq, int out) {
+    return Eval(m, {{"ALP_UNLIM", a}, {"XMACH", mm}, {"VRW", 300.0}, {"QB", qq}}, m.variables[out].var_id);
+  };
+  const double h = 1e-5;
+  const double dcl_da = (f(a0 + h, m0, 0.1, cl) - f(a0 - h, m0, 0.1, cl)) / (2 * h);
+  const double dcl_dm = (f(a0, m0 + h, 0.1, cl) - f(a0, m0 - h, 0.1, cl)) / (2 * h);
+  const double dcm_dq = (f(a0, m0, 0.1 + h, cm) - f(a0, m0, 0.1 - h, cm)) / (2 * h);
+  // CL is a cubic in α and piecewise linear in Mach: the central difference is exact up
+  // to O(h²) ~ 1e-10 and rounding 1e-16/1e-5 ~ 1e-11: tolerance 1e-8.
+  EXPECT_NEAR(wj.slots[cl].v[0], dcl_da, 1e-8);
+  EXPECT_NEAR(wj.slots[cl].v[1], dcl_dm, 1e-8);
+  EXPECT_NEAR(wj.slots[cm].v[2], dcm_dq, 1e-8);
+  EXPECT_GT(std::abs(wj.slots[cl].v[0]), 1e-3);  // dCL/dα is not trivially zero
+}
+
+TEST(DavemlReader, NescModelsReadAndEvaluate) {
+  const auto dir = Shared("nesc-checkcases/All_models");
+  REQUIRE_FILE(dir);
+  // None of these files carries checkData; the expected values are hand computations
+  // from the tables in the files. Tolerances 1e-12: a few roundings of O(1) numbers.
+  {
+    const sim::DavemlModel m = ReadDavemlFile((dir / "cannonball_aero.dml").string());
+    EXPECT_TRUE(m.check_cases.empty());
+    EXPECT_NEAR(Eval(m, {}, "totalCoefficientOfDrag"), 0.1, 1e-12);
+    EXPECT_NEAR(Eval(m, {}, "referenceWingArea"), 0.1963495, 1e-12);
+  }
+  {
+    const sim::DavemlModel m = ReadDavemlFile((dir / "brick_aero.dml").string());
+    // Cl = Clp p b/(2V): p = 0.1 rad/s, b = 0.33333 ft, V = 10 ft/s, Clp = −1.
+    EXPECT_NEAR(Eval(m, {{"PB", 0.1}, {"VRW", 10.0}}, "aeroBodyMomentCoefficient_Roll"),
+                -0.1 * 0.33333 / 20.0, 1e-12);
+    // V below minValue 0.5 f_s is limited: Cm = Cmq q c̄ / (2 · 0.5).
+    EXPECT_NEAR(Eval(m, {{"QB", 0.2}, {"VRW", 0.0}}, "aeroBodyMomentCoefficient_Pitch"),
+                -0.2 * 0.66667 / 1.0, 1e-12);
+  }
+  {
+    const sim::DavemlModel m = ReadDavemlFile((dir / "two-stage_package/twostage_aero.dml").string());
+    EXPECT_NEAR(Eval(m, {{"alpha", 5.0}}, "totalCoefficientOfLift"), 0.5 * (0.49 + 0.73), 1e-12);
+    // α_T = sqrt(3² + 4²) = 5°: CD halfway between 0.25 and 0.31.
+    EXPECT_NEAR(Eval(m, {{"alpha", 3.0}, {"beta", 4.0}}, "totalCoefficientOfDrag"), 0.28, 1e-12);
+    EXPECT_NEAR(Eval(m, {{"alpha", 10.0}}, "aeroBodyMomentCoefficient_Pitch"), -0.3, 1e-12);
+    // Beyond max = 10° the input is clamped (extrapolate="neither").
+    EXPECT_NEAR(Eval(m, {{"alpha", 14.0}}, "totalCoefficientOfLift"), 1.6, 1e-12);
+  }
+  {
+    const sim::DavemlModel m = ReadDavemlFile((dir / "two-stage_package/twostage_prop.dml").string());
+    EXPECT_NEAR(Eval(m, {{"stg1firing", 1.0}}, "thrust"), 17e6, 1e-6);
+    EXPECT_NEAR(Eval(m, {{"stg1firing", 1.0}}, "mdot"), 17e6 / (360.0 * 9.8066), 1e-9);
+    EXPECT_NEAR(Eval(m, {{"stg2firing", 1.0}}, "mdot"), 5e6 / (390.0 * 9.8066), 1e-9);
+    EXPECT_EQ(Eval(m, {}, "mdot"), 0.0);
+  }
+  for (const char* f : {"cannonball_inertia.dml", "brick_inertia.dml",
+                        "two-stage_package/twostage_inertia.dml"}) {
+    const sim::DavemlModel m = ReadDavemlFile((dir / f).string());
+    sim::DavemlWorkspace<double> ws(m);
+    EXPECT_TRUE(m.Evaluate(&ws).ok) << f;
+    for (size_t v = 0; v < m.variables.size(); ++v)
+      if (m.variables[v].is_output) EXPECT_TRUE(std::isfinite(ws.slots[v])) << f << " " << m.variables[v].var_id;
+  }
+}
+
+const char* kSmall = R"(<?xml version="1.0"?>
+<DAVEfunc xmlns="http://daveml.org/2010/DAVEML">
+  <fileHeader name="t"/>
+  <variableDef name="x" varID="x" units="nd"><isInput/></variableDef>
+  <variableDef name="y" varID="y" units="nd">
+    <calculation><math xmlns="http://www.w3.org/1998/Math/MathML">
+      <apply><plus/>
+        <apply><power/><ci>x</ci><cn>2</cn></apply>
+        <apply><csymbol definitionURL="http://daveml.org/function_spaces.html#atan2">atan2</csymbol><cn>1</cn><ci>x</ci></apply>
+        <apply><max/><ci>x</ci><cn>0.5</cn></apply>
+        <piecewise><piece><cn>10</cn><apply><and/><apply><geq/><ci>x</ci><cn>1</cn></apply><apply><lt/><ci>x</ci><cn>2</cn></apply></apply></piece><otherwise><cn>0</cn></otherwise></piecewise>
+        <apply><log/><cn>100</cn></apply>
+        <apply><ln/><exponentiale/></apply>
+        <apply><root/><cn>16</cn></apply>
+      </apply>
+    </math></calculation>
+    <isOutput/>
+  </variableDef>
+  <variableDef name="u" varID="u" units="nd">
+    <isOutput/>
+  </variableDef>
+  <ungriddedTableDef utID="ut">
+    <dataPoint> 0, 1 </dataPoint>
+    <dataPoint> 1, 5 </dataPoint>
+    <dataPoint> 3, 7 </dataPoint>
+  </ungriddedTableDef>
+  <function name="u_fn">
+    <independentVarRef varID="x"/>
+    <dependentVarRef varID="u"/>
+    <functionDefn><ungriddedTableRef utID="ut"/></functionDefn>
+  </function>
+</DAVEfunc>
+)";
+
+TEST(DavemlReader, MathmlSubsetAndUngriddedNearest) {
+  const sim::DavemlModel m = ReadDavemlString(kSmall, "small.dml");
+  const double x = 1.5;
+  // x² + atan2(1, x) + max(x, 0.5) + 10 (1 ≤ x < 2) + log10(100) + ln(e) + sqrt(16)
+  const double expected = x * x + std::atan2(1.0, x) + x + 10.0 + 2.0 + 1.0 + 4.0;
+  EXPECT_NEAR(Eval(m, {{"x", x}}, "y"), expected, 1e-12);  // rounding only
+  EXPECT_EQ(Eval(m, {{"x", 1.9}}, "u"), 5.0);  // nearest point x = 1
+  EXPECT_EQ(Eval(m, {{"x", 2.1}}, "u"), 7.0);  // nearest point x = 3
+}
+
+TEST(DavemlReader, MalformedXmlNamesFileAndLine) {
+  const std::string bad = "<?xml version=\"1.0\"?>\n<DAVEfunc>\n  <variableDef varID=\"a\">\n</DAVEfunc>\n";
+  try {
+    ReadDavemlString(bad, "bad.dml");
+    FAIL() << "no error";
+  } catch (const DavemlError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("bad.dml:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("malformed XML"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(":4:"), std::string::npos) << msg;  // the mismatched end tag
+  }
+}
+
+TEST(DavemlReader, UnknownMathmlElementNamesElementAndLine) {
+  std::string xml = kSmall;
+  const size_t at = xml.find("<apply><ln/>");
+  xml.replace(at, std::string("<apply><ln/>").size(), "<apply><sinh/>");
+  try {
+    ReadDavemlString(xml, "sinh.dml");
+    FAIL() << "no error";
+  } catch (const DavemlError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("sinh.dml:13:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("unknown MathML element <sinh>"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("'y'"), std::string::npos) << msg;
+  }
+}
+
+TEST(DavemlReader, UnknownVariableAndCycleAreErrors) {
+  std::string xml = kSmall;
+  xml.replace(xml.find("<ci>x</ci><cn>2</cn>"), 10, "<ci>zz</ci>");
+  EXPECT_THROW(ReadDavemlString(xml, "u.dml"), DavemlError);
+  const std::string cyc = R"(<DAVEfunc>
+  <variableDef varID="a" name="a"><calculation><math><apply><plus/><ci>b</ci><cn>1</cn></apply></math></calculation></variableDef>
+  <variableDef varID="b" name="b"><calculation><math><apply><plus/><ci>a</ci><cn>1</cn></apply></math></calculation></variableDef>
+</DAVEfunc>)";
+  try {
+    ReadDavemlString(cyc, "cyc.dml");
+    FAIL();
+  } catch (const DavemlError& e) {
+    EXPECT_NE(std::string(e.what()).find("circular"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace sepsim::io

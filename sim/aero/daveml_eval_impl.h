@@ -1,0 +1,193 @@
+// Definitions of DavemlModel::Evaluate<T>; included by one .cc per scalar type.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "sim/aero/daveml_model.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+DavemlWorkspace<T>::DavemlWorkspace(const DavemlModel& model) : slots(model.num_slots, T(0.0)) {
+  for (size_t v = 0; v < model.variables.size(); ++v)
+    if (model.variables[v].initial_value) slots[v] = T(*model.variables[v].initial_value);
+}
+
+namespace daveml_detail {
+
+inline double Truth(double v) { return v != 0.0 ? 1.0 : 0.0; }
+
+// x^n for a constant integer n by repeated multiplication (finite derivative at x = 0).
+template <typename T>
+T IntegerPower(const T& x, int n) {
+  T r(1.0);
+  const int m = n < 0 ? -n : n;
+  for (int i = 0; i < m; ++i) r *= x;
+  return n < 0 ? T(1.0) / r : r;
+}
+
+}  // namespace daveml_detail
+
+template <typename T>
+DavemlStatus DavemlModel::EvaluateFunction(const DavemlFunction& f, std::vector<T>* slots) const {
+  std::vector<T>& s = *slots;
+  const int d = static_cast<int>(f.inputs.size());
+  T x[kMaxTableAxes];
+  for (int k = 0; k < d; ++k) {
+    const DavemlFunction::Input& in = f.inputs[k];
+    T xk = s[in.variable];
+    const double v = ValueOf(xk);
+    if (in.snap != DavemlFunction::Input::Snap::kNone && f.gridded) {
+      const std::vector<double>& bp = f.table.axes()[k].breakpoints;
+      const auto up = std::upper_bound(bp.begin(), bp.end(), v);  // first > v
+      const double below = up == bp.begin() ? bp.front() : *(up - 1);
+      const double above = up == bp.end() ? bp.back() : *up;
+      const double at = in.snap == DavemlFunction::Input::Snap::kFloor     ? below
+                        : in.snap == DavemlFunction::Input::Snap::kCeiling ? (v == below ? below : above)
+                        : (v - below <= above - v ? below : above);
+      xk = T(at);
+    }
+    if (ValueOf(xk) < in.lo) xk = T(in.lo);
+    else if (ValueOf(xk) > in.hi) xk = T(in.hi);
+    x[k] = xk;
+  }
+  if (f.gridded) {
+    const TableStatus ts = f.table.Evaluate(x, &s[f.output]);
+    if (!ts.ok) return {false, file + ": function '" + f.name + "': " + ts.Message(f.table.name(), f.table.axes())};
+    return {};
+  }
+  // Ungridded: the nearest data point in coordinates scaled by each axis' data range.
+  const int n = static_cast<int>(f.point_values.size());
+  int best = -1;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  for (int p = 0; p < n; ++p) {
+    double d2 = 0.0;
+    for (int k = 0; k < d; ++k) {
+      const double dk = (ValueOf(x[k]) - f.points[p * d + k]) * f.point_scale[k];
+      d2 += dk * dk;
+    }
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = p;
+    }
+  }
+  if (best < 0) return {false, file + ": function '" + f.name + "': no data point is finite-distance from the inputs"};
+  s[f.output] = T(f.point_values[best]);
+  return {};
+}
+
+template <typename T>
+DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
+  using std::abs; using std::acos; using std::asin; using std::atan; using std::atan2;
+  using std::ceil; using std::cos; using std::exp; using std::floor; using std::log;
+  using std::log10; using std::pow; using std::sin; using std::tan;
+  using daveml_detail::Truth;
+  std::vector<T>& s = ws->slots;
+  for (const DavemlInstruction& ins : program) {
+    const int* a = args.data() + ins.arg0;
+    T& out = s[ins.dst];
+    switch (ins.op) {
+      case DavemlOp::kConst: out = T(ins.k); break;
+      case DavemlOp::kCopy: out = s[a[0]]; break;
+      case DavemlOp::kPlus: {
+        T r = s[a[0]];
+        for (int i = 1; i < ins.nargs; ++i) r += s[a[i]];
+        out = r;
+        break;
+      }
+      case DavemlOp::kMinus: out = s[a[0]] - s[a[1]]; break;
+      case DavemlOp::kNeg: out = -s[a[0]]; break;
+      case DavemlOp::kTimes: {
+        T r = s[a[0]];
+        for (int i = 1; i < ins.nargs; ++i) r *= s[a[i]];
+        out = r;
+        break;
+      }
+      case DavemlOp::kDivide: out = s[a[0]] / s[a[1]]; break;
+      case DavemlOp::kPow: out = pow(s[a[0]], s[a[1]]); break;
+      case DavemlOp::kPowConst: {
+        const double k = ins.k;
+        if (k == std::round(k) && std::abs(k) <= 16) out = daveml_detail::IntegerPower(s[a[0]], static_cast<int>(k));
+        else if (k == 0.5) out = SafeSqrt(s[a[0]]);
+        else out = pow(s[a[0]], k);
+        break;
+      }
+      case DavemlOp::kSin: out = sin(s[a[0]]); break;
+      case DavemlOp::kCos: out = cos(s[a[0]]); break;
+      case DavemlOp::kTan: out = tan(s[a[0]]); break;
+      case DavemlOp::kAsin: out = asin(s[a[0]]); break;
+      case DavemlOp::kAcos: out = acos(s[a[0]]); break;
+      case DavemlOp::kAtan: out = atan(s[a[0]]); break;
+      case DavemlOp::kAtan2: out = atan2(s[a[0]], s[a[1]]); break;
+      case DavemlOp::kAbs: out = ValueOf(s[a[0]]) < 0.0 ? T(-s[a[0]]) : s[a[0]]; break;
+      case DavemlOp::kExp: out = exp(s[a[0]]); break;
+      case DavemlOp::kLn: out = log(s[a[0]]); break;
+      case DavemlOp::kLog10: out = log10(s[a[0]]); break;
+      case DavemlOp::kSqrt: out = SafeSqrt(s[a[0]]); break;
+      case DavemlOp::kFloor: out = T(std::floor(ValueOf(s[a[0]]))); break;
+      case DavemlOp::kCeil: out = T(std::ceil(ValueOf(s[a[0]]))); break;
+      case DavemlOp::kMax: {
+        int best = a[0];
+        for (int i = 1; i < ins.nargs; ++i) if (ValueOf(s[a[i]]) > ValueOf(s[best])) best = a[i];
+        out = s[best];
+        break;
+      }
+      case DavemlOp::kMin: {
+        int best = a[0];
+        for (int i = 1; i < ins.nargs; ++i) if (ValueOf(s[a[i]]) < ValueOf(s[best])) best = a[i];
+        out = s[best];
+        break;
+      }
+      case DavemlOp::kLt: out = T(ValueOf(s[a[0]]) < ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kLeq: out = T(ValueOf(s[a[0]]) <= ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kGt: out = T(ValueOf(s[a[0]]) > ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kGeq: out = T(ValueOf(s[a[0]]) >= ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kEq: out = T(ValueOf(s[a[0]]) == ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kNeq: out = T(ValueOf(s[a[0]]) != ValueOf(s[a[1]]) ? 1.0 : 0.0); break;
+      case DavemlOp::kAnd: {
+        double r = 1.0;
+        for (int i = 0; i < ins.nargs; ++i) r *= Truth(ValueOf(s[a[i]]));
+        out = T(r);
+        break;
+      }
+      case DavemlOp::kOr: {
+        double r = 0.0;
+        for (int i = 0; i < ins.nargs; ++i) r = std::max(r, Truth(ValueOf(s[a[i]])));
+        out = T(r);
+        break;
+      }
+      case DavemlOp::kXor: {
+        int count = 0;
+        for (int i = 0; i < ins.nargs; ++i) count += Truth(ValueOf(s[a[i]])) > 0.0;
+        out = T(count % 2 == 1 ? 1.0 : 0.0);
+        break;
+      }
+      case DavemlOp::kNot: out = T(ValueOf(s[a[0]]) == 0.0 ? 1.0 : 0.0); break;
+      case DavemlOp::kPiecewise: {
+        // args: value_0, condition_0, value_1, condition_1, …, [otherwise]
+        const bool has_otherwise = ins.k != 0.0;
+        const int pieces = (ins.nargs - (has_otherwise ? 1 : 0)) / 2;
+        int chosen = -1;
+        for (int i = 0; i < pieces && chosen < 0; ++i)
+          if (ValueOf(s[a[2 * i + 1]]) != 0.0) chosen = a[2 * i];
+        if (chosen < 0 && has_otherwise) chosen = a[ins.nargs - 1];
+        out = chosen < 0 ? T(std::numeric_limits<double>::quiet_NaN()) : s[chosen];
+        break;
+      }
+      case DavemlOp::kFunction: {
+        DavemlStatus st = EvaluateFunction(functions[ins.function], &s);
+        if (!st.ok) return st;
+        break;
+      }
+      case DavemlOp::kLimit:
+        if (ValueOf(out) < ins.lo) out = T(ins.lo);
+        else if (ValueOf(out) > ins.hi) out = T(ins.hi);
+        break;
+    }
+  }
+  return {};
+}
+
+}  // namespace sepsim::sim
