@@ -6,6 +6,21 @@
 // output interval, locate events on the dense output to `event_tolerance` in time, and
 // report failures (non-finite state, step-size underflow, too many steps) with time and
 // reason instead of crashing; the output written so far stays valid.
+//
+// Contract details (implemented in driver_impl.h, explicit_rk_impl.h, cvode_stepper.cc):
+// * Step control, error norms and event location read only the values of Jets, so a Jet
+//   run takes exactly the steps of the double run; step sizes are double, time is T
+//   (t_{n+1} = t_n + h keeps the derivatives an event gave to t).
+// * Output(t0), Output at t0 + k·output_interval from dense output (steps do pass output
+//   times), Output before and after every handled event, Output at the end; increasing
+//   times, the only repeated time being an event's before/after pair.
+// * Events fire on a sign change, from a nonzero value, in the EventSpec direction,
+//   between step ends; the earliest of a step is located to event_tolerance (Illinois)
+//   and given its derivatives by one Newton step on the Jet event function. A fired
+//   event is disarmed until its function is seen nonzero at a step end. A restart
+//   (kContinue or kRestart) discards FSAL/multistep history and chooses a new first step.
+// * Finiteness is checked on values (derivative parts are not checked); the failure
+//   message names the component through OdeSystem::StateName and the time.
 #pragma once
 
 #include <string>
@@ -22,17 +37,39 @@ enum class IntegratorMethod { kDopri5, kMerson, kRk4, kCvode };
 bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method);
 std::string IntegratorMethodName(IntegratorMethod method);
 
+/// Norm of the weighted local error e_i·w_i / (atol + rtol·max(|x_i|, |x_i,new|)) over the
+/// components with ErrorWeight w_i > 0: root mean square (Hairer's DOPRI5, the default) or
+/// maximum. A step is accepted when the norm is ≤ 1.
+enum class ErrorNorm { kRms, kMax };
+
+/// Step-size controller of the adaptive explicit methods (Hairer–Nørsett–Wanner I, II.4
+/// and Hairer–Wanner II, IV.2): kPi is Hairer's DOPRI5 controller
+/// h_new = h·safety·err^−(α−0.75β)·err_old^β with α = 1/5, β = 0.04; kStandard is β = 0.
+enum class StepControl { kPi, kStandard };
+
+/// CVODE linear multistep method: BDF with Newton iteration and a dense direct linear
+/// solver (difference-quotient Jacobian; stiff problems), or Adams–Moulton with
+/// fixed-point (functional) iteration (non-stiff).
+enum class CvodeMethod { kBdfNewton, kAdamsFunctional };
+
 struct IntegratorOptions {
   IntegratorMethod method = IntegratorMethod::kDopri5;
   double rtol = 1e-8;             ///< [-] relative tolerance (adaptive methods)
   double atol = 1e-8;             ///< [state units] absolute tolerance
   double initial_step = 0.0;      ///< [s] 0: chosen automatically
-  double max_step = 0.0;          ///< [s] 0: unlimited (but never past an output time)
+  double max_step = 0.0;          ///< [s] 0: unlimited (output times come from dense output)
   double min_step = 1e-12;        ///< [s] below this the run fails with "step size underflow"
-  double fixed_step = 1e-3;       ///< [s] step of RK4
+  double fixed_step = 1e-3;       ///< [s] step of RK4 (and DOPRI5/Merson if !adaptive)
   long max_steps = 1000000;       ///< the run fails beyond this many steps
   double output_interval = 0.1;   ///< [s] Output() at t0 + k·interval; 0: every step
   double event_tolerance = 1e-10; ///< [s] event times located to this
+  ErrorNorm error_norm = ErrorNorm::kRms;        ///< adaptive explicit methods
+  StepControl step_control = StepControl::kPi;   ///< adaptive explicit methods
+  /// false: DOPRI5 and Merson take steps of fixed_step like RK4 (error estimate ignored);
+  /// for convergence studies and step-for-step comparisons.
+  bool adaptive = true;
+  CvodeMethod cvode_method = CvodeMethod::kBdfNewton;
+  int cvode_max_order = 0;        ///< 0: CVODE's default (5 for BDF, 12 for Adams)
 };
 
 /// Statistics and outcome of a run.

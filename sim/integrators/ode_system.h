@@ -68,6 +68,10 @@ class OdeSystem {
   /// can exclude components (e.g. accumulated quantities) by giving them weight 0.
   virtual double ErrorWeight(int i) const { return 1.0; }
 
+  /// Name of state component i, used in failure messages ("non-finite state vz_core at
+  /// t = … s"). Default "x[i]".
+  virtual std::string StateName(int i) const { return "x[" + std::to_string(i) + "]"; }
+
  private:
   std::vector<EventSpec> no_events_;
 };

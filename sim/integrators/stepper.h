@@ -1,0 +1,103 @@
+// Internal to sim/integrators: the one-step interface shared by the explicit Runge–Kutta
+// methods and CVODE, and the driver that turns steps into a run (output times, event
+// location on dense output, event-time derivatives, restarts, failures, statistics).
+//
+// A Stepper<T> owns the current point (t, x) and, after Step(), the step end
+// (t_new, x_new) and a dense output valid on [t, t_new]. The driver decides what to do
+// with the step (output, events) and then calls Commit() or Restart().
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/integrators/integrator.h"
+
+namespace sepsim::sim::internal {
+
+/// "%.9g" of a time, for messages.
+std::string FormatTime(double t);
+
+/// Index of the first component whose value is not finite, or −1.
+template <typename T>
+int FirstNonFinite(const VectorX<T>& x) {
+  for (int i = 0; i < x.size(); ++i)
+    if (!IsFiniteScalar(ValueOf(x[i]))) return i;
+  return -1;
+}
+
+/// Sets the value part of a scalar, keeping its derivatives.
+inline void SetValue(double* x, double v) { *x = v; }
+template <int N>
+inline void SetValue(ceres::Jet<double, N>* x, double v) {
+  x->a = v;
+}
+
+template <typename T>
+class Stepper {
+ public:
+  virtual ~Stepper() = default;
+
+  /// (Re)starts at (t, x): evaluates f, discards the step history (FSAL, multistep
+  /// data) and chooses a first step. False with *message on failure.
+  virtual bool Restart(const T& t, const VectorX<T>& x, std::string* message) = 0;
+
+  /// Takes one accepted step from t() towards, never past, t_end (landing on it exactly).
+  /// False with *message on failure; t(), x() then still hold the last good point.
+  virtual bool Step(double t_end, std::string* message) = 0;
+
+  /// Dense output at time value tau ∈ [t(), t_new()] (explicit RK tolerate slight
+  /// extrapolation, CVODE clamps).
+  virtual void Dense(double tau, VectorX<T>* x) = 0;
+
+  /// The step end becomes the current point.
+  virtual void Commit() {
+    t_ = t_new_;
+    x_.swap(x_new_);
+  }
+
+  const T& t() const { return t_; }
+  const VectorX<T>& x() const { return x_; }
+  const T& t_new() const { return t_new_; }
+  const VectorX<T>& x_new() const { return x_new_; }
+
+ protected:
+  T t_ = T(0.0);
+  T t_new_ = T(0.0);
+  VectorX<T> x_;
+  VectorX<T> x_new_;
+};
+
+/// Integrates with an already constructed stepper. `stats` is shared with the stepper,
+/// which counts rejections and evaluations; the driver counts steps and events.
+template <typename T>
+IntegrationResult<T> RunDriver(OdeSystem<T>& system, Stepper<T>& stepper, IntegratorStats* stats,
+                               const T& t0, const VectorX<T>& x0, double t_end,
+                               const IntegratorOptions& options);
+
+/// Dormand–Prince 5(4), Merson 4(5) and RK4 (options.method), explicit_rk_impl.h.
+template <typename T>
+std::unique_ptr<Stepper<T>> MakeExplicitRkStepper(OdeSystem<T>& system,
+                                                  const IntegratorOptions& options,
+                                                  IntegratorStats* stats);
+
+/// SUNDIALS CVODE, cvode_stepper.cc.
+std::unique_ptr<Stepper<double>> MakeCvodeStepper(OdeSystem<double>& system,
+                                                  const IntegratorOptions& options,
+                                                  IntegratorStats* stats);
+
+extern template IntegrationResult<double> RunDriver<double>(OdeSystem<double>&, Stepper<double>&,
+                                                            IntegratorStats*, const double&,
+                                                            const VectorX<double>&, double,
+                                                            const IntegratorOptions&);
+extern template IntegrationResult<Jet8> RunDriver<Jet8>(OdeSystem<Jet8>&, Stepper<Jet8>&,
+                                                        IntegratorStats*, const Jet8&,
+                                                        const VectorX<Jet8>&, double,
+                                                        const IntegratorOptions&);
+extern template std::unique_ptr<Stepper<double>> MakeExplicitRkStepper<double>(
+    OdeSystem<double>&, const IntegratorOptions&, IntegratorStats*);
+extern template std::unique_ptr<Stepper<Jet8>> MakeExplicitRkStepper<Jet8>(OdeSystem<Jet8>&,
+                                                                           const IntegratorOptions&,
+                                                                           IntegratorStats*);
+
+}  // namespace sepsim::sim::internal
