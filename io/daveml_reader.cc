@@ -477,7 +477,7 @@ class Reader {
     if (axes_bp.size() != refs.size())
       Fail(n, "function '" + f.name + "' has " + std::to_string(refs.size()) +
                   " independent variables but its table has " + std::to_string(axes_bp.size()) + " breakpoint sets");
-    // Interpolation: linear on all axes, or cubicSpline on all; floor/ceiling/discrete snap.
+    // TableInterpolation: linear on all axes, or cubicSpline on all; floor/ceiling/discrete snap.
     int cubic = 0;
     std::vector<sim::TableAxis> axes;
     const double inf = std::numeric_limits<double>::infinity();
@@ -511,8 +511,8 @@ class Reader {
       Fail(n, "function '" + f.name + "': cubicSpline on some inputs and not others is not supported");
     try {
       f.table = sim::GriddedTable::Create(f.name, std::move(axes), std::move(data),
-                                          cubic ? sim::Interpolation::kCubic : sim::Interpolation::kLinear,
-                                          sim::OutOfRange::kError);
+                                          cubic ? sim::TableInterpolation::kCubic : sim::TableInterpolation::kLinear,
+                                          sim::TableOutOfRange::kError);
     } catch (const std::invalid_argument& e) {
       Fail(table_node, e.what());
     }

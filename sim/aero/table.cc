@@ -53,8 +53,8 @@ std::string TableStatus::Message(const std::string& table_name,
 }
 
 GriddedTable GriddedTable::Create(std::string name, std::vector<TableAxis> axes,
-                                  std::vector<double> values, Interpolation interpolation,
-                                  OutOfRange out_of_range) {
+                                  std::vector<double> values, TableInterpolation interpolation,
+                                  TableOutOfRange out_of_range) {
   const auto fail = [&](const std::string& what) {
     throw std::invalid_argument("table '" + name + "': " + what);
   };
@@ -145,7 +145,7 @@ TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
     const bool below = v < bp.front() && !a.extrapolate_below;
     const bool above = v > bp.back() && !a.extrapolate_above;
     if (below || above || !std::isfinite(v)) {
-      if (out_of_range_ == OutOfRange::kError || !std::isfinite(v)) {
+      if (out_of_range_ == TableOutOfRange::kError || !std::isfinite(v)) {
         status.ok = false;
         status.axis = k;
         status.value = v;
@@ -162,7 +162,7 @@ TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
     const int c = FindCell(bp, ValueOf(xk));
     const double h = bp[c + 1] - bp[c];
     const T t = (xk - T(bp[c])) / h;
-    if (interpolation_ == Interpolation::kLinear) {
+    if (interpolation_ == TableInterpolation::kLinear) {
       first[k] = c;
       count[k] = 2;
       w[k][0] = T(1.0) - t;
@@ -209,22 +209,22 @@ TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
 template TableStatus GriddedTable::Evaluate(const double*, double*) const;
 template TableStatus GriddedTable::Evaluate(const Jet8*, Jet8*) const;
 
-bool ParseInterpolation(const std::string& word, Interpolation* out) {
-  if (word == "linear") *out = Interpolation::kLinear;
-  else if (word == "cubic") *out = Interpolation::kCubic;
+bool ParseInterpolation(const std::string& word, TableInterpolation* out) {
+  if (word == "linear") *out = TableInterpolation::kLinear;
+  else if (word == "cubic") *out = TableInterpolation::kCubic;
   else return false;
   return true;
 }
 
-bool ParseOutOfRange(const std::string& word, OutOfRange* out) {
-  if (word == "clamp") *out = OutOfRange::kClamp;
-  else if (word == "error") *out = OutOfRange::kError;
+bool ParseOutOfRange(const std::string& word, TableOutOfRange* out) {
+  if (word == "clamp") *out = TableOutOfRange::kClamp;
+  else if (word == "error") *out = TableOutOfRange::kError;
   else return false;
   return true;
 }
 
-const char* ToString(Interpolation i) { return i == Interpolation::kLinear ? "linear" : "cubic"; }
-const char* ToString(OutOfRange o) { return o == OutOfRange::kClamp ? "clamp" : "error"; }
+const char* ToString(TableInterpolation i) { return i == TableInterpolation::kLinear ? "linear" : "cubic"; }
+const char* ToString(TableOutOfRange o) { return o == TableOutOfRange::kClamp ? "clamp" : "error"; }
 
 int TableSet::FindOutput(const std::string& output_name) const {
   for (size_t i = 0; i < outputs.size(); ++i)

@@ -41,8 +41,8 @@ namespace sepsim::sim {
 
 inline constexpr int kMaxTableAxes = 8;
 
-enum class Interpolation { kLinear, kCubic };
-enum class OutOfRange { kClamp, kError };
+enum class TableInterpolation { kLinear, kCubic };
+enum class TableOutOfRange { kClamp, kError };
 
 struct TableAxis {
   std::string name;                 ///< e.g. "alpha"
@@ -70,8 +70,8 @@ class GriddedTable {
   /// @param values Π n_k values, row-major, last axis fastest
   /// @throws std::invalid_argument naming the table and the offending axis / size
   static GriddedTable Create(std::string name, std::vector<TableAxis> axes,
-                             std::vector<double> values, Interpolation interpolation,
-                             OutOfRange out_of_range);
+                             std::vector<double> values, TableInterpolation interpolation,
+                             TableOutOfRange out_of_range);
 
   /// Interpolated value at x (d values, each in the axis' own units).
   /// @tparam T double or Jet8
@@ -84,8 +84,8 @@ class GriddedTable {
   const std::vector<TableAxis>& axes() const { return axes_; }
   const std::vector<double>& values() const { return values_; }
   int dimension() const { return static_cast<int>(axes_.size()); }
-  Interpolation interpolation() const { return interpolation_; }
-  OutOfRange out_of_range() const { return out_of_range_; }
+  TableInterpolation interpolation() const { return interpolation_; }
+  TableOutOfRange out_of_range() const { return out_of_range_; }
   /// True once a clamp warning has been logged for this table.
   bool warned() const { return warned_ && warned_->load(); }
 
@@ -101,8 +101,8 @@ class GriddedTable {
   std::vector<double> values_;
   std::vector<int> strides_;
   std::vector<std::vector<SlopeStencil>> slopes_;  ///< per axis, per node
-  Interpolation interpolation_ = Interpolation::kLinear;
-  OutOfRange out_of_range_ = OutOfRange::kClamp;
+  TableInterpolation interpolation_ = TableInterpolation::kLinear;
+  TableOutOfRange out_of_range_ = TableOutOfRange::kClamp;
   std::shared_ptr<std::atomic<bool>> warned_;  ///< shared: copies warn once together
 };
 
@@ -110,10 +110,10 @@ extern template TableStatus GriddedTable::Evaluate(const double*, double*) const
 extern template TableStatus GriddedTable::Evaluate(const Jet8*, Jet8*) const;
 
 /// Parse "linear"/"cubic" and "clamp"/"error"; false on an unknown word.
-bool ParseInterpolation(const std::string& word, Interpolation* out);
-bool ParseOutOfRange(const std::string& word, OutOfRange* out);
-const char* ToString(Interpolation i);
-const char* ToString(OutOfRange o);
+bool ParseInterpolation(const std::string& word, TableInterpolation* out);
+bool ParseOutOfRange(const std::string& word, TableOutOfRange* out);
+const char* ToString(TableInterpolation i);
+const char* ToString(TableOutOfRange o);
 
 /// Several dependent variables on one grid (one file of our table format, TABLES.md),
 /// with the provenance written in the file.
@@ -122,8 +122,8 @@ struct TableSet {
   std::string description;
   std::vector<std::pair<std::string, std::string>> provenance;  ///< key, text (ordered)
   std::vector<TableAxis> axes;
-  Interpolation interpolation = Interpolation::kLinear;
-  OutOfRange out_of_range = OutOfRange::kClamp;
+  TableInterpolation interpolation = TableInterpolation::kLinear;
+  TableOutOfRange out_of_range = TableOutOfRange::kClamp;
   struct Output {
     std::string name;   ///< e.g. "CL"
     std::string units;  ///< e.g. "nd"

@@ -15,8 +15,8 @@ const std::vector<double> kX = {-2.0, -1.3, 0.0, 0.4, 1.5, 3.0};
 const std::vector<double> kY = {0.0, 0.5, 1.7, 2.0, 4.0};
 const std::vector<double> kZ = {-1.0, 0.0, 2.0, 2.5};
 
-GriddedTable Sample3(const std::function<double(double, double, double)>& f, Interpolation interp,
-                     OutOfRange oor = OutOfRange::kError) {
+GriddedTable Sample3(const std::function<double(double, double, double)>& f, TableInterpolation interp,
+                     TableOutOfRange oor = TableOutOfRange::kError) {
   std::vector<double> v;
   for (double x : kX)
     for (double y : kY)
@@ -66,7 +66,7 @@ const std::vector<Eigen::Vector3d> kPoints = {
     {-1.9, 0.1, -0.9}, {-0.4, 1.0, 0.7}, {0.2, 1.9, 2.2}, {2.9, 3.9, 2.45}, {1.1, 0.6, 1.3}};
 
 TEST(GriddedTable, MultilinearReproducesMultilinearFunction) {
-  const GriddedTable t = Sample3(Multilinear, Interpolation::kLinear);
+  const GriddedTable t = Sample3(Multilinear, TableInterpolation::kLinear);
   // 1e-12: a few roundings of O(10) numbers; the interpolant is exact in exact arithmetic.
   for (const Eigen::Vector3d& p : kPoints)
     EXPECT_NEAR(Eval(t, p[0], p[1], p[2]), Multilinear(p[0], p[1], p[2]), 1e-12);
@@ -76,7 +76,7 @@ TEST(GriddedTable, MultilinearReproducesMultilinearFunction) {
 }
 
 TEST(GriddedTable, CubicReproducesCubicFunction) {
-  const GriddedTable t = Sample3(Cubic, Interpolation::kCubic);
+  const GriddedTable t = Sample3(Cubic, TableInterpolation::kCubic);
   // 1e-10: slope stencils are exact for cubics; the error is rounding in the Lagrange
   // weights (ratios of breakpoint differences) times values up to ~1e3.
   for (const Eigen::Vector3d& p : kPoints)
@@ -85,12 +85,12 @@ TEST(GriddedTable, CubicReproducesCubicFunction) {
 
 TEST(GriddedTable, LinearIsNotExactForCubic) {
   // Guards the test above: the multilinear option must NOT reproduce the cubic.
-  const GriddedTable t = Sample3(Cubic, Interpolation::kLinear);
+  const GriddedTable t = Sample3(Cubic, TableInterpolation::kLinear);
   EXPECT_GT(std::abs(Eval(t, -0.4, 1.0, 0.7) - Cubic(-0.4, 1.0, 0.7)), 1e-3);
 }
 
 TEST(GriddedTable, JetDerivativesMatchCentralDifferencesInsideCells) {
-  for (Interpolation interp : {Interpolation::kLinear, Interpolation::kCubic}) {
+  for (TableInterpolation interp : {TableInterpolation::kLinear, TableInterpolation::kCubic}) {
     const GriddedTable t = Sample3(Cubic, interp);
     for (const Eigen::Vector3d& p : kPoints) {
       // h = 1e-6 stays inside the cell; the central difference of the cell's cubic has
@@ -105,14 +105,14 @@ TEST(GriddedTable, DerivativeAtBreakpointIsOneSidedForLinearAndContinuousForCubi
   const auto f1 = [](double x, double, double) { return x * x; };
   // Linear: at the interior breakpoint x = 0.4 the right cell [0.4, 1.5] is used, so the
   // derivative is its slope (0.4 + 1.5) = 1.9 (the left cell would give 0.4 + 0.0 = 0.4).
-  const GriddedTable lin = Sample3(f1, Interpolation::kLinear);
+  const GriddedTable lin = Sample3(f1, TableInterpolation::kLinear);
   const Eigen::Vector3d at(0.4, 1.0, 0.5);
   EXPECT_NEAR(JetGradient(lin, at)[0], 1.9, 1e-12);  // 1e-12: rounding only
   // At the last breakpoint the last cell (left) is used: slope 1.5 + 3.0.
   EXPECT_NEAR(JetGradient(lin, Eigen::Vector3d(3.0, 1.0, 0.5))[0], 4.5, 1e-12);
   // Cubic: C¹, so the Jet derivative at the breakpoint equals the one-sided limits, and
   // both equal the exact 2x (quadratic is reproduced exactly).
-  const GriddedTable cub = Sample3(f1, Interpolation::kCubic);
+  const GriddedTable cub = Sample3(f1, TableInterpolation::kCubic);
   const double left = JetGradient(cub, Eigen::Vector3d(0.4 - 1e-9, 1.0, 0.5))[0];
   const double right = JetGradient(cub, Eigen::Vector3d(0.4 + 1e-9, 1.0, 0.5))[0];
   EXPECT_NEAR(JetGradient(cub, at)[0], 0.8, 1e-10);  // 1e-10: Lagrange-weight rounding
@@ -121,7 +121,7 @@ TEST(GriddedTable, DerivativeAtBreakpointIsOneSidedForLinearAndContinuousForCubi
 
 TEST(GriddedTable, CubicIsC1ForNonPolynomialData) {
   const auto f = [](double x, double y, double z) { return std::sin(2.0 * x) * std::exp(-y) + z; };
-  const GriddedTable t = Sample3(f, Interpolation::kCubic);
+  const GriddedTable t = Sample3(f, TableInterpolation::kCubic);
   for (double bx : {-1.3, 0.0, 0.4, 1.5}) {
     const double l = JetGradient(t, Eigen::Vector3d(bx - 1e-10, 0.7, 0.1))[0];
     const double r = JetGradient(t, Eigen::Vector3d(bx + 1e-10, 0.7, 0.1))[0];
@@ -133,7 +133,7 @@ TEST(GriddedTable, CubicIsC1ForNonPolynomialData) {
 }
 
 TEST(GriddedTable, OutOfRangeErrorNamesAxisAndValue) {
-  const GriddedTable t = Sample3(Multilinear, Interpolation::kLinear, OutOfRange::kError);
+  const GriddedTable t = Sample3(Multilinear, TableInterpolation::kLinear, TableOutOfRange::kError);
   const double in[3] = {0.0, 4.5, 0.0};
   double out = -123.0;
   const TableStatus s = t.Evaluate(in, &out);
@@ -145,7 +145,7 @@ TEST(GriddedTable, OutOfRangeErrorNamesAxisAndValue) {
 }
 
 TEST(GriddedTable, OutOfRangeClampWarnsOnceAndHasZeroDerivativeBeyond) {
-  const GriddedTable t = Sample3(Multilinear, Interpolation::kLinear, OutOfRange::kClamp);
+  const GriddedTable t = Sample3(Multilinear, TableInterpolation::kLinear, TableOutOfRange::kClamp);
   EXPECT_FALSE(t.warned());
   EXPECT_NEAR(Eval(t, 5.0, 1.0, 0.0), Multilinear(3.0, 1.0, 0.0), 1e-12);
   EXPECT_TRUE(t.warned());
@@ -159,8 +159,8 @@ TEST(GriddedTable, OutOfRangeClampWarnsOnceAndHasZeroDerivativeBeyond) {
 TEST(GriddedTable, ExtrapolatedAxisContinuesTheEndCell) {
   std::vector<TableAxis> axes = {{"x", "-", {0.0, 1.0, 2.0}}};
   axes[0].extrapolate_above = true;
-  const GriddedTable t = GriddedTable::Create("e", axes, {0.0, 1.0, 4.0}, Interpolation::kLinear,
-                                              OutOfRange::kError);
+  const GriddedTable t = GriddedTable::Create("e", axes, {0.0, 1.0, 4.0}, TableInterpolation::kLinear,
+                                              TableOutOfRange::kError);
   const double in = 3.0;
   double out;
   ASSERT_TRUE(t.Evaluate(&in, &out).ok);
@@ -171,10 +171,10 @@ TEST(GriddedTable, ExtrapolatedAxisContinuesTheEndCell) {
 
 TEST(GriddedTable, RejectsBadDefinitions) {
   EXPECT_THROW(GriddedTable::Create("bad", {{"x", "-", {0.0, 0.0, 1.0}}}, {1, 2, 3},
-                                    Interpolation::kLinear, OutOfRange::kError),
+                                    TableInterpolation::kLinear, TableOutOfRange::kError),
                std::invalid_argument);
   EXPECT_THROW(GriddedTable::Create("bad", {{"x", "-", {0.0, 1.0}}}, {1, 2, 3},
-                                    Interpolation::kLinear, OutOfRange::kError),
+                                    TableInterpolation::kLinear, TableOutOfRange::kError),
                std::invalid_argument);
 }
 
@@ -186,8 +186,8 @@ TEST(GriddedTable, FourAxesAndSingleBreakpointAxis) {
       for (double z : a)
         for (double w : a) v.push_back(x - 2 * z + 3 * w + x * w);
   const GriddedTable t = GriddedTable::Create(
-      "t4", {{"a", "", a}, {"b", "", b}, {"c", "", a}, {"d", "", a}}, v, Interpolation::kCubic,
-      OutOfRange::kError);
+      "t4", {{"a", "", a}, {"b", "", b}, {"c", "", a}, {"d", "", a}}, v, TableInterpolation::kCubic,
+      TableOutOfRange::kError);
   const double in[4] = {1.3, 7.0, 2.2, 0.4};
   double out;
   ASSERT_TRUE(t.Evaluate(in, &out).ok);

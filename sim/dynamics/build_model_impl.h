@@ -95,6 +95,9 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   m.aero.Cmq = P.Get(d + ".Cmq", a.Cmq);
   m.aero.Cnr = P.Get(d + ".Cnr", a.Cnr);
   m.aero.min_airspeed = a.min_airspeed_for_damping;
+  m.propulsion = BuildBodyPropulsion(bp, m.p_RefCg_Ref, P);  // [propulsion]
+  if (a.model == AeroProblem::Model::kTable || a.model == AeroProblem::Model::kDaveml)
+    m.aero_db = BuildDatabaseAero(a, bp.name);  // [aero database]
   return m;
 }
 
@@ -152,10 +155,18 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   if (m.bodies.empty()) throw std::invalid_argument("the problem has no bodies");
   m.start_time = P.Get("start_time", problem.start_time);
   m.stop_time = problem.stop_time;
+  // [propulsion] throttle levels are states after the bodies'.
+  for (BodyModel<T>& body : m.bodies)
+    if (body.propulsion.has_throttle)
+      body.propulsion.throttle_state =
+          kBodyStateSize * static_cast<int>(m.bodies.size()) + m.extra_state_size++;
   m.x0.resize(m.StateSize());
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
                                    m.BodyOffset(static_cast<int>(b)));
+  for (const BodyModel<T>& body : m.bodies)  // [propulsion]
+    if (body.propulsion.throttle_state >= 0)
+      m.x0[body.propulsion.throttle_state] = body.propulsion.throttle.initial_level;
   // [mechanics] joints; the children's initial states are assembled from their parents'.
   BuildMechanism(problem, P, &m);
 

@@ -51,6 +51,13 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     add("gravity_down", "m/s^2", 1.0, "ft/s^2", kFt);
     for (const char* a : {"aero_fx", "aero_fy", "aero_fz"}) add(a, "N", 1.0, "lbf", kLbf);
     for (const char* a : {"aero_l", "aero_m", "aero_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
+    if (!body.propulsion.empty()) {  // [propulsion]
+      add("thrust", "N", 1.0, "lbf", kLbf);
+      add("thruster_thrust", "N", 1.0, "lbf", kLbf);
+      add("throttle", "-", 1.0, "-", 1.0);
+      for (const char* a : {"prop_fx", "prop_fy", "prop_fz"}) add(a, "N", 1.0, "lbf", kLbf);
+      for (const char* a : {"prop_l", "prop_m", "prop_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
+    }
   }
   // [mechanics] per joint: phase, hinge angle and rate, link length, link loads (compression
   // +), the reaction of the parent on the child at the child pivot in parent (core) axes,
@@ -123,6 +130,13 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     out[k++] = (bd.R_WN.transpose() * bd.g_W)[2];
     for (int i = 0; i < 3; ++i) out[k++] = bd.F_aero_B[i];
     for (int i = 0; i < 3; ++i) out[k++] = bd.M_aero_B[i];
+    if (!model.bodies[b].propulsion.empty()) {  // [propulsion]
+      out[k++] = bd.propulsion.engine_thrust;
+      out[k++] = bd.propulsion.thruster_thrust;
+      out[k++] = bd.propulsion.throttle;
+      for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.F_B[i];
+      for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.M_B[i];
+    }
   }
   // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
   if (model.mechanism.joints.empty()) return;

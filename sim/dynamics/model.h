@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "sim/aero/aero_model.h"
+#include "sim/aero/database_aero.h"  // [aero database]
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
@@ -25,6 +26,7 @@
 #include "sim/mechanics/mechanism.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
+#include "sim/propulsion/body_propulsion.h"  // [propulsion]
 
 namespace sepsim::sim {
 
@@ -57,8 +59,10 @@ struct BodyModel {
   Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
   Matrix3<T> I_inv_B;           ///< [1/(kg m^2)]
   Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
+  BodyPropulsionModel<T> propulsion;  ///< [propulsion] engines, throttle, thrusters
   AeroReference<T> aero_ref;
   ConstantAeroModel<T> aero;
+  DatabaseAeroModel aero_db;  ///< [aero database] table / DAVE-ML model (enabled instead of aero)
 };
 
 /// A continuous event on an output channel.
@@ -83,7 +87,13 @@ struct Model {
   IntegratorOptions integrator;
   OutputProblem::Units output_units = OutputProblem::Units::kSi;
 
-  int StateSize() const { return kBodyStateSize * static_cast<int>(bodies.size()); }
+  /// [propulsion/control] states after the bodies': throttle levels (controller states:
+  /// sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.
+  int extra_state_size = 0;
+
+  int StateSize() const {
+    return kBodyStateSize * static_cast<int>(bodies.size()) + extra_state_size;
+  }
   int BodyOffset(int body) const { return kBodyStateSize * body; }
   int FindBody(const std::string& body_name) const;
 };
@@ -101,7 +111,9 @@ struct BodyData {
   T density{0}, pressure{0}, temperature{0}, speed_of_sound{1};
   AeroInputs<T> aero_in;
   AeroCoefficients<T> aero_coeff;
+  AeroWorkspace<T> aero_ws;  ///< [aero database] DAVE-ML slots, allocated once
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
+  BodyPropulsionLoads<T> propulsion;  ///< [propulsion] engines + thrusters, body axes
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
   Vector3<T> a_W;                 ///< [m/s^2] acceleration of the CG (joint reactions included)
@@ -112,7 +124,10 @@ struct BodyData {
 template <typename T>
 struct Data {
   explicit Data(const Model<T>& model)
-      : bodies(model.bodies.size()), mechanism(model.mechanism, model.bodies.size()) {}
+      : bodies(model.bodies.size()), mechanism(model.mechanism, model.bodies.size()) {
+    for (size_t b = 0; b < bodies.size(); ++b)  // [aero database]
+      if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
+  }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
 };

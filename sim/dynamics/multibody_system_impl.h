@@ -49,9 +49,22 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   if (body.aero.enabled) {
     bd.aero_coeff = EvaluateConstantAero(body.aero, body.aero_ref, in);
     AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
+  } else if (body.aero_db.enabled) {  // [aero database] table / DAVE-ML model
+    in.altitude = bd.altitude;
+    bd.aero_coeff = AeroCoefficients<T>();
+    const AeroStatus s = EvaluateDatabaseAero(body.aero_db, body.aero_ref, in, &bd.aero_ws, &bd.aero_coeff);
+    if (!s.ok) return RhsStatus{false, "body '" + body.name + "' aerodynamics: " + s.message};
+    AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
   }
-  bd.F_total_W = bd.R_WB * bd.F_aero_B;
-  bd.M_total_B = bd.M_aero_B;
+  // 4b. [propulsion] engines (ambient pressure of step 2, throttle level from its state)
+  //     and thrusters, after aerodynamics.
+  const BodyPropulsionModel<T>& prop = body.propulsion;
+  if (!prop.empty()) {
+    const T level = prop.throttle_state >= 0 ? T(x[prop.throttle_state]) : T(1.0);
+    EvaluateBodyPropulsion(prop, t, level, bd.pressure, &bd.propulsion);
+  }
+  bd.F_total_W = bd.R_WB * (prop.empty() ? bd.F_aero_B : Vector3<T>(bd.F_aero_B + bd.propulsion.F_B));
+  bd.M_total_B = prop.empty() ? bd.M_aero_B : Vector3<T>(bd.M_aero_B + bd.propulsion.M_B);
   return RhsStatus{};
 }
 
@@ -123,6 +136,8 @@ std::string MultibodySystem<T>::StateName(int i) const {
   static const char* kNames[kBodyStateSize] = {"x", "y", "z", "vx", "vy", "vz", "qw",
                                                "qx", "qy", "qz", "p", "q", "r"};
   const int b = i / kBodyStateSize;
+  for (const BodyModel<T>& body : model_.bodies)  // [propulsion]
+    if (body.propulsion.throttle_state == i) return body.name + ".throttle";
   if (b < 0 || b >= static_cast<int>(model_.bodies.size())) return "x[" + std::to_string(i) + "]";
   return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
 }
@@ -145,6 +160,10 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
     xdot->template segment<4>(o + 6) =
         QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
     xdot->template segment<3>(o + 10) = bd.alpha_B;
+    // 7b. [propulsion] throttle level τ̇ (rate-limited follower of the schedule).
+    const BodyPropulsionModel<T>& prop = model_.bodies[b].propulsion;
+    if (prop.throttle_state >= 0)
+      (*xdot)[prop.throttle_state] = prop.throttle.LevelRate(t, T(x[prop.throttle_state]));
   }
   return RhsStatus{};
 }

@@ -8,11 +8,13 @@
 
 #include <array>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "sim/problem/joint_problem.h"  // [mechanics] joints
+#include "sim/problem/propulsion_problem.h"  // [propulsion/control]
 
 namespace sepsim::sim {
 
@@ -49,7 +51,8 @@ struct AtmosphereProblem {
   double scale_height = 7254.24;      ///< [m] 23,800 ft (Appendix B)
   double reference_altitude = 0.0;    ///< [m] h0
   double reference_density = 1.225;   ///< [kg/m^3] ρ0 at h0
-  double temperature = 288.15;        ///< [K] isothermal temperature (speed of sound)
+  /// [K] isothermal temperature (speed of sound); unset: the hydrostatic g0 H / R.
+  std::optional<double> temperature;
   std::optional<double> match_dynamic_pressure;  ///< [Pa] q0 at t0 of the first body
 };
 
@@ -59,10 +62,29 @@ struct WindProblem {
   double shear_reference_altitude = 0.0;             ///< [m] altitude where shear term is 0
 };
 
-/// Constant aerodynamic coefficients and damping derivatives (the check-case vehicles);
-/// table and DAVE-ML models come with the aerodynamics issue.
+class DavemlModel;  // sim/aero/daveml_model.h
+struct TableSet;    // sim/aero/table.h
+
+/// Aerodynamics of a body: constant coefficients and damping derivatives (the check-case
+/// vehicles), or a database — one of our table files or a DAVE-ML model (sim/aero/TABLES.md).
 struct AeroProblem {
-  enum class Model { kNone, kConstant } model = Model::kNone;
+  enum class Model { kNone, kConstant, kTable, kDaveml } model = Model::kNone;
+  // --- aero database (model kTable / kDaveml; aerodynamics issue) ------------------------
+  std::string database_file;  ///< table (.yaml) or DAVE-ML (.dml) file, resolved path
+  /// Model input (DAVE-ML varID/name, or table axis) → quantity: alpha, beta, mach,
+  /// airspeed, qbar, p, q, r, altitude, control.<name>, or a number (constant, model units).
+  /// Unlisted inputs use the defaults of sim/aero/database_aero.h.
+  std::map<std::string, std::string> input_map;
+  /// Coefficient (CL, CD, CY, CYw, CX, CZ, CA, CN, Cl, Cm, Cn, Clp, Clr, Cnp, Cnr, Cmq) →
+  /// model output variable; unlisted ones use the AIAA standard names (DAVE-ML) or the
+  /// coefficient names themselves (tables).
+  std::map<std::string, std::string> output_map;
+  std::string axes = "auto";  ///< force set: auto, body, stability, wind
+  std::vector<std::string> controls;  ///< names of AeroInputs::delta entries, in order
+  /// Loaded by io::LoadAeroDatabase (io/aero_table_file.h) when the scenario is read.
+  std::shared_ptr<const DavemlModel> daveml;
+  std::shared_ptr<const TableSet> table;
+  // ----------------------------------------------------------------------------------------
   double reference_area = 0.0;   ///< [m^2] S
   double reference_span = 0.0;   ///< [m] b
   double reference_chord = 0.0;  ///< [m] c̄
@@ -100,6 +122,11 @@ struct BodyProblem {
   std::array<double, 3> cg_reference{0.0, 0.0, 0.0};
   AeroProblem aero;
   InitialStateProblem initial;
+  // [propulsion] sim/problem/propulsion_problem.h; paths bodies.<name>.engines[i]…,
+  // bodies.<name>.throttle…, bodies.<name>.thrusters[i]…
+  std::vector<EngineProblem> engines;
+  ThrottleScheduleProblem throttle;
+  std::vector<ThrusterProblem> thrusters;
 };
 
 /// A continuous event: a named output channel crossing a threshold.
@@ -138,6 +165,8 @@ struct Problem {
   std::vector<BodyProblem> bodies;
   std::vector<JointProblem> joints;  ///< [mechanics] joints between bodies, in assembly order
   MechanismProblem mechanism;        ///< [mechanics] constraint solver settings
+  std::vector<SpringProblem> springs;          ///< [propulsion] springs.<name>…
+  std::vector<ControllerProblem> controllers;  ///< [control] control.<name>…
   std::vector<EventProblem> events;
   IntegratorProblem integrator;
   OutputProblem output;

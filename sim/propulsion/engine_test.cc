@@ -21,7 +21,7 @@ constexpr double kFt = 0.3048;            // [m]
 
 // ---------------------------------------------------------------- piecewise linear
 
-PiecewiseLinear<double> Table(OutOfRange policy) {
+PiecewiseLinear<double> Table(Extrapolation policy) {
   PiecewiseLinear<double> f;
   f.x = {0.0, 1.0, 3.0, 4.0};
   f.y = {0.0, 2.0, -2.0, 5.0};
@@ -30,7 +30,7 @@ PiecewiseLinear<double> Table(OutOfRange policy) {
 }
 
 TEST(PiecewiseLinear, ExactAtNodesLinearBetween) {
-  const PiecewiseLinear<double> f = Table(OutOfRange::kHold);
+  const PiecewiseLinear<double> f = Table(Extrapolation::kHold);
   EXPECT_EQ(ValidatePiecewiseLinear(f), "");
   for (size_t i = 0; i < f.x.size(); ++i) EXPECT_DOUBLE_EQ(f.Evaluate(f.x[i]), f.y[i]);
   EXPECT_DOUBLE_EQ(f.Evaluate(2.0), 0.0);
@@ -38,17 +38,17 @@ TEST(PiecewiseLinear, ExactAtNodesLinearBetween) {
   EXPECT_DOUBLE_EQ(f.Slope(2.0), -2.0);
   EXPECT_DOUBLE_EQ(f.Evaluate(-1.0), 0.0);  // held
   EXPECT_DOUBLE_EQ(f.Evaluate(9.0), 5.0);   // held
-  EXPECT_DOUBLE_EQ(Table(OutOfRange::kZero).Evaluate(9.0), 0.0);
-  EXPECT_DOUBLE_EQ(Table(OutOfRange::kZero).Evaluate(4.0), 5.0);
+  EXPECT_DOUBLE_EQ(Table(Extrapolation::kZero).Evaluate(9.0), 0.0);
+  EXPECT_DOUBLE_EQ(Table(Extrapolation::kZero).Evaluate(4.0), 5.0);
 }
 
 TEST(PiecewiseLinear, IntegralIsExact) {
   // Segments: [0,1] 1, [1,3] 0, [3,4] 1.5 → total 2.5; hold adds 5 per unit beyond 4.
-  const PiecewiseLinear<double> f = Table(OutOfRange::kHold);
+  const PiecewiseLinear<double> f = Table(Extrapolation::kHold);
   EXPECT_NEAR(f.Integral(4.0), 2.5, 1e-15);
   EXPECT_NEAR(f.Integral(2.0), 1.0 + 1.0, 1e-15);  // 1 + ∫_1^2 (2 − 2(x−1)) = 1 + 1
   EXPECT_NEAR(f.Integral(5.0), 7.5, 1e-14);
-  EXPECT_NEAR(Table(OutOfRange::kZero).Integral(5.0), 2.5, 1e-15);
+  EXPECT_NEAR(Table(Extrapolation::kZero).Integral(5.0), 2.5, 1e-15);
   // Against a composite Simpson rule whose panels (2h = 0.002) end on every breakpoint,
   // so it is exact on each linear piece: only round-off (≈ n ε |y|) remains.
   double simpson = 0.0;
@@ -251,7 +251,7 @@ ThrusterModel<double> NoseJet() {
   j.d_B = Eigen::Vector3d(0.0, 0.0, 1.0);
   j.thrust.x = {0.0, 0.05, 0.45, 0.5};
   j.thrust.y = {0.0, 5.0e4, 5.0e4, 0.0};
-  j.thrust.out_of_range = OutOfRange::kZero;
+  j.thrust.out_of_range = Extrapolation::kZero;
   return j;
 }
 
@@ -278,7 +278,7 @@ TEST(Thruster, FireTimeDerivative) {
   j.d_B = d.d_B.cast<Jet8>();
   j.thrust.x = d.thrust.x;
   for (double y : d.thrust.y) j.thrust.y.push_back(Jet8(y));
-  j.thrust.out_of_range = OutOfRange::kZero;
+  j.thrust.out_of_range = Extrapolation::kZero;
   j.armed = true;
   j.fire_time = Seeded(3.0, 0);
   // On the rising edge dF/dt_f = −Φ' = −1e6 N/s; on the plateau 0; outside 0 and finite.

@@ -20,7 +20,7 @@ T PiecewiseLinear<T>::Evaluate(const T& at) const {
   const int n = static_cast<int>(x.size());
   const double v = ValueOf(at);
   if (v < x.front() || v > x.back() || n == 1) {
-    if (out_of_range == OutOfRange::kZero && !(n == 1 && v == x.front())) return T(0.0);
+    if (out_of_range == Extrapolation::kZero && !(n == 1 && v == x.front())) return T(0.0);
     return v < x.front() ? y.front() : y.back();
   }
   const int i = Segment(x, v);
@@ -41,7 +41,7 @@ template <typename T>
 T PiecewiseLinear<T>::Integral(const T& at) const {
   const int n = static_cast<int>(x.size());
   const double v = ValueOf(at);
-  const bool hold = out_of_range == OutOfRange::kHold;
+  const bool hold = out_of_range == Extrapolation::kHold;
   if (v <= x.front()) return hold ? T(y.front() * (at - x.front())) : T(0.0);
   T sum(0.0);
   for (int i = 0; i + 1 < n; ++i) {

@@ -21,13 +21,13 @@
 
 namespace sepsim::sim {
 
-enum class OutOfRange { kHold, kZero };
+enum class Extrapolation { kHold, kZero };
 
 template <typename T>
 struct PiecewiseLinear {
   std::vector<double> x;  ///< [unit of x] strictly increasing breakpoints (≥ 1)
   std::vector<T> y;       ///< [unit of y] values at the breakpoints, same length as x
-  OutOfRange out_of_range = OutOfRange::kHold;
+  Extrapolation out_of_range = Extrapolation::kHold;
 
   /// y(at). @pre x.size() == y.size() ≥ 1 (see Validate).
   T Evaluate(const T& at) const;

@@ -1,0 +1,187 @@
+#include "io/aero_table_file.h"
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "io/daveml_reader.h"
+
+namespace sepsim::io {
+namespace {
+
+[[noreturn]] void Fail(const std::string& file, const YAML::Node& n, const std::string& msg) {
+  std::ostringstream os;
+  os << file;
+  if (n && n.Mark().line >= 0) os << ":" << n.Mark().line + 1 << ":" << n.Mark().column + 1;
+  os << ": " << msg;
+  throw AeroTableError(os.str());
+}
+
+std::string Str(const std::string& file, const YAML::Node& parent, const char* key, bool required) {
+  const YAML::Node n = parent[key];
+  if (!n) {
+    if (required) Fail(file, parent, "missing key '" + std::string(key) + "'");
+    return "";
+  }
+  if (!n.IsScalar()) Fail(file, n, "'" + std::string(key) + "' must be a text");
+  return n.as<std::string>();
+}
+
+std::vector<double> Numbers(const std::string& file, const YAML::Node& n, const std::string& what) {
+  if (!n || !n.IsSequence()) Fail(file, n ? n : YAML::Node(), what + " must be a list of numbers");
+  std::vector<double> v;
+  v.reserve(n.size());
+  for (const YAML::Node& x : n) {
+    try {
+      v.push_back(x.as<double>());
+    } catch (const YAML::Exception&) {
+      Fail(file, x, what + ": '" + x.as<std::string>("?") + "' is not a number");
+    }
+  }
+  return v;
+}
+
+std::string Quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    if (c == '\n') { out += "\\n"; continue; }
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.12g", v);
+  return buf;
+}
+
+}  // namespace
+
+sim::TableSet ReadAeroTableString(const std::string& text, const std::string& file) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::ParserException& e) {
+    throw AeroTableError(file + ":" + std::to_string(e.mark.line + 1) + ":" +
+                         std::to_string(e.mark.column + 1) + ": " + e.msg);
+  }
+  if (!root.IsMap()) Fail(file, root, "a table file is a YAML map (see sim/aero/TABLES.md)");
+  const std::string format = Str(file, root, "format", true);
+  if (format != "sepsim-table 1") Fail(file, root["format"], "format '" + format + "' is not 'sepsim-table 1'");
+  for (const auto& kv : root) {
+    const std::string k = kv.first.as<std::string>();
+    if (k != "format" && k != "name" && k != "description" && k != "provenance" && k != "interpolation" &&
+        k != "out_of_range" && k != "axes" && k != "outputs")
+      Fail(file, kv.first, "unknown key '" + k + "'");
+  }
+  sim::TableSet set;
+  set.name = Str(file, root, "name", true);
+  set.description = Str(file, root, "description", false);
+  const YAML::Node prov = root["provenance"];
+  if (!prov || !prov.IsMap()) Fail(file, root, "missing map 'provenance' (source, method, …)");
+  for (const auto& kv : prov) set.provenance.emplace_back(kv.first.as<std::string>(), kv.second.as<std::string>(""));
+  if (!prov["source"] || !prov["method"]) Fail(file, prov, "provenance needs 'source' and 'method'");
+  const std::string interp = Str(file, root, "interpolation", true);
+  if (!sim::ParseInterpolation(interp, &set.interpolation))
+    Fail(file, root["interpolation"], "interpolation '" + interp + "' is not linear or cubic");
+  const std::string oor = Str(file, root, "out_of_range", true);
+  if (!sim::ParseOutOfRange(oor, &set.out_of_range))
+    Fail(file, root["out_of_range"], "out_of_range '" + oor + "' is not clamp or error");
+  const YAML::Node axes = root["axes"];
+  if (!axes || !axes.IsSequence() || axes.size() == 0) Fail(file, root, "'axes' must be a non-empty list");
+  for (const YAML::Node& a : axes) {
+    sim::TableAxis ax;
+    ax.name = Str(file, a, "name", true);
+    ax.units = Str(file, a, "units", true);
+    ax.breakpoints = Numbers(file, a["breakpoints"], "axis '" + ax.name + "' breakpoints");
+    set.axes.push_back(ax);
+  }
+  const YAML::Node outs = root["outputs"];
+  if (!outs || !outs.IsSequence() || outs.size() == 0) Fail(file, root, "'outputs' must be a non-empty list");
+  for (const YAML::Node& o : outs) {
+    sim::TableSet::Output out;
+    out.name = Str(file, o, "name", true);
+    out.units = Str(file, o, "units", true);
+    if (set.FindOutput(out.name) >= 0) Fail(file, o, "output '" + out.name + "' appears twice");
+    try {
+      out.table = sim::GriddedTable::Create(set.name + "." + out.name, set.axes,
+                                            Numbers(file, o["values"], "output '" + out.name + "' values"),
+                                            set.interpolation, set.out_of_range);
+    } catch (const std::invalid_argument& e) {
+      Fail(file, o, e.what());
+    }
+    set.outputs.push_back(std::move(out));
+  }
+  return set;
+}
+
+sim::TableSet ReadAeroTableFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw AeroTableError(path + ": cannot open the file");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ReadAeroTableString(ss.str(), path);
+}
+
+std::string AeroTableToString(const sim::TableSet& set) {
+  bool source = false, method = false;
+  for (const auto& [k, v] : set.provenance) {
+    source |= k == "source";
+    method |= k == "method";
+  }
+  if (!source || !method) throw AeroTableError("table '" + set.name + "': provenance needs 'source' and 'method'");
+  std::ostringstream os;
+  os << "# sepsim aerodynamic table (format: sim/aero/TABLES.md)\n";
+  os << "format: sepsim-table 1\n";
+  os << "name: " << Quote(set.name) << "\n";
+  if (!set.description.empty()) os << "description: " << Quote(set.description) << "\n";
+  os << "provenance:\n";
+  for (const auto& [k, v] : set.provenance) os << "  " << k << ": " << Quote(v) << "\n";
+  os << "interpolation: " << sim::ToString(set.interpolation) << "\n";
+  os << "out_of_range: " << sim::ToString(set.out_of_range) << "\n";
+  os << "axes:  # values below are row-major: the last axis varies fastest\n";
+  for (const sim::TableAxis& a : set.axes) {
+    os << "  - name: " << Quote(a.name) << "\n    units: " << Quote(a.units) << "\n    breakpoints: [";
+    for (size_t i = 0; i < a.breakpoints.size(); ++i) os << (i ? ", " : "") << Num(a.breakpoints[i]);
+    os << "]\n";
+  }
+  os << "outputs:\n";
+  const size_t row = set.axes.empty() ? 1 : set.axes.back().breakpoints.size();
+  for (const sim::TableSet::Output& o : set.outputs) {
+    os << "  - name: " << Quote(o.name) << "\n    units: " << Quote(o.units) << "\n    values: [";
+    const std::vector<double>& v = o.table.values();
+    for (size_t i = 0; i < v.size(); ++i) {
+      if (i % row == 0) os << "\n      ";
+      os << Num(v[i]) << (i + 1 < v.size() ? ", " : "");
+    }
+    os << "]\n";
+  }
+  return os.str();
+}
+
+void WriteAeroTableFile(const sim::TableSet& set, const std::string& path) {
+  const std::string text = AeroTableToString(set);
+  std::ofstream out(path);
+  if (!out) throw AeroTableError(path + ": cannot write the file");
+  out << text;
+  if (!out) throw AeroTableError(path + ": write failed");
+}
+
+void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir) {
+  using Model = sim::AeroProblem::Model;
+  if (a->model != Model::kTable && a->model != Model::kDaveml) return;
+  std::filesystem::path p(a->database_file);
+  if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
+  a->database_file = p.lexically_normal().string();
+  if (a->model == Model::kTable)
+    a->table = std::make_shared<const sim::TableSet>(ReadAeroTableFile(a->database_file));
+  else
+    a->daveml = std::make_shared<const sim::DavemlModel>(ReadDavemlFile(a->database_file));
+}
+
+}  // namespace sepsim::io

@@ -1,0 +1,141 @@
+#include "sim/propulsion/body_propulsion.h"
+
+#include <stdexcept>
+#include <string>
+
+namespace sepsim::sim {
+
+template <typename T>
+void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, const T& throttle,
+                            const T& ambient_pressure, BodyPropulsionLoads<T>* out) {
+  out->throttle = model.has_throttle ? throttle : T(1.0);
+  out->engine_thrust = T(0.0);
+  out->thruster_thrust = T(0.0);
+  out->F_B.setZero();
+  out->M_B.setZero();
+  EngineInputs<T> in;
+  in.time = t;
+  in.ambient_pressure = ambient_pressure;
+  for (size_t i = 0; i < model.engines.size(); ++i) {
+    in.throttle = model.throttled[i] ? out->throttle : T(1.0);
+    in.gimbal_pitch = model.gimbal[i][0];
+    in.gimbal_yaw = model.gimbal[i][1];
+    const ThrustLoads<T> l = EvaluateEngine(model.engines[i], in);
+    out->engine_thrust += T(static_cast<double>(model.engines[i].count)) * l.thrust;
+    out->F_B += l.F_B;
+    out->M_B += l.M_B;
+  }
+  for (const ThrusterModel<T>& j : model.thrusters) {
+    const ThrustLoads<T> l = EvaluateThruster(j, t);
+    out->thruster_thrust += l.thrust;
+    out->F_B += l.F_B;
+    out->M_B += l.M_B;
+  }
+}
+
+namespace {
+
+template <typename T>
+Vector3<T> Vec(const Parameters<T>& P, const std::string& path, const std::array<double, 3>& v) {
+  return Vector3<T>(P.Get(Path(path, 0), v[0]), P.Get(Path(path, 1), v[1]),
+                    P.Get(Path(path, 2), v[2]));
+}
+
+template <typename T>
+Vector3<T> FromReference(const Vector3<T>& p_ref, const Vector3<T>& p_RefCg_Ref) {
+  const Vector3<T> d = p_ref - p_RefCg_Ref;
+  return Vector3<T>(-d[0], d[1], -d[2]);
+}
+
+template <typename T>
+Vector3<T> UnitDirection(const Vector3<T>& d, const std::string& path) {
+  const double n = ValueOf(d.norm());
+  if (!(n > 0.0)) throw std::invalid_argument(path + ": zero direction");
+  return d / d.norm();
+}
+
+template <typename T>
+PiecewiseLinear<T> Table(const TableProblem& tp, const Parameters<T>& P, const std::string& path,
+                         Extrapolation policy) {
+  PiecewiseLinear<T> f;
+  f.x = tp.breakpoints;
+  for (size_t k = 0; k < tp.values.size(); ++k)
+    f.y.push_back(P.Get(Path(path + ".values", static_cast<int>(k)), tp.values[k]));
+  f.out_of_range = policy;
+  const std::string e = ValidatePiecewiseLinear(f);
+  if (!e.empty()) throw std::invalid_argument(path + ": " + e);
+  return f;
+}
+
+}  // namespace
+
+template <typename T>
+BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector3<T>& p_RefCg_Ref,
+                                           const Parameters<T>& P) {
+  BodyPropulsionModel<T> m;
+  const std::string b = "bodies." + body.name;
+  for (size_t i = 0; i < body.engines.size(); ++i) {
+    const EngineProblem& ep = body.engines[i];
+    const std::string p = Path(b + ".engines", static_cast<int>(i));
+    EngineModel<T> e;
+    e.p_CgE_B = FromReference(Vec(P, p + ".position", ep.position_reference), p_RefCg_Ref);
+    e.d0_B = UnitDirection(Vec(P, p + ".direction", ep.direction_B), p + ".direction");
+    e.vacuum_thrust = P.Get(p + ".vacuum_thrust", ep.vacuum_thrust);
+    e.exit_area = P.Get(p + ".exit_area", ep.exit_area);
+    e.count = ep.count;
+    using Kind = typename CutoffModel<T>::Kind;
+    e.cutoff.kind = ep.cutoff == EngineProblem::Cutoff::kExponential ? Kind::kExponential
+                    : ep.cutoff == EngineProblem::Cutoff::kLinear    ? Kind::kLinear
+                                                                     : Kind::kNone;
+    if (e.cutoff.kind != Kind::kNone) {
+      e.cutoff.cutoff_time = P.Get(p + ".cutoff.time", ep.cutoff_time);
+      e.cutoff.time_constant = P.Get(p + ".cutoff.time_constant", ep.cutoff_time_constant);
+    }
+    const std::string err = ValidateEngine(e);
+    if (!err.empty()) throw std::invalid_argument(p + ": " + err);
+    m.engines.push_back(e);
+    m.throttled.push_back(ep.throttled ? 1 : 0);
+    m.gimbal.push_back({P.Get(Path(p + ".gimbal", 0), ep.gimbal[0]),
+                        P.Get(Path(p + ".gimbal", 1), ep.gimbal[1])});
+  }
+  const ThrottleScheduleProblem& tp = body.throttle;
+  if (tp.enabled) {
+    const std::string p = b + ".throttle";
+    ThrottleSchedule<T>& s = m.throttle;
+    m.has_throttle = true;
+    s.initial_level = P.Get(p + ".initial_level", tp.initial_level);
+    s.start_time = P.Get(p + ".start_time", tp.start_time);
+    if (!tp.command.breakpoints.empty())
+      s.command = Table(tp.command, P, p + ".command", Extrapolation::kHold);
+    s.rate_limit = P.Get(p + ".rate_limit", tp.rate_limit);
+    s.time_constant = P.Get(p + ".time_constant", tp.time_constant);
+    s.min_level = P.Get(p + ".min_level", tp.min_level);
+    s.max_level = P.Get(p + ".max_level", tp.max_level);
+    const std::string err = ValidateThrottleSchedule(s);
+    if (!err.empty()) throw std::invalid_argument(p + ": " + err);
+  }
+  for (size_t j = 0; j < body.thrusters.size(); ++j) {
+    const ThrusterProblem& jp = body.thrusters[j];
+    const std::string p = Path(b + ".thrusters", static_cast<int>(j));
+    ThrusterModel<T> th;
+    th.p_CgJ_B = FromReference(Vec(P, p + ".position", jp.position_reference), p_RefCg_Ref);
+    th.d_B = UnitDirection(Vec(P, p + ".direction", jp.direction_B), p + ".direction");
+    th.thrust = Table(jp.thrust, P, p + ".thrust", Extrapolation::kZero);
+    // Event-fired thrusters are armed by the event handler (WIRING.md); timed ones now.
+    th.armed = jp.fire_event.empty();
+    th.fire_time = P.Get(p + ".fire_time", jp.fire_time);
+    m.thrusters.push_back(th);
+  }
+  return m;
+}
+
+#define SEPSIM_INSTANTIATE_BODY_PROPULSION(T)                                                   \
+  template void EvaluateBodyPropulsion(const BodyPropulsionModel<T>&, const T&, const T&,       \
+                                       const T&, BodyPropulsionLoads<T>*);                      \
+  template BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem&, const Vector3<T>&,   \
+                                                      const Parameters<T>&);
+SEPSIM_INSTANTIATE_BODY_PROPULSION(double)
+SEPSIM_INSTANTIATE_BODY_PROPULSION(Jet8)
+#undef SEPSIM_INSTANTIATE_BODY_PROPULSION
+
+}  // namespace sepsim::sim

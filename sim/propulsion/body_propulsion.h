@@ -1,0 +1,69 @@
+// The propulsion of one body as the multibody system uses it: its engines (with an
+// optional throttle schedule whose level is a state of the simulation) and its thrusters,
+// summed into one force and moment about the CG in body axes; and the builder from the
+// scenario (BodyProblem::engines, throttle, thrusters) through dotted parameter paths.
+//
+//   F_B = Σ_engines n_i F_i d_i + Σ_thrusters F_j d_j,   M_B = Σ p_i × F_i   (engine.h,
+//   thruster.h), F_i = max(0, m_c (T_vac τ − p_a A_e)) with τ the body's throttle level
+//   for throttled engines and 1 for the others, p_a the ambient pressure at the CG.
+// Ambient pressure at the CG rather than at the nozzle: the nozzles are within tens of
+// metres of the CG, where the pressure differs by < 1 % at any separation altitude.
+//
+// Defined, and instantiated for double and Jet8, in body_propulsion.cc.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sim/core/eigen_types.h"
+#include "sim/core/scalar.h"
+#include "sim/problem/parameters.h"
+#include "sim/problem/problem.h"
+#include "sim/propulsion/engine.h"
+#include "sim/propulsion/throttle.h"
+#include "sim/propulsion/thruster.h"
+
+namespace sepsim::sim {
+
+template <typename T>
+struct BodyPropulsionModel {
+  std::vector<EngineModel<T>> engines;
+  std::vector<char> throttled;              ///< per engine: follows the throttle level
+  std::vector<std::array<T, 2>> gimbal;     ///< [rad] per engine: fixed (pitch, yaw)
+  std::vector<ThrusterModel<T>> thrusters;
+  bool has_throttle = false;
+  ThrottleSchedule<T> throttle;
+  int throttle_state = -1;  ///< index of the level τ in the system state (−1: none)
+
+  bool empty() const { return engines.empty() && thrusters.empty(); }
+};
+
+template <typename T>
+struct BodyPropulsionLoads {
+  T throttle{1.0};                      ///< [-] level τ used
+  T engine_thrust{0.0};                 ///< [N] Σ n_i F_i
+  T thruster_thrust{0.0};               ///< [N] Σ F_j
+  Vector3<T> F_B = Vector3<T>::Zero();  ///< [N] body axes
+  Vector3<T> M_B = Vector3<T>::Zero();  ///< [N m] about the CG, body axes
+};
+
+/// Sum of the body's engine and thruster loads at time t [s], throttle level τ [-] (1 when
+/// the body has no schedule) and ambient pressure p_a [Pa]. Allocates nothing.
+template <typename T>
+void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, const T& throttle,
+                            const T& ambient_pressure, BodyPropulsionLoads<T>* out);
+
+/// Builds the body's propulsion from the scenario. Positions are given in the body's
+/// reference coordinates (station aft, butt line right, waterline up) and become body
+/// axes from the CG p_RefCg_Ref. Paths (prefix bodies.<name>.):
+///   engines[i].position[k], .direction[k], .vacuum_thrust, .exit_area, .gimbal[k],
+///   .cutoff.time, .cutoff.time_constant; throttle.initial_level, .start_time,
+///   .command.values[k], .rate_limit, .time_constant, .min_level, .max_level;
+///   thrusters[j].position[k], .direction[k], .thrust.values[k], .fire_time.
+/// throttle_state is left −1 (the caller assigns state indices).
+/// @throws std::invalid_argument naming the path of an unusable entry.
+template <typename T>
+BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector3<T>& p_RefCg_Ref,
+                                           const Parameters<T>& params);
+
+}  // namespace sepsim::sim
