@@ -1,0 +1,1074 @@
+#include "optimize/calibrate.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iomanip>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/SVD>
+#include <ceres/ceres.h>
+#include <ceres/covariance.h>
+
+#include "io/units.h"
+#include "sim/dynamics/multibody_system.h"
+
+namespace sepsim::optimize {
+
+namespace {
+
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+double Seconds(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r");
+  return s.substr(b, e - b + 1);
+}
+
+std::string Num(double v, int digits = 6) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
+std::string Signed(double v) { return (v >= 0 ? "+" : "") + Num(v, 3); }
+
+// SI factor of a column unit; "", "-" and "1" are dimensionless.
+io::Unit ColumnUnit(const std::string& unit, const std::string& where) {
+  if (unit.empty() || unit == "-" || unit == "1") return io::Unit{1.0, io::dim::kDimensionless};
+  std::string error;
+  const std::optional<io::Unit> u = io::ParseUnit(unit, &error);
+  if (!u) throw std::runtime_error(where + ": unit '" + unit + "': " + error);
+  return *u;
+}
+
+std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
+                                 const std::string& what) {
+  std::string msg = t.file + ": no column '" + name + "' (" + what + ") in the header";
+  const std::string s = io::ClosestMatch(name, t.names);
+  if (!s.empty()) msg += " (did you mean '" + s + "'?)";
+  return msg;
+}
+
+// A column's value at row r, checked finite. "file:line: column 'x' is NaN".
+double Finite(const MeasurementTable& t, size_t row, int col) {
+  const double v = t.rows[row][col];
+  if (!std::isfinite(v)) {
+    throw std::runtime_error(t.file + ":" + std::to_string(t.lines[row]) + ": column '" +
+                             t.names[col] + "' is " + (std::isnan(v) ? "NaN" : "infinite") +
+                             " (row " + std::to_string(row + 1) + " of the data)");
+  }
+  return v;
+}
+
+// ---------------------------------------------------------------------------------------
+// Captive trajectories: simulated channels at the data times.
+
+// Channel values at the data times (cubic Lagrange in the event segment holding each time),
+// written as normalized residuals (measured − simulated)/σ into out[row·C + c].
+template <typename T>
+void CaptiveResidualValues(const CaptiveTrajectoryData& d, const std::vector<int>& channel,
+                           const sim::SimulationResult<T>& result, T* out) {
+  const auto& s = result.trajectory.samples;
+  const int n = static_cast<int>(s.size());
+  if (n == 0) throw SimulationError(d.file + ": the simulation wrote no samples");
+  std::vector<double> tv(n);
+  for (int k = 0; k < n; ++k) tv[k] = ValueOf(s[k][0]);
+  // Segments between events: a repeated time is an event's before/after pair.
+  std::vector<int> start{0};
+  for (int k = 1; k < n; ++k)
+    if (tv[k] <= tv[k - 1]) start.push_back(k);
+  const int segments = static_cast<int>(start.size());
+  auto segment_end = [&](int g) { return g + 1 < segments ? start[g + 1] - 1 : n - 1; };
+  const int rows = static_cast<int>(d.times.size()), C = static_cast<int>(channel.size());
+  for (int i = 0; i < rows; ++i) {
+    const double td = d.times[i];
+    const double eps = 1e-9 * std::max(1.0, std::abs(td));
+    int g = -1;
+    for (int k = segments - 1; k >= 0; --k)
+      if (tv[start[k]] <= td + eps) {
+        g = k;
+        break;
+      }
+    // At an event time the data's first row of a repeated pair is "before" the event.
+    const bool before = i + 1 < rows && d.times[i + 1] == td && (i == 0 || d.times[i - 1] != td);
+    if (g > 0 && before && std::abs(tv[start[g]] - td) <= eps) --g;
+    if (g < 0 || td > tv[segment_end(g)] + eps) {
+      std::ostringstream msg;
+      msg << d.file << ":" << d.lines[i] << ": data time " << td << " s is outside the simulated "
+          << "interval [" << tv[0] << ", " << tv[n - 1] << "] s of scenario '" << d.problem.name
+          << "'";
+      if (!result.integration.events.empty())
+        msg << " (stopped by event '" << result.integration.events.back().name << "')";
+      throw SimulationError(msg.str());
+    }
+    const int a = start[g], b = segment_end(g);
+    int lo = a, hi = b;
+    if (b - a + 1 > 4) {
+      // j: last node with tv[j] ≤ td (within [a, b − 1]); window j − 1 … j + 2, clamped.
+      const int j = std::clamp(
+          static_cast<int>(std::upper_bound(tv.begin() + a, tv.begin() + b + 1, td) - tv.begin()) - 1,
+          a, b - 1);
+      lo = std::clamp(j - 1, a, b - 3);
+      hi = lo + 3;
+    }
+    const T t(td);
+    for (int c = 0; c < C; ++c) out[i * C + c] = T(0.0);
+    for (int k = lo; k <= hi; ++k) {
+      T w(1.0);
+      for (int m = lo; m <= hi; ++m)
+        if (m != k) w *= (t - s[m][0]) / (s[k][0] - s[m][0]);
+      for (int c = 0; c < C; ++c) out[i * C + c] += w * s[k][channel[c]];
+    }
+    for (int c = 0; c < C; ++c)
+      out[i * C + c] = (d.measured(i, c) - out[i * C + c]) * (1.0 / d.sigma[c]);
+  }
+}
+
+struct CaptiveResidualFunctor {
+  const CaptiveTrajectoryData* data;
+  std::vector<int> channel;
+  template <typename T>
+  void operator()(const sim::SimulationResult<T>& r, T* out) const {
+    CaptiveResidualValues(*data, channel, r, out);
+  }
+};
+
+std::vector<std::string> ChannelNames(const sim::Problem& problem) {
+  const sim::Model<double> model = sim::BuildModel(problem, sim::Parameters<double>());
+  std::vector<std::string> names;
+  for (const sim::Channel& c : sim::ModelChannels(model)) names.push_back(c.name);
+  return names;
+}
+
+std::vector<sim::Channel> Channels(const sim::Problem& problem) {
+  return sim::ModelChannels(sim::BuildModel(problem, sim::Parameters<double>()));
+}
+
+// The run's output interval (see the header: data grid, or a quarter of the spacing).
+double ChooseOutputInterval(const CaptiveTrajectoryData& d) {
+  if (d.output_interval > 0.0) return d.output_interval;
+  const double t0 = d.problem.start_time;
+  auto on_grid = [&](double dt) {
+    for (int i = 0; i < d.times.size(); ++i) {
+      const double q = (d.times[i] - t0) / dt;
+      if (std::abs(q - std::round(q)) > 1e-6) return false;
+    }
+    return true;
+  };
+  if (d.problem.output.interval > 0.0 && on_grid(d.problem.output.interval))
+    return d.problem.output.interval;
+  double spacing = std::numeric_limits<double>::infinity();
+  for (int i = 1; i < d.times.size(); ++i) {
+    const double dt = d.times[i] - d.times[i - 1];
+    if (dt > 1e-9) spacing = std::min(spacing, dt);
+  }
+  if (!std::isfinite(spacing)) return d.problem.output.interval;
+  return on_grid(spacing) ? spacing : spacing / 4.0;
+}
+
+// ---------------------------------------------------------------------------------------
+// Residual sources: a data set as normalized residuals r(x) of all P unknowns, with the
+// columns it depends on.
+
+class ResidualSource {
+ public:
+  virtual ~ResidualSource() = default;
+  virtual int NumResiduals() const = 0;
+  virtual std::string Name() const = 0;
+  /// Residuals at x (all P unknowns). @throws SimulationError.
+  virtual Eigen::VectorXd Values(const Eigen::VectorXd& x, long* runs) const = 0;
+  /// Residuals and the M × P Jacobian at x; `reference` = Values(x) when known.
+  virtual void Jacobian(const Eigen::VectorXd& x, const Eigen::VectorXd* reference,
+                        Eigen::VectorXd* r, RowMajorMatrix* J, long* runs, long* passes) const = 0;
+};
+
+class CaptiveSource final : public ResidualSource {
+ public:
+  CaptiveSource(const CaptiveTrajectoryData& d, const std::vector<std::string>& all_paths,
+                const std::vector<int>& columns, const SolverSettings& settings)
+      : data_(d), columns_(columns), P_(static_cast<int>(all_paths.size())), settings_(settings) {
+    sim::Problem problem = d.problem;
+    problem.output.interval = ChooseOutputInterval(d);
+    const std::vector<std::string> names = ChannelNames(problem);
+    CaptiveResidualFunctor f{&data_, {}};
+    for (const std::string& c : d.channels) {
+      const auto it = std::find(names.begin(), names.end(), c);
+      if (it == names.end()) {
+        std::string msg = d.file + ": channel '" + c + "' is not an output of scenario '" +
+                          problem.name + "'";
+        const std::string s = io::ClosestMatch(c, names);
+        if (!s.empty()) msg += " (did you mean '" + s + "'?)";
+        throw std::runtime_error(msg);
+      }
+      f.channel.push_back(static_cast<int>(it - names.begin()));
+    }
+    std::vector<std::string> paths;
+    for (int j : columns) paths.push_back(all_paths[j]);
+    const int M = static_cast<int>(d.times.size() * d.channels.size());
+    driver_ = std::make_unique<GradientDriver>(std::move(problem), paths,
+                                               MakeSimulationFunction(M, f),
+                                               "data set '" + d.name + "' (" + d.file + ")");
+  }
+  int NumResiduals() const override { return driver_->NumOutputs(); }
+  std::string Name() const override { return data_.name; }
+  Eigen::VectorXd Values(const Eigen::VectorXd& x, long* runs) const override {
+    ++*runs;
+    return driver_->Values(Local(x));
+  }
+  void Jacobian(const Eigen::VectorXd& x, const Eigen::VectorXd* reference, Eigen::VectorXd* r,
+                RowMajorMatrix* J, long* runs, long* passes) const override {
+    GradientOptions o;
+    o.method = settings_.derivatives;
+    o.check_values = settings_.check_values;
+    const GradientResult g = driver_->Evaluate(Local(x), o, reference);
+    *runs += g.double_runs;
+    *passes += g.jet_passes;
+    *r = g.values;
+    J->setZero(g.values.size(), P_);
+    for (size_t k = 0; k < columns_.size(); ++k) J->col(columns_[k]) = g.jacobian.col(k);
+  }
+
+ private:
+  Eigen::VectorXd Local(const Eigen::VectorXd& x) const {
+    Eigen::VectorXd p(columns_.size());
+    for (size_t k = 0; k < columns_.size(); ++k) p[k] = x[columns_[k]];
+    return p;
+  }
+  const CaptiveTrajectoryData& data_;
+  std::vector<int> columns_;
+  int P_;
+  SolverSettings settings_;
+  std::unique_ptr<GradientDriver> driver_;
+};
+
+class TraverseSource final : public ResidualSource {
+ public:
+  TraverseSource(const TraverseData& d, const std::vector<std::string>& all_paths,
+                 const std::vector<int>& columns)
+      : data_(d), paths_(all_paths), columns_(columns) {}
+  int NumResiduals() const override {
+    return static_cast<int>(data_.points.size() * data_.channels.size());
+  }
+  std::string Name() const override { return data_.name; }
+  Eigen::VectorXd Values(const Eigen::VectorXd& x, long*) const override {
+    sim::Parameters<double> u;
+    for (int j : columns_) u.Set(paths_[j], x[j]);
+    Eigen::VectorXd r(NumResiduals());
+    const int C = static_cast<int>(data_.channels.size());
+    for (size_t i = 0; i < data_.points.size(); ++i)
+      for (int c = 0; c < C; ++c) {
+        const double m = data_.model->Increment(data_.channels[c], data_.points[i], u);
+        r[i * C + c] = (data_.measured(i, c) - m) / data_.sigma[c];
+      }
+    return r;
+  }
+  void Jacobian(const Eigen::VectorXd& x, const Eigen::VectorXd*, Eigen::VectorXd* r,
+                RowMajorMatrix* J, long*, long*) const override {
+    const int M = NumResiduals(), C = static_cast<int>(data_.channels.size());
+    const int n = static_cast<int>(columns_.size());
+    r->resize(M);
+    J->setZero(M, static_cast<int>(paths_.size()));
+    const int passes = std::max(1, (n + kJetSize - 1) / kJetSize);
+    for (int k = 0; k < passes; ++k) {
+      sim::Parameters<Jet8> u;
+      for (int l = 0; l < n; ++l) {
+        Jet8 v(x[columns_[l]]);
+        const int slot = l - k * kJetSize;
+        if (slot >= 0 && slot < kJetSize) v.v[slot] = 1.0;
+        u.Set(paths_[columns_[l]], v);
+      }
+      for (size_t i = 0; i < data_.points.size(); ++i)
+        for (int c = 0; c < C; ++c) {
+          const Jet8 m = data_.model->Increment(data_.channels[c], data_.points[i], u);
+          const int row = static_cast<int>(i) * C + c;
+          if (k == 0) (*r)[row] = (data_.measured(i, c) - m.a) / data_.sigma[c];
+          for (int slot = 0; slot < kJetSize; ++slot) {
+            const int l = k * kJetSize + slot;
+            if (l < n) (*J)(row, columns_[l]) = -m.v[slot] / data_.sigma[c];
+          }
+        }
+    }
+  }
+
+ private:
+  const TraverseData& data_;
+  std::vector<std::string> paths_;
+  std::vector<int> columns_;
+};
+
+// One source's residuals and Jacobian at the last x Ceres asked for. Ceres evaluates every
+// residual block at the same x in turn (num_threads = 1), so one simulation serves all of a
+// data set's scalar residual blocks; a Jacobian request at an x whose values are cached
+// checks the Jet values against them at no extra cost.
+class CachedSource {
+ public:
+  CachedSource(std::unique_ptr<ResidualSource> source, int P) : source_(std::move(source)), P_(P) {}
+
+  const ResidualSource& source() const { return *source_; }
+
+  /// Residuals (and the row-major M × P Jacobian) at x. False when the evaluation failed
+  /// (a failed or too-short simulation: Ceres then shrinks its trust region).
+  bool Get(const double* x, bool jacobian, const double** r, const double** J) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    const Eigen::Map<const Eigen::VectorXd> xv(x, P_);
+    try {
+      const bool values_here = has_values_ && xv == x_values_;
+      if (jacobian) {
+        if (!(has_jacobian_ && xv == x_jacobian_)) {
+          Eigen::VectorXd values;
+          source_->Jacobian(xv, values_here ? &values_ : nullptr, &values, &jacobian_, &runs_,
+                            &passes_);
+          ++jacobians_;
+          x_jacobian_ = xv;
+          has_jacobian_ = true;
+          values_ = values;
+          x_values_ = xv;
+          has_values_ = true;
+        }
+        *J = jacobian_.data();
+      } else if (!values_here) {
+        values_ = source_->Values(xv, &runs_);
+        x_values_ = xv;
+        has_values_ = true;
+      }
+      *r = values_.data();
+      return true;
+    } catch (const SimulationError& e) {
+      last_error_ = e.what();
+      has_values_ = has_jacobian_ = false;
+      return false;
+    } catch (const std::exception& e) {  // a bug (value check) or a model error: stop
+      fatal_error_ = e.what();
+      has_values_ = has_jacobian_ = false;
+      return false;
+    }
+  }
+
+  /// Values at x, seeding the cache; exceptions propagate (used for the start point).
+  Eigen::VectorXd Seed(const Eigen::VectorXd& x) {
+    values_ = source_->Values(x, &runs_);
+    x_values_ = x;
+    has_values_ = true;
+    has_jacobian_ = false;
+    return values_;
+  }
+
+  const std::string& fatal_error() const { return fatal_error_; }
+  const std::string& last_error() const { return last_error_; }
+  long runs() const { return runs_; }
+  long passes() const { return passes_; }
+
+ private:
+  std::unique_ptr<ResidualSource> source_;
+  int P_;
+  std::mutex mutex_;
+  bool has_values_ = false, has_jacobian_ = false;
+  Eigen::VectorXd x_values_, x_jacobian_, values_;
+  RowMajorMatrix jacobian_;
+  long runs_ = 0, passes_ = 0, jacobians_ = 0;
+  std::string last_error_, fatal_error_;
+};
+
+// Residual m of a cached source: 1 residual, one parameter block of all P unknowns.
+class ScalarResidual final : public ceres::CostFunction {
+ public:
+  ScalarResidual(CachedSource* source, int m, int P) : source_(source), m_(m), P_(P) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(P);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    const double *r = nullptr, *J = nullptr;
+    if (!source_->Get(parameters[0], want_jacobian, &r, &J)) return false;
+    residuals[0] = r[m_];
+    if (want_jacobian) std::copy(J + static_cast<long>(m_) * P_, J + static_cast<long>(m_ + 1) * P_, jacobians[0]);
+    return true;
+  }
+
+ private:
+  CachedSource* source_;
+  int m_, P_;
+};
+
+// Prior (x_j − μ)/σ.
+class PriorResidual final : public ceres::CostFunction {
+ public:
+  PriorResidual(int j, int P, const Prior& prior) : j_(j), P_(P), prior_(prior) {
+    set_num_residuals(1);
+    mutable_parameter_block_sizes()->push_back(P);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    residuals[0] = (parameters[0][j_] - prior_.value) / prior_.sigma;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill(jacobians[0], jacobians[0] + P_, 0.0);
+      jacobians[0][j_] = 1.0 / prior_.sigma;
+    }
+    return true;
+  }
+
+ private:
+  int j_, P_;
+  Prior prior_;
+};
+
+ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
+  switch (loss.kind) {
+    case RobustLoss::Kind::kHuber: return new ceres::HuberLoss(loss.scale);
+    case RobustLoss::Kind::kCauchy: return new ceres::CauchyLoss(loss.scale);
+    case RobustLoss::Kind::kNone: break;
+  }
+  return nullptr;
+}
+
+std::string UnknownWhere(const Unknown& u) {
+  return (u.origin.empty() ? std::string("unknown") : u.origin + ": unknown") + " '" + u.path + "'";
+}
+
+// Null directions of the column-scaled Jacobian, as messages naming the unknowns.
+std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vector<Unknown>& unknowns,
+                                        const Eigen::VectorXd& x, double tolerance) {
+  std::vector<std::string> messages;
+  const int P = static_cast<int>(J.cols());
+  Eigen::VectorXd norm = J.colwise().norm().transpose();
+  const double max_norm = norm.size() ? norm.maxCoeff() : 0.0;
+  std::vector<int> live;
+  for (int j = 0; j < P; ++j) {
+    if (!(norm[j] > 1e-300) || norm[j] < 1e-14 * max_norm) {
+      messages.push_back("the data cannot determine '" + unknowns[j].path +
+                         "': no residual depends on it (zero Jacobian column at the estimate)");
+    } else {
+      live.push_back(j);
+    }
+  }
+  if (live.empty()) return messages;
+  Eigen::MatrixXd Js(J.rows(), live.size());
+  for (size_t k = 0; k < live.size(); ++k) Js.col(k) = J.col(live[k]) / norm[live[k]];
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(Js, Eigen::ComputeFullV);
+  const Eigen::VectorXd& s = svd.singularValues();
+  const int n = static_cast<int>(live.size());
+  for (int k = 0; k < n; ++k) {
+    const double sk = k < s.size() ? s[k] : 0.0;
+    if (sk >= tolerance * s[0]) continue;
+    const Eigen::VectorXd v = svd.matrixV().col(k);
+    // Direction in the unknowns' own units: δx_j = v_j / |J_j|.
+    Eigen::VectorXd dx(n), rel(n);
+    for (int l = 0; l < n; ++l) {
+      dx[l] = v[l] / norm[live[l]];
+      const double xv = std::abs(x[live[l]]);
+      rel[l] = xv > 0 ? dx[l] / xv : 0.0;
+    }
+    const double vmax = v.cwiseAbs().maxCoeff();
+    std::vector<int> involved;
+    for (int l = 0; l < n; ++l)
+      if (std::abs(v[l]) >= 0.05 * vmax) involved.push_back(l);
+    const double dmax = [&] {
+      double m = 0;
+      for (int l : involved) m = std::max(m, std::abs(dx[l]));
+      return m;
+    }();
+    const double rmax = [&] {
+      double m = 0;
+      for (int l : involved) m = std::max(m, std::abs(rel[l]));
+      return m;
+    }();
+    std::ostringstream msg;
+    msg << "the data cannot separate ";
+    for (size_t i = 0; i < involved.size(); ++i)
+      msg << (i ? (i + 1 == involved.size() ? " and " : ", ") : "") << "'"
+          << unknowns[live[involved[i]]].path << "'";
+    msg << ": changing them in the ratio ";
+    for (size_t i = 0; i < involved.size(); ++i)
+      msg << (i ? " : " : "") << Signed(dx[involved[i]] / dmax);
+    msg << " (SI units";
+    if (rmax > 0) {
+      msg << "; relative changes ";
+      for (size_t i = 0; i < involved.size(); ++i)
+        msg << (i ? " : " : "") << Signed(rel[involved[i]] / rmax);
+    }
+    msg << ") leaves every residual unchanged (singular value " << Num(sk / s[0], 2)
+        << " of the largest, column-scaled Jacobian; tolerance " << Num(tolerance, 2)
+        << "). Fix one of them, give one a prior, or add data that moves them differently.";
+    messages.push_back(msg.str());
+  }
+  return messages;
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------
+// Data files.
+
+int MeasurementTable::Column(const std::string& name) const {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+
+MeasurementTable ReadMeasurementTable(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error(file + ": cannot open");
+  MeasurementTable t;
+  t.file = file;
+  std::string line;
+  int line_no = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (Trim(line).empty()) continue;
+    if (line[0] == '#') {
+      t.comments.push_back(line.substr(1));
+      continue;
+    }
+    std::vector<std::string> cells;
+    {
+      std::stringstream ss(line);
+      std::string cell;
+      while (std::getline(ss, cell, ',')) cells.push_back(Trim(cell));
+      if (line.back() == ',') cells.push_back("");
+    }
+    if (!header) {
+      header = true;
+      for (const std::string& cell : cells) {
+        std::string name = cell, unit;
+        const auto open = cell.find('{');
+        if (open != std::string::npos && cell.back() == '}') {
+          name = Trim(cell.substr(0, open));
+          unit = Trim(cell.substr(open + 1, cell.size() - open - 2));
+        }
+        if (name.empty())
+          throw std::runtime_error(file + ":" + std::to_string(line_no) + ": empty column name");
+        t.names.push_back(name);
+        t.units.push_back(unit);
+      }
+      continue;
+    }
+    if (cells.size() != t.names.size()) {
+      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": " +
+                               std::to_string(cells.size()) + " values, the header has " +
+                               std::to_string(t.names.size()) + " columns");
+    }
+    std::vector<double> row;
+    for (size_t c = 0; c < cells.size(); ++c) {
+      char* end = nullptr;
+      const double v = std::strtod(cells[c].c_str(), &end);
+      if (cells[c].empty() || *end != '\0') {
+        throw std::runtime_error(file + ":" + std::to_string(line_no) + ": column '" +
+                                 t.names[c] + "': not a number: '" + cells[c] + "'");
+      }
+      row.push_back(v);
+    }
+    t.rows.push_back(std::move(row));
+    t.lines.push_back(line_no);
+  }
+  if (!header) throw std::runtime_error(file + ": no header line");
+  if (t.rows.empty()) throw std::runtime_error(file + ": no data rows");
+  return t;
+}
+
+CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::string& file,
+                                            const sim::Problem& problem,
+                                            const std::vector<ChannelSigma>& channels,
+                                            RobustLoss loss) {
+  const MeasurementTable t = ReadMeasurementTable(file);
+  CaptiveTrajectoryData d;
+  d.name = name;
+  d.file = file;
+  d.problem = problem;
+  d.loss = loss;
+  if (channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
+  const int time_col = t.Column("time");
+  if (time_col < 0) throw std::runtime_error(MissingColumnMessage(t, "time", "the measurement time"));
+  const io::Unit time_unit = ColumnUnit(t.units[time_col], file + ": column 'time'");
+  if (time_unit.dimension != io::dim::kTime)
+    throw std::runtime_error(file + ": column 'time' has unit '" + t.units[time_col] + "', not a time");
+  const std::vector<sim::Channel> model_channels = Channels(problem);
+  std::vector<int> cols;
+  std::vector<double> factor;
+  std::ostringstream missing;
+  int n_missing = 0;
+  for (const ChannelSigma& c : channels) {
+    const int col = t.Column(c.name);
+    if (col < 0) {
+      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a channel of the data set");
+      continue;
+    }
+    if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
+      throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
+    const io::Unit u = ColumnUnit(t.units[col], file + ": column '" + c.name + "'");
+    // The column's unit must have the dimension of the channel's (SI display) unit.
+    const auto mc = std::find_if(model_channels.begin(), model_channels.end(),
+                                 [&](const sim::Channel& m) { return m.name == c.name; });
+    if (mc != model_channels.end() && !t.units[col].empty()) {
+      const io::Unit cu = ColumnUnit(mc->si_unit, "channel '" + c.name + "'");
+      if (cu.dimension != u.dimension) {
+        throw std::runtime_error(file + ": column '" + c.name + "' has unit '" + t.units[col] +
+                                 "' (" + io::DimensionName(u.dimension) + ") but the channel is " +
+                                 io::DimensionName(cu.dimension) + " (" + mc->si_unit + ")");
+      }
+    }
+    cols.push_back(col);
+    factor.push_back(u.factor);
+    d.channels.push_back(c.name);
+  }
+  if (n_missing) throw std::runtime_error(missing.str());
+  const int rows = static_cast<int>(t.rows.size()), C = static_cast<int>(cols.size());
+  d.times.resize(rows);
+  d.measured.resize(rows, C);
+  d.sigma.resize(C);
+  for (int c = 0; c < C; ++c) d.sigma[c] = channels[c].sigma;
+  for (int i = 0; i < rows; ++i) {
+    d.times[i] = Finite(t, i, time_col) * time_unit.factor;
+    if (i > 0 && d.times[i] < d.times[i - 1]) {
+      throw std::runtime_error(file + ":" + std::to_string(t.lines[i]) + ": time " +
+                               Num(t.rows[i][time_col], 12) + " is before the previous row's");
+    }
+    for (int c = 0; c < C; ++c) d.measured(i, c) = Finite(t, i, cols[c]) * factor[c];
+  }
+  d.lines = t.lines;
+  return d;
+}
+
+double TraversePoint::Get(const std::string& name) const {
+  const auto it = placement.find(name);
+  if (it == placement.end())
+    throw std::out_of_range("traverse point at line " + std::to_string(line) +
+                            " has no placement coordinate '" + name + "'");
+  return it->second;
+}
+
+TraverseData LoadTraverse(const std::string& name, const std::string& file,
+                          const std::vector<std::string>& placement_names,
+                          const std::vector<ChannelSigma>& channels,
+                          std::shared_ptr<const TraverseModel> model, RobustLoss loss) {
+  const MeasurementTable t = ReadMeasurementTable(file);
+  TraverseData d;
+  d.name = name;
+  d.file = file;
+  d.placement_names = placement_names;
+  d.model = std::move(model);
+  d.loss = loss;
+  if (!d.model) throw std::runtime_error(file + ": data set '" + name + "' has no traverse model");
+  std::vector<int> pcols, ccols;
+  std::vector<double> pfactor, cfactor;
+  std::ostringstream missing;
+  int n_missing = 0;
+  for (const std::string& p : placement_names) {
+    const int col = t.Column(p);
+    if (col < 0) {
+      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, p, "a placement coordinate");
+      continue;
+    }
+    pcols.push_back(col);
+    pfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + p + "'").factor);
+  }
+  for (const ChannelSigma& c : channels) {
+    const int col = t.Column(c.name);
+    if (col < 0) {
+      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a measured increment");
+      continue;
+    }
+    if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
+      throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
+    ccols.push_back(col);
+    cfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + c.name + "'").factor);
+    d.channels.push_back(c.name);
+  }
+  if (n_missing) throw std::runtime_error(missing.str());
+  if (d.channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
+  const int rows = static_cast<int>(t.rows.size()), C = static_cast<int>(ccols.size());
+  d.sigma.resize(C);
+  for (int c = 0; c < C; ++c) d.sigma[c] = channels[c].sigma;
+  d.measured.resize(rows, C);
+  for (int i = 0; i < rows; ++i) {
+    TraversePoint p;
+    p.line = t.lines[i];
+    for (size_t k = 0; k < pcols.size(); ++k)
+      p.placement[placement_names[k]] = Finite(t, i, pcols[k]) * pfactor[k];
+    for (int c = 0; c < C; ++c) d.measured(i, c) = Finite(t, i, ccols[c]) * cfactor[c];
+    d.points.push_back(std::move(p));
+  }
+  return d;
+}
+
+// ---------------------------------------------------------------------------------------
+// The calibration.
+
+CalibrationResult Calibrate(const CalibrationStudy& study) {
+  const auto start = std::chrono::steady_clock::now();
+  const int P = static_cast<int>(study.unknowns.size());
+  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
+  if (P == 0) throw std::invalid_argument(where + ": no unknowns");
+  if (study.captive.empty() && study.traverse.empty())
+    throw std::invalid_argument(where + ": no data sets");
+  std::vector<std::string> paths;
+  Eigen::VectorXd x0(P);
+  std::ostringstream errors;
+  int n_errors = 0;
+  auto error = [&](const std::string& m) { errors << (n_errors++ ? "\n" : "") << m; };
+  for (int j = 0; j < P; ++j) {
+    const Unknown& u = study.unknowns[j];
+    paths.push_back(u.path);
+    x0[j] = u.initial;
+    for (int k = 0; k < j; ++k)
+      if (study.unknowns[k].path == u.path) error(UnknownWhere(u) + " is declared twice");
+    if (!std::isfinite(u.initial)) error(UnknownWhere(u) + ": the initial value is not finite");
+    if (u.lower && u.upper && !(*u.lower < *u.upper))
+      error(UnknownWhere(u) + ": lower bound " + Num(*u.lower, 12) + " is not below the upper bound " +
+            Num(*u.upper, 12));
+    else if ((u.lower && u.initial < *u.lower) || (u.upper && u.initial > *u.upper))
+      error(UnknownWhere(u) + ": the initial value " + Num(u.initial, 12) + " is outside its bounds [" +
+            (u.lower ? Num(*u.lower, 12) : "-inf") + ", " + (u.upper ? Num(*u.upper, 12) : "+inf") + "]");
+    if (u.prior && !(u.prior->sigma > 0.0 && std::isfinite(u.prior->sigma) && std::isfinite(u.prior->value)))
+      error(UnknownWhere(u) + ": the prior needs a finite value and a positive, finite sigma");
+  }
+
+  // Which unknowns each data set depends on (the paths its model reads).
+  std::map<std::string, double> all_known;
+  std::vector<std::vector<int>> captive_columns(study.captive.size()), traverse_columns(study.traverse.size());
+  std::vector<bool> used(P, false);
+  for (size_t s = 0; s < study.captive.size(); ++s) {
+    const CaptiveTrajectoryData& d = study.captive[s];
+    std::map<std::string, double> known;
+    try {
+      known = KnownParameters(d.problem);
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("data set '" + d.name + "' (" + d.file + "): scenario '" +
+                                  d.problem.name + "' cannot be built: " + e.what());
+    }
+    all_known.insert(known.begin(), known.end());
+    for (int j = 0; j < P; ++j)
+      if (known.count(paths[j])) {
+        captive_columns[s].push_back(j);
+        used[j] = true;
+      }
+  }
+  for (size_t s = 0; s < study.traverse.size(); ++s) {
+    const TraverseData& d = study.traverse[s];
+    if (!d.model) throw std::invalid_argument("data set '" + d.name + "': no traverse model");
+    sim::Parameters<double> u;
+    for (int j = 0; j < P; ++j) u.Set(paths[j], x0[j]);
+    for (const TraversePoint& p : d.points)
+      for (const std::string& c : d.channels) d.model->Increment(c, p, u);
+    all_known.insert(u.Known().begin(), u.Known().end());
+    const std::vector<std::string> unused = u.Unused();
+    for (int j = 0; j < P; ++j)
+      if (std::find(unused.begin(), unused.end(), paths[j]) == unused.end()) {
+        traverse_columns[s].push_back(j);
+        used[j] = true;
+      }
+  }
+  for (int j = 0; j < P; ++j) {
+    if (used[j]) continue;
+    std::string m = UnknownWhere(study.unknowns[j]) + ": no data set's model reads this path";
+    const std::string s = SuggestParameterPath(all_known, paths[j]);
+    m += s.empty() ? " (`sepsim params SCENARIO` lists the known paths)" : " (did you mean '" + s + "'?)";
+    error(m);
+  }
+  if (n_errors) throw std::invalid_argument(errors.str());
+
+  // Sources, with their values at the start (errors here are the user's, so they propagate).
+  std::vector<std::unique_ptr<CachedSource>> sources;
+  std::vector<const RobustLoss*> losses;
+  for (size_t s = 0; s < study.captive.size(); ++s) {
+    sources.push_back(std::make_unique<CachedSource>(
+        std::make_unique<CaptiveSource>(study.captive[s], paths, captive_columns[s], study.solver), P));
+    losses.push_back(&study.captive[s].loss);
+  }
+  for (size_t s = 0; s < study.traverse.size(); ++s) {
+    sources.push_back(std::make_unique<CachedSource>(
+        std::make_unique<TraverseSource>(study.traverse[s], paths, traverse_columns[s]), P));
+    losses.push_back(&study.traverse[s].loss);
+  }
+  std::vector<Eigen::VectorXd> r_initial;
+  for (auto& s : sources) {
+    try {
+      r_initial.push_back(s->Seed(x0));
+    } catch (const SimulationError& e) {
+      throw std::runtime_error(std::string(e.what()) + " (at the initial values of the unknowns)");
+    }
+  }
+
+  std::vector<double> x(x0.data(), x0.data() + P);
+  ceres::Problem problem;
+  int num_residuals = 0;
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const int M = sources[s]->source().NumResiduals();
+    ceres::LossFunction* loss = MakeLoss(*losses[s]);  // one per data set; Ceres deletes it once
+    for (int m = 0; m < M; ++m)
+      problem.AddResidualBlock(new ScalarResidual(sources[s].get(), m, P), loss, x.data());
+    num_residuals += M;
+  }
+  for (int j = 0; j < P; ++j) {
+    const Unknown& u = study.unknowns[j];
+    if (u.prior) {
+      problem.AddResidualBlock(new PriorResidual(j, P, *u.prior), nullptr, x.data());
+      ++num_residuals;
+    }
+  }
+  for (int j = 0; j < P; ++j) {
+    if (study.unknowns[j].lower) problem.SetParameterLowerBound(x.data(), j, *study.unknowns[j].lower);
+    if (study.unknowns[j].upper) problem.SetParameterUpperBound(x.data(), j, *study.unknowns[j].upper);
+  }
+
+  ceres::Solver::Options options;
+  options.minimizer_type = ceres::TRUST_REGION;
+  options.trust_region_strategy_type =
+      study.solver.strategy == SolverSettings::Strategy::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = study.solver.max_iterations;
+  options.function_tolerance = study.solver.function_tolerance;
+  options.gradient_tolerance = study.solver.gradient_tolerance;
+  options.parameter_tolerance = study.solver.parameter_tolerance;
+  options.num_threads = 1;  // the caches assume one evaluation at a time
+  options.minimizer_progress_to_stdout = study.solver.log_progress;
+  options.logging_type = study.solver.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+  for (auto& s : sources)
+    if (!s->fatal_error().empty()) throw std::logic_error(where + ": " + s->fatal_error());
+
+  CalibrationResult result;
+  result.estimate = Eigen::Map<const Eigen::VectorXd>(x.data(), P);
+  result.iterations = summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size()) - 1;
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.termination = summary.message;
+  result.ceres_report = summary.BriefReport();
+  result.solve_time = summary.total_time_in_seconds;
+  if (summary.termination_type == ceres::FAILURE) {
+    std::string m = where + ": the solver failed: " + summary.message;
+    for (auto& s : sources)
+      if (!s->last_error().empty()) m += "\nlast evaluation error: " + s->last_error();
+    throw std::runtime_error(m);
+  }
+
+  // Residuals and Jacobian at the estimate (cached from Ceres' last Jacobian when it is there).
+  Eigen::MatrixXd J(num_residuals, P);
+  Eigen::VectorXd r(num_residuals);
+  std::vector<Eigen::VectorXd> r_final;
+  int row = 0;
+  for (auto& s : sources) {
+    const double *rv = nullptr, *Jv = nullptr;
+    if (!s->Get(x.data(), true, &rv, &Jv)) {
+      throw std::runtime_error(where + ": data set '" + s->source().Name() +
+                               "' cannot be evaluated at the estimate: " +
+                               (s->fatal_error().empty() ? s->last_error() : s->fatal_error()));
+    }
+    const int M = s->source().NumResiduals();
+    r.segment(row, M) = Eigen::Map<const Eigen::VectorXd>(rv, M);
+    J.middleRows(row, M) = Eigen::Map<const RowMajorMatrix>(Jv, M, P);
+    r_final.emplace_back(r.segment(row, M));
+    row += M;
+  }
+  for (int j = 0; j < P; ++j) {
+    const Unknown& u = study.unknowns[j];
+    if (!u.prior) continue;
+    J.row(row).setZero();
+    J(row, j) = 1.0 / u.prior->sigma;
+    r[row] = (x[j] - u.prior->value) / u.prior->sigma;
+    ++row;
+  }
+  result.num_residuals = num_residuals;
+  result.dof = num_residuals - P;
+  result.chi2 = r.squaredNorm();
+  {
+    double c0 = 0;
+    for (const auto& ri : r_initial) c0 += ri.squaredNorm();
+    for (const Unknown& u : study.unknowns)
+      if (u.prior) c0 += std::pow((u.initial - u.prior->value) / u.prior->sigma, 2);
+    result.chi2_initial = c0;
+  }
+  result.chi2_per_dof = result.dof > 0 ? result.chi2 / result.dof : std::numeric_limits<double>::quiet_NaN();
+
+  // Fit statistics per data set and channel; model values before and after.
+  for (size_t s = 0; s < sources.size(); ++s) {
+    const bool captive = s < study.captive.size();
+    const std::string& name = captive ? study.captive[s].name : study.traverse[s - study.captive.size()].name;
+    const std::vector<std::string>& channels =
+        captive ? study.captive[s].channels : study.traverse[s - study.captive.size()].channels;
+    const Eigen::MatrixXd& measured =
+        captive ? study.captive[s].measured : study.traverse[s - study.captive.size()].measured;
+    const Eigen::VectorXd& sigma =
+        captive ? study.captive[s].sigma : study.traverse[s - study.captive.size()].sigma;
+    const int rows = static_cast<int>(measured.rows()), C = static_cast<int>(channels.size());
+    DataSetFit fit;
+    fit.name = name;
+    fit.file = captive ? study.captive[s].file : study.traverse[s - study.captive.size()].file;
+    fit.captive = captive;
+    fit.channels = channels;
+    if (captive) fit.times = study.captive[s].times;
+    fit.measured = measured;
+    fit.initial.resize(rows, C);
+    fit.fitted.resize(rows, C);
+    for (int c = 0; c < C; ++c) {
+      ChannelFit cf;
+      cf.data_set = name;
+      cf.channel = channels[c];
+      cf.count = rows;
+      cf.sigma = sigma[c];
+      double s0 = 0, s1 = 0;
+      for (int i = 0; i < rows; ++i) {
+        const double e0 = r_initial[s][i * C + c] * sigma[c], e1 = r_final[s][i * C + c] * sigma[c];
+        fit.initial(i, c) = measured(i, c) - e0;
+        fit.fitted(i, c) = measured(i, c) - e1;
+        s0 += e0 * e0;
+        s1 += e1 * e1;
+      }
+      cf.rms_initial = std::sqrt(s0 / rows);
+      cf.rms = std::sqrt(s1 / rows);
+      result.channels.push_back(cf);
+    }
+    result.data_sets.push_back(std::move(fit));
+  }
+
+  // Identifiability, then the covariance.
+  result.unidentifiable = Unidentifiable(J, study.unknowns, result.estimate, study.solver.rank_tolerance);
+  if (!result.unidentifiable.empty()) {
+    result.covariance_message =
+        "no covariance: the Jacobian at the estimate is rank-deficient, so the data do not "
+        "determine every unknown (see the unidentifiable directions)";
+  } else {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.min_reciprocal_condition_number = study.solver.min_reciprocal_condition_number;
+    co.null_space_rank = 0;
+    co.apply_loss_function = true;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+    RowMajorMatrix C(P, P);
+    if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(x.data(), x.data(), C.data())) {
+      result.covariance = C;
+      result.covariance_ok = true;
+    } else {
+      // Ceres judges the condition of the unscaled Jacobian; unknowns of very different
+      // magnitudes (a mass in kg and a coefficient) can trip it although the column-scaled
+      // problem is well posed. Invert the scaled normal equations instead.
+      const Eigen::VectorXd norm = J.colwise().norm().transpose();
+      const Eigen::MatrixXd Js = J * norm.cwiseInverse().asDiagonal();
+      const Eigen::MatrixXd Ns = (Js.transpose() * Js).inverse();
+      result.covariance = norm.cwiseInverse().asDiagonal() * Ns * norm.cwiseInverse().asDiagonal();
+      result.covariance_ok = true;
+      result.covariance_message =
+          "ceres::Covariance declined (ill-conditioned unscaled Jacobian); covariance from the "
+          "column-scaled normal equations (robust losses not applied)";
+    }
+  }
+  if (result.covariance_ok) {
+    result.correlation.resize(P, P);
+    for (int i = 0; i < P; ++i)
+      for (int j = 0; j < P; ++j)
+        result.correlation(i, j) =
+            result.covariance(i, j) / std::sqrt(result.covariance(i, i) * result.covariance(j, j));
+  }
+  for (int j = 0; j < P; ++j) {
+    const Unknown& u = study.unknowns[j];
+    UnknownEstimate e;
+    e.path = u.path;
+    e.initial = u.initial;
+    e.estimate = x[j];
+    e.sigma = result.covariance_ok ? std::sqrt(result.covariance(j, j))
+                                   : std::numeric_limits<double>::quiet_NaN();
+    auto near = [&](double b) { return std::abs(x[j] - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
+    e.at_bound = (u.lower && near(*u.lower)) || (u.upper && near(*u.upper));
+    result.unknowns.push_back(e);
+  }
+  for (auto& s : sources) {
+    result.simulations += s->runs();
+    result.jet_passes += s->passes();
+  }
+  result.total_time = Seconds(start);
+  return result;
+}
+
+// ---------------------------------------------------------------------------------------
+// Outputs.
+
+void WriteEstimatesCsv(const CalibrationResult& result, std::ostream& out,
+                       const std::vector<std::string>& comments) {
+  for (const std::string& c : comments) out << "# " << c << "\n";
+  out << "# estimates in SI units (angles in rad); sigma from the covariance (nan: none)\n";
+  out << "path,initial,estimate,sigma,at_bound\n";
+  for (const UnknownEstimate& e : result.unknowns)
+    out << e.path << "," << Num(e.initial, 17) << "," << Num(e.estimate, 17) << ","
+        << Num(e.sigma, 17) << "," << (e.at_bound ? 1 : 0) << "\n";
+}
+
+void WriteCovarianceCsv(const CalibrationResult& result, std::ostream& out,
+                        const std::vector<std::string>& comments) {
+  if (!result.covariance_ok) throw std::logic_error("WriteCovarianceCsv: no covariance");
+  for (const std::string& c : comments) out << "# " << c << "\n";
+  out << "# covariance of the calibrated unknowns, SI units (rad for angles): header = paths,\n"
+         "# then row i = C(i, 0..P-1). Mean (the estimate) and sigma of each path:\n";
+  for (const UnknownEstimate& e : result.unknowns)
+    out << "#   " << e.path << " mean " << Num(e.estimate, 17) << " sigma " << Num(e.sigma, 17) << "\n";
+  const int P = static_cast<int>(result.unknowns.size());
+  for (int j = 0; j < P; ++j) out << (j ? "," : "") << result.unknowns[j].path;
+  out << "\n";
+  for (int i = 0; i < P; ++i) {
+    for (int j = 0; j < P; ++j) out << (j ? "," : "") << Num(result.covariance(i, j), 17);
+    out << "\n";
+  }
+}
+
+std::vector<std::string> CalibratedOverrides(
+    const CalibrationResult& result, const std::function<std::string(const std::string&)>& unit_of) {
+  std::vector<std::string> lines;
+  for (const UnknownEstimate& e : result.unknowns) {
+    const std::string unit = unit_of ? unit_of(e.path) : "";
+    lines.push_back(e.path + "=" + Num(e.estimate, 17) + (unit.empty() ? "" : " " + unit));
+  }
+  return lines;
+}
+
+std::string FormatReport(const CalibrationResult& r) {
+  std::ostringstream o;
+  o << "unknowns (SI):\n";
+  size_t w = 4;
+  for (const auto& e : r.unknowns) w = std::max(w, e.path.size());
+  for (const auto& e : r.unknowns) {
+    o << "  " << std::left << std::setw(static_cast<int>(w)) << e.path << std::right << "  "
+      << std::setw(14) << Num(e.estimate, 8) << " ± " << std::setw(10) << Num(e.sigma, 3)
+      << "   (start " << Num(e.initial, 6) << ")" << (e.at_bound ? "  AT BOUND" : "") << "\n";
+  }
+  if (!r.unidentifiable.empty()) {
+    o << "NOT IDENTIFIABLE:\n";
+    for (const auto& m : r.unidentifiable) o << "  " << m << "\n";
+  }
+  if (!r.covariance_message.empty()) o << r.covariance_message << "\n";
+  if (r.covariance_ok && r.unknowns.size() > 1) {
+    o << "correlation:\n";
+    for (int i = 0; i < r.correlation.rows(); ++i) {
+      o << "  ";
+      for (int j = 0; j < r.correlation.cols(); ++j) o << std::setw(7) << Num(r.correlation(i, j), 3);
+      o << "   " << r.unknowns[i].path << "\n";
+    }
+  }
+  o << "fit (RMS of measured − model, SI):\n";
+  for (const auto& c : r.channels)
+    o << "  " << c.data_set << " / " << c.channel << ": " << Num(c.rms_initial, 4) << " → "
+      << Num(c.rms, 4) << "  (σ " << Num(c.sigma, 4) << ", " << c.count << " points)\n";
+  o << "chi2 " << Num(r.chi2_initial, 6) << " → " << Num(r.chi2, 6) << ", dof " << r.dof
+    << ", chi2/dof " << Num(r.chi2_per_dof, 4) << "\n"
+    << "iterations " << r.iterations << (r.converged ? " (converged)" : " (NOT converged)") << ": "
+    << r.termination << "\n"
+    << "simulations " << r.simulations << " double + " << r.jet_passes << " Jet8, solver "
+    << Num(r.solve_time, 3) << " s, total " << Num(r.total_time, 3) << " s\n";
+  return o.str();
+}
+
+}  // namespace sepsim::optimize
