@@ -1,0 +1,94 @@
+// Cluster mechanics against the independent minimal-coordinate references of
+// tests/reference/planar_pinned_pair.h (hand-derived Lagrange equations, own RK4): the
+// maximal-coordinate solver through BuildModel, the joint phases and the release event.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "sim/mechanics/test_cluster_system.h"
+#include "tests/reference/planar_pinned_pair.h"
+
+namespace sepsim {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+struct PairCase {
+  double Mc = 2.2e5, Ic = 1.36e7, Ma = 4.3e4, Ia = 6.7e6;  // [kg, kg m²] (Table 3 scale, SI)
+  double F = 3.56e6;                                      // [N] core thrust
+  Eigen::Vector2d c{-18.0, -4.0};  // core pivot from the core CG (x, z)
+  Eigen::Vector2d a{-12.0, 3.5};   // hinge from the aux CG (x, z): aft, towards the core
+  double theta_r = 10.0 * kDeg;
+};
+
+TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+  const PairCase pc;
+  // Reference: free core, vacuum, thrust along core x through its CG.
+  reference::PinnedPairModel ref;
+  ref.core = {pc.Mc, pc.Ic};
+  ref.aux = {pc.Ma, pc.Ia};
+  ref.p_CoP_C = pc.c;
+  ref.p_AoH_A = pc.a;
+  ref.thrust = pc.F;
+  ref.core_attitude = reference::CoreAttitude::kFree;
+  ref.release_angle = pc.theta_r;
+  const double h = 1e-3;
+  const reference::PairRun rr = reference::SimulatePinnedPair(ref, reference::PairInitialState(), 3.0, h);
+  ASSERT_TRUE(std::isfinite(rr.release_time));
+
+  // Ours: the same pair as a Problem (aux at 12 o'clock, roll 0) with an interlocking hinge.
+  sim::Problem p = testing::VacuumProblem();
+  p.bodies.push_back(testing::PlainBody("core", pc.Mc, 1e6, pc.Ic, pc.Ic));
+  p.bodies.push_back(testing::PlainBody("aux", pc.Ma, 1e6, pc.Ia, pc.Ia));
+  p.joints.push_back(testing::Hinge("hinge", "core", "aux", 0.0,
+                                    testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
+                                    testing::RefFromBody(pc.a[0], 0.0, pc.a[1]), pc.theta_r));
+  p.stop_time = 3.0;
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  testing::ThrustedCluster<double> sys(m, {Vector3<double>(pc.F, 0, 0)});
+  const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
+  ASSERT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  ASSERT_EQ(sys.event_times.size(), 1u);
+
+  // Release time: the reference locates θ = θR on its own RK4 step map (|g| ≤ 1e-14), we on
+  // DOPRI5 dense output to 1e-12 s; both solutions are accurate to ~1e-11 in θ, and
+  // θ̇ ≈ 0.4 rad/s turns that into ~1e-10 s.
+  std::printf("release: ours %.12f s, reference %.12f s\n", sys.event_times[0], rr.release_time);
+  EXPECT_NEAR(sys.event_times[0], rr.release_time, 1e-8);
+
+  double worst_theta = 0, worst_rate = 0, worst_force = 0, f_scale = 0;
+  int compared = 0;
+  for (size_t k = 0; k < sys.times.size(); ++k) {
+    const double t = sys.times[k];
+    const reference::PairSample* s = nullptr;
+    for (const reference::PairSample& q : rr.samples)
+      if (std::abs(q.t - t) < 1e-9) s = &q;
+    if (!s) continue;
+    if (std::abs(t - rr.release_time) < 1e-6) continue;  // before/after handling: ambiguous
+    ++compared;
+    const sim::JointState<double>& js = sys.joints[k][0];
+    worst_theta = std::max(worst_theta, std::abs(js.theta - s->theta));
+    worst_rate = std::max(worst_rate, std::abs(js.theta_dot - s->theta_dot));
+    if (s->attached) {
+      const Eigen::Vector2d f(js.F_P[0], js.F_P[2]);
+      worst_force = std::max(worst_force, (f - s->f_joint_C).norm());
+      f_scale = std::max(f_scale, s->f_joint_C.norm());
+      EXPECT_NEAR(js.F_P[1], 0.0, 1e-6 * f_scale);
+    } else {
+      EXPECT_EQ(js.phase, 1);
+      EXPECT_EQ(js.F_P.norm(), 0.0);
+    }
+  }
+  std::printf("compared %d samples: |Δθ| %.3g rad, |Δθ̇| %.3g rad/s, |ΔF| %.3g N of %.3g N\n",
+              compared, worst_theta, worst_rate, worst_force, f_scale);
+  EXPECT_GT(compared, 20);
+  // Reference RK4 at h = 1e-3 s with ω ≈ 0.8 1/s: global error ~ (ωh)⁴ ~ 1e-13 relative;
+  // ours DOPRI5 rtol 1e-11. 1e-8 rad, 1e-8 rad/s and 1e-7 relative in force are ~1000×
+  // those, and a wrong term in either model shows at the percent level.
+  EXPECT_LT(worst_theta, 1e-8);
+  EXPECT_LT(worst_rate, 1e-8);
+  EXPECT_LT(worst_force, 1e-7 * f_scale);
+}
+
+}  // namespace
+}  // namespace sepsim
