@@ -177,7 +177,7 @@ void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir) {
   if (a->model != Model::kTable && a->model != Model::kDaveml) return;
   std::filesystem::path p(a->database_file);
   if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
-  a->database_file = p.lexically_normal().string();
+  a->database_file = std::filesystem::absolute(p).lexically_normal().string();
   if (a->model == Model::kTable)
     a->table = std::make_shared<const sim::TableSet>(ReadAeroTableFile(a->database_file));
   else

@@ -1,5 +1,8 @@
 #include "io/scenario.h"
 
+#include "io/aero_table_file.h"
+#include "sim/aero/aero_model.h"
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -42,7 +45,12 @@ const std::vector<std::pair<std::string, AtmosphereProblem::Model>> kAtmosphereM
     {"us1976", AtmosphereProblem::Model::kUs1976},
     {"exponential", AtmosphereProblem::Model::kExponential}};
 const std::vector<std::pair<std::string, AeroProblem::Model>> kAeroModels = {
-    {"none", AeroProblem::Model::kNone}, {"constant", AeroProblem::Model::kConstant}};
+    {"none", AeroProblem::Model::kNone},
+    {"constant", AeroProblem::Model::kConstant},
+    {"table", AeroProblem::Model::kTable},
+    {"daveml", AeroProblem::Model::kDaveml}};
+const std::vector<std::pair<std::string, std::string>> kAeroAxes = {
+    {"auto", "auto"}, {"body", "body"}, {"stability", "stability"}, {"wind", "wind"}};
 const std::vector<std::pair<std::string, EventProblem::Direction>> kDirections = {
     {"rising", EventProblem::Direction::kRising},
     {"falling", EventProblem::Direction::kFalling},
@@ -248,6 +256,78 @@ void ReadInertia(MapReader m, BodyProblem* b) {
   }
 }
 
+// A map of names to names (e.g. aero inputs: model input → quantity).
+std::map<std::string, std::string> ReadNameMap(MapReader m) {
+  std::map<std::string, std::string> out;
+  for (const MapReader::Entry& e : m.Entries()) {
+    const std::string path = ChildPath(m.path(), e.key);
+    if (!e.value.IsScalar()) {
+      m.context()->Error(e.key_mark, path, path + ": expected a name or a number");
+      continue;
+    }
+    out[e.key] = e.value.Scalar();
+  }
+  return out;
+}
+
+// The database keys of an aero section (model table / daveml): file, inputs, outputs, axes,
+// controls. The file is loaded here (relative to the scenario's folder), so a bad database
+// is reported at its `file` key with the database's own file:line.
+void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
+  const bool database =
+      a->model == AeroProblem::Model::kTable || a->model == AeroProblem::Model::kDaveml;
+  const std::string& p = m.path();
+  std::optional<std::string> file = m.String("file");
+  a->input_map = ReadNameMap(m.Map("inputs"));
+  a->output_map = ReadNameMap(m.Map("outputs"));
+  a->axes = m.Enum<std::string>("axes", kAeroAxes, a->axes);
+  a->controls.clear();
+  const YAML::Node controls = m.Node("controls");
+  if (controls.IsDefined() && !controls.IsNull()) {
+    if (!controls.IsSequence()) {
+      m.Error("controls", ChildPath(p, "controls") + ": expected a list of control names");
+    } else {
+      for (size_t i = 0; i < controls.size(); ++i) {
+        const std::string name = controls[i].IsScalar() ? controls[i].Scalar() : "";
+        if (!IsIdentifier(name)) {
+          m.context()->Error(controls[i].Mark(), ChildPath(p, "controls") + "[" +
+                                                     std::to_string(i) + "]",
+                             ChildPath(p, "controls") + "[" + std::to_string(i) +
+                                 "]: a control name must be letters, digits and '_'");
+        } else {
+          a->controls.push_back(name);
+        }
+      }
+      if (a->controls.size() > static_cast<size_t>(sim::kMaxAeroControls)) {
+        m.Error("controls", ChildPath(p, "controls") + ": at most " +
+                                std::to_string(sim::kMaxAeroControls) + " controls");
+      }
+    }
+  }
+  if (!database) {
+    for (const char* key : {"file", "inputs", "outputs", "axes", "controls"}) {
+      if (m.Has(key)) {
+        m.Error(key, ChildPath(p, key) + ": '" + key +
+                         "' belongs to a database model (model: table or daveml)");
+      }
+    }
+    return;
+  }
+  if (!file) {
+    m.MissingKey("file");
+    return;
+  }
+  a->database_file = *file;
+  const std::string& scenario = m.context()->file();
+  const size_t slash = scenario.find_last_of('/');
+  const std::string base_dir = slash == std::string::npos ? "." : scenario.substr(0, slash);
+  try {
+    LoadAeroDatabase(a, base_dir);
+  } catch (const std::exception& e) {
+    m.Error("file", ChildPath(p, "file") + ": " + e.what());
+  }
+}
+
 void ReadAero(MapReader m, AeroProblem* a) {
   a->model = m.Enum("model", kAeroModels,
                     m.present() ? AeroProblem::Model::kConstant : AeroProblem::Model::kNone);
@@ -255,7 +335,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   a->reference_area = ref.Quantity("area", dim::kArea, 0.0);
   a->reference_span = ref.Quantity("span", dim::kLength, 0.0);
   a->reference_chord = ref.Quantity("chord", dim::kLength, 0.0);
-  a->moment_reference_B = ref.Vector<3>("moment_point", dim::kLength, a->moment_reference_B);
+  a->moment_reference_ref = ref.OptionalVector<3>("moment_point", dim::kLength);
   ref.CheckUnknownKeys();
   MapReader co = m.Map("coefficients");
   a->CA = co.Quantity("CA", dim::kDimensionless, 0.0);
@@ -275,6 +355,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   da.CheckUnknownKeys();
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
+  ReadAeroDatabase(m, a);
   m.CheckUnknownKeys();
 
   if (a->model == AeroProblem::Model::kNone) return;
@@ -289,8 +370,12 @@ void ReadAero(MapReader m, AeroProblem* a) {
     ref.Error("area", ChildPath(p, "area") + ": the reference area must be positive when aero "
                                              "is on, got " + Format(a->reference_area) + " m^2");
   }
-  const bool needs_span = a->Cl != 0.0 || a->Cn != 0.0 || a->Clp != 0.0 || a->Cnr != 0.0;
-  const bool needs_chord = a->Cm != 0.0 || a->Cmq != 0.0;
+  // A database gives all six coefficients: it needs span and chord.
+  const bool database =
+      a->model == AeroProblem::Model::kTable || a->model == AeroProblem::Model::kDaveml;
+  const bool needs_span =
+      database || a->Cl != 0.0 || a->Cn != 0.0 || a->Clp != 0.0 || a->Cnr != 0.0;
+  const bool needs_chord = database || a->Cm != 0.0 || a->Cmq != 0.0;
   if (needs_span && a->reference_span <= 0.0) {
     ref.Error("span", ChildPath(p, "span") +
                           ": a positive reference span is needed for Cl, Cn, Clp, Cnr");
@@ -653,12 +738,19 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
     }
     reference["span"] = a.reference_span;
     reference["chord"] = a.reference_chord;
-    reference["moment_point"] = vec(a.moment_reference_B);
+    if (a.moment_reference_ref) reference["moment_point"] = vec(*a.moment_reference_ref);
     aero["reference"] = reference;
     aero["coefficients"] = {{"CA", a.CA}, {"CY", a.CY}, {"CN", a.CN}, {"CD", a.CD}, {"CL", a.CL},
                             {"CS", a.CS}, {"Cl", a.Cl}, {"Cm", a.Cm}, {"Cn", a.Cn}};
     aero["damping"] = {{"Clp", a.Clp}, {"Cmq", a.Cmq}, {"Cnr", a.Cnr}};
     aero["min_airspeed_for_damping"] = a.min_airspeed_for_damping;
+    if (a.model == AeroProblem::Model::kTable || a.model == AeroProblem::Model::kDaveml) {
+      aero["file"] = a.database_file;
+      aero["inputs"] = a.input_map;
+      aero["outputs"] = a.output_map;
+      aero["axes"] = a.axes;
+      aero["controls"] = a.controls;
+    }
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
                        {{"xx", b.Ixx}, {"yy", b.Iyy}, {"zz", b.Izz},

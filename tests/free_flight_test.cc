@@ -100,7 +100,8 @@ Problem DampedBrick() {
   b.aero.Clp = -0.5;
   b.aero.Cmq = -2.0;
   b.aero.Cnr = -0.7;
-  b.aero.moment_reference_B = {0.02, 0.0, 0.01};
+  // Reference coordinates (station aft, WL up): 0.02 m ahead of and 0.01 m below the CG.
+  b.aero.moment_reference_ref = std::array<double, 3>{-0.02, 0.0, -0.01};
   b.initial.altitude = 3000.0;
   b.initial.velocity_ned = {60.0, 5.0, -10.0};
   b.initial.euler = {0.1, 0.2, 0.3};

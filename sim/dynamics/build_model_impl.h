@@ -79,7 +79,12 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   m.aero_ref.area = P.Get(ap + ".reference.area", a.reference_area);
   m.aero_ref.span = P.Get(ap + ".reference.span", a.reference_span);
   m.aero_ref.chord = P.Get(ap + ".reference.chord", a.reference_chord);
-  m.aero_ref.p_CgRef_B = Vec3(P, ap + ".reference.moment_point", a.moment_reference_B);
+  // Moment reference point: reference coordinates → body axes from the CG
+  // (x = −Δstation, y = ΔBL, z = −ΔWL).
+  const Vector3<T> p_Mrc_Ref =
+      Vec3(P, ap + ".reference.moment_point", a.moment_reference_ref.value_or(bp.cg_reference));
+  const Vector3<T> d_Ref = p_Mrc_Ref - m.p_RefCg_Ref;
+  m.aero_ref.p_CgRef_B = Vector3<T>(-d_Ref[0], d_Ref[1], -d_Ref[2]);
   const std::string c = ap + ".coefficients";
   m.aero.CA = P.Get(c + ".CA", a.CA);
   m.aero.CY = P.Get(c + ".CY", a.CY);

@@ -94,7 +94,10 @@ struct AeroProblem {
   double Cl = 0.0, Cm = 0.0, Cn = 0.0;
   double Clp = 0.0, Cmq = 0.0, Cnr = 0.0;  ///< [-] per (p b/2V), (q c̄/2V), (r b/2V)
   double min_airspeed_for_damping = 0.1524;  ///< [m/s] 0.5 ft/s floor in the damping terms
-  std::array<double, 3> moment_reference_B{0.0, 0.0, 0.0};  ///< [m] from the CG, body axes
+  /// [m] moment reference point in the body's reference coordinates (station aft, BL
+  /// right, WL up; as BodyProblem::cg_reference); unset: at the nominal CG. Fixed in the
+  /// structure, so a dispersed CG moves the moment arm.
+  std::optional<std::array<double, 3>> moment_reference_ref;
 };
 
 /// Initial state of a body. Position either geodetic (round Earth) or in W (flat).

@@ -1,0 +1,174 @@
+// A body flying on a DAVE-ML aerodynamic model from a scenario file: the loads the
+// simulator applies equal an independent evaluation of the model (stability-axis lift and
+// drag resolved into body axes by hand), the HL-20 trims where its Cm vanishes, and bad
+// database entries are reported at the scenario's line.
+#include <cmath>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "io/daveml_reader.h"
+#include "io/scenario.h"
+#include "sim/dynamics/multibody_system.h"
+#include "sim/dynamics/simulate.h"
+#include "tests/test_support.h"
+
+namespace sepsim {
+namespace {
+
+constexpr double kFt = 0.3048;
+constexpr double kDeg = M_PI / 180.0;
+
+std::string Hl20Path() { return (testing::SharedDataDir() / "hl20" / "HL20_aero.dml").string(); }
+
+// An HL-20-sized glider at 20,000 ft, Mach ≈ 0.6, with its CG at the model's moment
+// reference (XRP = 0.54 of the 28.24 ft reference length; the scenario's cg and
+// moment_point are both there), pitched to α = `alpha_deg`, no rates.
+std::string Hl20Scenario(double alpha_deg) {
+  return R"(
+name: hl20_glide
+stop_time: 1 s
+earth: {shape: flat}
+gravity: {model: constant}
+atmosphere: {model: us1976}
+bodies:
+  hl20:
+    mass: 19050 lbm
+    inertia: {xx: 9336 slug*ft^2, yy: 35000 slug*ft^2, zz: 39290 slug*ft^2}
+    cg: [15.25 ft, 0 ft, 0 ft]
+    aero:
+      model: daveml
+      file: )" + Hl20Path() + R"(
+      reference: {area: 286.45 ft^2, span: 13.89 ft, chord: 28.24 ft,
+                  moment_point: [15.25 ft, 0 ft, 0 ft]}
+    initial:
+      altitude: 20000 ft
+      velocity_ned: [620 ft/s, 0 ft/s, 0 ft/s]
+      euler: {pitch: )" + std::to_string(alpha_deg) + R"( deg}
+)";
+}
+
+struct Hl20State {
+  sim::Model<double> model;
+  std::vector<sim::Channel> channels;
+  std::vector<double> values;
+  Eigen::VectorXd xdot;
+  double Get(const std::string& name) const {
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].name == name) return values[c];
+    ADD_FAILURE() << "no channel " << name;
+    return NAN;
+  }
+};
+
+// The scenario is read once (parsing the model takes ~0.5 s); each evaluation re-pitches
+// the body and rebuilds the model, sharing the loaded DAVE-ML model.
+const sim::Problem& Hl20Problem() {
+  static const sim::Problem p = io::LoadScenarioFromString(Hl20Scenario(0.0), "hl20.yaml");
+  return p;
+}
+
+Hl20State Evaluate(double alpha_deg) {
+  sim::Problem p = Hl20Problem();
+  p.bodies[0].initial.euler[1] = alpha_deg * kDeg;
+  Hl20State s{sim::BuildModel(p, sim::Parameters<double>()), {}, {}, {}};
+  sim::MultibodySystem<double> system(s.model);
+  s.xdot.resize(s.model.StateSize());
+  const sim::RhsStatus st = system.Derivative(s.model.start_time, s.model.x0, &s.xdot);
+  EXPECT_TRUE(st.ok) << st.message;
+  s.channels = sim::ModelChannels(s.model);
+  s.values.resize(s.channels.size());
+  sim::ComputeChannels(s.model, s.model.start_time, s.model.x0, &system.data(), s.values.data());
+  return s;
+}
+
+double Eval(const sim::DavemlModel& m, const Hl20State& s, const std::string& out) {
+  sim::DavemlWorkspace<double> ws(m);
+  auto set = [&](const char* name, double v) {
+    const int k = m.FindVariable(name);
+    ASSERT_GE(k, 0) << name;
+    ws.slots[k] = v;
+  };
+  set("angleOfAttack", s.Get("hl20.alpha") / kDeg);
+  set("angleOfSideslip", s.Get("hl20.beta") / kDeg);
+  set("mach", s.Get("hl20.mach"));
+  set("trueAirspeed", s.Get("hl20.airspeed") / kFt);
+  set("heightOfCgWrtRwy", s.Get("hl20.altitude") / kFt);
+  const sim::DavemlStatus st = m.Evaluate(&ws);
+  EXPECT_TRUE(st.ok) << st.message;
+  return ws.slots[m.FindVariable(out)];
+}
+
+TEST(AeroDatabase, DavemlLoadsEqualIndependentEvaluation) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  const Hl20State s = Evaluate(8.0);
+  const sim::DavemlModel m = io::ReadDavemlFile(Hl20Path());
+  const double alpha = s.Get("hl20.alpha"), qbar = s.Get("hl20.qbar");
+  EXPECT_NEAR(alpha, 8.0 * kDeg, 1e-12);  // level flight, pitch 8°: α = 8°
+  const double S = 286.45 * kFt * kFt, c = 28.24 * kFt;
+  const double CL = Eval(m, s, "totalCoefficientOfLift");
+  const double CD = Eval(m, s, "totalCoefficientOfDrag");
+  const double Cm = Eval(m, s, "aeroBodyMomentCoefficient_Pitch");
+  // Stability axes (TM-107580): body-axis axial and normal force from lift and drag.
+  const double CA = CD * std::cos(alpha) - CL * std::sin(alpha);
+  const double CN = CL * std::cos(alpha) + CD * std::sin(alpha);
+  // Same double arithmetic up to the order of operations: 1e-12 relative.
+  const double F = qbar * S;
+  EXPECT_NEAR(s.Get("hl20.aero_fx"), -F * CA, 1e-12 * F);
+  EXPECT_NEAR(s.Get("hl20.aero_fz"), -F * CN, 1e-12 * F);
+  EXPECT_NEAR(s.Get("hl20.aero_fy"), 0.0, 1e-12 * F);
+  EXPECT_NEAR(s.Get("hl20.aero_m"), F * c * Cm, 1e-12 * F * c);
+  EXPECT_GT(CL, 0.2);  // a lifting body at 8°: the evaluation is not trivially zero
+}
+
+// Trim: the α where the model's Cm about the CG vanishes (bisection on the model alone)
+// is where the simulator's pitch acceleration vanishes, and the HL-20 is statically stable
+// there (nose-down above trim).
+TEST(AeroDatabase, Hl20TrimsWherePitchingMomentVanishes) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  const sim::DavemlModel m = io::ReadDavemlFile(Hl20Path());
+  auto cm = [&](double a) { return Eval(m, Evaluate(a), "aeroBodyMomentCoefficient_Pitch"); };
+  double lo = 0.0, hi = 20.0;
+  ASSERT_GT(cm(lo), 0.0);
+  ASSERT_LT(cm(hi), 0.0);
+  for (int i = 0; i < 50; ++i) (cm(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+  const double trim = 0.5 * (lo + hi);
+  const int qdot = 11;  // body 0 state: x y z, vx vy vz, qw qx qy qz, p q r
+  const Hl20State at = Evaluate(trim);
+  const double scale = std::abs(Evaluate(trim + 1.0).xdot[qdot]);  // per degree off trim
+  EXPECT_LT(std::abs(at.xdot[qdot]), 1e-9 * scale) << "trim alpha " << trim << " deg";
+  EXPECT_LT(Evaluate(trim + 1.0).xdot[qdot], 0.0);
+  EXPECT_GT(Evaluate(trim - 1.0).xdot[qdot], 0.0);
+}
+
+TEST(AeroDatabase, BadDatabaseEntriesNameTheScenarioLine) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  std::string text = Hl20Scenario(5.0);
+  const std::string missing = text.substr(0, text.find(Hl20Path())) + "/nonexistent/aero.dml" +
+                              text.substr(text.find(Hl20Path()) + Hl20Path().size());
+  try {
+    io::LoadScenarioFromString(missing, "hl20.yaml");
+    FAIL() << "a missing database file must be an error";
+  } catch (const io::LoadError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("hl20.yaml:14"), std::string::npos) << what;
+    EXPECT_NE(what.find("bodies.hl20.aero.file"), std::string::npos) << what;
+    EXPECT_NE(what.find("/nonexistent/aero.dml"), std::string::npos) << what;
+  }
+  const std::string no_file = text.substr(0, text.find("      file:")) +
+                              text.substr(text.find('\n', text.find("      file:")) + 1);
+  try {
+    io::LoadScenarioFromString(no_file, "hl20.yaml");
+    FAIL() << "a database model without a file must be an error";
+  } catch (const io::LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("file"), std::string::npos) << e.what();
+  }
+  std::string bad_input = text;
+  bad_input.insert(bad_input.find("      reference:"), "      inputs: {angleOfAttack: alpah}\n");
+  EXPECT_THROW(
+      sim::BuildModel(io::LoadScenarioFromString(bad_input, "hl20.yaml"), sim::Parameters<double>()),
+      std::exception);
+}
+
+}  // namespace
+}  // namespace sepsim
