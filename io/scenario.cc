@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
+#include "io/scenario_sections.h"
+
 namespace sepsim::io {
 
 namespace {
@@ -86,7 +88,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"speed_of_sound", dim::kVelocity}, {"gravity_down", dim::kAcceleration},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
-  return std::nullopt;
+  return JointChannelDimension(q);  // [mechanics] <joint>.theta, <a>.<b>.dx, ...
 }
 
 bool IsIdentifier(const std::string& s) {
@@ -424,7 +426,7 @@ void ReadBodies(MapReader m, const EarthProblem& earth, std::vector<BodyProblem>
 }
 
 void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyProblem>& bodies,
-                std::vector<EventProblem>* events) {
+                const std::vector<sim::JointProblem>& joints, std::vector<EventProblem>* events) {
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsSequence()) {
     c->Error(node.Mark(), "events", "events: expected a list of events, got a section or value");
@@ -458,10 +460,23 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
       const size_t dot = channel->find('.');
       if (dot != std::string::npos) {
         const std::string body = channel->substr(0, dot);
-        if (std::find(body_names.begin(), body_names.end(), body) == body_names.end()) {
-          std::string message = path + ".channel: no body '" + body + "' for channel '" +
-                                *channel + "'";
-          const std::string guess = ClosestMatch(body, body_names);
+        const auto joint = std::find_if(joints.begin(), joints.end(),  // [mechanics]
+                                        [&](const sim::JointProblem& j) { return j.name == body; });
+        if (joint != joints.end()) {
+          const std::string q = channel->substr(dot + 1);
+          const std::vector<std::string>& known = JointChannelQuantities();
+          if (std::find(known.begin(), known.end(), q) == known.end()) {
+            std::string message = path + ".channel: joint '" + body + "' has no channel '" + q + "'";
+            const std::string guess = ClosestMatch(q, known);
+            if (!guess.empty()) message += " (did you mean '" + body + "." + guess + "'?)";
+            m.Error("channel", message);
+          }
+        } else if (std::find(body_names.begin(), body_names.end(), body) == body_names.end()) {
+          std::string message = path + ".channel: no body " + (joints.empty() ? "" : "or joint ") +
+                                "'" + body + "' for channel '" + *channel + "'";
+          std::vector<std::string> names = body_names;
+          for (const sim::JointProblem& j : joints) names.push_back(j.name);
+          const std::string guess = ClosestMatch(body, names);
           if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
           m.Error("channel", message);
         }
@@ -549,7 +564,8 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
-  ReadEvents(context, top.Node("events"), problem.bodies, &problem.events);
+  ReadJoints(top, &problem);  // [mechanics] mechanism, joints (io/scenario_joints.cc)
+  ReadEvents(context, top.Node("events"), problem.bodies, problem.joints, &problem.events);
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
@@ -571,6 +587,7 @@ sim::Problem LoadScenarioFromString(const std::string& text, const std::string& 
     if (e.mark.line < 0) d.line = d.column = 0;
     throw LoadError({d});
   }
+  PrepareJointOverrides(root, overrides, &context);  // [mechanics] joints.<name>.…
   for (const std::string& assignment : overrides) {
     std::string error;
     std::optional<Override> o = ParseOverride(assignment, &error);
@@ -668,6 +685,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"initial", initial}};
   }
   j["bodies"] = bodies;
+  WriteJointsJson(p, &j);  // [mechanics] mechanism, joints
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},

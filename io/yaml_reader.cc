@@ -451,6 +451,41 @@ bool ApplyOverride(YAML::Node& root, const Override& o, ReadContext* context) {
   for (size_t s = 0; s < segments->size(); ++s) {
     const PathSegment& seg = (*segments)[s];
     const bool last = s + 1 == segments->size();
+    if (current.IsSequence() &&
+        std::find(context->lists_by_name.begin(), context->lists_by_name.end(), path) !=
+            context->lists_by_name.end()) {
+      // A list of named sections: the segment is an element's name.
+      std::vector<std::string> names;
+      long found = -1;
+      for (size_t i = 0; i < current.size(); ++i) {
+        YAML::Node n = FindValue(current[i], "name");
+        if (!n.IsScalar()) continue;
+        names.push_back(n.Scalar());
+        if (n.Scalar() == seg.key && found < 0) found = static_cast<long>(i);
+      }
+      const std::string list_path = path;
+      path = ChildPath(path, seg.key);
+      if (found < 0) {
+        std::string message = "no element named '" + seg.key + "' in " + list_path +
+                              ", so '" + o.path + "' cannot be set";
+        const std::string guess = ClosestMatch(seg.key, names);
+        if (!guess.empty()) message += " (did you mean '" + ChildPath(list_path, guess) + "'?)";
+        context->OverrideError(o, message);
+        return false;
+      }
+      if (last && seg.indices.empty()) {
+        current[static_cast<size_t>(found)] = value;
+        return true;
+      }
+      if (!seg.indices.empty()) {
+        context->OverrideError(o, "'" + path + "' is a section, not a list: cannot set '" +
+                                      o.path + "'");
+        return false;
+      }
+      YAML::Node element = current[static_cast<size_t>(found)];
+      current.reset(element);
+      continue;
+    }
     if (!current.IsMap()) {
       context->OverrideError(o, "'" + SectionName(path) + "' is " + DescribeNode(current) +
                                     ", not a section: cannot set '" + o.path + "'");

@@ -96,6 +96,10 @@ class ReadContext {
   /// Unit of bare numbers of angle fields: "deg" (the default) or "rad".
   std::string bare_angle_unit = "deg";
 
+  /// Paths of lists whose elements are sections with a `name:` key and are addressed by
+  /// that name in --set paths and diagnostics ("joints" → joints.aux1_hinge.theta).
+  std::vector<std::string> lists_by_name;
+
  private:
   std::string file_;
   std::vector<Override> overrides_;
@@ -201,7 +205,9 @@ class MapReader {
 
 /// Applies one override to the tree before validation. Sections on the path that are
 /// missing are created (and remembered, so that a misspelled one is reported at "--set");
-/// a list element can only be set in an existing list.
+/// a list element can only be set in an existing list. An element of a list named in
+/// context->lists_by_name is addressed by its `name:` (joints.aux1_hinge.roll); other list
+/// elements by index (events[0].threshold).
 /// @return false (with diagnostics in *context) if the path cannot be applied.
 bool ApplyOverride(YAML::Node& root, const Override& o, ReadContext* context);
 

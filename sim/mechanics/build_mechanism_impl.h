@@ -83,7 +83,8 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
       fail("l1dd_times and l1dd_values differ in length");
     j.l1.knot_times = jp.l1dd_times;
     for (std::size_t k = 0; k < jp.l1dd_values.size(); ++k)
-      j.l1.knot_accel.push_back(P.Get(Path(path + ".l1dd", static_cast<int>(k)), jp.l1dd_values[k]));
+      j.l1.knot_accel.push_back(
+          P.Get(Path(path + ".l1dd.values", static_cast<int>(k)), jp.l1dd_values[k]));
     j.l2 = P.Get(path + ".l2", jp.l2);
     j.la = P.Get(path + ".la", jp.la);
     j.lc = P.Get(path + ".lc", jp.lc);
@@ -96,9 +97,11 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
         const JointConditionProblem& cp = php.until[c];
         JointCondition<T> cond;
         cond.kind = static_cast<Kind>(static_cast<int>(cp.kind));
-        cond.threshold = P.Get(Path(Path(path + ".phases", static_cast<int>(p)) + ".until",
-                                    static_cast<int>(c)) + ".threshold",
-                               cp.threshold);
+        // Only angle, time and link-length conditions have a threshold (a parameter).
+        if (cond.kind == Kind::kAngle || cond.kind == Kind::kTime || cond.kind == Kind::kLinkLength)
+          cond.threshold = P.Get(Path(Path(path + ".phases", static_cast<int>(p)) + ".until",
+                                      static_cast<int>(c)) + ".threshold",
+                                 cp.threshold);
         if (cond.kind == Kind::kLoad && !build_detail::ParseJointLoad(cp.load, &cond.load))
           fail("unknown load '" + cp.load + "' (force_x … moment_z, t1, t2)");
         cond.sign = cp.sign >= 0.0 ? 1.0 : -1.0;

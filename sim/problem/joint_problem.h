@@ -1,6 +1,7 @@
 // Joints and mechanisms of a scenario as plain double data (SI, radians), as the io layer
 // parses them. BuildModel reads every number through its dotted path (listed per field,
-// `joints.<name>.…`). Schema and the paper's mechanisms: sim/mechanics/NOTES_JOINTS.md.
+// `joints.<name>.…`). Schema: io/SCENARIO.md ("Joints and mechanisms"); the paper's mechanisms:
+// sim/mechanics/NOTES_JOINTS.md.
 #pragma once
 
 #include <array>
@@ -40,7 +41,7 @@ struct JointProblem {
   std::array<double, 3> child_point{0.0, 0.0, 0.0};
   /// Links (linkage: all; distance: l1 only) [m]: .l1, .l1_rate [m/s], .l2, .la, .lc.
   double l1 = 0.0, l1_rate = 0.0, l2 = 0.0, la = 0.0, lc = 0.0;
-  /// L1DD(t) knots: times [s] from the start (first 0), values [m/s²] (.l1dd[k]);
+  /// L1DD(t) knots: times [s] from the start (first 0), values [m/s²] (.l1dd.values[k]);
   /// piecewise linear, held after the last knot. Empty: L1DD = 0.
   std::vector<double> l1dd_times, l1dd_values;
   /// Initial hinge angle θ(0) [rad] and rate θ̇(0) [rad/s] (.theta, .theta_rate).
