@@ -449,7 +449,10 @@ void ReadJoint(MapReader& m, JointReadState* st, const std::vector<sim::BodyProb
   const bool phases_ok = ReadPhases(m, st, j);
   m.Known({"name"});
   m.CheckUnknownKeys();
-  if (!phases_ok) return;
+  if (!phases_ok) {
+    j->phases.clear();  // marks the joint as unread (CheckEventConditions)
+    return;
+  }
 
   // Conditions that need a link; link keys that need a link phase.
   bool any_link = false, any_linkage = false;
@@ -565,6 +568,12 @@ void CheckEventConditions(JointReadState* st, const std::vector<JointProblem>& j
   }
   for (const PendingEvent& e : st->pending) {
     if (std::find(names.begin(), names.end(), e.event) != names.end()) continue;
+    // A joint whose phases had errors (none were read) is reported already.
+    const std::string prefix = e.event.substr(0, e.event.find('.'));
+    if (std::any_of(joints.begin(), joints.end(), [&](const JointProblem& j) {
+          return j.name == prefix && j.phases.empty();
+        }))
+      continue;
     std::string message = e.path + ": no event '" + e.event +
                           "' (a name of events, or <joint>.released / <joint>.phase<k> of a "
                           "joint that has that phase)";

@@ -186,9 +186,10 @@ TEST(ScenarioJoints, ReleaseAngleShorthandExpands) {
                                    "    phases:\n      - type: revolute\n        until: [{angle: 20 deg}]\n"
                                    "      - type: free\n");
   EXPECT_EQ(ResolvedScenarioJson(Load(full)), ResolvedScenarioJson(Load(kBase)));
-  // type alone: one permanent phase.
+  // type alone: one permanent phase (hinge.released no longer exists for link2 to wait on).
   const sim::JointProblem fixed =
-      Load(Replace(kBase, "    type: revolute\n    release_angle: 20 deg\n", "    type: fixed\n"))
+      Load(Replace(Replace(kBase, "    type: revolute\n    release_angle: 20 deg\n", "    type: fixed\n"),
+                   "{event: hinge.released}", "{time: 4 s}"))
           .joints[0];
   ASSERT_EQ(fixed.phases.size(), 1u);
   EXPECT_EQ(fixed.phases[0].type, "fixed");
@@ -250,7 +251,7 @@ TEST(ScenarioJoints, ResolvedJsonRoundTrips) {
   const std::string json = ResolvedScenarioJson(p);
   EXPECT_NE(json.find("\"joints\""), std::string::npos);
   EXPECT_NE(json.find("\"mechanism\""), std::string::npos);
-  const sim::Problem q = LoadScenarioFromString(json, "resolved.json");
+  const sim::Problem q = LoadScenarioFromString(json, "test.yaml");
   EXPECT_EQ(ResolvedScenarioJson(q), json);
   ASSERT_EQ(q.joints.size(), p.joints.size());
   EXPECT_EQ(q.mechanism.stabilization, p.mechanism.stabilization);
@@ -432,10 +433,10 @@ TEST(ScenarioJointsErrors, Conditions) {
                               ": joints.link2.phases[0].until[3].load: unknown load 'force_q' "
                               "(choose force_x, force_y, force_z, moment_x, moment_y, moment_z, "
                               "t1, t2; did you mean 'force_x'?)");
-  t = Replace(kBase, "{load: t1, sign: -1}", "{load: t1, sign: 2}");
-  EXPECT_EQ(OnlyError(t), Loc(t, "2}") +
+  t = Replace(kBase, "{load: t1, sign: -1}", "{load: t1, sign: 3}");
+  EXPECT_EQ(OnlyError(t), Loc(t, "3}") +
                               ": joints.link2.phases[0].until[3].sign: must be +1 or -1 (the sign "
-                              "of the load while the joint holds), got 2");
+                              "of the load while the joint holds), got 3");
   t = Replace(kBase, "{time: 3 s}", "{time: 3 s, sign: 1}");
   EXPECT_EQ(OnlyError(t), Loc(t, "1}") +
                               ": joints.link2.phases[0].until[1].sign: only load conditions have a sign");

@@ -44,6 +44,7 @@ struct Comparison {
   int compared = 0;
   double theta = 0, rate = 0, force = 0, force_scale = 0, release_ours = NAN, release_ref = NAN;
   double theta_at_release = NAN;
+  double drift = 0;  ///< [m] worst aux_hinge.drift_position while attached
 };
 
 Comparison Compare(const sim::Problem& problem, const reference::PinnedPairModel& ref_model) {
@@ -82,19 +83,28 @@ Comparison Compare(const sim::Problem& problem, const reference::PinnedPairModel
     const Eigen::Vector2d f(s[col["aux_hinge.force_parent_x"]], s[col["aux_hinge.force_parent_z"]]);
     c.force = std::max(c.force, (f - q->f_joint_C).norm());
     c.force_scale = std::max(c.force_scale, q->f_joint_C.norm());
+    c.drift = std::max(c.drift, s[col["aux_hinge.drift_position"]]);
   }
   std::printf("release ours %.12f s, reference %.12f s; %d samples: |dtheta| %.3g rad, "
-              "|dtheta_rate| %.3g rad/s, |dF| %.3g N of %.3g N\n",
-              c.release_ours, c.release_ref, c.compared, c.theta, c.rate, c.force, c.force_scale);
+              "|dtheta_rate| %.3g rad/s, |dF| %.3g N of %.3g N, drift %.3g m\n",
+              c.release_ours, c.release_ref, c.compared, c.theta, c.rate, c.force, c.force_scale,
+              c.drift);
   return c;
 }
 
 // Tolerances. The reference is RK4 at h = 1e-3 s on motion of ω ≲ 1 1/s, global error
 // ~(ωh)⁴ ≈ 1e-12 relative; the file runs DOPRI5 at rtol = atol = 1e-10 with the
 // attitude quaternions at O(1) and positions at ~5e4 m, so θ (from relative attitude) is
-// good to ~1e-9 rad. 1e-8 rad, 1e-8 rad/s, 1e-7 relative in force and 1e-8 s in release
-// time are 10–100× that, while a wrong point, mass or unit moves them by > 1e-3.
-constexpr double kThetaTol = 1e-8, kRateTol = 1e-8, kForceRelTol = 1e-7, kTimeTol = 1e-8;
+// good to ~1e-9 rad (measured ≤ 1e-10). 1e-8 rad, 1e-8 rad/s and 1e-8 s in release time
+// are 10–100× that, while a wrong point, mass or unit moves them by > 1e-3.
+// The hinge force of the maximal-coordinate solver also carries the Baumgarte term
+// m (β² c + 2β ċ) of the position drift c (β = 10 1/s, m ≤ the auxiliary's 4.3e4 kg):
+// with c ~ 1e-10 m that is ~1e-3 N, so the force bound is 1e-8 relative plus
+// 10 m_aux β² × (the measured drift), and the drift itself is bounded by 1e-8 m.
+constexpr double kThetaTol = 1e-8, kRateTol = 1e-8, kTimeTol = 1e-8, kDriftTol = 1e-8;
+double ForceTol(const Comparison& c) {
+  return 1e-8 * c.force_scale + 10.0 * 94860 * kLbm * 100.0 * c.drift;
+}
 
 TEST(JointsYaml, SimpleHingeFileMatchesTheMinimalCoordinateReference) {
   const sim::Problem p = testing::LoadProblem("examples/simple_hinge.yaml");
@@ -106,7 +116,8 @@ TEST(JointsYaml, SimpleHingeFileMatchesTheMinimalCoordinateReference) {
   EXPECT_LT(c.theta, kThetaTol);
   EXPECT_LT(c.rate, kRateTol);
   EXPECT_GT(c.force_scale, 1e3);  // the hinge does carry load (the coupled rotation)
-  EXPECT_LT(c.force, kForceRelTol * c.force_scale);
+  EXPECT_LT(c.force, ForceTol(c));
+  EXPECT_LT(c.drift, kDriftTol);
 }
 
 TEST(JointsYaml, OverrideOfThetaRMovesTheRelease) {
@@ -140,7 +151,8 @@ TEST(JointsYaml, SimpleHingeWithCoreThrust) {
   EXPECT_NEAR(c.release_ours, c.release_ref, kTimeTol);
   EXPECT_LT(c.theta, kThetaTol);
   EXPECT_LT(c.rate, kRateTol);
-  EXPECT_LT(c.force, kForceRelTol * c.force_scale);
+  EXPECT_LT(c.force, ForceTol(c));
+  EXPECT_LT(c.drift, kDriftTol);
   // Thrust pulls the core forward against the aft hinge: the release comes earlier than
   // with the relative rate alone.
   const Comparison free_run = Compare(testing::LoadProblem("examples/simple_hinge.yaml"),

@@ -76,18 +76,28 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
         build_detail::JointVec3(P, path + ".parent_point", jp.parent_point), m->bodies[j.parent]);
     j.p_CoJc_C = build_detail::BodyPointFromReference(
         build_detail::JointVec3(P, path + ".child_point", jp.child_point), m->bodies[j.child]);
-    j.l1.l0 = P.Get(path + ".l1", jp.l1);
-    j.l1.ld0 = P.Get(path + ".l1_rate", jp.l1_rate);
+    // Link lengths are parameters only of joints that have links (a distance or linkage
+    // phase: L1; a linkage phase: L2, LA, LC), so the parameter list is what the model uses.
+    bool any_link = false, any_linkage = false;
+    for (const JointPhaseProblem& php : jp.phases) {
+      any_link = any_link || php.type == "distance" || php.type == "linkage";
+      any_linkage = any_linkage || php.type == "linkage";
+    }
+    auto link = [&](bool used, const std::string& key, double nominal) {
+      return used ? P.Get(path + "." + key, nominal) : T(nominal);
+    };
+    j.l1.l0 = link(any_link, "l1", jp.l1);
+    j.l1.ld0 = link(any_link, "l1_rate", jp.l1_rate);
     j.l1.t0 = ValueOf(m->start_time);
     if (jp.l1dd_times.size() != jp.l1dd_values.size())
       fail("l1dd_times and l1dd_values differ in length");
     j.l1.knot_times = jp.l1dd_times;
     for (std::size_t k = 0; k < jp.l1dd_values.size(); ++k)
-      j.l1.knot_accel.push_back(
-          P.Get(Path(path + ".l1dd.values", static_cast<int>(k)), jp.l1dd_values[k]));
-    j.l2 = P.Get(path + ".l2", jp.l2);
-    j.la = P.Get(path + ".la", jp.la);
-    j.lc = P.Get(path + ".lc", jp.lc);
+      j.l1.knot_accel.push_back(link(
+          any_link, Path("l1dd.values", static_cast<int>(k)), jp.l1dd_values[k]));
+    j.l2 = link(any_linkage, "l2", jp.l2);
+    j.la = link(any_linkage, "la", jp.la);
+    j.lc = link(any_linkage, "lc", jp.lc);
     if (jp.phases.empty()) fail("no phases");
     for (std::size_t p = 0; p < jp.phases.size(); ++p) {
       const JointPhaseProblem& php = jp.phases[p];
