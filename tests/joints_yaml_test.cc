@@ -118,6 +118,9 @@ TEST(JointsYaml, SimpleHingeFileMatchesTheMinimalCoordinateReference) {
   EXPECT_GT(c.force_scale, 1e3);  // the hinge does carry load (the coupled rotation)
   EXPECT_LT(c.force, ForceTol(c));
   EXPECT_LT(c.drift, kDriftTol);
+  // resolved.json of the run is itself the same scenario.
+  const std::string json = io::ResolvedScenarioJson(p);
+  EXPECT_EQ(io::ResolvedScenarioJson(io::LoadScenarioFromString(json, p.source_file)), json);
 }
 
 TEST(JointsYaml, OverrideOfThetaRMovesTheRelease) {
