@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
+#include "io/scenario_propulsion.h"  // [propulsion/control]
+
 namespace sepsim::io {
 
 namespace {
@@ -84,6 +86,20 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"v_down", dim::kVelocity},    {"density", dim::kDensity},
       {"pressure", dim::kPressure},  {"temperature", dim::kTemperature},
       {"speed_of_sound", dim::kVelocity}, {"gravity_down", dim::kAcceleration},
+      // [propulsion/control] body propulsion, springs, controllers (sim/control/WIRING.md)
+      {"thrust", dim::kForce},       {"thruster_thrust", dim::kForce},
+      {"throttle", dim::kDimensionless},
+      {"prop_fx", dim::kForce},      {"prop_fy", dim::kForce},      {"prop_fz", dim::kForce},
+      {"prop_l", dim::kEnergy},      {"prop_m", dim::kEnergy},      {"prop_n", dim::kEnergy},
+      {"aero_fx", dim::kForce},      {"aero_fy", dim::kForce},      {"aero_fz", dim::kForce},
+      {"aero_l", dim::kEnergy},      {"aero_m", dim::kEnergy},      {"aero_n", dim::kEnergy},
+      {"compression", dim::kLength}, {"force", dim::kForce},        {"energy", dim::kEnergy},
+      {"delta", dim::kAngle},        {"delta_roll", dim::kAngle},
+      {"delta_pitch", dim::kAngle},  {"delta_yaw", dim::kAngle},
+      {"error", dim::kAngle},        {"error_roll", dim::kAngle},
+      {"error_pitch", dim::kAngle},  {"error_yaw", dim::kAngle},
+      {"integral_roll", Dimension(0, 0, 1, 0, 1)}, {"integral_pitch", Dimension(0, 0, 1, 0, 1)},
+      {"integral_yaw", Dimension(0, 0, 1, 0, 1)},  {"active", dim::kDimensionless},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
   return std::nullopt;
@@ -378,6 +394,7 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
   b->cg_reference = m.Vector<3>("cg", dim::kLength, b->cg_reference);
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
+  ReadBodyPropulsion(m, b);  // [propulsion] engines, throttle, thrusters
   m.CheckUnknownKeys();
 }
 
@@ -424,6 +441,7 @@ void ReadBodies(MapReader m, const EarthProblem& earth, std::vector<BodyProblem>
 }
 
 void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyProblem>& bodies,
+                const std::vector<std::string>& other_prefixes,
                 std::vector<EventProblem>* events) {
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsSequence()) {
@@ -432,6 +450,7 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
   }
   std::vector<std::string> body_names;
   for (const BodyProblem& b : bodies) body_names.push_back(b.name);
+  body_names.insert(body_names.end(), other_prefixes.begin(), other_prefixes.end());
   std::set<std::string> names;
   for (size_t i = 0; i < node.size(); ++i) {
     const std::string path = "events[" + std::to_string(i) + "]";
@@ -549,7 +568,10 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
-  ReadEvents(context, top.Node("events"), problem.bodies, &problem.events);
+  ReadSpringsAndControl(top, &problem);  // [propulsion/control] springs:, control:
+  ReadEvents(context, top.Node("events"), problem.bodies, PropulsionChannelPrefixes(problem),
+             &problem.events);
+  CheckPropulsionEvents(root, problem, context);  // [propulsion/control] after events, joints
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
@@ -666,8 +688,11 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"cg", vec(b.cg_reference)},
                       {"aero", aero},
                       {"initial", initial}};
+    AddBodyPropulsionJson(b, &bodies[b.name]);  // [propulsion]
   }
   j["bodies"] = bodies;
+  j["springs"] = SpringsJson(p);  // [propulsion/control]
+  j["control"] = ControlJson(p);
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},

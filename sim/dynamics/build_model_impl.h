@@ -144,6 +144,81 @@ void InitialBodyState(const EnvironmentModel& env, const T& t0, const BodyProble
   x->template segment<3>(o + 10) = w_B;
 }
 
+/// Body axes from the CG of a point given in reference coordinates (station aft, butt line
+/// right, waterline up), as body_propulsion.cc does.
+template <typename T>
+Vector3<T> BodyFromReference(const Vector3<T>& p_ref, const Vector3<T>& p_RefCg_Ref) {
+  const Vector3<T> d = p_ref - p_RefCg_Ref;
+  return Vector3<T>(-d[0], d[1], -d[2]);
+}
+
+template <typename T>
+int AddTrigger(Model<T>* m, const std::string& event, const T& delay) {
+  TriggerModel<T> tr;
+  tr.event = event;
+  tr.delay = delay;
+  m->triggers.push_back(tr);
+  return static_cast<int>(m->triggers.size()) - 1;
+}
+
+template <typename T>
+int BodyIndex(const Model<T>& m, const std::string& name, const std::string& path) {
+  const int b = m.FindBody(name);
+  if (b < 0) throw std::invalid_argument(path + ": no body '" + name + "'");
+  return b;
+}
+
+/// [propulsion] springs.<name>.…: point_a[k], point_b[k], free_length, stroke, stiffness,
+/// preload, force.values[k].
+template <typename T>
+BodySpringModel<T> BuildSpring(const SpringProblem& sp, const Model<T>& m, const Parameters<T>& P) {
+  const std::string p = "springs." + sp.name;
+  BodySpringModel<T> s;
+  s.name = sp.name;
+  s.body_a = BodyIndex(m, sp.body_a, p + ".body_a");
+  s.body_b = BodyIndex(m, sp.body_b, p + ".body_b");
+  if (s.body_a == s.body_b) throw std::invalid_argument(p + ": a spring needs two different bodies");
+  SpringModel<T>& k = s.spring;
+  k.p_AoSa_A = BodyFromReference(Vec3(P, p + ".point_a", sp.point_a_reference),
+                                 m.bodies[s.body_a].p_RefCg_Ref);
+  k.p_BoSb_B = BodyFromReference(Vec3(P, p + ".point_b", sp.point_b_reference),
+                                 m.bodies[s.body_b].p_RefCg_Ref);
+  k.free_length = P.Get(p + ".free_length", sp.free_length);
+  k.stroke = P.Get(p + ".stroke", sp.stroke);
+  if (sp.law == SpringProblem::Law::kLinear) {
+    k.kind = SpringModel<T>::Kind::kLinear;
+    k.stiffness = P.Get(p + ".stiffness", sp.stiffness);
+    k.preload = P.Get(p + ".preload", sp.preload);
+  } else {
+    k.kind = SpringModel<T>::Kind::kTable;
+    k.force.x = sp.force.breakpoints;
+    for (size_t i = 0; i < sp.force.values.size(); ++i)
+      k.force.y.push_back(P.Get(Path(p + ".force.values", static_cast<int>(i)), sp.force.values[i]));
+    k.force.out_of_range = Extrapolation::kHold;
+  }
+  const std::string e = ValidateSpring(k);
+  if (!e.empty()) throw std::invalid_argument(p + ": " + e);
+  return s;
+}
+
+/// [propulsion/control] Event-started engine cutoffs, thrusters and throttle schedules of
+/// every body become triggers.
+template <typename T>
+void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
+  for (size_t b = 0; b < problem.bodies.size(); ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    BodyPropulsionModel<T>& prop = m->bodies[b].propulsion;
+    for (size_t i = 0; i < bp.engines.size(); ++i)
+      if (!bp.engines[i].cutoff_event.empty() && bp.engines[i].cutoff != EngineProblem::Cutoff::kNone)
+        prop.cutoff_trigger[i] = AddTrigger(m, bp.engines[i].cutoff_event, T(0.0));
+    for (size_t j = 0; j < bp.thrusters.size(); ++j)
+      if (!bp.thrusters[j].fire_event.empty())
+        prop.fire_trigger[j] = AddTrigger(m, bp.thrusters[j].fire_event, T(0.0));
+    if (bp.throttle.enabled && !bp.throttle.start_event.empty())
+      prop.start_trigger = AddTrigger(m, bp.throttle.start_event, T(0.0));
+  }
+}
+
 }  // namespace build_detail
 
 template <typename T>
@@ -156,10 +231,30 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   m.start_time = P.Get("start_time", problem.start_time);
   m.stop_time = problem.stop_time;
   // [propulsion] throttle levels are states after the bodies'.
+  const int extra_base = kBodyStateSize * static_cast<int>(m.bodies.size());
   for (BodyModel<T>& body : m.bodies)
     if (body.propulsion.has_throttle)
-      body.propulsion.throttle_state =
-          kBodyStateSize * static_cast<int>(m.bodies.size()) + m.extra_state_size++;
+      body.propulsion.throttle_state = extra_base + m.extra_state_size++;
+  // [propulsion/control] triggers, springs, controllers (states after the throttles').
+  build_detail::BuildPropulsionTriggers(problem, &m);
+  for (const SpringProblem& sp : problem.springs)
+    m.springs.push_back(build_detail::BuildSpring(sp, m, P));
+  for (const ControllerProblem& cp : problem.controllers) {
+    const std::string path = "control." + cp.name;
+    const int b = build_detail::BodyIndex(m, cp.body, path + ".body");
+    ControllerModel<T> c = BuildController(cp, problem.bodies[b], P);
+    c.body = b;
+    if (c.StateSize() > 0) {
+      c.state = extra_base + m.extra_state_size;
+      m.extra_state_size += c.StateSize();
+    }
+    if (!cp.enable_event.empty())
+      c.enable_trigger =
+          build_detail::AddTrigger(&m, cp.enable_event, P.Get(path + ".enable_delay", cp.enable_delay));
+    m.controllers.push_back(c);
+  }
+  for (size_t k = 0; k < m.triggers.size(); ++k)
+    if (ValueOf(m.triggers[k].delay) != 0.0) m.delayed_triggers.push_back(static_cast<int>(k));
   m.x0.resize(m.StateSize());
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
@@ -167,8 +262,24 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   for (const BodyModel<T>& body : m.bodies)  // [propulsion]
     if (body.propulsion.throttle_state >= 0)
       m.x0[body.propulsion.throttle_state] = body.propulsion.throttle.initial_level;
+  for (const ControllerModel<T>& c : m.controllers)  // [control]
+    if (c.state >= 0) ControllerInitialStates(c, m.x0.data() + c.state);
   // [mechanics] joints; the children's initial states are assembled from their parents'.
   BuildMechanism(problem, P, &m);
+  // [control] attitude references from the (assembled) initial state: the initial attitude,
+  // or Euler angles w.r.t. the local NED axes at the start.
+  if (!m.controllers.empty()) {
+    Data<T> data(m);
+    for (ControllerModel<T>& c : m.controllers) {
+      EvaluateBody(m, c.body, m.start_time, m.x0, &data);
+      const BodyData<T>& bd = data.bodies[c.body];
+      c.R_WRef = c.reference_from_initial
+                     ? bd.R_WB
+                     : Matrix3<T>(bd.R_WN * RotationFromEuler321(c.reference_euler[0],
+                                                                 c.reference_euler[1],
+                                                                 c.reference_euler[2]));
+    }
+  }
 
   // Appendix B: ρ0 chosen so that q̄ equals q0 at the start for the first body.
   if (problem.atmosphere.model == AtmosphereProblem::Model::kExponential &&

@@ -59,6 +59,30 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
       for (const char* a : {"prop_l", "prop_m", "prop_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
     }
   }
+  // [propulsion] per spring: compression (+ when compressed), force (+ pushing apart),
+  // stored energy.
+  for (const BodySpringModel<T>& sp : model.springs) {
+    c.push_back({sp.name + ".compression", "m", 1.0, "ft", kFt});
+    c.push_back({sp.name + ".force", "N", 1.0, "lbf", kLbf});
+    c.push_back({sp.name + ".energy", "J", 1.0, "ft*lbf", kLbf * kFt});
+  }
+  // [control] per controller: deflections, errors (and integrals of the three-axis law),
+  // whether it is active (0/1).
+  for (const ControllerModel<T>& ct : model.controllers) {
+    auto add = [&](const std::string& q, const char* si, double si_s, const char* us, double us_s) {
+      c.push_back({ct.name + "." + q, si, si_s, us, us_s});
+    };
+    if (ct.law == ControllerProblem::Law::kThreeAxis) {
+      for (const char* a : {"delta_roll", "delta_pitch", "delta_yaw"}) add(a, "deg", kDeg, "deg", kDeg);
+      for (const char* a : {"error_roll", "error_pitch", "error_yaw"}) add(a, "deg", kDeg, "deg", kDeg);
+      for (const char* a : {"integral_roll", "integral_pitch", "integral_yaw"})
+        add(a, "deg*s", kDeg, "deg*s", kDeg);
+    } else {
+      add("delta", "deg", kDeg, "deg", kDeg);
+      add("error", "deg", kDeg, "deg", kDeg);
+    }
+    add("active", "-", 1.0, "-", 1.0);
+  }
   // [mechanics] per joint: phase, hinge angle and rate, link length, link loads (compression
   // +), the reaction of the parent on the child at the child pivot in parent (core) axes,
   // child (auxiliary) axes and parent joint axes, and the position-level constraint error.
@@ -137,6 +161,28 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.F_B[i];
       for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.M_B[i];
     }
+  }
+  // [propulsion] springs (every body's R_WB is current).
+  if (!model.springs.empty()) EvaluateSprings(model, x, data);
+  for (size_t s = 0; s < model.springs.size(); ++s) {
+    const SpringLoads<T>& l = data->springs[s];
+    out[k++] = l.compression;
+    out[k++] = l.force;
+    out[k++] = SpringEnergy(model.springs[s].spring, l.compression);
+  }
+  // [control] controllers (computed by EvaluateBody above).
+  for (size_t ci = 0; ci < model.controllers.size(); ++ci) {
+    const ControllerModel<T>& ct = model.controllers[ci];
+    const ControllerData<T>& cd = data->controllers[ci];
+    if (ct.law == ControllerProblem::Law::kThreeAxis) {
+      for (int i = 0; i < 3; ++i) out[k++] = cd.deflection[i];
+      for (int i = 0; i < 3; ++i) out[k++] = cd.error[i];
+      for (int i = 0; i < 3; ++i) out[k++] = x[ct.state + 3 + i];
+    } else {
+      out[k++] = cd.deflection[1];
+      out[k++] = cd.error[1];
+    }
+    out[k++] = T(cd.active ? 1.0 : 0.0);
   }
   // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
   if (model.mechanism.joints.empty()) return;

@@ -9,6 +9,8 @@
 //   w_WB_B [rad/s] (3) inertial angular velocity, body axes
 // W is inertial: the flat non-rotating local frame (x north, y east, z down, origin at
 // altitude 0) or ECI (coincident with ECEF at t = 0) for round Earths.
+// After the bodies' states: the throttle levels, then the controllers' states
+// (extra_state_size in all; sim/control/WIRING.md).
 #pragma once
 
 #include <string>
@@ -16,6 +18,8 @@
 
 #include "sim/aero/aero_model.h"
 #include "sim/aero/database_aero.h"  // [aero database]
+#include "sim/control/controller.h"    // [control]
+#include "sim/core/trigger.h"          // [propulsion/control] event-started parts
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
@@ -27,6 +31,7 @@
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
 #include "sim/propulsion/body_propulsion.h"  // [propulsion]
+#include "sim/propulsion/spring.h"           // [propulsion] springs
 
 namespace sepsim::sim {
 
@@ -74,6 +79,14 @@ struct EventModel {
   bool stop = true;
 };
 
+/// [propulsion] A spring between two bodies (sim/propulsion/spring.h).
+template <typename T>
+struct BodySpringModel {
+  std::string name;
+  int body_a = -1, body_b = -1;  ///< body indices (A, B)
+  SpringModel<T> spring;
+};
+
 template <typename T>
 struct Model {
   std::string name;
@@ -87,9 +100,17 @@ struct Model {
   IntegratorOptions integrator;
   OutputProblem::Units output_units = OutputProblem::Units::kSi;
 
-  /// [propulsion/control] states after the bodies': throttle levels (controller states:
-  /// sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.
+  /// [propulsion/control] states after the bodies': throttle levels, then controller
+  /// states (sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.
   int extra_state_size = 0;
+  std::vector<BodySpringModel<T>> springs;       ///< [propulsion]
+  std::vector<ControllerModel<T>> controllers;   ///< [control]
+  /// [propulsion/control] named events that start cutoffs, thrusters, throttle schedules
+  /// and controllers; Data<T>::triggers holds their state.
+  std::vector<TriggerModel<T>> triggers;
+  /// Trigger events with a delay (t = event time + delay) get an event function each, so
+  /// the integrator steps exactly to them: indices into triggers.
+  std::vector<int> delayed_triggers;
 
   int StateSize() const {
     return kBodyStateSize * static_cast<int>(bodies.size()) + extra_state_size;
@@ -124,13 +145,30 @@ struct BodyData {
 template <typename T>
 struct Data {
   explicit Data(const Model<T>& model)
-      : bodies(model.bodies.size()), mechanism(model.mechanism, model.bodies.size()) {
+      : bodies(model.bodies.size()),
+        mechanism(model.mechanism, model.bodies.size()),
+        springs(model.springs.size()),
+        controllers(model.controllers.size()),
+        triggers(model.triggers.size()) {
     for (size_t b = 0; b < bodies.size(); ++b)  // [aero database]
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
+  std::vector<SpringLoads<T>> springs;          ///< [propulsion] per spring, last evaluation
+  std::vector<ControllerData<T>> controllers;   ///< [control] per controller
+  /// [propulsion/control] per trigger: fired, and its time (a Jet time carries the event's
+  /// derivatives). The discrete state of the run, like the joint phases.
+  std::vector<TriggerState<T>> triggers;
 };
+
+/// The first trigger listening for `event`, or −1.
+template <typename T>
+int FindTrigger(const Model<T>& model, const std::string& event) {
+  for (size_t k = 0; k < model.triggers.size(); ++k)
+    if (model.triggers[k].event == event) return static_cast<int>(k);
+  return -1;
+}
 
 /// Build the model from the problem. Every number is read through `params` by its path
 /// (bodies.<name>.mass, …), so set parameters replace the Problem's values.

@@ -7,9 +7,13 @@
 //   2. environment at the body: atmosphere (needs altitude), wind (needs altitude and
 //      NED axes), gravitation (needs position; Appendix B relief needs velocity);
 //   3. air data: air-relative velocity and rates in body axes, α, β, Mach, q̄;
+//   3b. [control] the body's controllers: sensed attitude, rates, α → deflections, written
+//      to AeroInputs::delta (surfaces) or to the engines' gimbal (sim/control/WIRING.md);
 //   4. force and moment contributions, summed in this order: aerodynamics (needs the air
-//      data), [propulsion, control effectors, joint reactions: later issues];
-//   5. Newton–Euler: v̇ = F/m + g, ω̇ = I⁻¹(M − ω × Iω), q̇ = ½ q ⊗ ω, ṗ = v.
+//      data and the deflections), propulsion (ambient pressure, throttle state, gimbal,
+//      triggers), springs (need every body's pose: after all bodies), joint reactions;
+//   5. Newton–Euler: v̇ = F/m + g, ω̇ = I⁻¹(M − ω × Iω), q̇ = ½ q ⊗ ω, ṗ = v;
+//   7. state derivative, then throttle levels and controller states.
 // Nothing here allocates: Data<T> holds every buffer.
 #pragma once
 
@@ -33,6 +37,19 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
 template <typename T>
 RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
                                 Data<T>* data);
+
+/// [propulsion] Loads of every spring at state x into data->springs (needs every body's
+/// R_WB in data->bodies, i.e. EvaluateBody for all bodies first). Allocates nothing.
+template <typename T>
+void EvaluateSprings(const Model<T>& model, const VectorX<T>& x, Data<T>* data) {
+  for (size_t s = 0; s < model.springs.size(); ++s) {
+    const BodySpringModel<T>& sm = model.springs[s];
+    data->springs[s] = EvaluateSpring(
+        sm.spring, Vector3<T>(x.template segment<3>(model.BodyOffset(sm.body_a))),
+        data->bodies[sm.body_a].R_WB, Vector3<T>(x.template segment<3>(model.BodyOffset(sm.body_b))),
+        data->bodies[sm.body_b].R_WB);
+  }
+}
 
 /// An output channel. Values are computed in SI (angles in rad); when written they are
 /// scaled to the display unit of the chosen system (angles in deg in both).
@@ -86,6 +103,10 @@ class MultibodySystem final : public OdeSystem<T> {
   // already holds at (t, x); returns the number of joint phase changes.
   int SettleJoints(const T& t, const VectorX<T>& x, std::vector<std::string> names);
   void JointEventValues(const T& t, const VectorX<T>& x);
+  // [propulsion/control] fires the triggers listening for `name` at event time t; returns
+  // how many fired.
+  int FireTriggers(const std::string& name, const T& t);
+  std::vector<int> phases_before_;  ///< joint phases before SettleJoints (names it emitted)
 };
 
 extern template class MultibodySystem<double>;

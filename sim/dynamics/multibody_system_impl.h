@@ -43,6 +43,26 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   in.beta = ValueOf(in.airspeed) > 0.0 ? T(asin(Clamp(T(in.v_air_B[1] / in.airspeed), -1.0, 1.0)))
                                        : T(0.0);
 
+  // 3b. [control] the body's controllers (sense, deflect; WIRING.md). Their deflections feed
+  //     the aerodynamics (surfaces) and the propulsion (gimbal) of this evaluation.
+  PropulsionCommands<T> commands;
+  commands.triggers = data->triggers.empty() ? nullptr : data->triggers.data();
+  for (size_t c = 0; c < model.controllers.size(); ++c) {
+    const ControllerModel<T>& cm = model.controllers[c];
+    if (cm.body != b) continue;
+    const bool active = cm.enable_trigger < 0 || data->triggers[cm.enable_trigger].Active(t);
+    ControllerData<T>& cd = data->controllers[c];
+    EvaluateController(cm, active, bd.R_WB, w_B, in, cm.state >= 0 ? x.data() + cm.state : nullptr,
+                       &cd);
+    if (cm.effector == ControllerProblem::Effector::kSurfaces) {
+      for (int i = 0; i < 3; ++i)
+        if (cm.surface[i] >= 0) in.delta[cm.surface[i]] = cd.deflection[i];
+    } else {
+      commands.gimbal_pitch = cd.deflection[1];
+      commands.gimbal_yaw = cd.deflection[2];
+    }
+  }
+
   // 4. Loads: aerodynamics.
   bd.F_aero_B.setZero();
   bd.M_aero_B.setZero();
@@ -61,7 +81,7 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   const BodyPropulsionModel<T>& prop = body.propulsion;
   if (!prop.empty()) {
     const T level = prop.throttle_state >= 0 ? T(x[prop.throttle_state]) : T(1.0);
-    EvaluateBodyPropulsion(prop, t, level, bd.pressure, &bd.propulsion);
+    EvaluateBodyPropulsion(prop, t, level, bd.pressure, &bd.propulsion, commands);
   }
   bd.F_total_W = bd.R_WB * (prop.empty() ? bd.F_aero_B : Vector3<T>(bd.F_aero_B + bd.propulsion.F_B));
   bd.M_total_B = prop.empty() ? bd.M_aero_B : Vector3<T>(bd.M_aero_B + bd.propulsion.M_B);
@@ -87,6 +107,15 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.direction = EventDirection::kRising;
     event_specs_.push_back(spec);
   }
+  // [propulsion/control] one rising event function per delayed trigger (t − event time −
+  // delay once its event happened), after the joints': the integrator steps exactly to it.
+  for (int k : model.delayed_triggers) {
+    EventSpec spec;
+    spec.name = model.triggers[k].event + "+delay";
+    spec.direction = EventDirection::kRising;
+    event_specs_.push_back(spec);
+  }
+  phases_before_.resize(model.mechanism.joints.size());
   if (!model.mechanism.joints.empty() && model.x0.size() == model.StateSize())
     SettleJoints(model.start_time, model.x0, {});
 }
@@ -98,6 +127,18 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
   for (int b = 0; b < n; ++b) {
     RhsStatus s = EvaluateBody(model, b, t, x, data);
     if (!s.ok) return s;
+  }
+  // 4c. [propulsion] springs: equal and opposite forces at the two attachment points.
+  if (!model.springs.empty()) {
+    EvaluateSprings(model, x, data);
+    for (size_t s = 0; s < model.springs.size(); ++s) {
+      const BodySpringModel<T>& sm = model.springs[s];
+      const SpringLoads<T>& l = data->springs[s];
+      data->bodies[sm.body_a].F_total_W -= l.F_B_W;
+      data->bodies[sm.body_a].M_total_B += l.M_A_A;
+      data->bodies[sm.body_b].F_total_W += l.F_B_W;
+      data->bodies[sm.body_b].M_total_B += l.M_B_B;
+    }
   }
   // 5. Newton–Euler per body, without joint reactions.
   for (int b = 0; b < n; ++b) {
@@ -127,8 +168,35 @@ void MultibodySystem<T>::JointEventValues(const T& t, const VectorX<T>& x) {
 template <typename T>
 int MultibodySystem<T>::SettleJoints(const T& t, const VectorX<T>& x,
                                      std::vector<std::string> names) {
-  return SettleMechanism(model_.mechanism, &data_.mechanism, std::move(names),
-                         [&] { JointEventValues(t, x); });
+  const int nj = static_cast<int>(model_.mechanism.joints.size());
+  for (int j = 0; j < nj; ++j) phases_before_[j] = data_.mechanism.joints[j].phase;
+  const int changes = SettleMechanism(model_.mechanism, &data_.mechanism, std::move(names),
+                                      [&] { JointEventValues(t, x); });
+  // [propulsion/control] the names the phase changes emitted (AdvanceJointPhase) start
+  // what listens for them, at this event's time.
+  if (changes > 0 && !model_.triggers.empty()) {
+    for (int j = 0; j < nj; ++j) {
+      const JointModel<T>& jm = model_.mechanism.joints[j];
+      for (int p = phases_before_[j] + 1; p <= data_.mechanism.joints[j].phase; ++p) {
+        FireTriggers(jm.name + ".phase" + std::to_string(p), t);
+        if (jm.phases[p].type == JointType::kFree) FireTriggers(jm.name + ".released", t);
+      }
+    }
+  }
+  return changes;
+}
+
+template <typename T>
+int MultibodySystem<T>::FireTriggers(const std::string& name, const T& t) {
+  int fired = 0;
+  for (size_t k = 0; k < model_.triggers.size(); ++k) {
+    TriggerState<T>& s = data_.triggers[k];
+    if (s.fired || model_.triggers[k].event != name) continue;
+    s.fired = true;  // the first occurrence only
+    s.time = t + model_.triggers[k].delay;
+    ++fired;
+  }
+  return fired;
 }
 
 template <typename T>
@@ -138,6 +206,13 @@ std::string MultibodySystem<T>::StateName(int i) const {
   const int b = i / kBodyStateSize;
   for (const BodyModel<T>& body : model_.bodies)  // [propulsion]
     if (body.propulsion.throttle_state == i) return body.name + ".throttle";
+  for (const ControllerModel<T>& c : model_.controllers)  // [control]
+    if (c.state >= 0 && i >= c.state && i < c.state + c.StateSize()) {
+      static const char* kThreeAxis[6] = {"delta_roll", "delta_pitch", "delta_yaw",
+                                          "integral_roll", "integral_pitch", "integral_yaw"};
+      return c.name + "." +
+             (c.law == ControllerProblem::Law::kThreeAxis ? kThreeAxis[i - c.state] : "delta");
+    }
   if (b < 0 || b >= static_cast<int>(model_.bodies.size())) return "x[" + std::to_string(i) + "]";
   return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
 }
@@ -160,10 +235,19 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
     xdot->template segment<4>(o + 6) =
         QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
     xdot->template segment<3>(o + 10) = bd.alpha_B;
-    // 7b. [propulsion] throttle level τ̇ (rate-limited follower of the schedule).
+    // 7b. [propulsion] throttle level τ̇ (rate-limited follower of the schedule, started
+    //     at its trigger's time if it has one).
     const BodyPropulsionModel<T>& prop = model_.bodies[b].propulsion;
     if (prop.throttle_state >= 0)
-      (*xdot)[prop.throttle_state] = prop.throttle.LevelRate(t, T(x[prop.throttle_state]));
+      (*xdot)[prop.throttle_state] = ThrottleLevelRate(
+          prop, t, T(x[prop.throttle_state]),
+          data_.triggers.empty() ? nullptr : data_.triggers.data());
+  }
+  // 7c. [control] controller states (inputs sensed in step 3b).
+  for (size_t c = 0; c < model_.controllers.size(); ++c) {
+    const ControllerModel<T>& cm = model_.controllers[c];
+    if (cm.state >= 0)
+      ControllerRates(cm, data_.controllers[c], x.data() + cm.state, xdot->data() + cm.state);
   }
   return RhsStatus{};
 }
@@ -184,18 +268,29 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
     JointEventValues(t, x);
     for (int e = 0; e < ne; ++e) (*g)[nm + e] = data_.mechanism.event_values[e];
   }
+  // [propulsion/control] delayed triggers: t − (event time + delay) once the event
+  // happened, −1 before.
+  for (size_t d = 0; d < model_.delayed_triggers.size(); ++d) {
+    const TriggerState<T>& s = data_.triggers[model_.delayed_triggers[d]];
+    (*g)[nm + ne + static_cast<int>(d)] = s.fired ? T(t - s.time) : T(-1.0);
+  }
 }
 
 template <typename T>
 EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
   const int nm = static_cast<int>(model_.events.size());
+  const int ne = static_cast<int>(model_.mechanism.events.size());
   if (k < nm) {
     if (model_.events[k].stop) return EventAction::kStop;
+    // [propulsion/control] what starts at this event.
+    const int fired = FireTriggers(model_.events[k].name, t);
     // [mechanics] a joint may switch on a model event (kOnEvent).
     if (!model_.mechanism.joints.empty() && SettleJoints(t, *x, {model_.events[k].name}) > 0)
       return EventAction::kRestart;
-    return EventAction::kContinue;
+    return fired > 0 ? EventAction::kRestart : EventAction::kContinue;
   }
+  // [propulsion/control] a delayed trigger's time: the right-hand side switches there.
+  if (k >= nm + ne) return EventAction::kRestart;
   // [mechanics] a joint condition fired: next phase (type change or release), then the
   // conditions it triggers; the rows change, so the integrator restarts.
   const JointEventRef& ref = model_.mechanism.events[k - nm];

@@ -7,7 +7,8 @@ namespace sepsim::sim {
 
 template <typename T>
 void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, const T& throttle,
-                            const T& ambient_pressure, BodyPropulsionLoads<T>* out) {
+                            const T& ambient_pressure, BodyPropulsionLoads<T>* out,
+                            const PropulsionCommands<T>& cmd) {
   out->throttle = model.has_throttle ? throttle : T(1.0);
   out->engine_thrust = T(0.0);
   out->thruster_thrust = T(0.0);
@@ -18,19 +19,46 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
   in.ambient_pressure = ambient_pressure;
   for (size_t i = 0; i < model.engines.size(); ++i) {
     in.throttle = model.throttled[i] ? out->throttle : T(1.0);
-    in.gimbal_pitch = model.gimbal[i][0];
-    in.gimbal_yaw = model.gimbal[i][1];
-    const ThrustLoads<T> l = EvaluateEngine(model.engines[i], in);
+    in.gimbal_pitch = model.gimbal[i][0] + model.gimbal_gain[i][0] * cmd.gimbal_pitch;
+    in.gimbal_yaw = model.gimbal[i][1] + model.gimbal_gain[i][1] * cmd.gimbal_yaw;
+    const int k = model.cutoff_trigger[i];
+    ThrustLoads<T> l;
+    if (k < 0) {
+      l = EvaluateEngine(model.engines[i], in);
+    } else {
+      // Cutoff at the trigger's time; no cutoff before it fired (a stack copy: no heap).
+      EngineModel<T> e = model.engines[i];
+      const bool fired = cmd.triggers != nullptr && cmd.triggers[k].fired;
+      if (!fired) e.cutoff.kind = CutoffModel<T>::Kind::kNone;
+      else e.cutoff.cutoff_time = cmd.triggers[k].time;
+      l = EvaluateEngine(e, in);
+    }
     out->engine_thrust += T(static_cast<double>(model.engines[i].count)) * l.thrust;
     out->F_B += l.F_B;
     out->M_B += l.M_B;
   }
-  for (const ThrusterModel<T>& j : model.thrusters) {
-    const ThrustLoads<T> l = EvaluateThruster(j, t);
+  for (size_t j = 0; j < model.thrusters.size(); ++j) {
+    const ThrusterModel<T>& th = model.thrusters[j];
+    const int k = model.fire_trigger[j];
+    const ThrustLoads<T> l =
+        k < 0 ? EvaluateThruster(th, t)
+              : cmd.triggers != nullptr && cmd.triggers[k].fired
+                    ? EvaluateThruster(th, t, true, cmd.triggers[k].time)
+                    : EvaluateThruster(th, t, false, T(0.0));
     out->thruster_thrust += l.thrust;
     out->F_B += l.F_B;
     out->M_B += l.M_B;
   }
+}
+
+template <typename T>
+T ThrottleLevelRate(const BodyPropulsionModel<T>& model, const T& t, const T& level,
+                    const TriggerState<T>* triggers) {
+  const int k = model.start_trigger;
+  if (k < 0) return model.throttle.LevelRate(t, level);
+  const bool started = triggers != nullptr && triggers[k].fired;
+  return model.throttle.LevelRateFrom(t, level, started,
+                                      started ? triggers[k].time : model.throttle.start_time);
 }
 
 namespace {
@@ -88,7 +116,8 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
                     : ep.cutoff == EngineProblem::Cutoff::kLinear    ? Kind::kLinear
                                                                      : Kind::kNone;
     if (e.cutoff.kind != Kind::kNone) {
-      e.cutoff.cutoff_time = P.Get(p + ".cutoff.time", ep.cutoff_time);
+      // An event-commanded cutoff takes its time from the trigger (no .cutoff.time path).
+      if (ep.cutoff_event.empty()) e.cutoff.cutoff_time = P.Get(p + ".cutoff.time", ep.cutoff_time);
       e.cutoff.time_constant = P.Get(p + ".cutoff.time_constant", ep.cutoff_time_constant);
     }
     const std::string err = ValidateEngine(e);
@@ -97,6 +126,9 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
     m.throttled.push_back(ep.throttled ? 1 : 0);
     m.gimbal.push_back({P.Get(Path(p + ".gimbal", 0), ep.gimbal[0]),
                         P.Get(Path(p + ".gimbal", 1), ep.gimbal[1])});
+    m.gimbal_gain.push_back({P.Get(Path(p + ".gimbal_gain", 0), ep.gimbal_gain[0]),
+                             P.Get(Path(p + ".gimbal_gain", 1), ep.gimbal_gain[1])});
+    m.cutoff_trigger.push_back(-1);
   }
   const ThrottleScheduleProblem& tp = body.throttle;
   if (tp.enabled) {
@@ -104,7 +136,7 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
     ThrottleSchedule<T>& s = m.throttle;
     m.has_throttle = true;
     s.initial_level = P.Get(p + ".initial_level", tp.initial_level);
-    s.start_time = P.Get(p + ".start_time", tp.start_time);
+    if (tp.start_event.empty()) s.start_time = P.Get(p + ".start_time", tp.start_time);
     if (!tp.command.breakpoints.empty())
       s.command = Table(tp.command, P, p + ".command", Extrapolation::kHold);
     s.rate_limit = P.Get(p + ".rate_limit", tp.rate_limit);
@@ -123,15 +155,19 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
     th.thrust = Table(jp.thrust, P, p + ".thrust", Extrapolation::kZero);
     // Event-fired thrusters are armed by the event handler (WIRING.md); timed ones now.
     th.armed = jp.fire_event.empty();
-    th.fire_time = P.Get(p + ".fire_time", jp.fire_time);
+    if (th.armed) th.fire_time = P.Get(p + ".fire_time", jp.fire_time);
     m.thrusters.push_back(th);
+    m.fire_trigger.push_back(-1);
   }
   return m;
 }
 
 #define SEPSIM_INSTANTIATE_BODY_PROPULSION(T)                                                   \
   template void EvaluateBodyPropulsion(const BodyPropulsionModel<T>&, const T&, const T&,       \
-                                       const T&, BodyPropulsionLoads<T>*);                      \
+                                       const T&, BodyPropulsionLoads<T>*,                       \
+                                       const PropulsionCommands<T>&);                           \
+  template T ThrottleLevelRate(const BodyPropulsionModel<T>&, const T&, const T&,               \
+                               const TriggerState<T>*);                                         \
   template BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem&, const Vector3<T>&,   \
                                                       const Parameters<T>&);
 SEPSIM_INSTANTIATE_BODY_PROPULSION(double)

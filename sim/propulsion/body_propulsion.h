@@ -17,6 +17,7 @@
 
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
+#include "sim/core/trigger.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
 #include "sim/propulsion/engine.h"
@@ -30,10 +31,16 @@ struct BodyPropulsionModel {
   std::vector<EngineModel<T>> engines;
   std::vector<char> throttled;              ///< per engine: follows the throttle level
   std::vector<std::array<T, 2>> gimbal;     ///< [rad] per engine: fixed (pitch, yaw)
+  /// [rad/rad] per engine: gimbal (pitch, yaw) per controller deflection (pitch, yaw)
+  std::vector<std::array<T, 2>> gimbal_gain;
   std::vector<ThrusterModel<T>> thrusters;
   bool has_throttle = false;
   ThrottleSchedule<T> throttle;
   int throttle_state = -1;  ///< index of the level τ in the system state (−1: none)
+  // Event-started parts: indices into the model's triggers (−1: timed, sim/core/trigger.h).
+  std::vector<int> cutoff_trigger;  ///< per engine: cutoff commanded by a trigger
+  std::vector<int> fire_trigger;    ///< per thruster: fired by a trigger
+  int start_trigger = -1;           ///< throttle schedule started by a trigger
 
   bool empty() const { return engines.empty() && thrusters.empty(); }
 };
@@ -47,11 +54,27 @@ struct BodyPropulsionLoads {
   Vector3<T> M_B = Vector3<T>::Zero();  ///< [N m] about the CG, body axes
 };
 
+/// What the rest of the simulation supplies to the propulsion at each evaluation.
+template <typename T>
+struct PropulsionCommands {
+  /// The model's trigger states (Data<T>::triggers), or nullptr: event-started parts off.
+  const TriggerState<T>* triggers = nullptr;
+  /// [rad] the body's controller deflections (pitch, yaw) for the gimbal (sim/control/
+  /// WIRING.md); each engine adds gimbal_gain · deflection to its fixed gimbal.
+  T gimbal_pitch{0.0}, gimbal_yaw{0.0};
+};
+
 /// Sum of the body's engine and thruster loads at time t [s], throttle level τ [-] (1 when
 /// the body has no schedule) and ambient pressure p_a [Pa]. Allocates nothing.
 template <typename T>
 void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, const T& throttle,
-                            const T& ambient_pressure, BodyPropulsionLoads<T>* out);
+                            const T& ambient_pressure, BodyPropulsionLoads<T>* out,
+                            const PropulsionCommands<T>& commands = PropulsionCommands<T>());
+
+/// τ̇ [1/s] of the body's throttle level (its schedule, started by its trigger if any).
+template <typename T>
+T ThrottleLevelRate(const BodyPropulsionModel<T>& model, const T& t, const T& level,
+                    const TriggerState<T>* triggers);
 
 /// Builds the body's propulsion from the scenario. Positions are given in the body's
 /// reference coordinates (station aft, butt line right, waterline up) and become body

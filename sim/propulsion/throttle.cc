@@ -6,14 +6,25 @@ namespace sepsim::sim {
 
 template <typename T>
 T ThrottleSchedule<T>::Command(const T& time) const {
-  if (ValueOf(time) < ValueOf(start_time) || command.x.empty()) return initial_level;
-  return command.Evaluate(T(time - start_time));
+  return CommandFrom(time, true, start_time);
 }
 
 template <typename T>
 T ThrottleSchedule<T>::LevelRate(const T& time, const T& level) const {
-  return RateLimitedFollowerRate(Command(time), level, time_constant, rate_limit, min_level,
-                                 max_level);
+  return LevelRateFrom(time, level, true, start_time);
+}
+
+template <typename T>
+T ThrottleSchedule<T>::CommandFrom(const T& time, bool started, const T& start) const {
+  if (!started || ValueOf(time) < ValueOf(start) || command.x.empty()) return initial_level;
+  return command.Evaluate(T(time - start));
+}
+
+template <typename T>
+T ThrottleSchedule<T>::LevelRateFrom(const T& time, const T& level, bool started,
+                                     const T& start) const {
+  return RateLimitedFollowerRate(CommandFrom(time, started, start), level, time_constant,
+                                 rate_limit, min_level, max_level);
 }
 
 template <typename T>

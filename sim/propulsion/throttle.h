@@ -41,6 +41,10 @@ struct ThrottleSchedule {
   T Command(const T& time) const;
   /// τ̇ [1/s] at time [s] and level τ [-].
   T LevelRate(const T& time, const T& level) const;
+  /// As Command / LevelRate with the start given from outside (a schedule started by an
+  /// event: `started` once its trigger fired, `start` [s] the trigger's time).
+  T CommandFrom(const T& time, bool started, const T& start) const;
+  T LevelRateFrom(const T& time, const T& level, bool started, const T& start) const;
 };
 
 /// Empty string if the schedule is usable (table valid, r > 0, τ_f > 0,

@@ -10,8 +10,15 @@ T ThrusterThrust(const ThrusterModel<T>& thruster, const T& time) {
 
 template <typename T>
 ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>& thruster, const T& time) {
+  return EvaluateThruster(thruster, time, thruster.armed, thruster.fire_time);
+}
+
+template <typename T>
+ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>& thruster, const T& time, bool armed,
+                                const T& fire_time) {
   ThrustLoads<T> out;
-  out.thrust = ThrusterThrust(thruster, time);
+  out.thrust = armed && !thruster.thrust.x.empty() ? thruster.thrust.Evaluate(T(time - fire_time))
+                                                   : T(0.0);
   out.F_B = out.thrust * thruster.d_B;
   out.M_B = thruster.p_CgJ_B.cross(out.F_B);
   return out;
@@ -26,6 +33,7 @@ T ThrusterImpulse(const ThrusterModel<T>& thruster) {
 #define SEPSIM_INSTANTIATE_THRUSTER(T)                                      \
   template T ThrusterThrust(const ThrusterModel<T>&, const T&);             \
   template ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>&, const T&); \
+  template ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>&, const T&, bool, const T&); \
   template T ThrusterImpulse(const ThrusterModel<T>&);
 SEPSIM_INSTANTIATE_THRUSTER(double)
 SEPSIM_INSTANTIATE_THRUSTER(Jet8)

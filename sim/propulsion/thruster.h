@@ -39,6 +39,12 @@ T ThrusterThrust(const ThrusterModel<T>& thruster, const T& time);
 template <typename T>
 ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>& thruster, const T& time);
 
+/// As EvaluateThruster, with the firing given from outside (an event-fired thruster: armed
+/// once its trigger fired, fire_time [s] the trigger's time, which may carry derivatives).
+template <typename T>
+ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>& thruster, const T& time, bool armed,
+                                const T& fire_time);
+
 /// Total impulse ∫Φ ds [N s] of the table (exact for the piecewise-linear law).
 template <typename T>
 T ThrusterImpulse(const ThrusterModel<T>& thruster);

@@ -1,0 +1,250 @@
+// Scenario keys of propulsion, springs and control: parsing with units, the resolved
+// output, dotted paths seen by BuildModel, and errors with file:line:column.
+#include "io/scenario_propulsion.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "io/scenario.h"
+#include "sim/dynamics/model.h"
+
+namespace sepsim::io {
+namespace {
+
+constexpr double kFt = 0.3048;
+constexpr double kLbf = 4.4482216152605;
+constexpr double kDeg = M_PI / 180.0;
+
+// Line numbers matter: the error tests edit single lines.
+const char* kBase =
+    "name: prop\n"                                                         // 1
+    "atmosphere: {model: none}\n"                                          // 2
+    "gravity: {g0: 0}\n"                                                   // 3
+    "bodies:\n"                                                            // 4
+    "  core:\n"                                                            // 5
+    "    mass: 2.2e5 kg\n"                                                 // 6
+    "    inertia: {xx: 1e6 kg*m^2, yy: 1.36e7 kg*m^2, zz: 1.36e7 kg*m^2}\n"  // 7
+    "    initial: {altitude: 10 km}\n"                                     // 8
+    "    engines:\n"                                                       // 9
+    "      - position: [60 ft, 0 ft, -2 ft]\n"                             // 10
+    "        direction: [1, 0, 0]\n"                                       // 11
+    "        vacuum_thrust: 400400 lbf\n"                                  // 12
+    "        exit_area: 45 ft^2\n"                                         // 13
+    "        count: 2\n"                                                   // 14
+    "        cutoff: {type: linear, event: sep, time_constant: 0.5 s}\n"   // 15
+    "    throttle:\n"                                                      // 16
+    "      start_time: 1 s\n"                                              // 17
+    "      command: {times: [0 s, 2 s], values: [100 %, 10 %]}\n"          // 18
+    "      rate_limit: 35 %/s\n"                                           // 19
+    "  aux:\n"                                                             // 20
+    "    mass: 4.3e4 kg\n"                                                 // 21
+    "    inertia: {xx: 1e6 kg*m^2, yy: 6.7e6 kg*m^2, zz: 6.7e6 kg*m^2}\n"  // 22
+    "    initial: {position: [0, 0, -10 km]}\n"                            // 23
+    "    thrusters:\n"                                                     // 24
+    "      - position: [0 ft, 0 ft, 0 ft]\n"                               // 25
+    "        direction: [0, 0, -1]\n"                                      // 26
+    "        thrust: {times: [0 s, 0.05 s, 0.3 s], values: [0, 10000 lbf, 0]}\n"  // 27
+    "        fire_event: sep\n"                                            // 28
+    "springs:\n"                                                           // 29
+    "  ejector:\n"                                                         // 30
+    "    body_a: core\n"                                                   // 31
+    "    body_b: aux\n"                                                    // 32
+    "    point_a: [50 ft, 0 ft, 10 ft]\n"                                  // 33
+    "    point_b: [50 ft, 0 ft, -10 ft]\n"                                 // 34
+    "    free_length: 2 ft\n"                                              // 35
+    "    stroke: 1 ft\n"                                                   // 36
+    "    stiffness: 1000 lbf/ft\n"                                         // 37
+    "    preload: 500 lbf\n"                                               // 38
+    "control:\n"                                                           // 39
+    "  tvc:\n"                                                             // 40
+    "    body: core\n"                                                     // 41
+    "    law: three_axis\n"                                                // 42
+    "    effector: gimbal\n"                                               // 43
+    "    pitch: {kd: 2, kr: 0.5 s, ki: 0.1 1/s, rate_limit: 10 deg/s, min: -8, max: 8}\n"  // 44
+    "    enable_event: sep\n"                                              // 45
+    "    enable_delay: 0.5 s\n"                                            // 46
+    "events:\n"                                                            // 47
+    "  - {name: sep, channel: core.time, threshold: 2 s, stop: false}\n"   // 48
+    "  - {name: big_delta, channel: tvc.delta_pitch, threshold: 5 deg}\n"  // 49
+    "  - {name: spring_out, channel: ejector.compression, threshold: 0 ft, direction: falling, stop: false}\n";  // 50
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+std::vector<std::string> Errors(const std::string& text) {
+  try {
+    LoadScenarioFromString(text, "test.yaml");
+  } catch (const LoadError& e) {
+    std::vector<std::string> out;
+    for (const Diagnostic& d : e.diagnostics()) out.push_back(d.ToString());
+    return out;
+  }
+  ADD_FAILURE() << "expected errors";
+  return {};
+}
+
+std::string OnlyError(const std::string& text) {
+  const std::vector<std::string> e = Errors(text);
+  EXPECT_EQ(e.size(), 1u);
+  std::string all;
+  for (const std::string& s : e) all += s + "\n";
+  return e.size() == 1 ? e[0] : all;
+}
+
+TEST(ScenarioPropulsion, ParsesWithUnits) {
+  const sim::Problem p = LoadScenarioFromString(kBase, "test.yaml");
+  ASSERT_EQ(p.bodies.size(), 2u);
+  const sim::BodyProblem& core = p.bodies[0];
+  ASSERT_EQ(core.engines.size(), 1u);
+  const sim::EngineProblem& e = core.engines[0];
+  EXPECT_DOUBLE_EQ(e.position_reference[0], 60 * kFt);
+  EXPECT_DOUBLE_EQ(e.position_reference[2], -2 * kFt);
+  EXPECT_DOUBLE_EQ(e.vacuum_thrust, 400400 * kLbf);
+  EXPECT_DOUBLE_EQ(e.exit_area, 45 * kFt * kFt);
+  EXPECT_EQ(e.count, 2);
+  EXPECT_EQ(e.cutoff, sim::EngineProblem::Cutoff::kLinear);
+  EXPECT_EQ(e.cutoff_event, "sep");
+  EXPECT_DOUBLE_EQ(e.cutoff_time_constant, 0.5);
+  EXPECT_TRUE(core.throttle.enabled);
+  EXPECT_DOUBLE_EQ(core.throttle.rate_limit, 0.35);
+  EXPECT_EQ(core.throttle.command.breakpoints, (std::vector<double>{0.0, 2.0}));
+  EXPECT_DOUBLE_EQ(core.throttle.command.values[1], 0.1);
+  const sim::ThrusterProblem& j = p.bodies[1].thrusters.at(0);
+  EXPECT_EQ(j.fire_event, "sep");
+  EXPECT_DOUBLE_EQ(j.thrust.values[1], 10000 * kLbf);
+  ASSERT_EQ(p.springs.size(), 1u);
+  EXPECT_EQ(p.springs[0].body_b, "aux");
+  EXPECT_DOUBLE_EQ(p.springs[0].stiffness, 1000 * kLbf / kFt);
+  EXPECT_DOUBLE_EQ(p.springs[0].preload, 500 * kLbf);
+  EXPECT_EQ(p.springs[0].law, sim::SpringProblem::Law::kLinear);
+  ASSERT_EQ(p.controllers.size(), 1u);
+  const sim::ControllerProblem& c = p.controllers[0];
+  EXPECT_EQ(c.body, "core");
+  EXPECT_DOUBLE_EQ(c.axes[1].kd, 2.0);
+  EXPECT_DOUBLE_EQ(c.axes[1].kr, 0.5);
+  EXPECT_DOUBLE_EQ(c.axes[1].rate_limit, 10 * kDeg);
+  EXPECT_DOUBLE_EQ(c.axes[1].min_deflection, -8 * kDeg);  // bare angles are degrees
+  EXPECT_EQ(c.enable_event, "sep");
+  EXPECT_DOUBLE_EQ(c.enable_delay, 0.5);
+  EXPECT_DOUBLE_EQ(p.events[1].threshold, 5 * kDeg);  // channel dimension: angle
+  EXPECT_DOUBLE_EQ(p.events[2].threshold, 0.0);
+}
+
+TEST(ScenarioPropulsion, BuildsAModelWithEveryPathKnown) {
+  const sim::Problem p = LoadScenarioFromString(kBase, "test.yaml");
+  sim::Parameters<double> P;
+  P.Set("control.tvc.pitch.kd", 3.0);
+  P.Set("springs.ejector.stiffness", 5.0e4);
+  P.Set("bodies.aux.thrusters[0].thrust.values[1]", 1.0e4);
+  const sim::Model<double> m = sim::BuildModel(p, P);
+  EXPECT_TRUE(P.Unused().empty());
+  EXPECT_EQ(m.extra_state_size, 1 + 6);  // throttle level, three-axis law
+  EXPECT_EQ(m.triggers.size(), 3u);      // cutoff, thruster, controller (all "sep")
+  EXPECT_EQ(m.delayed_triggers.size(), 1u);
+  EXPECT_DOUBLE_EQ(m.controllers[0].three_axis.axes[1].kd, 3.0);
+  EXPECT_DOUBLE_EQ(m.springs[0].spring.stiffness, 5.0e4);
+  for (const char* path : {"bodies.core.engines[0].vacuum_thrust", "bodies.core.throttle.rate_limit",
+                           "springs.ejector.point_a[2]", "control.tvc.enable_delay",
+                           "control.tvc.roll.max"})
+    EXPECT_TRUE(P.Known().count(path)) << path;
+  // An event-commanded cutoff has no time path (the event gives it).
+  EXPECT_FALSE(P.Known().count("bodies.core.engines[0].cutoff.time"));
+}
+
+TEST(ScenarioPropulsion, ResolvedOutputRoundTrips) {
+  const sim::Problem p = LoadScenarioFromString(kBase, "test.yaml");
+  const std::string json = ResolvedScenarioJson(p);
+  const sim::Problem q = LoadScenarioFromString(json, "test.yaml");
+  EXPECT_EQ(ResolvedScenarioJson(q), json);
+  EXPECT_NE(json.find("\"springs\""), std::string::npos);
+  EXPECT_NE(json.find("\"fire_event\": \"sep\""), std::string::npos);
+  EXPECT_DOUBLE_EQ(q.controllers[0].axes[1].min_deflection, -8 * kDeg);
+  // A table spring and a PD law on a gimbal round-trip too.
+  std::string t = Replace(kBase, "    stiffness: 1000 lbf/ft\n    preload: 500 lbf\n",
+                          "    force: {compression: [0 ft, 1 ft], values: [500 lbf, 1500 lbf]}\n");
+  t = Replace(t, "    law: three_axis\n", "    law: pd_elevon\n    k_alpha: -15\n    k_q: 28\n");
+  t = Replace(t, "    pitch: {kd: 2, kr: 0.5 s, ki: 0.1 1/s, rate_limit: 10 deg/s, min: -8, max: 8}\n",
+              "    actuator: {time_constant: 0.05 s, rate_limit: 60 deg/s}\n");
+  t = Replace(t, "channel: tvc.delta_pitch", "channel: tvc.delta");
+  const sim::Problem r = LoadScenarioFromString(t, "test.yaml");
+  EXPECT_EQ(r.springs[0].law, sim::SpringProblem::Law::kTable);
+  EXPECT_EQ(r.controllers[0].law, sim::ControllerProblem::Law::kPdElevon);
+  EXPECT_DOUBLE_EQ(r.controllers[0].k_q, 28.0);
+  const std::string rj = ResolvedScenarioJson(r);
+  EXPECT_EQ(ResolvedScenarioJson(LoadScenarioFromString(rj, "test.yaml")), rj);
+  EXPECT_EQ(sim::BuildModel(r, sim::Parameters<double>()).extra_state_size, 1 + 1);
+}
+
+TEST(ScenarioPropulsionErrors, BodyNamesWithSuggestion) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "    body_b: aux\n", "    body_b: axu\n")),
+            "test.yaml:32:13: springs.ejector.body_b: no body 'axu' (did you mean 'aux'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    body: core\n", "    body: cor\n")),
+            "test.yaml:41:11: control.tvc.body: no body 'cor' (did you mean 'core'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    body_b: aux\n", "    body_b: core\n")),
+            "test.yaml:32:13: springs.ejector: a spring needs two different bodies");
+  EXPECT_EQ(OnlyError(Replace(kBase, "  ejector:\n", "  aux:\n")),
+            "test.yaml:30:3: spring name 'aux' is a body's name (channels are named "
+            "<name>.<quantity>: choose another)");
+}
+
+TEST(ScenarioPropulsionErrors, EventNamesChecked) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "        fire_event: sep\n", "        fire_event: sepp\n")),
+            "test.yaml:28:21: bodies.aux.thrusters[0].fire_event: no event 'sepp' (model events "
+            "by name, <joint>.released, <joint>.phase<k>) (did you mean 'sep'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    enable_event: sep\n", "    enable_event: hinge.released\n")),
+            "test.yaml:45:19: control.tvc.enable_event: no event 'hinge.released' (model events "
+            "by name, <joint>.released, <joint>.phase<k>)");
+}
+
+TEST(ScenarioPropulsionErrors, DirectionsTablesAndValues) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "direction: [0, 0, -1]", "direction: [0, 0, 0]")),
+            "test.yaml:26:20: bodies.aux.thrusters[0].direction: a direction must not be zero");
+  EXPECT_EQ(OnlyError(Replace(kBase, "times: [0 s, 0.05 s, 0.3 s]", "times: [0 s, 0.3 s, 0.3 s]")),
+            "test.yaml:27:40: bodies.aux.thrusters[0].thrust.times[2]: breakpoints must be "
+            "strictly increasing (0.3 then 0.3)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "values: [0, 10000 lbf, 0]", "values: [0, 10000 lbf]")),
+            "test.yaml:27:60: bodies.aux.thrusters[0].thrust.values: 2 values for 3 breakpoints");
+  EXPECT_EQ(OnlyError(Replace(kBase, "values: [0, 10000 lbf, 0]", "values: [0, 10000 ft, 0]")),
+            "test.yaml:27:65: bodies.aux.thrusters[0].thrust.values[1]: expected a force, got "
+            "'ft' (length)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "rate_limit: 35 %/s", "rate_limit: 0 %/s")),
+            "test.yaml:19:19: bodies.core.throttle.rate_limit: must be positive, got 0");
+  EXPECT_EQ(OnlyError(Replace(kBase, "free_length: 2 ft", "free_length: -2 ft")),
+            "test.yaml:35:18: springs.ejector.free_length: must be positive, got -0.6096");
+  EXPECT_EQ(OnlyError(Replace(kBase, "min: -8, max: 8", "min: 8, max: -8")),
+            "test.yaml:44:12: control.tvc.pitch: need min <= initial <= max deflection");
+  EXPECT_EQ(OnlyError(Replace(kBase, "rate_limit: 10 deg/s", "rate_limit: 10 deg")),
+            "test.yaml:44:61: control.tvc.pitch.rate_limit: expected an angular rate, got 'deg' "
+            "(angle)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    effector: gimbal\n", "    effector: gimble\n")),
+            "test.yaml:43:15: control.tvc.effector: unknown effector 'gimble' (choose gimbal, "
+            "surfaces; did you mean 'gimbal'?)");
+  EXPECT_EQ(OnlyError(Replace(kBase, "        count: 2\n", "        count: 2\n        colour: red\n")),
+            "test.yaml:15:9: unknown key 'colour' in bodies.core.engines[0]");
+}
+
+TEST(ScenarioPropulsionErrors, EffectorsAndTriggers) {
+  // Surfaces must be aero controls of the body.
+  std::string s = Replace(kBase, "    effector: gimbal\n",
+                          "    effector: surfaces\n    surfaces: {pitch: elevon}\n");
+  EXPECT_EQ(OnlyError(s),
+            "test.yaml:44:23: control.tvc.surfaces.pitch: body 'core' has no aero control "
+            "'elevon' (its aero model names no controls)");
+  // A gimbal needs engines.
+  EXPECT_EQ(OnlyError(Replace(kBase, "    body: core\n", "    body: aux\n")),
+            "test.yaml:43:15: control.tvc.effector: body 'aux' has no engines to gimbal");
+  // Timed and event-fired at once.
+  EXPECT_EQ(OnlyError(Replace(kBase, "        fire_event: sep\n",
+                              "        fire_event: sep\n        fire_time: 1 s\n")),
+            "test.yaml:28:21: bodies.aux.thrusters[0]: give either fire_time or fire_event, not both");
+  EXPECT_EQ(OnlyError(Replace(kBase, "    enable_event: sep\n", "")),
+            "test.yaml:45:19: control.tvc.enable_delay: needs an enable_event");
+}
+
+}  // namespace
+}  // namespace sepsim::io
