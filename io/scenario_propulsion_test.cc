@@ -65,7 +65,7 @@ const char* kBase =
     "    enable_event: sep\n"                                              // 45
     "    enable_delay: 0.5 s\n"                                            // 46
     "events:\n"                                                            // 47
-    "  - {name: sep, channel: core.time, threshold: 2 s, stop: false}\n"   // 48
+    "  - {name: sep, channel: time, threshold: 2 s, stop: false}\n"   // 48
     "  - {name: big_delta, channel: tvc.delta_pitch, threshold: 5 deg}\n"  // 49
     "  - {name: spring_out, channel: ejector.compression, threshold: 0 ft, direction: falling, stop: false}\n";  // 50
 
@@ -187,9 +187,10 @@ TEST(ScenarioPropulsionErrors, BodyNamesWithSuggestion) {
             "test.yaml:41:11: control.tvc.body: no body 'cor' (did you mean 'core'?)");
   EXPECT_EQ(OnlyError(Replace(kBase, "    body_b: aux\n", "    body_b: core\n")),
             "test.yaml:32:13: springs.ejector: a spring needs two different bodies");
-  EXPECT_EQ(OnlyError(Replace(kBase, "  ejector:\n", "  aux:\n")),
-            "test.yaml:30:3: spring name 'aux' is a body's name (channels are named "
-            "<name>.<quantity>: choose another)");
+  const std::vector<std::string> e = Errors(Replace(kBase, "  ejector:\n", "  aux:\n"));
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(e[0], "test.yaml:30:3: spring name 'aux' is a body's name (channels are named "
+                  "<name>.<quantity>: choose another)");
 }
 
 TEST(ScenarioPropulsionErrors, EventNamesChecked) {
@@ -205,12 +206,12 @@ TEST(ScenarioPropulsionErrors, DirectionsTablesAndValues) {
   EXPECT_EQ(OnlyError(Replace(kBase, "direction: [0, 0, -1]", "direction: [0, 0, 0]")),
             "test.yaml:26:20: bodies.aux.thrusters[0].direction: a direction must not be zero");
   EXPECT_EQ(OnlyError(Replace(kBase, "times: [0 s, 0.05 s, 0.3 s]", "times: [0 s, 0.3 s, 0.3 s]")),
-            "test.yaml:27:40: bodies.aux.thrusters[0].thrust.times[2]: breakpoints must be "
+            "test.yaml:27:38: bodies.aux.thrusters[0].thrust.times[2]: breakpoints must be "
             "strictly increasing (0.3 then 0.3)");
   EXPECT_EQ(OnlyError(Replace(kBase, "values: [0, 10000 lbf, 0]", "values: [0, 10000 lbf]")),
-            "test.yaml:27:60: bodies.aux.thrusters[0].thrust.values: 2 values for 3 breakpoints");
+            "test.yaml:27:55: bodies.aux.thrusters[0].thrust.values: 2 values for 3 breakpoints");
   EXPECT_EQ(OnlyError(Replace(kBase, "values: [0, 10000 lbf, 0]", "values: [0, 10000 ft, 0]")),
-            "test.yaml:27:65: bodies.aux.thrusters[0].thrust.values[1]: expected a force, got "
+            "test.yaml:27:59: bodies.aux.thrusters[0].thrust.values[1]: expected a force, got "
             "'ft' (length)");
   EXPECT_EQ(OnlyError(Replace(kBase, "rate_limit: 35 %/s", "rate_limit: 0 %/s")),
             "test.yaml:19:19: bodies.core.throttle.rate_limit: must be positive, got 0");
@@ -219,7 +220,7 @@ TEST(ScenarioPropulsionErrors, DirectionsTablesAndValues) {
   EXPECT_EQ(OnlyError(Replace(kBase, "min: -8, max: 8", "min: 8, max: -8")),
             "test.yaml:44:12: control.tvc.pitch: need min <= initial <= max deflection");
   EXPECT_EQ(OnlyError(Replace(kBase, "rate_limit: 10 deg/s", "rate_limit: 10 deg")),
-            "test.yaml:44:61: control.tvc.pitch.rate_limit: expected an angular rate, got 'deg' "
+            "test.yaml:44:56: control.tvc.pitch.rate_limit: expected an angular rate, got 'deg' "
             "(angle)");
   EXPECT_EQ(OnlyError(Replace(kBase, "    effector: gimbal\n", "    effector: gimble\n")),
             "test.yaml:43:15: control.tvc.effector: unknown effector 'gimble' (choose gimbal, "

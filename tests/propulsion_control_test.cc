@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
 
 #include "sim/core/rotation.h"
@@ -246,7 +247,9 @@ void RunPitchLoop(const LoopCase& lc) {
     A << 0, 1, 0, 0, 0, 0, b, 0, -ks * kd, -ks * kd * kr, -ks, ks * kd * lc.ki, -1, -kr, 0, 0;
     const Eigen::Vector4cd ev = A.eigenvalues();
     for (int i = 0; i < 4; ++i)
-      if (lc.ki > 0.0 || std::abs(ev[i]) > 1e-12) EXPECT_LT(ev[i].real(), -0.1) << ev[i];
+      if (lc.ki > 0.0 || std::abs(ev[i]) > 1e-12) {
+        EXPECT_LT(ev[i].real(), -0.1) << ev[i];
+      }
   }
   Problem p = RocketProblem(0.0, sim::AtmosphereProblem::Model::kNone);
   p.bodies[0] = testing::PlainBody("core", 1.0e4, I, I, I);
@@ -283,7 +286,9 @@ void RunPitchLoop(const LoopCase& lc) {
   // Transient below 1e-10 of the values (see above) and integration error ~1e-10: 1e-8 rad.
   EXPECT_NEAR(theta, lc.theta_ss, 1e-8);
   EXPECT_NEAR(delta, lc.delta_ss, 1e-8);
-  if (lc.ki > 0.0) EXPECT_NEAR(E, lc.integral_ss, 1e-7);
+  if (lc.ki > 0.0) {
+    EXPECT_NEAR(E, lc.integral_ss, 1e-7);
+  }
   EXPECT_NEAR(last[ChannelIndex(tr, "core.q")], 0.0, 1e-8);
   EXPECT_EQ(last[ChannelIndex(tr, "tvc.active")], 1.0);
   // It moved: the disturbance pitched the body before the loop caught it.
