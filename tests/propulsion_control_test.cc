@@ -62,7 +62,7 @@ TEST(PropulsionDynamics, AxialThrustInVacuumGivesVelocityTOverMT) {
 }
 
 // (a) back pressure: F = T_vac − p_a A_e with p_a of US 1976 at 10 km, by hand:
-// geopotential H = r0 h/(r0 + h) (r0 = 6356.766 km), troposphere p = p0 (T0/(T0 + L H))^(g0 M/(R L))
+// geopotential H = r0 h/(r0 + h) (r0 = 6356.766 km), troposphere p = p0 ((T0 + L H)/T0)^(g0 M/(R* |L|))
 // with p0 = 101325 Pa, T0 = 288.15 K, L = −6.5 K/km, g0 M / (R* |L|) = 9.80665 · 0.0289644 /
 // (8.31432 · 0.0065) (U.S. Standard Atmosphere 1976, eq. 33a).
 TEST(PropulsionDynamics, BackPressureLossAtTenKilometresMatchesHandComputation) {
@@ -71,7 +71,7 @@ TEST(PropulsionDynamics, BackPressureLossAtTenKilometresMatchesHandComputation) 
   const double H = r0 * h / (r0 + h);
   const double T0 = 288.15, L = -0.0065;
   const double exponent = 9.80665 * 0.0289644 / (8.31432 * 0.0065);
-  const double p_hand = 101325.0 * std::pow(T0 / (T0 + L * H), exponent);
+  const double p_hand = 101325.0 * std::pow((T0 + L * H) / T0, exponent);
   std::printf("US 1976 at 10 km by hand: %.4f Pa (tables: 26499.9 Pa)\n", p_hand);
   const double T_vac = 2.0e5, Ae = 1.5;
   Problem p = RocketProblem(h, sim::AtmosphereProblem::Model::kUs1976);
@@ -83,6 +83,7 @@ TEST(PropulsionDynamics, BackPressureLossAtTenKilometresMatchesHandComputation) 
   const double F = T_vac - p_hand * Ae;
   // The hand formula and the implementation share the 1976 constants; 1e-9 relative covers
   // roundoff of the power law. The velocity is exact (constant force, flat: altitude fixed).
+  EXPECT_NEAR(p_hand, 26499.9, 0.05);  // the 1976 table at 10 km (5 digits)
   EXPECT_NEAR(tr.samples.back()[ChannelIndex(tr, "rocket.thrust")], F, 1e-9 * T_vac);
   EXPECT_NEAR(r.integration.x_final[3], F / 1.0e4 * 5.0, 1e-9 * F / 1.0e4 * 5.0);
 }
@@ -389,6 +390,29 @@ TEST(EventTriggers, ThrusterFiresAtJointReleaseWithJetFireTime) {
   // 1e-8: 1e-6 relative is a clear margin, and a fire time stored as a double gives 0.
   EXPECT_GT(std::abs(dt_fd), 0.1);
   EXPECT_NEAR(tj.v[0], dt_fd, 1e-6 * std::abs(dt_fd));
+
+  // Downstream: the auxiliary's velocity at the stop time, pushed by the thruster whose
+  // history starts at the (differentiated) fire time. After an event the run's time carries
+  // d t_e/dθR (steps are double offsets from t_e), so the fixed-time sensitivity is
+  // dx/dθR = x'(Jet) − ẋ · t_final'(Jet).
+  VectorX<Jet8> xdot(mj.StateSize());
+  ASSERT_TRUE(sj.Derivative(rj.t_final, rj.x_final, &xdot).ok);
+  const int iv = mj.BodyOffset(1) + 5;  // aux v_W z
+  const double dv_jet = rj.x_final[iv].v[0] - xdot[iv].a * rj.t_final.v[0];
+  auto v_end = [&](double th) {
+    const sim::Model<double> mm = sim::BuildModel(HingeWithThruster(th), Parameters<double>());
+    sim::MultibodySystem<double> ss(mm);
+    return sim::Integrate(ss, mm.start_time, mm.x0, mm.stop_time, mm.integrator).x_final[iv];
+  };
+  const double eps_v = 1e-3;
+  const double dv_fd = (v_end(theta_r + eps_v) - v_end(theta_r - eps_v)) / (2 * eps_v);
+  std::printf("d v_z(aux, 1.5 s)/d θR: Jet %.9f, central %.9f m/s/rad\n", dv_jet, dv_fd);
+  // The thrust ramps (kinks of Φ) are not events, so the double runs' step sequences differ
+  // at ±ε: measured, v_end carries ~1e-8 m/s of such noise (the quotient drifts as 1/ε below
+  // ε = 1e-4: 0.38556 at 1e-5, 0.38468 at 1e-6), and the truncation is 4e-5 at ε = 1e-2.
+  // At ε = 1e-3 both are ≤ 1e-5 m/s/rad: 1e-4 relative (4e-5 absolute) is the test.
+  EXPECT_GT(std::abs(dv_fd), 1e-2);
+  EXPECT_NEAR(dv_jet, dv_fd, 1e-4 * std::abs(dv_fd));
 }
 
 // A controller enabled at a release plus a delay stays frozen at its initial deflection

@@ -101,7 +101,10 @@ class MultibodySystem final : public OdeSystem<T> {
   std::vector<T> channel_buffer_;
   // [mechanics] joint phases: apply the named events and every armed condition that
   // already holds at (t, x); returns the number of joint phase changes.
-  int SettleJoints(const T& t, const VectorX<T>& x, std::vector<std::string> names);
+  // [propulsion/control] snapshot: record the phases first (false: the caller did, before
+  // advancing a joint itself); the names of every phase change since fire triggers.
+  int SettleJoints(const T& t, const VectorX<T>& x, std::vector<std::string> names,
+                   bool snapshot = true);
   void JointEventValues(const T& t, const VectorX<T>& x);
   // [propulsion/control] fires the triggers listening for `name` at event time t; returns
   // how many fired.

@@ -167,14 +167,15 @@ void MultibodySystem<T>::JointEventValues(const T& t, const VectorX<T>& x) {
 
 template <typename T>
 int MultibodySystem<T>::SettleJoints(const T& t, const VectorX<T>& x,
-                                     std::vector<std::string> names) {
+                                     std::vector<std::string> names, bool snapshot) {
   const int nj = static_cast<int>(model_.mechanism.joints.size());
-  for (int j = 0; j < nj; ++j) phases_before_[j] = data_.mechanism.joints[j].phase;
+  if (snapshot)
+    for (int j = 0; j < nj; ++j) phases_before_[j] = data_.mechanism.joints[j].phase;
   const int changes = SettleMechanism(model_.mechanism, &data_.mechanism, std::move(names),
                                       [&] { JointEventValues(t, x); });
   // [propulsion/control] the names the phase changes emitted (AdvanceJointPhase) start
-  // what listens for them, at this event's time.
-  if (changes > 0 && !model_.triggers.empty()) {
+  // what listens for them, at this event's time (phases since the snapshot).
+  if (!model_.triggers.empty()) {
     for (int j = 0; j < nj; ++j) {
       const JointModel<T>& jm = model_.mechanism.joints[j];
       for (int p = phases_before_[j] + 1; p <= data_.mechanism.joints[j].phase; ++p) {
@@ -295,9 +296,11 @@ EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
   // conditions it triggers; the rows change, so the integrator restarts.
   const JointEventRef& ref = model_.mechanism.events[k - nm];
   std::vector<std::string> names;
+  const int nj = static_cast<int>(model_.mechanism.joints.size());
+  for (int j = 0; j < nj; ++j) phases_before_[j] = data_.mechanism.joints[j].phase;
   if (data_.mechanism.joints[ref.joint].phase == ref.phase)
     AdvanceJointPhase(model_.mechanism, ref.joint, &data_.mechanism, &names);
-  SettleJoints(t, *x, std::move(names));
+  SettleJoints(t, *x, std::move(names), /*snapshot=*/false);
   return EventAction::kRestart;
 }
 
