@@ -8,6 +8,7 @@
 
 #include "io/scenario.h"
 #include "sim/dynamics/model.h"
+#include "sim/dynamics/simulate.h"
 
 namespace sepsim::io {
 namespace {
@@ -245,6 +246,41 @@ TEST(ScenarioPropulsionErrors, EffectorsAndTriggers) {
             "test.yaml:28:21: bodies.aux.thrusters[0]: give either fire_time or fire_event, not both");
   EXPECT_EQ(OnlyError(Replace(kBase, "    enable_event: sep\n", "")),
             "test.yaml:45:19: control.tvc.enable_delay: needs an enable_event");
+}
+
+}  // namespace
+}  // namespace sepsim::io
+
+namespace sepsim::io {
+namespace {
+
+// The example scenario loads, builds and runs: the loop holds pitch near zero, the throttle
+// reaches 60 %, and the thrust is cut at the burnout event.
+TEST(ScenarioPropulsion, ExampleGimbalPitchHoldRuns) {
+  const sim::Problem p = LoadScenario(std::string(SEPSIM_SOURCE_DIR) +
+                                      "/problems/examples/gimbal_pitch_hold.yaml");
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  const sim::SimulationResult<double> r = sim::Simulate(m);
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  const auto& tr = r.trajectory;
+  auto channel = [&](const std::string& n) {
+    for (size_t c = 0; c < tr.channels.size(); ++c)
+      if (tr.channels[c].name == n) return static_cast<int>(c);
+    ADD_FAILURE() << n;
+    return 0;
+  };
+  double at_24 = -1.0;
+  for (const auto& row : tr.samples)
+    if (std::abs(row[0] - 24.0) < 1e-9) at_24 = row[channel("core.throttle")];
+  EXPECT_NEAR(at_24, 0.6, 1e-6);  // 35 %/s ramp done by 6.2 s
+  EXPECT_EQ(tr.samples.back()[channel("core.thrust")], 0.0);  // tail-off of 0.5 s after 25 s
+  // Pitch held: the moment steps with the throttle; 19 s after it the loop has settled.
+  double worst = 0.0;
+  for (const auto& row : tr.samples)
+    if (row[0] > 20.0 && row[0] < 25.0) worst = std::max(worst, std::abs(row[channel("core.pitch")]));
+  EXPECT_LT(worst, 1e-4);
+  ASSERT_EQ(r.integration.events.size(), 1u);
+  EXPECT_NEAR(r.integration.events[0].time, 25.0, 1e-9);
 }
 
 }  // namespace
