@@ -298,6 +298,55 @@ void RunPitchLoop(const LoopCase& lc) {
   EXPECT_GT(theta_max, 1e-3);
 }
 
+// Gradients through the loop: d(pitch and gimbal deflection at 4 s)/d K_D by a Jet run vs
+// central differences (no events: the final time carries no derivative).
+TEST(ControlLoop, JetDerivativeThroughTheLoopMatchesCentralDifferences) {
+  auto problem = [] {
+    Problem p = RocketProblem(0.0, sim::AtmosphereProblem::Model::kNone);
+    p.bodies[0] = testing::PlainBody("core", 1.0e4, 1.0e4, 1.0e4, 1.0e4);
+    p.bodies[0].engines.push_back(AxialEngine(1.0e4, 2.0, 0.1));
+    sim::ControllerProblem c;
+    c.name = "tvc";
+    c.body = "core";
+    for (sim::AxisGainsProblem& a : c.axes) {
+      a.kd = 1.0;
+      a.kr = 1.0;
+      a.ki = 0.5;
+      a.servo_gain = 5.0;
+      a.rate_limit = 0.5;
+      a.min_deflection = -0.3;
+      a.max_deflection = 0.3;
+    }
+    p.controllers.push_back(c);
+    p.stop_time = 4.0;
+    return p;
+  };
+  const int state = 13 + 1;  // δ_pitch: after the body's 13 states, δ_roll first
+  Parameters<Jet8> P;
+  Jet8 kd(1.0);
+  kd.v[0] = 1.0;
+  P.Set("control.tvc.pitch.kd", kd);
+  const auto rj = sim::Simulate(sim::BuildModel(problem(), P));
+  ASSERT_TRUE(rj.ok()) << rj.integration.message;
+  auto run = [&](double k) {
+    Parameters<double> Q;
+    Q.Set("control.tvc.pitch.kd", k);
+    return sim::Simulate(sim::BuildModel(problem(), Q)).integration.x_final;
+  };
+  const double eps = 1e-5;
+  const VectorX<double> xp = run(1.0 + eps), xm = run(1.0 - eps);
+  const double ddelta_fd = (xp[state] - xm[state]) / (2 * eps);
+  const double dqy_fd = (xp[7 + 1] - xm[7 + 1]) / (2 * eps);  // quaternion y ~ pitch/2
+  std::printf("d δ_pitch(4 s)/d K_D: Jet %.9f, central %.9f; d q_y: Jet %.9f, central %.9f\n",
+              rj.integration.x_final[state].v[0], ddelta_fd, rj.integration.x_final[8].v[0], dqy_fd);
+  EXPECT_EQ(rj.integration.t_final.v[0], 0.0);
+  // Smooth loop (no saturation reached after the first instants, where the Jet takes the
+  // active branch's derivative): central-difference truncation ~ε² and noise rtol/ε ~ 1e-6.
+  EXPECT_GT(std::abs(ddelta_fd), 1e-4);
+  EXPECT_NEAR(rj.integration.x_final[state].v[0], ddelta_fd, 1e-5 * std::abs(ddelta_fd) + 1e-8);
+  EXPECT_NEAR(rj.integration.x_final[8].v[0], dqy_fd, 1e-5 * std::abs(dqy_fd) + 1e-8);
+}
+
 TEST(ControlLoop, ThreeAxisLawOnGimbalHoldsPitchAgainstConstantMomentWithIntegral) {
   const double delta_ss = -std::atan(0.1 / 2.0);
   RunPitchLoop({0.5, 0.0, delta_ss, delta_ss / (1.0 * 0.5)});
