@@ -1,5 +1,7 @@
 #include "io/scenario.h"
 
+#include "io/scenario_interference.h"  // [interference]
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -275,6 +277,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   da.CheckUnknownKeys();
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
+  ReadInterference(m.Map("interference"), a);  // [interference] io/scenario_interference.h
   m.CheckUnknownKeys();
 
   if (a->model == AeroProblem::Model::kNone) return;
@@ -549,6 +552,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
+  CheckInterference(context, problem.bodies);  // [interference]
   ReadEvents(context, top.Node("events"), problem.bodies, &problem.events);
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
@@ -659,6 +663,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                             {"CS", a.CS}, {"Cl", a.Cl}, {"Cm", a.Cm}, {"Cn", a.Cn}};
     aero["damping"] = {{"Clp", a.Clp}, {"Cmq", a.Cmq}, {"Cnr", a.Cnr}};
     aero["min_airspeed_for_damping"] = a.min_airspeed_for_damping;
+    if (!a.interference.empty()) aero["interference"] = InterferenceJson(a);  // [interference]
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
                        {{"xx", b.Ixx}, {"yy", b.Iyy}, {"zz", b.Izz},

@@ -123,8 +123,8 @@ GriddedTable GriddedTable::Create(std::string name, std::vector<TableAxis> axes,
   return t;
 }
 
-template <typename T>
-TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
+template <typename T, typename V>
+TableStatus GriddedTable::EvaluateValues(const T* x, const V* values, T* y) const {
   constexpr int kMaxNodes = 6;  // cubic: cell nodes plus the slope stencils (c−2 … c+3)
   const int d = dimension();
   std::array<int, kMaxTableAxes> first{}, count{};
@@ -197,7 +197,7 @@ TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
       flat += (first[k] + idx[k]) * strides_[k];
       weight *= w[k][idx[k]];
     }
-    sum += weight * values_[flat];
+    sum += weight * values[flat];
     int k = d - 1;
     while (k >= 0 && ++idx[k] == count[k]) idx[k--] = 0;
     if (k < 0) break;
@@ -206,8 +206,9 @@ TableStatus GriddedTable::Evaluate(const T* x, T* y) const {
   return status;
 }
 
-template TableStatus GriddedTable::Evaluate(const double*, double*) const;
-template TableStatus GriddedTable::Evaluate(const Jet8*, Jet8*) const;
+template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
+template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
+template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;  // [interference]
 
 bool ParseInterpolation(const std::string& word, TableInterpolation* out) {
   if (word == "linear") *out = TableInterpolation::kLinear;

@@ -78,7 +78,14 @@ class GriddedTable {
   /// @param x pointer to d inputs
   /// @param y the value (left unchanged when the status is an error)
   template <typename T>
-  TableStatus Evaluate(const T* x, T* y) const;
+  TableStatus Evaluate(const T* x, T* y) const { return EvaluateValues(x, values_.data(), y); }
+
+  /// [interference] As Evaluate, with the node values given by the caller (same count and
+  /// order as values()), so that table values can be parameters (Jets): the result is
+  /// linear in the values, y = Σ_j w_j(x) values[j], with the weights of this table.
+  /// @tparam V double or T
+  template <typename T, typename V>
+  TableStatus EvaluateValues(const T* x, const V* values, T* y) const;
 
   const std::string& name() const { return name_; }
   const std::vector<TableAxis>& axes() const { return axes_; }
@@ -106,8 +113,9 @@ class GriddedTable {
   std::shared_ptr<std::atomic<bool>> warned_;  ///< shared: copies warn once together
 };
 
-extern template TableStatus GriddedTable::Evaluate(const double*, double*) const;
-extern template TableStatus GriddedTable::Evaluate(const Jet8*, Jet8*) const;
+extern template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
+extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
+extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;
 
 /// Parse "linear"/"cubic" and "clamp"/"error"; false on an unknown word.
 bool ParseInterpolation(const std::string& word, TableInterpolation* out);

@@ -153,6 +153,15 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   m.env = build_detail::BuildEnvironment(problem);
   for (const BodyProblem& bp : problem.bodies) m.bodies.push_back(build_detail::BuildBody(bp, P));
   if (m.bodies.empty()) throw std::invalid_argument("the problem has no bodies");
+  // [interference] proximity increments refer to other bodies by name.
+  for (size_t b = 0; b < problem.bodies.size(); ++b)
+    for (const InterferenceProblem& ip : problem.bodies[b].aero.interference) {
+      const int other = m.FindBody(ip.relative_to);
+      if (other == static_cast<int>(b))
+        throw std::invalid_argument("bodies." + problem.bodies[b].name + ".aero.interference." +
+                                    ip.name + ": relative_to names the body itself");
+      m.bodies[b].interference.push_back(BuildInterference(ip, problem.bodies[b].name, other, P));
+    }
   m.start_time = P.Get("start_time", problem.start_time);
   m.stop_time = problem.stop_time;
   // [propulsion] throttle levels are states after the bodies'.

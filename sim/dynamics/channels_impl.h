@@ -51,6 +51,10 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     add("gravity_down", "m/s^2", 1.0, "ft/s^2", kFt);
     for (const char* a : {"aero_fx", "aero_fy", "aero_fz"}) add(a, "N", 1.0, "lbf", kLbf);
     for (const char* a : {"aero_l", "aero_m", "aero_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
+    if (!body.interference.empty()) {  // [interference] Σ weights; 1-based entry in use (0: none)
+      add("interference_weight", "-", 1.0, "-", 1.0);
+      add("interference_entry", "-", 1.0, "-", 1.0);
+    }
     if (!body.propulsion.empty()) {  // [propulsion]
       add("thrust", "N", 1.0, "lbf", kLbf);
       add("thruster_thrust", "N", 1.0, "lbf", kLbf);
@@ -130,6 +134,10 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     out[k++] = (bd.R_WN.transpose() * bd.g_W)[2];
     for (int i = 0; i < 3; ++i) out[k++] = bd.F_aero_B[i];
     for (int i = 0; i < 3; ++i) out[k++] = bd.M_aero_B[i];
+    if (!model.bodies[b].interference.empty()) {  // [interference]
+      out[k++] = bd.interference_weight;
+      out[k++] = T(static_cast<double>(bd.interference_active));
+    }
     if (!model.bodies[b].propulsion.empty()) {  // [propulsion]
       out[k++] = bd.propulsion.engine_thrust;
       out[k++] = bd.propulsion.thruster_thrust;

@@ -16,6 +16,7 @@
 
 #include "sim/aero/aero_model.h"
 #include "sim/aero/database_aero.h"  // [aero database]
+#include "sim/aero/interference.h"  // [interference]
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
@@ -63,6 +64,7 @@ struct BodyModel {
   AeroReference<T> aero_ref;
   ConstantAeroModel<T> aero;
   DatabaseAeroModel aero_db;  ///< [aero database] table / DAVE-ML model (enabled instead of aero)
+  std::vector<InterferenceModel<T>> interference;  ///< [interference] proximity increments
 };
 
 /// A continuous event on an output channel.
@@ -113,6 +115,8 @@ struct BodyData {
   AeroCoefficients<T> aero_coeff;
   AeroWorkspace<T> aero_ws;  ///< [aero database] DAVE-ML slots, allocated once
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
+  T interference_weight{0.0};     ///< [interference] Σ blend weights of the entries [-]
+  int interference_active = 0;    ///< [interference] 1-based entry of largest weight, 0: none
   BodyPropulsionLoads<T> propulsion;  ///< [propulsion] engines + thrusters, body axes
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes

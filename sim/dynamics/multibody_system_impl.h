@@ -6,6 +6,7 @@
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
+#include "sim/dynamics/interference_eval.h"  // [interference]
 #include "sim/dynamics/multibody_system.h"
 #include "sim/mechanics/joint_reactions.h"
 
@@ -56,6 +57,13 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
     if (!s.ok) return RhsStatus{false, "body '" + body.name + "' aerodynamics: " + s.message};
     AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
   }
+  // [interference] 4a. proximity increments on top of the isolated coefficients and loads
+  //     (sim/dynamics/interference_eval.h).
+  if (!body.interference.empty()) {
+    const RhsStatus s = ApplyInterference(model, b, x, &bd);
+    if (!s.ok) return s;
+  }
+  // [/interference]
   // 4b. [propulsion] engines (ambient pressure of step 2, throttle level from its state)
   //     and thrusters, after aerodynamics.
   const BodyPropulsionModel<T>& prop = body.propulsion;

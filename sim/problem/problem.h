@@ -15,6 +15,7 @@
 
 #include "sim/problem/joint_problem.h"  // [mechanics] joints
 #include "sim/problem/propulsion_problem.h"  // [propulsion/control]
+#include "sim/problem/interference_problem.h"  // [interference]
 
 namespace sepsim::sim {
 
@@ -95,6 +96,8 @@ struct AeroProblem {
   double Clp = 0.0, Cmq = 0.0, Cnr = 0.0;  ///< [-] per (p b/2V), (q c̄/2V), (r b/2V)
   double min_airspeed_for_damping = 0.1524;  ///< [m/s] 0.5 ft/s floor in the damping terms
   std::array<double, 3> moment_reference_B{0.0, 0.0, 0.0};  ///< [m] from the CG, body axes
+  /// [interference] proximity increments added to the coefficients (sim/aero/interference.h).
+  std::vector<InterferenceProblem> interference;
 };
 
 /// Initial state of a body. Position either geodetic (round Earth) or in W (flat).
