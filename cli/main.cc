@@ -8,7 +8,9 @@
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
+#include "cli/calibrate_command.h"  // [calibrate]
 #include "cli/commands.h"
+#include "cli/synth_command.h"  // [calibrate]
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -42,6 +44,20 @@ int main(int argc, char** argv) {
   params_cmd->add_option("scenario", params.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   params_cmd->add_option("-s,--set", params.overrides, "Override an input: PATH=VALUE; repeatable");
 
+  // [calibrate] sepsim calibrate / sepsim synth (cli/calibrate_command.h, cli/synth_command.h)
+  sepsim::cli::CalibrateOptions calibrate;
+  CLI::App* calibrate_cmd = app.add_subcommand(
+      "calibrate", "Fit unknown inputs (dotted paths) to traverse and captive-trajectory data (Ceres): "
+                   "writes DIR/estimates.csv, covariance.csv, fit.json, overrides.txt, report.txt");
+  calibrate_cmd->add_option("study", calibrate.study, "Study file (YAML, optimize/STUDY.md)")->required()->check(CLI::ExistingFile);
+  calibrate_cmd->add_option("-o,--out", calibrate.out_dir, "Output folder (created)")->capture_default_str();
+  sepsim::cli::SynthOptions synth;
+  CLI::App* synth_cmd = app.add_subcommand(
+      "synth", "Make the synthetic data sets of a study's synth section (truth + seeded noise)");
+  synth_cmd->add_option("study", synth.study, "Study file (YAML) with a synth section")->required()->check(CLI::ExistingFile);
+  synth_cmd->add_option("-o,--out", synth.out_dir, "Output folder (default: the data files the study names)");
+  // [/calibrate]
+
   app.footer(
       "Examples:\n"
       "  sepsim run problems/nesc/atmos_09_eastward_cannonball.yaml --out out/case09\n"
@@ -56,5 +72,7 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return sepsim::cli::RunCommand(run);
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
+  if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);  // [calibrate]
+  if (*synth_cmd) return sepsim::cli::SynthCommand(synth);              // [calibrate]
   return 2;
 }

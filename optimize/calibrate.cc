@@ -709,15 +709,24 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
 // ---------------------------------------------------------------------------------------
 // The calibration.
 
-CalibrationResult Calibrate(const CalibrationStudy& study) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// Validated unknowns and the columns (unknowns) each data set depends on.
+struct PreparedStudy {
+  std::vector<std::string> paths;
+  Eigen::VectorXd x0;
+  std::vector<std::vector<int>> captive_columns, traverse_columns;
+};
+
+PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
+  PreparedStudy prep;
   const int P = static_cast<int>(study.unknowns.size());
-  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
   if (P == 0) throw std::invalid_argument(where + ": no unknowns");
   if (study.captive.empty() && study.traverse.empty())
     throw std::invalid_argument(where + ": no data sets");
-  std::vector<std::string> paths;
-  Eigen::VectorXd x0(P);
+  std::vector<std::string>& paths = prep.paths;
+  Eigen::VectorXd& x0 = prep.x0;
+  x0.resize(P);
   std::ostringstream errors;
   int n_errors = 0;
   auto error = [&](const std::string& m) { errors << (n_errors++ ? "\n" : "") << m; };
@@ -740,7 +749,10 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
 
   // Which unknowns each data set depends on (the paths its model reads).
   std::map<std::string, double> all_known;
-  std::vector<std::vector<int>> captive_columns(study.captive.size()), traverse_columns(study.traverse.size());
+  std::vector<std::vector<int>>& captive_columns = prep.captive_columns;
+  std::vector<std::vector<int>>& traverse_columns = prep.traverse_columns;
+  captive_columns.resize(study.captive.size());
+  traverse_columns.resize(study.traverse.size());
   std::vector<bool> used(P, false);
   for (size_t s = 0; s < study.captive.size(); ++s) {
     const CaptiveTrajectoryData& d = study.captive[s];
@@ -782,19 +794,103 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
   }
   if (n_errors) throw std::invalid_argument(errors.str());
 
-  // Sources, with their values at the start (errors here are the user's, so they propagate).
+  return prep;
+}
+
+std::vector<std::unique_ptr<CachedSource>> MakeSources(const CalibrationStudy& study,
+                                                       const PreparedStudy& prep,
+                                                       std::vector<const RobustLoss*>* losses) {
+  const int P = static_cast<int>(prep.paths.size());
   std::vector<std::unique_ptr<CachedSource>> sources;
-  std::vector<const RobustLoss*> losses;
   for (size_t s = 0; s < study.captive.size(); ++s) {
     sources.push_back(std::make_unique<CachedSource>(
-        std::make_unique<CaptiveSource>(study.captive[s], paths, captive_columns[s], study.solver), P));
-    losses.push_back(&study.captive[s].loss);
+        std::make_unique<CaptiveSource>(study.captive[s], prep.paths, prep.captive_columns[s], study.solver), P));
+    if (losses) losses->push_back(&study.captive[s].loss);
   }
   for (size_t s = 0; s < study.traverse.size(); ++s) {
     sources.push_back(std::make_unique<CachedSource>(
-        std::make_unique<TraverseSource>(study.traverse[s], paths, traverse_columns[s]), P));
-    losses.push_back(&study.traverse[s].loss);
+        std::make_unique<TraverseSource>(study.traverse[s], prep.paths, prep.traverse_columns[s]), P));
+    if (losses) losses->push_back(&study.traverse[s].loss);
   }
+  return sources;
+}
+
+}  // namespace
+
+void EvaluateStudy(const CalibrationStudy& study, const Eigen::VectorXd& x, DerivativeMethod method,
+                   Eigen::VectorXd* r, Eigen::MatrixXd* J) {
+  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
+  const PreparedStudy prep = Prepare(study, where);
+  const int P = static_cast<int>(prep.paths.size());
+  if (x.size() != P) throw std::invalid_argument(where + ": EvaluateStudy needs " + std::to_string(P) + " values");
+  SolverSettings settings = study.solver;
+  settings.derivatives = method;
+  std::vector<Eigen::VectorXd> rs;
+  std::vector<RowMajorMatrix> Js;
+  int M = 0;
+  for (size_t s = 0; s < study.captive.size(); ++s) {
+    CaptiveSource src(study.captive[s], prep.paths, prep.captive_columns[s], settings);
+    Eigen::VectorXd ri;
+    RowMajorMatrix Ji;
+    long runs = 0, passes = 0;
+    src.Jacobian(x, nullptr, &ri, &Ji, &runs, &passes);
+    M += static_cast<int>(ri.size());
+    rs.push_back(ri);
+    Js.push_back(Ji);
+  }
+  for (size_t s = 0; s < study.traverse.size(); ++s) {
+    TraverseSource src(study.traverse[s], prep.paths, prep.traverse_columns[s]);
+    Eigen::VectorXd ri;
+    RowMajorMatrix Ji;
+    long runs = 0, passes = 0;
+    if (method == DerivativeMethod::kJet) {
+      src.Jacobian(x, nullptr, &ri, &Ji, &runs, &passes);
+    } else {  // central differences of the double model, h = 1e-6 (|x_j| + 1)
+      ri = src.Values(x, &runs);
+      Ji.resize(ri.size(), P);
+      for (int j = 0; j < P; ++j) {
+        const double h = 1e-6 * (std::abs(x[j]) + 1.0);
+        Eigen::VectorXd xp = x, xm = x;
+        xp[j] += h;
+        xm[j] -= h;
+        Ji.col(j) = (src.Values(xp, &runs) - src.Values(xm, &runs)) / (2.0 * h);
+      }
+    }
+    M += static_cast<int>(ri.size());
+    rs.push_back(ri);
+    Js.push_back(Ji);
+  }
+  int priors = 0;
+  for (const Unknown& u : study.unknowns) priors += u.prior ? 1 : 0;
+  r->resize(M + priors);
+  J->setZero(M + priors, P);
+  int row = 0;
+  for (size_t k = 0; k < rs.size(); ++k) {
+    r->segment(row, rs[k].size()) = rs[k];
+    J->middleRows(row, rs[k].size()) = Js[k];
+    row += static_cast<int>(rs[k].size());
+  }
+  for (int j = 0; j < P; ++j) {
+    const Unknown& u = study.unknowns[j];
+    if (!u.prior) continue;
+    (*r)[row] = (x[j] - u.prior->value) / u.prior->sigma;
+    (*J)(row, j) = 1.0 / u.prior->sigma;
+    ++row;
+  }
+}
+
+CalibrationResult Calibrate(const CalibrationStudy& study) {
+  const auto start = std::chrono::steady_clock::now();
+  const int P = static_cast<int>(study.unknowns.size());
+  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
+  const PreparedStudy prep = Prepare(study, where);
+  const std::vector<std::string>& paths = prep.paths;
+  const Eigen::VectorXd& x0 = prep.x0;
+  (void)paths;
+
+  // Sources, with their values at the start (errors here are the user's, so they propagate).
+  std::vector<const RobustLoss*> losses;
+  std::vector<std::unique_ptr<CachedSource>> sources = MakeSources(study, prep, &losses);
   std::vector<Eigen::VectorXd> r_initial;
   for (auto& s : sources) {
     try {

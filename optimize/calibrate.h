@@ -256,6 +256,14 @@ struct CalibrationResult {
 /// that names the unknown's origin or the data file and line.
 CalibrationResult Calibrate(const CalibrationStudy& study);
 
+/// The normalized residuals r (data sets in study order: captive, then traverse; then the
+/// priors) and their Jacobian J (rows × P) at x, as the solver sees them, with the Jacobian
+/// from Jets or from central differences (captive: GradientDriver's, h = 1e-6·|x_j|;
+/// traverse: h = 1e-6·(|x_j| + 1)). For tests and Jacobian checks.
+/// @throws as Calibrate for an invalid study
+void EvaluateStudy(const CalibrationStudy& study, const Eigen::VectorXd& x, DerivativeMethod method,
+                   Eigen::VectorXd* r, Eigen::MatrixXd* J);
+
 /// Estimates: `path,initial,estimate,sigma,at_bound` (SI), with '#' comment lines first.
 void WriteEstimatesCsv(const CalibrationResult& result, std::ostream& out,
                        const std::vector<std::string>& comments = {});

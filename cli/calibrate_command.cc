@@ -1,0 +1,156 @@
+#include "cli/calibrate_command.h"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include <nlohmann/json.hpp>
+
+#include "io/aero_table_file.h"
+#include "optimize/calibrate.h"
+#include "optimize/study.h"
+#include "sim/aero/table.h"
+
+namespace sepsim::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Bare numbers of angle keys are read as degrees by the scenario reader: give the unit.
+std::string UnitOf(const std::string& path) {
+  if (path.find(".euler.") != std::string::npos || path.find(".latitude") != std::string::npos ||
+      path.find(".longitude") != std::string::npos)
+    return "rad";
+  if (path.find(".initial.rates.") != std::string::npos) return "rad/s";
+  return "";
+}
+
+// Calibrated copies of the interference tables whose values were unknowns.
+std::vector<std::string> WriteCalibratedTables(const optimize::StudyFile& s,
+                                               const optimize::CalibrationResult& r,
+                                               const std::string& dir) {
+  std::map<std::string, double> est;
+  for (const auto& e : r.unknowns) est[e.path] = e.estimate;
+  std::vector<std::string> files;
+  std::set<std::string> done;
+  for (const auto& [key, problem] : s.scenarios)
+    for (const sim::BodyProblem& b : problem.bodies)
+      for (const sim::InterferenceProblem& ip : b.aero.interference) {
+        const std::string prefix = "bodies." + b.name + ".aero.interference." + ip.name;
+        if (!ip.table || done.count(prefix)) continue;
+        sim::TableSet set = *ip.table;
+        bool changed = false;
+        for (sim::TableSet::Output& o : set.outputs) {
+          std::vector<double> v = o.table.values();
+          for (size_t k = 0; k < v.size(); ++k) {
+            const auto it = est.find(prefix + "." + o.name + ".values[" + std::to_string(k) + "]");
+            if (it != est.end()) {
+              v[k] = it->second;
+              changed = true;
+            }
+          }
+          o.table = sim::GriddedTable::Create(o.table.name(), set.axes, v, set.interpolation, set.out_of_range);
+        }
+        if (!changed) continue;
+        done.insert(prefix);
+        set.provenance.emplace_back("calibrated", "values estimated by `sepsim calibrate " +
+                                                      fs::path(s.file).filename().string() +
+                                                      "` (estimates.csv, covariance.csv beside this file)");
+        const std::string f = (fs::path(dir) / (b.name + "." + ip.name + ".calibrated.yaml")).string();
+        io::WriteAeroTableFile(set, f);
+        files.push_back(f);
+      }
+  return files;
+}
+
+nlohmann::ordered_json FitJson(const optimize::CalibrationResult& r) {
+  nlohmann::ordered_json j;
+  j["converged"] = r.converged;
+  j["termination"] = r.termination;
+  j["iterations"] = r.iterations;
+  j["num_residuals"] = r.num_residuals;
+  j["dof"] = r.dof;
+  j["chi2_initial"] = r.chi2_initial;
+  j["chi2"] = r.chi2;
+  j["chi2_per_dof"] = std::isfinite(r.chi2_per_dof) ? nlohmann::ordered_json(r.chi2_per_dof) : nullptr;
+  j["covariance_ok"] = r.covariance_ok;
+  j["covariance_message"] = r.covariance_message;
+  j["unidentifiable"] = r.unidentifiable;
+  j["solve_time_s"] = r.solve_time;
+  j["total_time_s"] = r.total_time;
+  j["simulations"] = r.simulations;
+  j["jet_passes"] = r.jet_passes;
+  nlohmann::ordered_json ch = nlohmann::ordered_json::array();
+  for (const auto& c : r.channels)
+    ch.push_back({{"data_set", c.data_set}, {"channel", c.channel}, {"count", c.count}, {"sigma", c.sigma},
+                  {"rms_initial", c.rms_initial}, {"rms", c.rms}});
+  j["channels"] = ch;
+  nlohmann::ordered_json un = nlohmann::ordered_json::array();
+  for (const auto& e : r.unknowns)
+    un.push_back({{"path", e.path}, {"initial", e.initial}, {"estimate", e.estimate},
+                  {"sigma", std::isfinite(e.sigma) ? nlohmann::ordered_json(e.sigma) : nullptr},
+                  {"at_bound", e.at_bound}});
+  j["unknowns"] = un;
+  return j;
+}
+
+}  // namespace
+
+int CalibrateCommand(const CalibrateOptions& opt) {
+  optimize::StudyFile s;
+  optimize::CalibrationStudy study;
+  try {
+    s = optimize::ReadStudyFile(opt.study);
+    study = optimize::LoadStudy(s);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  optimize::CalibrationResult r;
+  try {
+    r = optimize::Calibrate(study);
+  } catch (const std::invalid_argument& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "sepsim calibrate: " << e.what() << "\n";
+    return 1;
+  }
+  try {
+    fs::create_directories(opt.out_dir);
+    const std::vector<std::string> comments = {"study " + s.file, r.ceres_report};
+    {
+      std::ofstream f(fs::path(opt.out_dir) / "estimates.csv");
+      optimize::WriteEstimatesCsv(r, f, comments);
+    }
+    if (r.covariance_ok) {
+      std::ofstream f(fs::path(opt.out_dir) / "covariance.csv");
+      optimize::WriteCovarianceCsv(r, f, comments);
+    }
+    {
+      std::ofstream f(fs::path(opt.out_dir) / "fit.json");
+      f << FitJson(r).dump(2) << "\n";
+    }
+    {
+      std::ofstream f(fs::path(opt.out_dir) / "overrides.txt");
+      f << "# calibrated values as PATH=VALUE (parameter paths; SI, angles with their unit)\n";
+      for (const std::string& l : optimize::CalibratedOverrides(r, UnitOf)) f << l << "\n";
+    }
+    const std::string report = optimize::FormatReport(r);
+    {
+      std::ofstream f(fs::path(opt.out_dir) / "report.txt");
+      f << report;
+    }
+    for (const std::string& t : WriteCalibratedTables(s, r, opt.out_dir)) std::cout << "wrote " << t << "\n";
+    std::cout << report << "outputs in " << opt.out_dir << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "sepsim calibrate: writing the outputs: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace sepsim::cli
