@@ -81,5 +81,34 @@ def main():
         fh.write("\n".join(out) + "\n")
 
 
+def coarse():
+    """data/calibration/interference_coarse.yaml: the same ILLUSTRATIVE model on a coarse
+    grid at alpha = 0 (35 values per output), small enough to calibrate every value."""
+    dxs = [-2.1, -1.0, 0.0, 1.0, 2.1]
+    dzs = [-2.1, -1.0, -0.4, 0.0, 0.4, 1.0, 2.1]
+    out = ["# ILLUSTRATIVE proximity increments on a coarse grid -- NOT measured data.",
+           "# Made by scripts/make_interference_illustrative.py (coarse()).",
+           "format: sepsim-table 1",
+           'name: "interference_coarse"',
+           'description: "ILLUSTRATIVE increments (first paper Figures 8-9 sizes) on a coarse grid, alpha = 0; truth of the calibration examples"',
+           "provenance:",
+           '  source: "ILLUSTRATIVE: the model of data/aero/interference_illustrative.yaml at alpha = 0"',
+           '  method: "scripts/make_interference_illustrative.py coarse(): dCN, dCm at the nodes"',
+           '  label: "ILLUSTRATIVE"',
+           "interpolation: linear",
+           "out_of_range: clamp",
+           "axes:  # values below are row-major: the last axis varies fastest"]
+    for name, bp in (("dx_over_l", dxs), ("dz_over_l", dzs)):
+        out += ['  - name: "%s"' % name, '    units: "nd"', "    breakpoints: [" + ", ".join(fmt(v) for v in bp) + "]"]
+    out.append("outputs:")
+    for name, f in (("dCN", dcn), ("dCm", dcm)):
+        out += ['  - name: "%s"' % name, '    units: "nd"']
+        rows = ["      " + ", ".join(fmt(f(dx, dz, 0.0)) for dz in dzs) for dx in dxs]
+        out.append("    values: [\n" + ",\n".join(rows) + "]")
+    with open("data/calibration/interference_coarse.yaml", "w") as fh:
+        fh.write("\n".join(out) + "\n")
+
+
 if __name__ == "__main__":
     main()
+    coarse()

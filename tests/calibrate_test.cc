@@ -1,0 +1,206 @@
+// Calibration end to end: the study files of data/calibration (YAML reader), synthetic
+// data made by Synthesize (what `sepsim synth` runs), recovery of 8 unknowns from captive
+// trajectories within 3σ with the residual RMS at the injected noise, the traverse study
+// (70 table values, linear) against its closed form, Jacobians of the captive residuals
+// vs central differences, and the command line (`sepsim calibrate`, `--help`).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include "optimize/calibrate.h"
+#include "optimize/study.h"
+
+namespace sepsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kDir = std::string(SEPSIM_SOURCE_DIR) + "/data/calibration/";
+
+fs::path TempDir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("sepsim_calibrate_" + name);
+  fs::create_directories(d);
+  return d;
+}
+
+// The study with its data made afresh into a temp folder (seed overridable).
+optimize::StudyFile Fresh(const std::string& study, const std::string& tag, uint64_t seed = 0) {
+  optimize::StudyFile s = optimize::ReadStudyFile(kDir + study);
+  if (seed) s.synth.seed = seed;
+  const fs::path dir = TempDir(tag);
+  optimize::Synthesize(s, dir.string());
+  for (optimize::DataSetSpec& d : s.data) d.file = (dir / fs::path(d.file).filename()).string();
+  return s;
+}
+
+TEST(CalibrateStudy, CaptiveRecoveryOfEightUnknownsWithinThreeSigma) {
+  const optimize::StudyFile s = Fresh("captive_study.yaml", "captive");
+  ASSERT_EQ(s.unknowns.size(), 8u);
+  const optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  const optimize::CalibrationResult r = optimize::Calibrate(study);
+  std::printf("%s", optimize::FormatReport(r).c_str());
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  EXPECT_TRUE(r.converged) << r.termination;
+  for (const optimize::UnknownEstimate& e : r.unknowns) {
+    const double truth = s.synth.truth.at(e.path);
+    EXPECT_LE(std::abs(e.estimate - truth), 3.0 * e.sigma) << e.path << " estimate " << e.estimate << " truth " << truth;
+    EXPECT_GT(std::abs(e.initial - truth), 3.0 * e.sigma) << e.path << ": the start must be far from the truth";
+  }
+  // Residual RMS per channel ≈ the injected σ: 41 samples per channel, so RMS/σ has a
+  // standard deviation ≈ 1/√82 ≈ 0.11 (less the 8 fitted directions); accept 0.65 … 1.35
+  // (3σ). χ²/dof for 246 residuals − 8: sd √(2/238) ≈ 0.09; accept 0.7 … 1.3.
+  for (const optimize::ChannelFit& c : r.channels) {
+    EXPECT_GT(c.rms / c.sigma, 0.65) << c.channel;
+    EXPECT_LT(c.rms / c.sigma, 1.35) << c.channel;
+    EXPECT_GT(c.rms_initial / c.sigma, 3.0) << c.channel << ": the start must fit badly";
+  }
+  EXPECT_GT(r.chi2_per_dof, 0.7);
+  EXPECT_LT(r.chi2_per_dof, 1.3);
+}
+
+TEST(CalibrateStudy, CaptiveJacobianFromJetsMatchesCentralDifferences) {
+  const optimize::StudyFile s = Fresh("captive_study.yaml", "captive_jac");
+  const optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  Eigen::VectorXd x(8);
+  for (int j = 0; j < 8; ++j) x[j] = s.unknowns[j].initial;
+  Eigen::VectorXd rj, rc;
+  Eigen::MatrixXd Jj, Jc;
+  optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kJet, &rj, &Jj);
+  optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kCentralDifference, &rc, &Jc);
+  EXPECT_LT((rj - rc).cwiseAbs().maxCoeff(), 1e-9 * rc.cwiseAbs().maxCoeff());
+  // Per column, relative to the column's size: central differences with h = 1e-6·|x_j|
+  // carry O(h²) truncation (~1e-12 relative) and integration noise ≈ rtol·|y|/(σ h) from
+  // step-size changes of the perturbed runs (rtol 1e-10): ~1e-5 of the column at most.
+  for (int j = 0; j < 8; ++j) {
+    const double scale = Jj.col(j).cwiseAbs().maxCoeff();
+    ASSERT_GT(scale, 0.0) << j;
+    EXPECT_LT((Jj.col(j) - Jc.col(j)).cwiseAbs().maxCoeff(), 1e-4 * scale) << s.unknowns[j].path;
+  }
+}
+
+TEST(CalibrateStudy, TraverseOfSeventyTableValuesEqualsClosedForm) {
+  const optimize::StudyFile s = Fresh("traverse_study.yaml", "traverse");
+  ASSERT_EQ(s.unknowns.size(), 70u);
+  optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  study.solver.function_tolerance = 1e-16;
+  study.solver.parameter_tolerance = 1e-16;
+  study.solver.gradient_tolerance = 1e-20;
+  const optimize::CalibrationResult r = optimize::Calibrate(study);
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message << "\n" << (r.unidentifiable.empty() ? "" : r.unidentifiable[0]);
+  // Closed form from the (exact, linear) Jacobian at 0: r(x) = r(0) + J x.
+  Eigen::VectorXd r0;
+  Eigen::MatrixXd J;
+  optimize::EvaluateStudy(study, Eigen::VectorXd::Zero(70), optimize::DerivativeMethod::kJet, &r0, &J);
+  const Eigen::MatrixXd N = J.transpose() * J;
+  const Eigen::VectorXd x = N.ldlt().solve(-J.transpose() * r0);
+  const Eigen::MatrixXd C = N.inverse();
+  // As in optimize/calibrate_test.cc: linear problem, LM stops at the minimiser; the 70×70
+  // normal matrix is worse conditioned (corner nodes are seen weakly), so 1e-9 of σ.
+  for (int j = 0; j < 70; ++j) {
+    EXPECT_NEAR(r.estimate[j], x[j], 1e-9 * std::sqrt(C(j, j)) + 1e-12) << s.unknowns[j].path;
+    EXPECT_NEAR(r.unknowns[j].sigma, std::sqrt(C(j, j)), 1e-9 * std::sqrt(C(j, j))) << s.unknowns[j].path;
+  }
+  // And the truth (the table's values) is recovered within 3σ for (nearly) all of them.
+  int inside = 0;
+  for (int j = 0; j < 70; ++j) {
+    const optimize::UnknownEstimate& e = r.unknowns[j];
+    inside += std::abs(e.estimate - s.scenarios.at("sep").bodies[1].aero.interference[0].table->outputs[j / 35].table.values()[j % 35]) <= 3 * e.sigma;
+  }
+  EXPECT_GE(inside, 67);  // P(|z| > 3) = 0.27 %: 70 draws give ≥ 3 outside with p ≈ 1e-3
+}
+
+std::string ErrorOf(const std::string& text, const std::string& name) {
+  const fs::path f = fs::path(kDir) / name;  // beside the shipped studies (relative paths)
+  std::ofstream(f) << text;
+  std::string what = "(no error)";
+  try {
+    const optimize::StudyFile s = optimize::ReadStudyFile(f.string());
+    optimize::Calibrate(optimize::LoadStudy(s));
+  } catch (const std::exception& e) {
+    what = e.what();
+  }
+  fs::remove(f);
+  return what;
+}
+
+TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
+  std::ifstream in(kDir + "captive_study.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string base = ss.str();
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = base;
+    const size_t k = t.find(from);
+    EXPECT_NE(k, std::string::npos) << from;
+    return t.replace(k, from.size(), to);
+  };
+  std::string e = ErrorOf(with("bodies.aux.aero.coefficients.CA", "bodies.aux.aero.coefficients.CX"), "bad1.yaml");
+  EXPECT_NE(e.find("bad1.yaml:9:"), std::string::npos) << e;
+  EXPECT_NE(e.find("unknown 'bodies.aux.aero.coefficients.CX': no data set's model reads this path (did you mean"),
+            std::string::npos) << e;
+  e = ErrorOf(with("lower: 0 deg/s", "lower: 10 deg/s"), "bad2.yaml");
+  EXPECT_NE(e.find("bad2.yaml:20:"), std::string::npos) << e;
+  EXPECT_NE(e.find("is outside its bounds"), std::string::npos) << e;
+  e = ErrorOf(with("channels: {aux.x", "chanels: {aux.x"), "bad3.yaml");
+  EXPECT_NE(e.find("unknown key 'chanels' in a data set (did you mean 'channels'?)"), std::string::npos) << e;
+  // Data: a channel not in the file, and a NaN in a row.
+  const fs::path dir = TempDir("bad_data");
+  const std::string csv = (dir / "c.csv").string();
+  std::ofstream(csv) << "# x\ntime {s},aux.x {m},aux.z {m},aux.pitch {deg},core.x {m},core.z {m}\n0,1,2,3,4,5\n0.05,1,nan,3,4,5\n";
+  e = ErrorOf(with("file: captive_aux_separation.csv", "file: " + csv), "bad4.yaml");
+  EXPECT_NE(e.find(csv + ": no column 'core.pitch' (a channel of the data set) in the header"), std::string::npos) << e;
+  std::ofstream(csv) << "# x\ntime {s},aux.x {m},aux.z {m},aux.pitch {deg},core.x {m},core.z {m},core.pitch {deg}\n0,1,2,3,4,5,6\n0.05,1,nan,3,4,5,6\n";
+  e = ErrorOf(with("file: captive_aux_separation.csv", "file: " + csv), "bad5.yaml");
+  EXPECT_NE(e.find(csv + ":4: column 'aux.z' is NaN (row 2 of the data)"), std::string::npos) << e;
+  // A channel the scenario does not have.
+  std::ofstream(csv) << "time {s},aux.xx {m}\n0,1\n";
+  e = ErrorOf(with("channels: {aux.x: 0.05 m, aux.z", "channels: {aux.xx: 0.05 m, aux.z"), "bad6.yaml");
+  EXPECT_NE(e.find("no column 'aux.xx'"), std::string::npos) << e;
+}
+
+TEST(CalibrateStudy, ShippedDataAreWhatSynthMakes) {
+  // data/calibration/*.csv were made by `sepsim synth` with the study's seed: the same
+  // numbers come out again (byte for byte: the noise streams are counter-based).
+  for (const char* study : {"captive_study.yaml", "traverse_study.yaml"}) {
+    const optimize::StudyFile s = optimize::ReadStudyFile(kDir + study);
+    const fs::path dir = TempDir(std::string("again_") + study);
+    for (const std::string& f : optimize::Synthesize(s, dir.string())) {
+      std::ifstream a(f), b(kDir + fs::path(f).filename().string());
+      std::stringstream sa, sb;
+      sa << a.rdbuf();
+      sb << b.rdbuf();
+      EXPECT_EQ(sa.str(), sb.str()) << f;
+    }
+  }
+}
+
+TEST(CalibrateCommand, RunsAndWritesItsOutputs) {
+  const fs::path out = TempDir("cli");
+  const char* bin = std::getenv("SEPSIM_BINARY_DIR");
+  if (!bin) GTEST_SKIP() << "SEPSIM_BINARY_DIR is not set (ctest sets it): cannot find the sepsim binary";
+  const std::string exe = std::string(bin) + "/cli/sepsim";
+  ASSERT_EQ(std::system((exe + " calibrate --help > " + (out / "help.txt").string()).c_str()), 0);
+  std::ifstream h(out / "help.txt");
+  std::stringstream hs;
+  hs << h.rdbuf();
+  EXPECT_NE(hs.str().find("study"), std::string::npos);
+  const int rc = std::system((exe + " calibrate " + kDir + "traverse_study.yaml --out " + out.string() + " > " +
+                              (out / "log.txt").string() + " 2>&1").c_str());
+  ASSERT_EQ(rc, 0);
+  for (const char* f : {"estimates.csv", "covariance.csv", "fit.json", "overrides.txt", "report.txt",
+                        "aux.near_core.calibrated.yaml"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // A bad study: exit status 2 and the message on stderr.
+  std::ofstream(out / "bad.yaml") << "name: x\nscenarios: {}\n";
+  EXPECT_EQ(std::system((exe + " calibrate " + (out / "bad.yaml").string() + " --out " + out.string() + " 2> " +
+                         (out / "err.txt").string()).c_str()) >> 8, 2);
+}
+
+}  // namespace
+}  // namespace sepsim
