@@ -7,6 +7,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <type_traits>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>

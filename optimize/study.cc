@@ -1,6 +1,7 @@
 #include "optimize/study.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>

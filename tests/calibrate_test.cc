@@ -15,6 +15,7 @@
 
 #include "optimize/calibrate.h"
 #include "optimize/study.h"
+#include "sim/aero/table.h"
 
 namespace sepsim {
 namespace {

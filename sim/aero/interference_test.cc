@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kDeg = M_PI / 180.0;
 const std::vector<double> kDx = {-1.0, 0.0, 1.0};
-const std::vector<double> kDz = {0.0, 0.5, 2.0};
+const std::vector<double> kDz = {0.0, 0.5, 2.2};
 const std::vector<double> kAlpha = {0.0, 10.0};  // deg
 
 // Arbitrary (non-multilinear) node values: the test compares against hand interpolation.
@@ -72,8 +72,8 @@ TEST(Interference, EqualsTheTableAtGridPoints) {
 
 TEST(Interference, HandInterpolationBetweenNodes) {
   const InterferenceModel<double> m = BuildInterference(MakeProblem(), "aux", 0, Parameters<double>());
-  // dx = 0.25 (t = 0.25 in cell [0, 1]), dz = 0.8 (t = 0.2 in [0.5, 2]), α = 4° (t = 0.4).
-  const double tx = 0.25, tz = 0.2, ta = 0.4;
+  // dx = 0.25 (t = 0.25 in cell [0, 1]), dz = 0.8 (t = 0.3/1.7 in [0.5, 2.2]), α = 4° (t = 0.4).
+  const double tx = 0.25, tz = 0.3 / 1.7, ta = 0.4;
   double hand = 0.0;
   for (int a = 0; a < 2; ++a)
     for (int b = 0; b < 2; ++b)
@@ -92,24 +92,40 @@ TEST(Interference, BlendIsC1AndZeroBeyondTheDomain) {
   for (double d : {1.9, 2.1}) {
     Jet8 dj(d);
     dj.v[0] = 1.0;
-    // One-sided slopes on both sides of each end: 0 (C¹).
+    // Slopes 1e-9 either side of each end → 0 (C¹): inside the band |w'| = 6 s(1 − s)/0.2
+    // ≈ 1.5e-7 at s = 5e-9 (linear in the distance from the end), outside exactly 0.
     for (double e : {-1e-9, 1e-9}) {
       Jet8 x = dj;
       x.a += e;
-      EXPECT_NEAR(InterferenceWeight(x, Jet8(1.9), Jet8(2.1)).v[0], 0.0, 1e-7);
+      EXPECT_NEAR(InterferenceWeight(x, Jet8(1.9), Jet8(2.1)).v[0], 0.0, 2e-7);
     }
   }
-  // The increment along a radial line through the edge: continuous (a step of 1e-9 L
-  // changes it by O(1e-9 · slope), and the slope at the edge is 0, so by far less), and
-  // exactly 0 beyond.
+  // The increment along a radial line through each band end, a step h = 1e-9 L either
+  // side: no jump (the change is the table's own slope × 2h, |slope| < 0.2 per L here, so
+  // < 1e-9), and no kink: the Jet derivative d(ΔC)/d(distance) is the same on both sides
+  // (to 1e-6: the table slope itself changes by O(h) between the two points).
   const InterferenceModel<double> m = BuildInterference(MakeProblem(), "aux", 0, Parameters<double>());
+  const InterferenceModel<Jet8> mj = BuildInterference(MakeProblem(), "aux", 0, Parameters<Jet8>());
   const Vector3<double> u = Vector3<double>(-0.3, 0.0, 1.0).normalized();
   for (double edge : {1.9, 2.1}) {
     const double h = 1e-9;
     const auto in = Eval(m, Vector3<double>(10.0 * (edge - h) * u), 5.0 * kDeg);
     const auto out = Eval(m, Vector3<double>(10.0 * (edge + h) * u), 5.0 * kDeg);
-    EXPECT_NEAR(in.delta.CN, out.delta.CN, 1e-12);
-    EXPECT_NEAR(in.delta.Cm, out.delta.Cm, 1e-12);
+    EXPECT_NEAR(in.delta.CN, out.delta.CN, 1e-9);
+    EXPECT_NEAR(in.delta.Cm, out.delta.Cm, 1e-9);
+    EXPECT_NEAR(in.weight, out.weight, 1e-15);
+    Jet8 slope[2][2];
+    for (int side = 0; side < 2; ++side) {
+      Jet8 d(10.0 * (edge + (side ? h : -h)));
+      d.v[0] = 1.0;
+      const Vector3<Jet8> r(d * u[0], Jet8(0.0), d * u[2]);
+      const auto o = Eval(mj, r, Jet8(5.0 * kDeg));
+      slope[side][0] = o.delta.CN;
+      slope[side][1] = o.delta.Cm;
+    }
+    EXPECT_NEAR(slope[0][0].v[0], slope[1][0].v[0], 1e-6) << edge;
+    EXPECT_NEAR(slope[0][1].v[0], slope[1][1].v[0], 1e-6) << edge;
+    if (edge == 2.1) EXPECT_NEAR(slope[0][0].v[0], 0.0, 1e-6);  // the weight's slope is 0 there
   }
   for (double d : {2.1, 2.1 + 1e-12, 2.5, 10.0}) {
     const auto r = Eval(m, Vector3<double>(10.0 * d * u), 5.0 * kDeg);
