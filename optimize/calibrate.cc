@@ -232,10 +232,40 @@ class CaptiveSource final : public ResidualSource {
                 RowMajorMatrix* J, long* runs, long* passes) const override {
     GradientOptions o;
     o.method = settings_.derivatives;
-    o.check_values = settings_.check_values;
-    const GradientResult g = driver_->Evaluate(Local(x), o, reference);
+    // The value check is done here, not by the driver: the outputs are residuals
+    // (y_measured − y_simulated)/σ, which cancel to O(1) near the fit, so the driver's
+    // relative test would flag the last-bit differences between Jet and double arithmetic
+    // (Ceres' Jet division multiplies by the reciprocal) amplified by |y|/σ ≈ 1e4. Here the
+    // floor of the denominator is 1e-3·max|y_measured|/σ: rounding (≈1e-16·|y|/σ) passes,
+    // a run that took other steps (≈ rtol·|y|/σ) still fails.
+    o.check_values = false;
+    const GradientResult g = driver_->Evaluate(Local(x), o, nullptr);
     *runs += g.double_runs;
     *passes += g.jet_passes;
+    if (settings_.check_values && settings_.derivatives == DerivativeMethod::kJet) {
+      Eigen::VectorXd ref;
+      if (reference) {
+        ref = *reference;
+      } else {
+        ref = driver_->Values(Local(x));
+        ++*runs;
+      }
+      double scale = 0.0;
+      for (int c = 0; c < data_.measured.cols(); ++c)
+        scale = std::max(scale, data_.measured.col(c).cwiseAbs().maxCoeff() / data_.sigma[c]);
+      const double floor = std::max(1e-3 * scale, 1e-3 * ref.cwiseAbs().maxCoeff());
+      for (int m = 0; m < ref.size(); ++m) {
+        const double d = std::abs(g.values[m] - ref[m]) / std::max(std::abs(ref[m]), floor);
+        if (!(d <= 1e-9)) {
+          std::ostringstream msg;
+          msg.precision(17);
+          msg << "data set '" << data_.name << "': residual " << m << " from the Jet run is " << g.values[m]
+              << " but the double run gives " << ref[m] << " (difference " << d
+              << " of the residual scale): the Jet run did not follow the double run's steps";
+          throw std::logic_error(msg.str());
+        }
+      }
+    }
     *r = g.values;
     J->setZero(g.values.size(), P_);
     for (size_t k = 0; k < columns_.size(); ++k) J->col(columns_[k]) = g.jacobian.col(k);

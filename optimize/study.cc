@@ -24,6 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// yaml-cpp throws InvalidNode from IsMap() etc. of a missing key: ask IsDefined() first.
+bool IsMap(const YAML::Node& n) { return n.IsDefined() && n.IsMap(); }
+bool IsSeq(const YAML::Node& n) { return n.IsDefined() && n.IsSequence(); }
+
 class Reader {
  public:
   explicit Reader(std::string file) : file_(std::move(file)) {}
@@ -43,7 +47,7 @@ class Reader {
   }
   // Keys of a map, with unknown ones reported (did-you-mean).
   void Keys(const YAML::Node& map, const std::string& what, const std::vector<std::string>& known) {
-    if (!map.IsMap()) return;
+    if (!IsMap(map)) return;
     for (const auto& kv : map) {
       const std::string k = kv.first.as<std::string>();
       if (std::find(known.begin(), known.end(), k) != known.end()) continue;
@@ -137,13 +141,13 @@ StudyFile ReadStudyFile(const std::string& path) {
     throw StudyError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": YAML syntax error: " + e.msg);
   }
-  if (!root.IsMap()) throw StudyError(path + ": a study is a YAML map (see optimize/STUDY.md)");
+  if (!IsMap(root)) throw StudyError(path + ": a study is a YAML map (see optimize/STUDY.md)");
   r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
   s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
 
   // Scenarios.
   const YAML::Node sc = root["scenarios"];
-  if (!sc.IsMap() || sc.size() == 0) r.Error(sc.IsDefined() ? sc : root, "'scenarios' must map names to scenario files");
+  if (!IsMap(sc) || sc.size() == 0) r.Error(sc.IsDefined() ? sc : root, "'scenarios' must map names to scenario files");
   else
     for (const auto& kv : sc) {
       const std::string key = kv.first.as<std::string>();
@@ -169,7 +173,7 @@ StudyFile ReadStudyFile(const std::string& path) {
 
   // Unknowns.
   const YAML::Node un = root["unknowns"];
-  if (!un.IsSequence() || un.size() == 0) r.Error(un.IsDefined() ? un : root, "'unknowns' must be a non-empty list");
+  if (!IsSeq(un) || un.size() == 0) r.Error(un.IsDefined() ? un : root, "'unknowns' must be a non-empty list");
   else
     for (const YAML::Node& u : un) {
       r.Keys(u, "an unknown", {"path", "initial", "lower", "upper", "prior"});
@@ -213,7 +217,7 @@ StudyFile ReadStudyFile(const std::string& path) {
   // Data sets.
   const YAML::Node data = root["data"];
   std::set<std::string> names;
-  if (!data.IsSequence() || data.size() == 0) r.Error(data.IsDefined() ? data : root, "'data' must be a non-empty list of data sets");
+  if (!IsSeq(data) || data.size() == 0) r.Error(data.IsDefined() ? data : root, "'data' must be a non-empty list of data sets");
   else
     for (const YAML::Node& d : data) {
       r.Keys(d, "a data set", {"name", "type", "scenario", "file", "channels", "placement", "body", "entry", "loss"});
@@ -239,7 +243,7 @@ StudyFile ReadStudyFile(const std::string& path) {
       if (!f) r.Error(d, "data set '" + ds.name + "' needs a 'file'");
       else ds.file = Resolve(path, *f);
       const YAML::Node ch = d["channels"];
-      if (!ch.IsMap() || ch.size() == 0) r.Error(ch.IsDefined() ? ch : d, "data set '" + ds.name + "': 'channels' must map channel names to their sigma");
+      if (!IsMap(ch) || ch.size() == 0) r.Error(ch.IsDefined() ? ch : d, "data set '" + ds.name + "': 'channels' must map channel names to their sigma");
       else
         for (const auto& kv : ch) {
           ChannelSigma c;
@@ -250,7 +254,7 @@ StudyFile ReadStudyFile(const std::string& path) {
         }
       if (!ds.captive) {
         const YAML::Node pl = d["placement"];
-        if (!pl.IsSequence() || pl.size() == 0) r.Error(pl.IsDefined() ? pl : d, "traverse '" + ds.name + "': 'placement' must list the placement columns");
+        if (!IsSeq(pl) || pl.size() == 0) r.Error(pl.IsDefined() ? pl : d, "traverse '" + ds.name + "': 'placement' must list the placement columns");
         else for (const YAML::Node& p : pl) ds.placement.push_back(p.as<std::string>());
         ds.body = r.Text(d["body"], "body").value_or("");
         ds.entry = r.Text(d["entry"], "entry").value_or("");
@@ -294,7 +298,7 @@ StudyFile ReadStudyFile(const std::string& path) {
     s.synth.present = true;
     r.Keys(sy, "synth", {"seed", "truth", "captive", "traverse"});
     s.synth.seed = static_cast<uint64_t>(r.Number(sy["seed"], "seed").value_or(1.0));
-    if (sy["truth"].IsMap())
+    if (IsMap(sy["truth"]))
       for (const auto& kv : sy["truth"]) {
         const std::string p = kv.first.as<std::string>();
         const std::optional<double> v = r.Number(kv.second, "truth of '" + p + "'");
@@ -313,7 +317,7 @@ StudyFile ReadStudyFile(const std::string& path) {
       r.Error(key, "synth: no " + std::string(captive ? "captive" : "traverse") + " data set '" + n + "'");
       return false;
     };
-    if (sy["captive"].IsMap())
+    if (IsMap(sy["captive"]))
       for (const auto& kv : sy["captive"]) {
         if (!find_set(kv.first, true)) continue;
         r.Keys(kv.second, "synth.captive", {"start", "stop", "step"});
@@ -324,19 +328,19 @@ StudyFile ReadStudyFile(const std::string& path) {
         if (!(c.step > 0.0 && c.stop > c.start)) r.Error(kv.second, "synth.captive needs start < stop and step > 0");
         s.synth.captive[kv.first.as<std::string>()] = c;
       }
-    if (sy["traverse"].IsMap())
+    if (IsMap(sy["traverse"]))
       for (const auto& kv : sy["traverse"]) {
         if (!find_set(kv.first, false)) continue;
         r.Keys(kv.second, "synth.traverse", {"grid"});
         const YAML::Node g = kv.second["grid"];
-        if (!g.IsMap()) {
+        if (!IsMap(g)) {
           r.Error(kv.second, "synth.traverse needs a 'grid' of placement values");
           continue;
         }
         std::vector<std::pair<std::string, std::vector<double>>> axes;
         for (const auto& a : g) {
           std::vector<double> v;
-          if (a.second.IsSequence())
+          if (IsSeq(a.second))
             for (const YAML::Node& x : a.second) v.push_back(r.Number(x, a.first.as<std::string>()).value_or(0.0));
           if (v.empty()) r.Error(a.second, "grid axis '" + a.first.as<std::string>() + "' needs a list of values");
           axes.emplace_back(a.first.as<std::string>(), v);

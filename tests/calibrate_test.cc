@@ -3,6 +3,7 @@
 // trajectories within 3σ with the residual RMS at the injected noise, the traverse study
 // (70 table values, linear) against its closed form, Jacobians of the captive residuals
 // vs central differences, and the command line (`sepsim calibrate`, `--help`).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -63,6 +64,40 @@ TEST(CalibrateStudy, CaptiveRecoveryOfEightUnknownsWithinThreeSigma) {
   }
   EXPECT_GT(r.chi2_per_dof, 0.7);
   EXPECT_LT(r.chi2_per_dof, 1.3);
+}
+
+TEST(CalibrateStudy, CaptiveCoverageOfTwoSigmaIntervalsOverFiftySeeds) {
+  // 50 noise seeds of the captive study. If the linearised covariance is right, each ±2σ
+  // interval holds the truth with probability 0.9545. One unknown per seed (j = seed mod
+  // 8) keeps the 50 trials independent: X ~ Binomial(50, 0.9545) under the hypothesis;
+  // reject when the two-sided exact binomial p < 0.001. (All 400 intervals are printed
+  // too, pooled, for information: they are correlated within a seed.)
+  const int seeds = 50;
+  int inside = 0, pooled = 0;
+  const auto start = std::chrono::steady_clock::now();
+  for (int seed = 1; seed <= seeds; ++seed) {
+    const optimize::StudyFile s = Fresh("captive_study.yaml", "coverage", 1000 + seed);
+    const optimize::CalibrationResult r = optimize::Calibrate(optimize::LoadStudy(s));
+    ASSERT_TRUE(r.covariance_ok);
+    for (int j = 0; j < 8; ++j) {
+      const bool in = std::abs(r.estimate[j] - s.synth.truth.at(r.unknowns[j].path)) <= 2.0 * r.unknowns[j].sigma;
+      pooled += in;
+      if (j == seed % 8) inside += in;
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double p = 0.954499736103642;
+  auto pmf = [&](int k) {
+    return std::exp(std::lgamma(seeds + 1.0) - std::lgamma(k + 1.0) - std::lgamma(seeds - k + 1.0) + k * std::log(p) +
+                    (seeds - k) * std::log(1 - p));
+  };
+  double lower = 0, upper = 0;
+  for (int k = 0; k <= inside; ++k) lower += pmf(k);
+  for (int k = inside; k <= seeds; ++k) upper += pmf(k);
+  const double p_two = std::min(1.0, 2.0 * std::min(lower, upper));
+  std::printf("captive coverage: %d of %d inside ±2σ (expected %.1f), binomial p = %.3g; pooled %d of %d; %.1f s\n",
+              inside, seeds, seeds * p, p_two, pooled, 8 * seeds, seconds);
+  EXPECT_GT(p_two, 1e-3);
 }
 
 TEST(CalibrateStudy, CaptiveJacobianFromJetsMatchesCentralDifferences) {
@@ -142,11 +177,11 @@ TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
     return t.replace(k, from.size(), to);
   };
   std::string e = ErrorOf(with("bodies.aux.aero.coefficients.CA", "bodies.aux.aero.coefficients.CX"), "bad1.yaml");
-  EXPECT_NE(e.find("bad1.yaml:9:"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad1.yaml:8:"), std::string::npos) << e;
   EXPECT_NE(e.find("unknown 'bodies.aux.aero.coefficients.CX': no data set's model reads this path (did you mean"),
             std::string::npos) << e;
   e = ErrorOf(with("lower: 0 deg/s", "lower: 10 deg/s"), "bad2.yaml");
-  EXPECT_NE(e.find("bad2.yaml:20:"), std::string::npos) << e;
+  EXPECT_NE(e.find("bad2.yaml:16:"), std::string::npos) << e;
   EXPECT_NE(e.find("is outside its bounds"), std::string::npos) << e;
   e = ErrorOf(with("channels: {aux.x", "chanels: {aux.x"), "bad3.yaml");
   EXPECT_NE(e.find("unknown key 'chanels' in a data set (did you mean 'channels'?)"), std::string::npos) << e;
@@ -160,9 +195,12 @@ TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
   e = ErrorOf(with("file: captive_aux_separation.csv", "file: " + csv), "bad5.yaml");
   EXPECT_NE(e.find(csv + ":4: column 'aux.z' is NaN (row 2 of the data)"), std::string::npos) << e;
   // A channel the scenario does not have.
-  std::ofstream(csv) << "time {s},aux.xx {m}\n0,1\n";
-  e = ErrorOf(with("channels: {aux.x: 0.05 m, aux.z", "channels: {aux.xx: 0.05 m, aux.z"), "bad6.yaml");
-  EXPECT_NE(e.find("no column 'aux.xx'"), std::string::npos) << e;
+  std::ofstream(csv) << "time {s},aux.xx {m},aux.z {m},aux.pitch {deg},core.x {m},core.z {m},core.pitch {deg}\n0,1,2,3,4,5,6\n";
+  std::string t = with("channels: {aux.x: 0.05 m, aux.z", "channels: {aux.xx: 0.05 m, aux.z");
+  t.replace(t.find("file: captive_aux_separation.csv"), 32, "file: " + csv);
+  e = ErrorOf(t, "bad6.yaml");
+  EXPECT_NE(e.find(csv + ": channel 'aux.xx' is not an output of scenario 'aux_separation' (did you mean 'aux.x'?)"),
+            std::string::npos) << e;
 }
 
 TEST(CalibrateStudy, ShippedDataAreWhatSynthMakes) {

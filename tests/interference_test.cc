@@ -132,6 +132,21 @@ TEST(InterferencePair, WeightChannelFadesAsTheBodiesPart) {
   EXPECT_TRUE(in_band);
 }
 
+TEST(InterferencePair, ResolvedScenarioRoundTrips) {
+  const sim::Problem p = io::LoadScenarioFromString(Scenario(true, -10.0), kFile);
+  const std::string json = io::ResolvedScenarioJson(p);
+  const sim::Problem q = io::LoadScenarioFromString(json, kFile);
+  ASSERT_EQ(q.bodies[1].aero.interference.size(), 1u);
+  const sim::InterferenceProblem& a = p.bodies[1].aero.interference[0];
+  const sim::InterferenceProblem& b = q.bodies[1].aero.interference[0];
+  EXPECT_EQ(a.relative_to, b.relative_to);
+  EXPECT_EQ(a.table_file, b.table_file);
+  EXPECT_EQ(a.reference_length, b.reference_length);
+  EXPECT_EQ(a.blend_inner, b.blend_inner);
+  EXPECT_EQ(a.blend_outer, b.blend_outer);
+  EXPECT_EQ(a.table->outputs.size(), b.table->outputs.size());
+}
+
 TEST(InterferencePair, ScenarioErrorsNameTheKey) {
   std::string s = Scenario(true, -10.0);
   s.replace(s.find("relative_to: core"), 17, "relative_to: cor");
