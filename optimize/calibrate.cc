@@ -1180,7 +1180,11 @@ std::string FormatReport(const CalibrationResult& r) {
     o << "correlation:\n";
     for (int i = 0; i < r.correlation.rows(); ++i) {
       o << "  ";
-      for (int j = 0; j < r.correlation.cols(); ++j) o << std::setw(7) << Num(r.correlation(i, j), 3);
+      for (int j = 0; j < r.correlation.cols(); ++j) {
+        char cell[16];
+        std::snprintf(cell, sizeof cell, " %6.3f", r.correlation(i, j));
+        o << cell;
+      }
       o << "   " << r.unknowns[i].path << "\n";
     }
   }

@@ -105,7 +105,7 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
 TEST(InterferencePair, WeightChannelFadesAsTheBodiesPart) {
   // Start near the 2.1 L edge, the aux moving away (vertical speed 3 m/s down +
   // gravity): the weight goes from 1 through the band to 0 and stays there.
-  const sim::Problem on = io::LoadScenarioFromString(Scenario(true, -76.0), kFile);
+  const sim::Problem on = io::LoadScenarioFromString(Scenario(true, -75.0), kFile);
   sim::Problem p = on;
   p.bodies[1].initial.velocity_ned = {472.0, 0.0, -12.0};  // climbing away from the core
   p.stop_time = 8.0;

@@ -30,7 +30,7 @@ synth:
     bodies.aux.aero.coefficients.CA: 0.27
     bodies.aux.aero.coefficients.CN: 0.24
     bodies.aux.aero.coefficients.Cm: -0.02
-    bodies.aux.aero.damping.Cmq: -4
+    bodies.aux.aero.damping.Cmq: -8
     bodies.core.aero.coefficients.CA: 0.32
     bodies.core.aero.coefficients.CN: 0.08
     bodies.core.aero.coefficients.Cm: 0.004
