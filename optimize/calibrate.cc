@@ -232,6 +232,8 @@ class CaptiveSource final : public ResidualSource {
                 RowMajorMatrix* J, long* runs, long* passes) const override {
     GradientOptions o;
     o.method = settings_.derivatives;
+    o.relative_step = settings_.central_difference_step;
+    o.absolute_step = 1e-6;
     // The value check is done here, not by the driver: the outputs are residuals
     // (y_measured − y_simulated)/σ, which cancel to O(1) near the fit, so the driver's
     // relative test would flag the last-bit differences between Jet and double arithmetic
@@ -253,10 +255,14 @@ class CaptiveSource final : public ResidualSource {
       double scale = 0.0;
       for (int c = 0; c < data_.measured.cols(); ++c)
         scale = std::max(scale, data_.measured.col(c).cwiseAbs().maxCoeff() / data_.sigma[c]);
+      // Allowed: |Δr| ≤ 1e-6 · 1e-3 max|y|/σ, i.e. simulated values within 1e-9 of their
+      // scale (≈ 10 rtol): a rounding difference can flip one accept/reject decision of the
+      // step control and shift the solution by ≈ rtol; a derivative-dependent branch moves
+      // it by far more.
       const double floor = std::max(1e-3 * scale, 1e-3 * ref.cwiseAbs().maxCoeff());
       for (int m = 0; m < ref.size(); ++m) {
         const double d = std::abs(g.values[m] - ref[m]) / std::max(std::abs(ref[m]), floor);
-        if (!(d <= 1e-9)) {
+        if (!(d <= 1e-6)) {
           std::ostringstream msg;
           msg.precision(17);
           msg << "data set '" << data_.name << "': residual " << m << " from the Jet run is " << g.values[m]

@@ -181,6 +181,10 @@ struct SolverSettings {
   double gradient_tolerance = 1e-12;   ///< [-] Ceres: max-norm of the projected gradient
   double parameter_tolerance = 1e-10;  ///< [-] Ceres: |Δx| / (|x| + tol)
   DerivativeMethod derivatives = DerivativeMethod::kJet;
+  /// [-] central differences of captive residuals: h_j = this·|x_j| (1e-6 absolute at 0).
+  /// Adaptive steps add noise ≈ rtol·|y|/(σ h) to each column, so checks against Jets
+  /// want a larger step (≈1e-4) and a tighter rtol than a fit does.
+  double central_difference_step = 1e-6;
   bool check_values = true;  ///< Jet values vs the double run at the same point (no extra runs)
   /// ceres::Covariance DENSE_SVD: fails when σ_min/σ_max of J < sqrt(this).
   double min_reciprocal_condition_number = 1e-14;

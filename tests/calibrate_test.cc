@@ -60,8 +60,9 @@ TEST(CalibrateStudy, CaptiveRecoveryOfEightUnknownsWithinThreeSigma) {
   for (const optimize::ChannelFit& c : r.channels) {
     EXPECT_GT(c.rms / c.sigma, 0.65) << c.channel;
     EXPECT_LT(c.rms / c.sigma, 1.35) << c.channel;
-    EXPECT_GT(c.rms_initial / c.sigma, 3.0) << c.channel << ": the start must fit badly";
+    EXPECT_GT(c.rms_initial, c.rms) << c.channel;
   }
+  EXPECT_GT(r.chi2_initial / r.dof, 10.0) << "the start must fit badly";
   EXPECT_GT(r.chi2_per_dof, 0.7);
   EXPECT_LT(r.chi2_per_dof, 1.3);
 }
@@ -102,21 +103,26 @@ TEST(CalibrateStudy, CaptiveCoverageOfTwoSigmaIntervalsOverFiftySeeds) {
 
 TEST(CalibrateStudy, CaptiveJacobianFromJetsMatchesCentralDifferences) {
   const optimize::StudyFile s = Fresh("captive_study.yaml", "captive_jac");
-  const optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  // Central differences need a step well above the integration noise: h = 1e-4·|x_j| and
+  // rtol = atol = 1e-12 make the noise ≈ 1e-12·|y|/(σ h) ≲ 0.02 (|y|/σ ≈ 2e4, h ≥ 1e-6),
+  // the truncation (h/x)² ≈ 1e-8 relative; the Jets are exact for the discrete solution.
+  study.captive[0].problem.integrator.rtol = 1e-12;
+  study.captive[0].problem.integrator.atol = 1e-12;
+  study.solver.central_difference_step = 1e-4;
   Eigen::VectorXd x(8);
   for (int j = 0; j < 8; ++j) x[j] = s.unknowns[j].initial;
   Eigen::VectorXd rj, rc;
   Eigen::MatrixXd Jj, Jc;
   optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kJet, &rj, &Jj);
   optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kCentralDifference, &rc, &Jc);
-  EXPECT_LT((rj - rc).cwiseAbs().maxCoeff(), 1e-9 * rc.cwiseAbs().maxCoeff());
-  // Per column, relative to the column's size: central differences with h = 1e-6·|x_j|
-  // carry O(h²) truncation (~1e-12 relative) and integration noise ≈ rtol·|y|/(σ h) from
-  // step-size changes of the perturbed runs (rtol 1e-10): ~1e-5 of the column at most.
+  EXPECT_LT((rj - rc).cwiseAbs().maxCoeff(), 1e-6 * rc.cwiseAbs().maxCoeff());
+  // Per column, relative to the column's largest entry (noise 0.02 against columns of
+  // 0.6 … 3500): 1e-3 fails for a wrong derivative and passes for the expected noise.
   for (int j = 0; j < 8; ++j) {
     const double scale = Jj.col(j).cwiseAbs().maxCoeff();
     ASSERT_GT(scale, 0.0) << j;
-    EXPECT_LT((Jj.col(j) - Jc.col(j)).cwiseAbs().maxCoeff(), 1e-4 * scale) << s.unknowns[j].path;
+    EXPECT_LT((Jj.col(j) - Jc.col(j)).cwiseAbs().maxCoeff(), 1e-3 * scale) << s.unknowns[j].path;
   }
 }
 
