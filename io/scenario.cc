@@ -2,6 +2,7 @@
 
 #include "io/aero_table_file.h"
 #include "sim/aero/aero_model.h"
+#include "io/scenario_interference.h"  // [interference]
 
 #include <cmath>
 #include <fstream>
@@ -373,6 +374,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
   ReadAeroDatabase(m, a);
+  ReadInterference(m.Map("interference"), a);  // [interference] io/scenario_interference.h
   m.CheckUnknownKeys();
 
   if (a->model == AeroProblem::Model::kNone) return;
@@ -668,6 +670,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
+  CheckInterference(context, problem.bodies);  // [interference]
   ReadJoints(top, &problem);  // [mechanics] mechanism, joints (io/scenario_joints.cc)
   ReadSpringsAndControl(top, &problem);  // [propulsion/control] springs:, control:
   ReadEvents(context, top.Node("events"), problem.bodies, problem.joints,
@@ -790,6 +793,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
       aero["axes"] = a.axes;
       aero["controls"] = a.controls;
     }
+    if (!a.interference.empty()) aero["interference"] = InterferenceJson(a);  // [interference]
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
                        {{"xx", b.Ixx}, {"yy", b.Iyy}, {"zz", b.Izz},

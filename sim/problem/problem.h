@@ -15,6 +15,7 @@
 
 #include "sim/problem/joint_problem.h"  // [mechanics] joints
 #include "sim/problem/propulsion_problem.h"  // [propulsion/control]
+#include "sim/problem/interference_problem.h"  // [interference]
 
 namespace sepsim::sim {
 
@@ -98,6 +99,8 @@ struct AeroProblem {
   /// right, WL up; as BodyProblem::cg_reference); unset: at the nominal CG. Fixed in the
   /// structure, so a dispersed CG moves the moment arm.
   std::optional<std::array<double, 3>> moment_reference_ref;
+  /// [interference] proximity increments added to the coefficients (sim/aero/interference.h).
+  std::vector<InterferenceProblem> interference;
 };
 
 /// Initial state of a body. Position either geodetic (round Earth) or in W (flat).
