@@ -9,6 +9,7 @@
 #include <glog/logging.h>
 
 #include "cli/commands.h"
+#include "cli/optimize_command.h"
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -42,11 +43,22 @@ int main(int argc, char** argv) {
   params_cmd->add_option("scenario", params.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   params_cmd->add_option("-s,--set", params.overrides, "Override an input: PATH=VALUE; repeatable");
 
+  sepsim::cli::OptimizeOptions optimize_opt;  // [design] issue 7
+  CLI::App* optimize_cmd = app.add_subcommand(
+      "optimize", "Design optimization of a study (NLopt): writes DIR/history.csv, DIR/result.json");
+  optimize_cmd->add_option("study", optimize_opt.study, "Study file (YAML)")->required()->check(CLI::ExistingFile);
+  optimize_cmd->add_option("-o,--out", optimize_opt.out_dir, "Output folder (created)")->capture_default_str();
+  optimize_cmd->add_option("-s,--set", optimize_opt.overrides, "Override a scenario input: PATH=VALUE; repeatable");
+  optimize_cmd->add_option("--algorithm", optimize_opt.algorithm, "Replace the study's algorithm");
+  optimize_cmd->add_option("--max-evaluations", optimize_opt.max_evaluations, "Replace the study's limit");
+  optimize_cmd->footer(sepsim::cli::OptimizeHelpFooter());
+
   app.footer(
       "Examples:\n"
       "  sepsim run problems/nesc/atmos_09_eastward_cannonball.yaml --out out/case09\n"
       "  sepsim run SCENARIO.yaml --set 'bodies.ball.mass=2 slug' --units us\n"
       "  sepsim params SCENARIO.yaml\n"
+      "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n"
       "Run 'sepsim COMMAND --help' for a command's options.");
 
   CLI11_PARSE(app, argc, argv);
@@ -56,5 +68,6 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return sepsim::cli::RunCommand(run);
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
+  if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
   return 2;
 }

@@ -1,0 +1,125 @@
+#include "cli/optimize_command.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "io/scenario.h"
+#include "optimize/design.h"
+#include "optimize/design_study.h"
+#include "optimize/gradient.h"
+
+namespace sepsim::cli {
+
+const char* OptimizeHelpFooter() {
+  return "Study file (YAML), e.g. problems/examples/design_hinge.yaml:\n"
+         "  scenario: simple_hinge.yaml            # relative to the study file\n"
+         "  set: ['bodies.aux1.mass=40000 kg']     # optional scenario overrides\n"
+         "  variables:                             # any numeric input by dotted path (sepsim params)\n"
+         "    joints.aux1_hinge.phases[0].until[0].threshold: {lower: 10 deg, upper: 30 deg, initial: 20 deg}\n"
+         "  objective:                             # maximize|minimize: CHANNEL\n"
+         "    maximize: core.aux1.dz\n"
+         "    measure: value_at                    # max min final value_at time_to\n"
+         "    time: 3 s\n"
+         "  constraints:                           # upper: figure <= bound, lower: figure >= bound\n"
+         "    - {name: alpha, channel: aux1.alpha, measure: max, upper: 60 deg, rho: 200}\n"
+         "  algorithm: slsqp                       # slsqp mma cobyla nelder_mead direct_l isres multistart\n"
+         "  options: {max_evaluations: 100, starts: 4, seed: 1, local: slsqp}\n"
+         "  robust: {samples: 20, seed: 1, dispersions: {bodies.aux1.mass: {normal: {mean_delta: 0 kg, sigma: 300 kg}}}}\n"
+         "max/min are smoothed by Kreisselmeier-Steinhauser: max <= KS <= max + ln(N)/rho for N samples\n"
+         "(rho in 1/SI unit of the channel; default: the bound is 1 % of the channel's range at the start).\n"
+         "Nelder-Mead and DIRECT-L take constraints only as a quadratic penalty.\n"
+         "Writes DIR/history.csv (every evaluation), DIR/result.json (optimum, constraints, KS bounds),\n"
+         "DIR/optimum_overrides.txt (--set lines) and, when the paths are scenario keys,\n"
+         "DIR/optimized_scenario.json.\n"
+         "Example:\n"
+         "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n";
+}
+
+int OptimizeCommand(const OptimizeOptions& opt) {
+  optimize::DesignStudy study;
+  try {
+    study = optimize::LoadDesignStudy(opt.study, opt.overrides);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  if (!opt.algorithm.empty() && !optimize::ParseAlgorithm(opt.algorithm, &study.options.algorithm)) {
+    std::cerr << "--algorithm: unknown algorithm '" << opt.algorithm << "'\n";
+    return 2;
+  }
+  if (opt.max_evaluations > 0) study.options.max_evaluations = opt.max_evaluations;
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  fs::create_directories(opt.out_dir, ec);
+  if (ec) {
+    std::cerr << opt.out_dir << ": cannot create the output folder: " << ec.message() << "\n";
+    return 2;
+  }
+  optimize::DesignResult result;
+  try {
+    result = optimize::OptimizeDesign(study);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 2;
+  }
+  const fs::path out(opt.out_dir);
+  {
+    std::ofstream f(out / "history.csv");
+    optimize::WriteDesignHistoryCsv(result, f);
+  }
+  {
+    std::ofstream f(out / "result.json");
+    f << optimize::DesignResultJson(result) << "\n";
+  }
+  {
+    std::ofstream f(out / "optimum_overrides.txt");
+    f << "# " << (result.feasible ? "optimum" : "least-infeasible design") << " of " << opt.study
+      << " (parameter paths; pass each line to sepsim run --set)\n";
+    for (const std::string& o : result.overrides) f << o << "\n";
+  }
+  // The optimized scenario, when every variable is a scenario key that --set can reach.
+  bool scenario_written = false;
+  try {
+    std::vector<std::string> all = opt.overrides;
+    all.insert(all.end(), result.overrides.begin(), result.overrides.end());
+    const fs::path study_dir = fs::path(opt.study).parent_path();
+    (void)study_dir;
+    sim::Problem optimized = study.problem;
+    // Re-load through the scenario file so that the overrides are checked as keys.
+    if (!study.problem.source_file.empty()) {
+      std::vector<std::string> with_study_set;
+      optimized = io::LoadScenario(study.problem.source_file, all);
+      const std::map<std::string, double> known = optimize::KnownParameters(optimized);
+      bool same = true;
+      for (size_t i = 0; i < result.paths.size(); ++i) {
+        const auto it = known.find(result.paths[i]);
+        same = same && it != known.end() &&
+               std::abs(it->second - result.x_optimum[i]) <= 1e-9 * std::max(1.0, std::abs(result.x_optimum[i]));
+      }
+      if (same) {
+        std::ofstream f(out / "optimized_scenario.json");
+        io::WriteResolvedScenario(optimized, f);
+        scenario_written = true;
+      }
+    }
+  } catch (const std::exception&) {
+  }
+  optimize::WriteDesignReport(result, std::cout);
+  std::cout << "\nresults: " << (fs::absolute(out) / "history.csv").string() << "\n"
+            << "         " << (fs::absolute(out) / "result.json").string() << "\n"
+            << "         " << (fs::absolute(out) / "optimum_overrides.txt").string() << "\n";
+  if (scenario_written)
+    std::cout << "         " << (fs::absolute(out) / "optimized_scenario.json").string() << "\n";
+  else
+    std::cout << "(no optimized_scenario.json: some variable paths are not scenario keys that --set can "
+                 "reach; optimum_overrides.txt lists the values by parameter path)\n";
+  if (!result.feasible || result.stopped_by_failure) {
+    std::cerr << result.message << "\n";
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace sepsim::cli

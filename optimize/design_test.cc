@@ -1,0 +1,355 @@
+// Design optimization: KS aggregate (values, bound, Jet gradient), every algorithm family
+// on analytic problems with known constrained optima, infeasible studies, and the simulated
+// figures of a hinge cluster (Jet gradients vs central differences, a 2-variable design
+// against a dense sweep).
+#include "optimize/design.h"
+
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "optimize/design_study.h"
+#include "sim/mechanics/test_cluster_system.h"
+
+namespace sepsim::optimize {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+// ---------------------------------------------------------------------------------------
+// KS aggregate.
+
+TEST(KsAggregate, LiesBetweenTheMaximumAndItsBound) {
+  std::vector<double> g;
+  for (int i = 0; i < 200; ++i) g.push_back(std::sin(0.05 * i) + 0.1 * std::cos(0.31 * i));
+  const double mx = *std::max_element(g.begin(), g.end());
+  const double mn = *std::min_element(g.begin(), g.end());
+  for (double rho : {1.0, 10.0, 100.0, 1e4}) {
+    const double ks = KsAggregate(g, rho, +1), ksmin = KsAggregate(g, rho, -1);
+    EXPECT_GE(ks, mx);
+    EXPECT_LE(ks, mx + std::log(200.0) / rho + 1e-15);
+    EXPECT_LE(ksmin, mn);
+    EXPECT_GE(ksmin, mn - std::log(200.0) / rho - 1e-15);
+  }
+  // All samples equal: the bound is attained exactly (KS = g + ln N / ρ).
+  const std::vector<double> same(50, 2.0);
+  EXPECT_NEAR(KsAggregate(same, 3.0, +1), 2.0 + std::log(50.0) / 3.0, 1e-14);
+  // No overflow for large ρ·g (the max is factored out).
+  EXPECT_NEAR(KsAggregate(std::vector<double>{1e6, 0.0}, 1e3, +1), 1e6, 1e-9);
+}
+
+TEST(KsAggregate, JetGradientMatchesCentralDifferences) {
+  // g_i(p) = sin(i p_0) + p_1 i/N: KS(g(p)) with the Jet against central differences.
+  auto ks = [](double p0, double p1) {
+    std::vector<double> g;
+    for (int i = 0; i < 40; ++i) g.push_back(std::sin(0.1 * i * p0) + p1 * i / 40.0);
+    return KsAggregate(g, 20.0, +1);
+  };
+  const double p0 = 1.3, p1 = 0.4;
+  std::vector<Jet8> g;
+  for (int i = 0; i < 40; ++i) {
+    Jet8 a(p0), b(p1);
+    a.v[0] = 1;
+    b.v[1] = 1;
+    g.push_back(sin(0.1 * i * a) + b * (i / 40.0));
+  }
+  const Jet8 k = KsAggregate(g, 20.0, +1);
+  EXPECT_NEAR(k.a, ks(p0, p1), 1e-14);
+  // Central differences, h = 1e-5: truncation h²·|f'''|/6 ~ 1e-10·ρ² ~ 4e-8; round-off
+  // ε/h ~ 1e-11. 1e-7 covers both.
+  const double h = 1e-5;
+  EXPECT_NEAR(k.v[0], (ks(p0 + h, p1) - ks(p0 - h, p1)) / (2 * h), 1e-7);
+  EXPECT_NEAR(k.v[1], (ks(p0, p1 + h) - ks(p0, p1 - h)) / (2 * h), 1e-7);
+}
+
+// ---------------------------------------------------------------------------------------
+// Analytic problems through the optimizer core (SearchDesign).
+
+// minimise (x − 1)² + (y − 2)² s.t. x + y ≤ 1  → (0, 1), f = 2 (projection on the line).
+// rosenbrock: minimise (1 − x)² + 100 (y − x²)² s.t. x² + y² ≤ 1 → (0.786415, 0.617698),
+// f = 0.0456748 (Mathematica/known benchmark, NLopt tutorial family).
+class Analytic final : public DesignFunction {
+ public:
+  enum class Kind { kQuadratic, kRosenbrock, kInfeasible } kind;
+  explicit Analytic(Kind k) : kind(k) {}
+  int NumVariables() const override { return 2; }
+  int NumConstraintRows() const override { return 1; }
+  DesignEvaluation Evaluate(const Eigen::VectorXd& p, bool gradient) const override {
+    DesignEvaluation e;
+    const double x = p[0], y = p[1];
+    e.objective_gradient.resize(2);
+    e.scaled_constraints.resize(1);
+    e.scaled_jacobian.resize(1, 2);
+    if (kind == Kind::kRosenbrock) {
+      e.objective = (1 - x) * (1 - x) + 100 * (y - x * x) * (y - x * x);
+      e.objective_gradient << -2 * (1 - x) - 400 * x * (y - x * x), 200 * (y - x * x);
+      e.scaled_constraints[0] = x * x + y * y - 1;
+      e.scaled_jacobian << 2 * x, 2 * y;
+    } else {
+      e.objective = (x - 1) * (x - 1) + (y - 2) * (y - 2);
+      e.objective_gradient << 2 * (x - 1), 2 * (y - 2);
+      const double b = kind == Kind::kInfeasible ? -10.0 : 1.0;
+      e.scaled_constraints[0] = x + y - b;
+      e.scaled_jacobian << 1, 1;
+    }
+    e.max_violation = std::max(0.0, e.scaled_constraints[0]);
+    (void)gradient;
+    return e;
+  }
+};
+
+struct AlgorithmCase {
+  DesignAlgorithm algorithm;
+  int max_evaluations;
+  double tolerance;  // on |x − x*|
+};
+
+class AnalyticAlgorithms : public ::testing::TestWithParam<AlgorithmCase> {};
+
+TEST_P(AnalyticAlgorithms, QuadraticWithLinearConstraint) {
+  const AlgorithmCase c = GetParam();
+  DesignOptions o;
+  o.algorithm = c.algorithm;
+  o.max_evaluations = c.max_evaluations;
+  o.xtol_rel = 1e-10;
+  o.ftol_rel = 1e-14;
+  o.starts = 3;
+  o.penalty = 1e6;
+  const Analytic f(Analytic::Kind::kQuadratic);
+  const Eigen::Vector2d lo(-3, -3), hi(3, 3), x0(2.5, -2.5);
+  const SearchResult r = SearchDesign(f, x0, lo, hi, o, false, 1.0);
+  ASSERT_TRUE(r.feasible) << AlgorithmName(c.algorithm);
+  EXPECT_NEAR(r.x[0], 0.0, c.tolerance) << AlgorithmName(c.algorithm);
+  EXPECT_NEAR(r.x[1], 1.0, c.tolerance) << AlgorithmName(c.algorithm);
+  EXPECT_GT(r.evaluations, 3);
+  EXPECT_EQ(r.history.size(), static_cast<size_t>(r.evaluations));
+}
+
+// Tolerances: gradient-based and COBYLA converge to xtol 1e-10 on this convex problem
+// (1e-6 leaves room for the constraint tolerance 1e-6 of the feasibility test); Nelder–Mead
+// and DIRECT-L see the constraint through the penalty μ = 1e6 (the penalty optimum is
+// 1/μ-close) and report the best feasible point seen, which for the simplex/box
+// subdivision sits within ~1e-3 of the optimum at these budgets; ISRES is stochastic
+// (seeded) and its population converges to ~1e-2 in 6000 evaluations.
+INSTANTIATE_TEST_SUITE_P(
+    Families, AnalyticAlgorithms,
+    ::testing::Values(AlgorithmCase{DesignAlgorithm::kSlsqp, 200, 1e-6},
+                      AlgorithmCase{DesignAlgorithm::kMma, 500, 1e-5},
+                      AlgorithmCase{DesignAlgorithm::kCobyla, 500, 1e-5},
+                      AlgorithmCase{DesignAlgorithm::kNelderMead, 2000, 3e-3},
+                      AlgorithmCase{DesignAlgorithm::kDirectL, 3000, 3e-3},
+                      AlgorithmCase{DesignAlgorithm::kIsres, 6000, 3e-2},
+                      AlgorithmCase{DesignAlgorithm::kMultistart, 200, 1e-6}),
+    [](const ::testing::TestParamInfo<AlgorithmCase>& i) { return AlgorithmName(i.param.algorithm); });
+
+TEST(AnalyticDesign, RosenbrockInTheUnitDiskByGradientAndDerivativeFreeMethods) {
+  for (DesignAlgorithm a : {DesignAlgorithm::kSlsqp, DesignAlgorithm::kMma, DesignAlgorithm::kCobyla}) {
+    DesignOptions o;
+    o.algorithm = a;
+    o.max_evaluations = 3000;
+    o.xtol_rel = 1e-12;
+    o.ftol_rel = 1e-14;
+    const Analytic f(Analytic::Kind::kRosenbrock);
+    const SearchResult r =
+        SearchDesign(f, Eigen::Vector2d(-0.5, 0.5), Eigen::Vector2d(-1.5, -1.5), Eigen::Vector2d(1.5, 1.5), o, false, 1.0);
+    ASSERT_TRUE(r.feasible) << AlgorithmName(a);
+    // The KKT point of the disk-constrained Rosenbrock: (0.7864151541684, 0.6176983125233).
+    // 1e-4: the curved valley makes MMA/COBYLA stop at xtol with ~1e-5 errors.
+    EXPECT_NEAR(r.x[0], 0.7864151541684, 1e-4) << AlgorithmName(a);
+    EXPECT_NEAR(r.x[1], 0.6176983125233, 1e-4) << AlgorithmName(a);
+  }
+}
+
+TEST(AnalyticDesign, InfeasibleEndsAtTheLeastInfeasibleDesign) {
+  DesignOptions o;
+  o.algorithm = DesignAlgorithm::kSlsqp;
+  const Analytic f(Analytic::Kind::kInfeasible);
+  const SearchResult r =
+      SearchDesign(f, Eigen::Vector2d(1, 1), Eigen::Vector2d(-3, -3), Eigen::Vector2d(3, 3), o, false, 1.0);
+  EXPECT_FALSE(r.feasible);
+  // x + y ≤ −10 in [−3, 3]²: the least violation (x + y + 10 = 4) is at (−3, −3).
+  EXPECT_NEAR(r.x[0], -3.0, 1e-6);
+  EXPECT_NEAR(r.x[1], -3.0, 1e-6);
+  bool phase1 = false;
+  for (const HistoryEntry& h : r.history) phase1 = phase1 || h.phase == "phase1";
+  EXPECT_TRUE(phase1);
+}
+
+// ---------------------------------------------------------------------------------------
+// A hinge cluster through the simulator: core and auxiliary in vacuum at 300 m/s, the
+// auxiliary turning out about an aft hinge at θ̇(0), released at θ ≥ θR.
+
+sim::Problem HingeProblem() {
+  sim::Problem p = testing::VacuumProblem();
+  p.integrator.rtol = 1e-10;
+  p.integrator.atol = 1e-10;
+  p.stop_time = 2.0;
+  p.output.interval = 0.05;
+  p.bodies.push_back(testing::PlainBody("core", 2.2e5, 1e6, 1.36e7, 1.36e7));
+  p.bodies.push_back(testing::PlainBody("aux", 4.3e4, 1e6, 6.7e6, 6.7e6));
+  for (sim::BodyProblem& b : p.bodies) b.initial.velocity_ned = {300.0, 0.0, 0.0};
+  sim::JointProblem j = testing::Hinge("hinge", "core", "aux", 0.0, testing::RefFromBody(-18.0, 0.0, -4.0),
+                                       testing::RefFromBody(-12.0, 0.0, 3.5), 10.0 * kDeg);
+  j.theta_rate = 20.0 * kDeg;
+  p.joints.push_back(j);
+  return p;
+}
+
+const char* kRelease = "joints.hinge.phases[0].until[0].threshold";
+
+DesignStudy HingeStudy() {
+  DesignStudy s;
+  s.problem = HingeProblem();
+  s.where = "hinge study";
+  s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", ""},
+                 {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", ""},
+                 {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", ""}};
+  s.objective.figure.channel = "core.aux.dz";
+  s.objective.figure.measure = FigureSpec::Measure::kValueAt;
+  s.objective.figure.time = 1.5;
+  s.objective.maximize = false;  // dz < 0: the auxiliary moves up (−z); minimise = separate
+  ConstraintSpec alpha;
+  alpha.name = "alpha";
+  alpha.figure.channel = "aux.alpha";
+  alpha.figure.measure = FigureSpec::Measure::kMin;  // nose-out turns α negative (pitch up at u > 0)
+  alpha.figure.rho = 200.0;
+  alpha.upper = false;
+  alpha.bound = -25 * kDeg;
+  ConstraintSpec theta;
+  theta.name = "theta";
+  theta.figure.channel = "hinge.theta";
+  theta.figure.measure = FigureSpec::Measure::kMax;
+  theta.figure.rho = 200.0;
+  theta.upper = true;
+  theta.bound = 60 * kDeg;
+  ConstraintSpec reach;
+  reach.name = "time to 15 deg";
+  reach.figure.channel = "hinge.theta";
+  reach.figure.measure = FigureSpec::Measure::kTimeTo;
+  reach.figure.value = 15 * kDeg;
+  reach.figure.direction = 1;
+  reach.upper = true;
+  reach.bound = 5.0;
+  s.constraints = {alpha, theta, reach};
+  return s;
+}
+
+TEST(HingeDesign, ChannelAndPathErrorsSuggestTheRightName) {
+  DesignStudy s = HingeStudy();
+  s.variables[2].path = "bodies.aux.mas";
+  s.constraints[0].figure.channel = "aux.alpa";
+  try {
+    DesignEvaluator e(s);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("did you mean 'bodies.aux.mass'"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'aux.alpha'"), std::string::npos) << m;
+  }
+}
+
+TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
+  const DesignEvaluator e(HingeStudy());
+  const Eigen::VectorXd x = e.Initial();
+  const DesignEvaluation jet = e.Evaluate(x, true);
+  ASSERT_TRUE(jet.ok) << jet.message;
+  EXPECT_EQ(jet.jet_passes, 1);  // 3 variables: one Jet8 pass
+  const DesignEvaluation cd = e.EvaluateCentral(x, 1e-6);
+  ASSERT_TRUE(cd.ok) << cd.message;
+  const DesignEvaluation plain = e.Evaluate(x, false);
+  EXPECT_NEAR(jet.objective, plain.objective, 1e-12 * std::abs(plain.objective));
+  // Relative to each figure's gradient scale: rtol 1e-10 integration noise over steps
+  // h = 1e-6·|x| is ~1e-10·|f|/h ≈ 1e-4·|f|/|x| per unit — the release event time adds a
+  // kink only between samples. 1e-6 of the column scale (|df/dx|·|x|) holds this with
+  // margin: truncation (h²) is 1e-12 and the Jet is exact for the sampled figure.
+  for (int j = 0; j < 3; ++j) {
+    const double sx = std::abs(x[j]);
+    const double go = jet.objective_gradient[j], gc = cd.objective_gradient[j];
+    EXPECT_NEAR(go * sx, gc * sx, 1e-6 * std::max(std::abs(plain.objective), 1e-3))
+        << "objective, variable " << j;
+    for (int r = 0; r < jet.constraint_jacobian.rows(); ++r) {
+      const double fr = std::max(std::abs(plain.constraint_figures[r]), 1e-3);
+      EXPECT_NEAR(jet.constraint_jacobian(r, j) * sx, cd.constraint_jacobian(r, j) * sx, 1e-6 * fr)
+          << "constraint " << r << ", variable " << j;
+    }
+  }
+  // Sanity: the figures depend on the variables (a test that cannot fail is no test).
+  EXPECT_GT(std::abs(jet.objective_gradient[1]), 0.0);
+  EXPECT_GT(std::abs(jet.constraint_jacobian(2, 1)), 0.0);
+}
+
+TEST(HingeDesign, TwoVariableOptimumIsAsGoodAsADenseSweep) {
+  DesignStudy s = HingeStudy();
+  s.variables.pop_back();  // release angle and initial rate
+  s.constraints.resize(1);  // α ≥ −25° (min over the run, KS)
+  s.options.algorithm = DesignAlgorithm::kSlsqp;
+  s.options.max_evaluations = 60;
+  const DesignResult r = OptimizeDesign(s);
+  ASSERT_TRUE(r.feasible) << r.message;
+  std::ostringstream rep;
+  WriteDesignReport(r, rep);
+  std::printf("%s", rep.str().c_str());
+  ASSERT_EQ(r.constraints.size(), 1u);
+  EXPECT_TRUE(r.constraints[0].satisfied);
+  // Dense sweep of the same smooth figures (13 × 13 grid) under the same constraint.
+  const DesignEvaluator e(s);
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 12; ++i)
+    for (int k = 0; k <= 12; ++k) {
+      Eigen::Vector2d x(s.variables[0].lower + i / 12.0 * (s.variables[0].upper - s.variables[0].lower),
+                        s.variables[1].lower + k / 12.0 * (s.variables[1].upper - s.variables[1].lower));
+      const DesignEvaluation ev = e.Evaluate(x, false);
+      if (ev.ok && ev.max_violation <= 0) best = std::min(best, ev.objective);
+    }
+  std::printf("optimum %.9g m, best of the 13x13 sweep %.9g m\n", r.objective_smooth, best);
+  ASSERT_TRUE(std::isfinite(best));
+  // At least as good as every feasible grid point (minimisation), to 1e-6 of the figure:
+  // the optimizer's tolerance (xtol 1e-6 scaled) is far below the grid spacing.
+  EXPECT_LE(r.objective_smooth, best + 1e-6 * std::abs(best));
+}
+
+TEST(HingeDesign, InfeasibleStudyEndsWithAClearMessage) {
+  DesignStudy s = HingeStudy();
+  s.variables.pop_back();
+  s.constraints.resize(1);
+  s.constraints[0].bound = -1 * kDeg;  // α ≥ −1°: even the smallest rate turns it further
+  s.options.max_evaluations = 30;
+  const DesignResult r = OptimizeDesign(s);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_NE(r.message.find("no feasible design"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("alpha"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("least-infeasible"), std::string::npos) << r.message;
+  // The least violation is at the smallest initial rate.
+  EXPECT_NEAR(r.x_optimum[1], s.variables[1].lower, 1e-3 * kDeg);
+}
+
+TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
+  DesignStudy s = HingeStudy();
+  RobustSpec rb;
+  rb.samples = 4;
+  rb.seed = 7;
+  Dispersion d;
+  d.name = "bodies.core.mass";
+  d.distribution = NormalDistribution{0.0, 1e4};
+  d.relative_to_nominal = true;
+  rb.dispersions.dispersions.push_back(d);
+  s.robust = rb;
+  const DesignEvaluator e(s);
+  EXPECT_EQ(e.NumSamples(), 4);
+  EXPECT_EQ(e.NumConstraintRows(), 12);
+  const Eigen::VectorXd x = e.Initial();
+  const DesignEvaluation a = e.Evaluate(x, false), b = e.Evaluate(x, false);
+  ASSERT_TRUE(a.ok) << a.message;
+  EXPECT_EQ(a.objective, b.objective);
+  double mean = 0;
+  for (double v : a.sample_objectives) mean += v / 4;
+  EXPECT_NEAR(a.objective, mean, 1e-15 * std::abs(mean));
+  EXPECT_NE(a.sample_objectives[0], a.sample_objectives[1]);  // the samples differ
+  // Jet gradient of the mean = mean of the per-sample gradients, checked against CD.
+  const DesignEvaluation jet = e.Evaluate(x, true), cd = e.EvaluateCentral(x, 1e-6);
+  for (int j = 0; j < 3; ++j)
+    EXPECT_NEAR(jet.objective_gradient[j] * x[j], cd.objective_gradient[j] * x[j], 1e-6 * std::abs(mean));
+}
+
+}  // namespace
+}  // namespace sepsim::optimize
