@@ -77,24 +77,126 @@ std::string NloptStatus(nlopt::result r) {
   }
 }
 
-template <typename T>
-T ValueAtTime(const std::vector<T>& t, const std::vector<T>& g, double time, const std::string& what) {
-  const size_t n = t.size();
-  if (n == 1 || time <= ValueOf(t.front())) {
-    if (std::abs(time - ValueOf(t.front())) <= 1e-12 * std::max(1.0, std::abs(time))) return g.front();
-    if (n == 1 || time < ValueOf(t.front()))
-      throw SimulationError(what + ": t = " + Num(time) + " s is before the first sample (" +
-                            Num(ValueOf(t.front())) + " s)");
-  }
-  for (size_t k = 0; k + 1 < n; ++k) {
-    const double a = ValueOf(t[k]), b = ValueOf(t[k + 1]);
-    if (b > a && time >= a && time <= b) {
-      const T w = (T(time) - t[k]) / (t[k + 1] - t[k]);
-      return g[k] + w * (g[k + 1] - g[k]);
+// Derivative at xs[k] of the Lagrange polynomial through (xs, ys) (values only).
+double LagrangeSlopeAtNode(const std::vector<double>& xs, const std::vector<double>& ys, size_t k) {
+  const size_t n = xs.size();
+  double d = 0.0;
+  for (size_t j = 0; j < n; ++j) {
+    if (j == k) {
+      double s = 0.0;
+      for (size_t m = 0; m < n; ++m)
+        if (m != k) s += 1.0 / (xs[k] - xs[m]);
+      d += ys[k] * s;
+    } else {
+      double num = 1.0, den = 1.0;
+      for (size_t m = 0; m < n; ++m) {
+        if (m != j && m != k) num *= xs[k] - xs[m];
+        if (m != j) den *= xs[j] - xs[m];
+      }
+      d += ys[j] * num / den;
     }
   }
-  throw SimulationError(what + ": t = " + Num(time) + " s is after the last sample (" +
-                        Num(ValueOf(t.back())) + " s; the run stopped early?)");
+  return d;
+}
+
+// Up to `count` indices of segment [first, last] nearest to time x, in time order.
+std::vector<size_t> NearestNodes(const std::vector<double>& t, size_t first, size_t last, double x, size_t count) {
+  std::vector<size_t> idx;
+  for (size_t i = first; i <= last; ++i) idx.push_back(i);
+  std::stable_sort(idx.begin(), idx.end(),
+                   [&](size_t a, size_t b) { return std::abs(t[a] - x) < std::abs(t[b] - x); });
+  if (idx.size() > count) idx.resize(count);
+  std::sort(idx.begin(), idx.end());
+  return idx;
+}
+
+// One channel's samples over the run at fixed times. The simulator's samples after an event
+// are at times that carry the event time's derivatives (t = t_e + (t_grid − t_e) keeps
+// dt_e/dp): the sample is the state at a moving time. A figure over fixed output times
+// needs g(t_grid) = g_k − ġ_k·(t_k − t_grid), with t_k − t_grid of value 0: only the
+// derivative part changes. ġ_k is the slope of the cubic Lagrange polynomial through the
+// 4 nearest samples of the same segment (values only; error O(Δ³)). The before/after
+// samples of an event stay at the moving event time (that is where they are, in every run).
+template <typename T>
+struct Series {
+  std::vector<double> t;     // [s] values
+  std::vector<T> g;          // fixed-time channel values (event samples: at the event)
+  std::vector<int> segment;  // event-free stretch the sample belongs to
+};
+
+template <typename T>
+Series<T> FixedTimeSeries(const sim::Trajectory<T>& tr, int ci) {
+  Series<T> s;
+  const size_t n = tr.samples.size();
+  std::vector<double> gv(n);
+  std::vector<bool> event(n, false);
+  int seg = 0;
+  for (size_t k = 0; k < n; ++k) {
+    const double tv = ValueOf(tr.samples[k][0]);
+    if (k > 0 && !(tv > s.t.back())) ++seg;
+    s.t.push_back(tv);
+    s.segment.push_back(seg);
+    gv[k] = ValueOf(tr.samples[k][ci]);
+  }
+  for (size_t k = 0; k < n; ++k)
+    event[k] = (k > 0 && s.t[k] == s.t[k - 1]) || (k + 1 < n && s.t[k] == s.t[k + 1]);
+  size_t first = 0;
+  for (size_t k = 0; k < n; ++k) {
+    if (k > 0 && s.segment[k] != s.segment[k - 1]) first = k;
+    const T& gk = tr.samples[k][ci];
+    if (event[k] || !IsJet<T>::value) {
+      s.g.push_back(gk);
+      continue;
+    }
+    size_t last = k;
+    while (last + 1 < n && s.segment[last + 1] == s.segment[k]) ++last;
+    const std::vector<size_t> nodes = NearestNodes(s.t, first, last, s.t[k], 4);
+    double slope = 0.0;
+    if (nodes.size() > 1) {
+      std::vector<double> xs, ys;
+      size_t at = 0;
+      for (size_t i = 0; i < nodes.size(); ++i) {
+        if (nodes[i] == k) at = i;
+        xs.push_back(s.t[nodes[i]]);
+        ys.push_back(gv[nodes[i]]);
+      }
+      slope = LagrangeSlopeAtNode(xs, ys, at);
+    }
+    const T shift = tr.samples[k][0] - T(s.t[k]);  // value 0, derivative dt_k/dp
+    s.g.push_back(gk - slope * shift);
+  }
+  return s;
+}
+
+// The channel at a fixed time: cubic Lagrange through the 4 nearest samples of the segment
+// that contains `time` (exact at a sample; error ≤ 0.023·Δ⁴·max|g⁗| between samples).
+template <typename T>
+T ValueAtTime(const Series<T>& s, const std::vector<size_t>& window, double time, const std::string& what) {
+  if (window.empty() || time < s.t[window.front()] - 1e-12 || time > s.t[window.back()] + 1e-12)
+    throw SimulationError(what + ": t = " + Num(time) + " s is outside the samples (" +
+                          (window.empty() ? std::string("none") : Num(s.t[window.front()]) + " … " + Num(s.t[window.back()])) +
+                          " s; did the run stop early?)");
+  // Segment containing time (the earlier one at an event time).
+  int seg = s.segment[window.front()];
+  for (size_t i : window)
+    if (s.t[i] <= time) seg = s.segment[i];
+  for (size_t i : window)
+    if (s.segment[i] == seg && s.t[i] == time) return s.g[i];
+  size_t first = window.back(), last = window.front();
+  for (size_t i : window)
+    if (s.segment[i] == seg) {
+      first = std::min(first, i);
+      last = std::max(last, i);
+    }
+  const std::vector<size_t> nodes = NearestNodes(s.t, first, last, time, 4);
+  T out(0.0);
+  for (size_t j : nodes) {
+    double w = 1.0;
+    for (size_t m : nodes)
+      if (m != j) w *= (time - s.t[m]) / (s.t[j] - s.t[m]);
+    out += w * s.g[j];
+  }
+  return out;
 }
 
 }  // namespace
@@ -340,13 +442,15 @@ void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth,
   const int nf = static_cast<int>(figure_channel_.size());
   for (int f = 0; f < nf; ++f) {
     const FigureSpec& fs = f == 0 ? study_.objective.figure : study_.constraints[f - 1].figure;
-    const int ci = figure_channel_[f];
-    std::vector<T> t, g;
-    for (const std::vector<T>& row : trajectory.samples) {
-      const double tv = ValueOf(row[0]);
-      if (tv < fs.from || tv > fs.to) continue;
-      t.push_back(row[0]);
-      g.push_back(row[ci]);
+    const Series<T> series = FixedTimeSeries(trajectory, figure_channel_[f]);
+    std::vector<size_t> window;
+    std::vector<double> t;
+    std::vector<T> g;
+    for (size_t k = 0; k < series.t.size(); ++k) {
+      if (series.t[k] < fs.from || series.t[k] > fs.to) continue;
+      window.push_back(k);
+      t.push_back(series.t[k]);
+      g.push_back(series.g[k]);
     }
     if (g.empty())
       throw SimulationError("no samples of '" + fs.channel + "' in the window of " + fs.Describe());
@@ -365,14 +469,14 @@ void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth,
         break;
       }
       case FigureSpec::Measure::kFinal: out[f] = g.back(); break;
-      case FigureSpec::Measure::kValueAt: out[f] = ValueAtTime(t, g, fs.time, fs.Describe()); break;
+      case FigureSpec::Measure::kValueAt: out[f] = ValueAtTime(series, window, fs.time, fs.Describe()); break;
       case FigureSpec::Measure::kTimeTo: {
         const double v = fs.value;
-        out[f] = t.back();  // not reached: the window's end
+        out[f] = T(t.back());  // not reached: the window's end
         const double d0 = ValueOf(g[0]) - v;
         if ((fs.direction > 0 && d0 >= 0) || (fs.direction < 0 && d0 <= 0) ||
             (fs.direction == 0 && d0 == 0)) {
-          out[f] = t[0];
+          out[f] = T(t[0]);
           break;
         }
         for (size_t k = 0; k + 1 < g.size(); ++k) {
@@ -380,7 +484,7 @@ void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth,
           const bool rising = a < 0 && b >= 0, falling = a > 0 && b <= 0;
           if ((fs.direction > 0 && rising) || (fs.direction < 0 && falling) ||
               (fs.direction == 0 && (rising || falling))) {
-            out[f] = t[k] + (T(v) - g[k]) * (t[k + 1] - t[k]) / (g[k + 1] - g[k]);
+            out[f] = T(t[k]) + (T(v) - g[k]) * (t[k + 1] - t[k]) / (g[k + 1] - g[k]);
             break;
           }
         }

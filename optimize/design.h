@@ -17,13 +17,19 @@
 //               bound is then 1 % of that range). KS is smooth in the samples, so its Jet
 //               derivative is exact for the sampled figure.
 //   final       the last sample in the window.
-//   value_at    the channel at time t, linearly interpolated between the bracketing
-//               samples (exact when t is a sample time: put t on the output grid).
+//   value_at    the channel at time t: cubic Lagrange through the 4 nearest samples of
+//               the event-free stretch that contains t (exact at a sample time: put t on
+//               the output grid; else error ≤ 0.023·Δ⁴·max|g⁗|).
 //   time_to     the first time in the window at which the channel reaches `value`
 //               (rising, falling or either), linear interpolation between the two samples
 //               around the crossing; not reached → the window end (to, or the run's last
 //               time), flagged in the report.
-// Sampled figures miss what happens between samples: the report re-simulates the optimum
+// Samples after an event come from the simulator at times that carry the event time's
+// derivatives (t_e + offset); figures use them moved to fixed output times,
+// g(t_k) = g_k − ġ_k·(t_k − t_k,value) (only the derivative changes; ġ_k from the cubic
+// Lagrange slope of neighbouring samples, O(Δ³)), so the Jet gradient is that of the
+// fixed-time figure a finite difference sees. The before/after samples of an event stay at
+// the event time. Sampled figures miss what happens between samples: the report re-simulates the optimum
 // with a 10× finer output interval and gives the plain (non-smoothed) min/max there.
 //
 // Optimizer: variables are scaled to u ∈ [0,1]^P (x = lower + u·(upper − lower)); the

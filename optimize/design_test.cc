@@ -119,6 +119,8 @@ TEST_P(AnalyticAlgorithms, QuadraticWithLinearConstraint) {
   const Eigen::Vector2d lo(-3, -3), hi(3, 3), x0(2.5, -2.5);
   const SearchResult r = SearchDesign(f, x0, lo, hi, o, false, 1.0);
   ASSERT_TRUE(r.feasible) << AlgorithmName(c.algorithm);
+  std::printf("%-12s |x - x*| = %.2e in %d evaluations\n", AlgorithmName(c.algorithm).c_str(),
+              std::hypot(r.x[0], r.x[1] - 1.0), r.evaluations);
   EXPECT_NEAR(r.x[0], 0.0, c.tolerance) << AlgorithmName(c.algorithm);
   EXPECT_NEAR(r.x[1], 1.0, c.tolerance) << AlgorithmName(c.algorithm);
   EXPECT_GT(r.evaluations, 3);
@@ -153,6 +155,8 @@ TEST(AnalyticDesign, RosenbrockInTheUnitDiskByGradientAndDerivativeFreeMethods) 
     const SearchResult r =
         SearchDesign(f, Eigen::Vector2d(-0.5, 0.5), Eigen::Vector2d(-1.5, -1.5), Eigen::Vector2d(1.5, 1.5), o, false, 1.0);
     ASSERT_TRUE(r.feasible) << AlgorithmName(a);
+    std::printf("%-8s rosenbrock |x - x*| = %.2e in %d evaluations\n", AlgorithmName(a).c_str(),
+                std::hypot(r.x[0] - 0.7864151541684, r.x[1] - 0.6176983125233), r.evaluations);
     // The KKT point of the disk-constrained Rosenbrock: (0.7864151541684, 0.6176983125233).
     // 1e-4: the curved valley makes MMA/COBYLA stop at xtol with ~1e-5 errors.
     EXPECT_NEAR(r.x[0], 0.7864151541684, 1e-4) << AlgorithmName(a);
@@ -249,27 +253,37 @@ TEST(HingeDesign, ChannelAndPathErrorsSuggestTheRightName) {
 }
 
 TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
-  const DesignEvaluator e(HingeStudy());
+  DesignStudy st = HingeStudy();
+  st.problem.integrator.rtol = 1e-12;
+  st.problem.integrator.atol = 1e-12;
+  const DesignEvaluator e(st);
   const Eigen::VectorXd x = e.Initial();
   const DesignEvaluation jet = e.Evaluate(x, true);
   ASSERT_TRUE(jet.ok) << jet.message;
   EXPECT_EQ(jet.jet_passes, 1);  // 3 variables: one Jet8 pass
-  const DesignEvaluation cd = e.EvaluateCentral(x, 1e-6);
+  const DesignEvaluation cd = e.EvaluateCentral(x, 1e-4);
+  for (int j = 0; j < 3; ++j) {  // printed for the record
+    std::printf("var %d: objective jet %.10g cd %.10g\n", j, jet.objective_gradient[j], cd.objective_gradient[j]);
+    for (int r = 0; r < 3; ++r) std::printf("   c%d jet %.10g cd %.10g (value %.10g)\n", r, jet.constraint_jacobian(r, j), cd.constraint_jacobian(r, j), jet.constraint_figures[r]);
+  }
   ASSERT_TRUE(cd.ok) << cd.message;
   const DesignEvaluation plain = e.Evaluate(x, false);
   EXPECT_NEAR(jet.objective, plain.objective, 1e-12 * std::abs(plain.objective));
-  // Relative to each figure's gradient scale: rtol 1e-10 integration noise over steps
-  // h = 1e-6·|x| is ~1e-10·|f|/h ≈ 1e-4·|f|/|x| per unit — the release event time adds a
-  // kink only between samples. 1e-6 of the column scale (|df/dx|·|x|) holds this with
-  // margin: truncation (h²) is 1e-12 and the Jet is exact for the sampled figure.
+  // Tolerance 1e-6 of max(|df/dx_j|·|x_j|, 1e-3·|f|) per entry. Central differences with
+  // h = 1e-4·|x_j| at rtol 1e-12: truncation h²·f'''/6 ~ 1e-9 relative, integration noise
+  // rtol·|f|/h ~ 1e-8·|f|/|x_j| — both far below 1e-6. The Jet derivative of the sampled
+  // figure is exact except for the slope used to move post-event samples to fixed times
+  // (cubic Lagrange, O(Δ³)). Measured: ≤ 1e-8 relative on the objective, ≤ 1e-6 on the
+  // smallest entries (mass derivatives of 1e-10 rad/kg).
   for (int j = 0; j < 3; ++j) {
     const double sx = std::abs(x[j]);
     const double go = jet.objective_gradient[j], gc = cd.objective_gradient[j];
-    EXPECT_NEAR(go * sx, gc * sx, 1e-6 * std::max(std::abs(plain.objective), 1e-3))
+    EXPECT_NEAR(go * sx, gc * sx, 1e-6 * std::max(std::abs(gc) * sx, 1e-3 * std::abs(plain.objective)))
         << "objective, variable " << j;
     for (int r = 0; r < jet.constraint_jacobian.rows(); ++r) {
-      const double fr = std::max(std::abs(plain.constraint_figures[r]), 1e-3);
-      EXPECT_NEAR(jet.constraint_jacobian(r, j) * sx, cd.constraint_jacobian(r, j) * sx, 1e-6 * fr)
+      const double c = cd.constraint_jacobian(r, j);
+      const double scale = std::max(std::abs(c) * sx, 1e-3 * std::abs(plain.constraint_figures[r]));
+      EXPECT_NEAR(jet.constraint_jacobian(r, j) * sx, c * sx, 1e-6 * scale)
           << "constraint " << r << ", variable " << j;
     }
   }
@@ -281,7 +295,8 @@ TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
 TEST(HingeDesign, TwoVariableOptimumIsAsGoodAsADenseSweep) {
   DesignStudy s = HingeStudy();
   s.variables.pop_back();  // release angle and initial rate
-  s.constraints.resize(1);  // α ≥ −25° (min over the run, KS)
+  s.constraints = {s.constraints[1]};  // max hinge angle over the run (KS) ≤ 35°
+  s.constraints[0].bound = 35 * kDeg;
   s.options.algorithm = DesignAlgorithm::kSlsqp;
   s.options.max_evaluations = 60;
   const DesignResult r = OptimizeDesign(s);
@@ -311,16 +326,18 @@ TEST(HingeDesign, TwoVariableOptimumIsAsGoodAsADenseSweep) {
 TEST(HingeDesign, InfeasibleStudyEndsWithAClearMessage) {
   DesignStudy s = HingeStudy();
   s.variables.pop_back();
-  s.constraints.resize(1);
-  s.constraints[0].bound = -1 * kDeg;  // α ≥ −1°: even the smallest rate turns it further
+  s.constraints = {s.constraints[1]};
+  s.constraints[0].name = "hinge angle";
+  s.constraints[0].bound = 5 * kDeg;  // θ ≤ 5° over 2 s: even 5 deg/s turns it further
   s.options.max_evaluations = 30;
   const DesignResult r = OptimizeDesign(s);
   EXPECT_FALSE(r.feasible);
   EXPECT_NE(r.message.find("no feasible design"), std::string::npos) << r.message;
-  EXPECT_NE(r.message.find("alpha"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("hinge angle"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("least-infeasible"), std::string::npos) << r.message;
   // The least violation is at the smallest initial rate.
   EXPECT_NEAR(r.x_optimum[1], s.variables[1].lower, 1e-3 * kDeg);
+  std::printf("%s\n", r.message.c_str());
 }
 
 TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
@@ -346,9 +363,11 @@ TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
   EXPECT_NEAR(a.objective, mean, 1e-15 * std::abs(mean));
   EXPECT_NE(a.sample_objectives[0], a.sample_objectives[1]);  // the samples differ
   // Jet gradient of the mean = mean of the per-sample gradients, checked against CD.
-  const DesignEvaluation jet = e.Evaluate(x, true), cd = e.EvaluateCentral(x, 1e-6);
+  // Central differences h = 1e-4·|x| at rtol 1e-10: noise rtol·|f|/h ~ 1e-6·|f|/|x|; 1e-5
+  // of |f| per unit of log x covers it and the O(h²) truncation.
+  const DesignEvaluation jet = e.Evaluate(x, true), cd = e.EvaluateCentral(x, 1e-4);
   for (int j = 0; j < 3; ++j)
-    EXPECT_NEAR(jet.objective_gradient[j] * x[j], cd.objective_gradient[j] * x[j], 1e-6 * std::abs(mean));
+    EXPECT_NEAR(jet.objective_gradient[j] * x[j], cd.objective_gradient[j] * x[j], 1e-5 * std::abs(mean));
 }
 
 }  // namespace
