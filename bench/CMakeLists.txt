@@ -2,3 +2,7 @@ find_package(benchmark REQUIRED)
 add_executable(free_flight_bench free_flight_bench.cc)
 target_link_libraries(free_flight_bench PRIVATE sepsim::io sepsim::sim benchmark::benchmark sepsim_options)
 target_compile_definitions(free_flight_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# [design] gradient cost of a design study as a multiple of one simulation.
+add_executable(design_bench design_bench.cc)
+target_link_libraries(design_bench PRIVATE sepsim::optimize sepsim_options)

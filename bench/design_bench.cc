@@ -1,0 +1,94 @@
+// Cost of one gradient of a design study's objective and constraints as a multiple of one
+// simulation (issue 7's speed goal: ≤ 6 for 10 variables; central differences 2P + 1).
+// Case: the hinge cluster of optimize/design_test.cc (core + auxiliary, hinge released at
+// 10°, 2 s), objective core.aux.dz at 1.5 s, constraints min α (KS) and max θ (KS); 8 and
+// 10 design variables (release angle, hinge rate, masses, pitch inertias, pivot stations
+// and waterlines). Prints a table; run build/…/bench/design_bench.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include "optimize/design.h"
+#include "sim/mechanics/test_cluster_system.h"
+
+using namespace sepsim;
+using namespace sepsim::optimize;
+
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+
+DesignStudy Study(int variables) {
+  sim::Problem p = testing::VacuumProblem();
+  p.integrator.rtol = 1e-10;
+  p.integrator.atol = 1e-10;
+  p.stop_time = 2.0;
+  p.output.interval = 0.05;
+  p.bodies.push_back(testing::PlainBody("core", 2.2e5, 1e6, 1.36e7, 1.36e7));
+  p.bodies.push_back(testing::PlainBody("aux", 4.3e4, 1e6, 6.7e6, 6.7e6));
+  for (sim::BodyProblem& b : p.bodies) b.initial.velocity_ned = {300.0, 0.0, 0.0};
+  sim::JointProblem j = testing::Hinge("hinge", "core", "aux", 0.0, testing::RefFromBody(-18.0, 0.0, -4.0),
+                                       testing::RefFromBody(-12.0, 0.0, 3.5), 10.0 * kDeg);
+  j.theta_rate = 20.0 * kDeg;
+  p.joints.push_back(j);
+  DesignStudy s;
+  s.problem = p;
+  const std::vector<DesignVariable> all = {
+      {"joints.hinge.phases[0].until[0].threshold", 5 * kDeg, 30 * kDeg, std::nullopt, "deg", ""},
+      {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, std::nullopt, "deg/s", ""},
+      {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", ""},
+      {"bodies.core.mass", 1.5e5, 3e5, std::nullopt, "kg", ""},
+      {"bodies.aux.inertia.yy", 5e6, 8e6, std::nullopt, "", ""},
+      {"bodies.core.inertia.yy", 1e7, 2e7, std::nullopt, "", ""},
+      {"joints.hinge.parent_point[0]", 16, 20, std::nullopt, "m", ""},
+      {"joints.hinge.child_point[0]", 10, 14, std::nullopt, "m", ""},
+      {"joints.hinge.parent_point[2]", 3, 5, std::nullopt, "m", ""},
+      {"joints.hinge.child_point[2]", -4.5, -2.5, std::nullopt, "m", ""}};
+  s.variables.assign(all.begin(), all.begin() + variables);
+  s.objective.figure.channel = "core.aux.dz";
+  s.objective.figure.measure = FigureSpec::Measure::kValueAt;
+  s.objective.figure.time = 1.5;
+  ConstraintSpec a;
+  a.figure.channel = "aux.alpha";
+  a.figure.measure = FigureSpec::Measure::kMin;
+  a.figure.rho = 200;
+  a.upper = false;
+  a.bound = -25 * kDeg;
+  ConstraintSpec t;
+  t.figure.channel = "hinge.theta";
+  t.figure.measure = FigureSpec::Measure::kMax;
+  t.figure.rho = 200;
+  t.bound = 60 * kDeg;
+  s.constraints = {a, t};
+  return s;
+}
+
+template <typename F>
+double Median(int n, F f) {
+  std::vector<double> t;
+  for (int i = 0; i < n; ++i) {
+    const auto start = std::chrono::steady_clock::now();
+    f();
+    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+}  // namespace
+
+int main() {
+  std::printf("| variables | one simulation [ms] | Jet gradient [ms] (passes) | x simulation | central differences x |\n");
+  std::printf("|---|---|---|---|---|\n");
+  for (int P : {2, 8, 10}) {
+    const DesignEvaluator e(Study(P));
+    const Eigen::VectorXd x = e.Initial();
+    const double sim = Median(7, [&] { e.Evaluate(x, false); });
+    int passes = 0;
+    const double jet = Median(5, [&] { passes = e.Evaluate(x, true).jet_passes; });
+    std::printf("| %d | %.2f | %.2f (%d) | %.2f | %d |\n", P, sim * 1e3, jet * 1e3, passes, jet / sim, 2 * P + 1);
+  }
+  return 0;
+}
