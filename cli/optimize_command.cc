@@ -82,14 +82,11 @@ int OptimizeCommand(const OptimizeOptions& opt) {
   // The optimized scenario, when every variable is a scenario key that --set can reach.
   bool scenario_written = false;
   try {
-    std::vector<std::string> all = opt.overrides;
+    std::vector<std::string> all = study.scenario_overrides;
     all.insert(all.end(), result.overrides.begin(), result.overrides.end());
-    const fs::path study_dir = fs::path(opt.study).parent_path();
-    (void)study_dir;
     sim::Problem optimized = study.problem;
     // Re-load through the scenario file so that the overrides are checked as keys.
     if (!study.problem.source_file.empty()) {
-      std::vector<std::string> with_study_set;
       optimized = io::LoadScenario(study.problem.source_file, all);
       const std::map<std::string, double> known = optimize::KnownParameters(optimized);
       bool same = true;

@@ -155,6 +155,7 @@ struct DesignStudy {
   DesignOptions options;
   std::optional<RobustSpec> robust;
   std::string where = "the design study";  ///< file name for messages
+  std::vector<std::string> scenario_overrides;  ///< --set list the scenario was loaded with
 };
 
 /// One evaluation of the objective by an optimizer.

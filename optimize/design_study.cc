@@ -316,6 +316,7 @@ DesignStudy LoadDesignStudyFromString(const std::string& text, const std::string
       for (const YAML::Node& s : set) overrides.push_back(s.as<std::string>());
   }
   overrides.insert(overrides.end(), scenario_overrides.begin(), scenario_overrides.end());
+  study.scenario_overrides = overrides;
   study.name = top.String("name", std::filesystem::path(file).stem().string());
   if (!scenario) cx.ThrowIfErrors();
   std::filesystem::path sp(*scenario);

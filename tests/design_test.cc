@@ -29,15 +29,15 @@ std::string Binary() {
   return dir ? (fs::path(dir) / "cli" / "sepsim").string() : "sepsim";
 }
 
-struct Run {
+struct CommandRun {
   int status = 0;
   std::string output;
 };
 
-Run Sepsim(const std::string& args) {
+CommandRun Sepsim(const std::string& args) {
   const fs::path log = fs::temp_directory_path() / ("sepsim_design_test_" + std::to_string(::getpid()) + ".log");
   const std::string cmd = Binary() + " " + args + " > " + log.string() + " 2>&1";
-  Run r;
+  CommandRun r;
   const int s = std::system(cmd.c_str());
   r.status = WIFEXITED(s) ? WEXITSTATUS(s) : -1;
   std::ifstream in(log);
@@ -72,7 +72,7 @@ std::string CannonballStudy(const std::string& extra_variable_key = "") {
 }
 
 TEST(OptimizeCommand, HelpAnswersWithAnExample) {
-  const Run r = Sepsim("optimize --help");
+  const CommandRun r = Sepsim("optimize --help");
   EXPECT_EQ(r.status, 0) << r.output;
   EXPECT_NE(r.output.find("sepsim optimize problems/examples/design_hinge.yaml"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("ln(N)/rho"), std::string::npos) << r.output;
@@ -81,7 +81,7 @@ TEST(OptimizeCommand, HelpAnswersWithAnExample) {
 TEST(OptimizeCommand, CannonballRangeUnderASpeedLimit) {
   const fs::path study = WriteStudy("cannonball.yaml", CannonballStudy());
   const fs::path out = study.parent_path() / "out";
-  const Run r = Sepsim(study.string() + " --out " + out.string());
+  const CommandRun r = Sepsim("optimize " + study.string() + " --out " + out.string());
   ASSERT_EQ(r.status, 0) << r.output;
   std::printf("%s\n", r.output.c_str());
   ASSERT_TRUE(fs::exists(out / "history.csv"));
@@ -111,7 +111,7 @@ TEST(OptimizeCommand, StudyErrorsNameFileLineAndSuggest) {
   text.replace(text.find("ball.airspeed"), 13, bad_channel);
   text.replace(text.find("velocity_ned[1]"), 15, "velocty_ned[1]");
   const fs::path study = WriteStudy("bad.yaml", text);
-  const Run r = Sepsim(study.string() + " --out " + (study.parent_path() / "bad_out").string());
+  const CommandRun r = Sepsim("optimize " + study.string() + " --out " + (study.parent_path() / "bad_out").string());
   EXPECT_EQ(r.status, 2) << r.output;
   EXPECT_NE(r.output.find("bad.yaml:4:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("did you mean 'bodies.ball.initial.velocity_ned[1]'"), std::string::npos) << r.output;
@@ -124,7 +124,7 @@ TEST(OptimizeCommand, InfeasibleStudyExitsWithTheLeastInfeasibleDesign) {
   text.replace(text.find("upper: 1414.2136 ft/s"), 21, "upper: 300 ft/s");  // below every bound pair
   const fs::path study = WriteStudy("infeasible.yaml", text);
   const fs::path out = study.parent_path() / "infeasible_out";
-  const Run r = Sepsim(study.string() + " --out " + out.string());
+  const CommandRun r = Sepsim("optimize " + study.string() + " --out " + out.string());
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_NE(r.output.find("no feasible design"), std::string::npos) << r.output;
   std::ifstream in(out / "result.json");
