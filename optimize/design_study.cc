@@ -134,6 +134,7 @@ class StudyReader {
     }
     f.channel = channel;
     ChannelInfo info;
+    channel_known_ = false;
     if (!channel.empty()) {
       const auto it = channels_.find(channel);
       if (it == channels_.end()) {
@@ -142,7 +143,9 @@ class StudyReader {
         msg += g.empty() ? " (the channels are the columns of `sepsim run`'s history.csv)"
                          : " (did you mean '" + g + "'?)";
         m.Error(channel_key, msg);
+        channel_known_ = false;
       } else {
+        channel_known_ = true;
         info = it->second;
       }
     }
@@ -157,7 +160,8 @@ class StudyReader {
       if (m.Has("time")) m.Error("time", m.path() + ".time: only for measure value_at");
     }
     if (f.measure == M::kTimeTo) {
-      if (std::optional<double> v = m.RequiredQuantity("value", info.dimension)) f.value = *v;
+      if (!channel_known_) m.Known({"value"});
+      else if (std::optional<double> v = m.RequiredQuantity("value", info.dimension)) f.value = *v;
       f.direction = m.Enum<int>("direction", {{"rising", 1}, {"falling", -1}, {"either", 0}}, 0);
     } else {
       m.Known({"value", "direction"});
@@ -165,7 +169,7 @@ class StudyReader {
     }
     if (std::optional<double> t = m.Quantity("from", io::dim::kTime)) f.from = *t;
     if (std::optional<double> t = m.Quantity("to", io::dim::kTime)) f.to = *t;
-    if (m.Has("rho")) {
+    if (m.Has("rho") && channel_known_) {
       const io::Dimension inverse = io::dim::kDimensionless / info.dimension;
       if (std::optional<double> r = m.Quantity("rho", inverse)) f.rho = *r;
       if (f.measure != M::kMax && f.measure != M::kMin)
@@ -193,7 +197,7 @@ class StudyReader {
         "statistic", {{"mean", ObjectiveSpec::Statistic::kMean}, {"percentile", ObjectiveSpec::Statistic::kPercentile}},
         ObjectiveSpec::Statistic::kMean);
     if (m.Has("percentile")) o.percentile = m.Quantity("percentile", io::dim::kDimensionless, 50.0);
-    if (m.Has("scale")) o.scale = m.Quantity("scale", d);
+    if (m.Has("scale") && channel_known_) o.scale = m.Quantity("scale", d);
     m.CheckUnknownKeys();
   }
 
@@ -221,9 +225,14 @@ class StudyReader {
         m.Error(up ? "lower" : "upper", path + ": give exactly one of 'upper' (figure ≤ bound) or 'lower' (figure ≥ bound)");
       } else {
         c.upper = up;
-        if (std::optional<double> b = m.Quantity(up ? "upper" : "lower", d)) c.bound = *b;
+        const char* key = up ? "upper" : "lower";
+        if (!channel_known_) {
+          AnyQuantity(m.Node(key), path + "." + key, nullptr);  // syntax only: no unit to check against
+        } else if (std::optional<double> b = m.Quantity(key, d)) {
+          c.bound = *b;
+        }
       }
-      if (m.Has("scale")) c.scale = m.Quantity("scale", d);
+      if (m.Has("scale") && channel_known_) c.scale = m.Quantity("scale", d);
       m.CheckUnknownKeys();
       study->constraints.push_back(c);
     }
@@ -285,6 +294,7 @@ class StudyReader {
 
  private:
   static std::string ChildPathOf(io::MapReader& m, const char* key) { return io::ChildPath(m.path(), key); }
+  bool channel_known_ = true;  // the last Figure()'s channel exists (else skip unit checks)
   io::ReadContext* cx_;
   const std::map<std::string, double>& known_;
   std::vector<std::string> names_;
