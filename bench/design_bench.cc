@@ -4,6 +4,12 @@
 // 10°, 2 s), objective core.aux.dz at 1.5 s, constraints min α (KS) and max θ (KS); 8 and
 // 10 design variables (release angle, hinge rate, masses, pitch inertias, pivot stations
 // and waterlines). Prints a table; run build/…/bench/design_bench.
+// Measured (release build, portable ISA, shared 2-core machine): one double run 0.45 ms
+// (72 steps, 437 right-hand sides); one Jet8 run 24 ms with the same steps, so a gradient
+// costs ≈ 50× a simulation for ≤ 8 variables and ≈ 100× for 10 (2 passes), against 17 and
+// 21 runs for central differences: on this joint case the Jet8 mechanics path (joint
+// reactions, its Schur solve and allocations seen in perf) is the bottleneck, not the
+// design code.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -85,6 +91,20 @@ int main() {
   for (int P : {2, 8, 10}) {
     const DesignEvaluator e(Study(P));
     const Eigen::VectorXd x = e.Initial();
+    const DesignEvaluation check = e.Evaluate(x, false);
+    if (!check.ok) {
+      std::printf("simulation failed: %s\n", check.message.c_str());
+      return 1;
+    }
+    const sim::SimulationResult<double> run = e.Run(x);
+    sim::Parameters<Jet8> pj;
+    for (int i = 0; i < P; ++i) pj.Set(e.study().variables[i].path, Jet8(x[i], std::min(i, 7)));
+    const auto t0 = std::chrono::steady_clock::now();
+    const sim::SimulationResult<Jet8> jr = sim::Simulate(sim::BuildModel(e.study().problem, pj));
+    const double tj = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("(double: %ld steps, %ld evaluations, %zu samples; Jet8: %ld steps, %ld evaluations, %.2f ms, integration %.2f ms)\n",
+                run.integration.stats.steps, run.integration.stats.evaluations, run.trajectory.samples.size(),
+                jr.integration.stats.steps, jr.integration.stats.evaluations, tj * 1e3, jr.wall_time * 1e3);
     const double sim = Median(7, [&] { e.Evaluate(x, false); });
     int passes = 0;
     const double jet = Median(5, [&] { passes = e.Evaluate(x, true).jet_passes; });
