@@ -518,6 +518,7 @@ void PercentileWeights(const std::vector<double>& v, double p, std::vector<doubl
 }  // namespace
 
 DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradient) const {
+  if (gradient && study_.options.central_differences) return EvaluateCentral(x, study_.options.central_step);
   const int P = NumVariables(), S = NumSamples();
   const int C = static_cast<int>(study_.constraints.size()), M = 1 + C;
   DesignEvaluation ev;

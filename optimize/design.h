@@ -137,6 +137,11 @@ struct DesignOptions {
   double penalty = 1e3;           ///< μ of the quadratic penalty (nelder_mead, direct_l)
   double max_time = 0.0;          ///< [s] wall time per optimizer run; 0: none
   bool phase1 = true;             ///< infeasible → least-infeasible search
+  /// Gradients for slsqp/mma: Jet8 passes (exact for the sampled figures, default) or
+  /// central differences with relative step `central_step` (2P double runs; cheaper where
+  /// a Jet8 run costs more than 2P/ceil(P/8) double runs, noisier by rtol·|f|/h).
+  bool central_differences = false;
+  double central_step = 1e-5;     ///< [-] relative step of the central differences
 };
 
 /// Robust design: the same S dispersed samples for every design.

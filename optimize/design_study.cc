@@ -268,6 +268,8 @@ class StudyReader {
     o.penalty = m.Quantity("penalty", io::dim::kDimensionless, o.penalty);
     o.max_time = m.Quantity("max_time", io::dim::kTime, o.max_time);
     o.phase1 = m.Bool("phase1", o.phase1);
+    o.central_differences = m.Enum<bool>("gradient", {{"jet", false}, {"central", true}}, false);
+    o.central_step = m.Quantity("central_step", io::dim::kDimensionless, o.central_step);
     if (o.starts < 1) m.Error("starts", "options.starts: at least 1");
     if (o.max_evaluations < 1) m.Error("max_evaluations", "options.max_evaluations: at least 1");
     m.CheckUnknownKeys();

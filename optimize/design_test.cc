@@ -321,6 +321,16 @@ TEST(HingeDesign, TwoVariableOptimumIsAsGoodAsADenseSweep) {
   // At least as good as every feasible grid point (minimisation), to 1e-6 of the figure:
   // the optimizer's tolerance (xtol 1e-6 scaled) is far below the grid spacing.
   EXPECT_LE(r.objective_smooth, best + 1e-6 * std::abs(best));
+  // The same study with central-difference gradients (options.gradient: central) reaches
+  // the same optimum: 1e-6 relative (step 1e-5 at rtol 1e-10: gradient noise ~1e-5
+  // relative, the constrained optimum moves by its square).
+  s.options.central_differences = true;
+  const DesignResult rc = OptimizeDesign(s);
+  ASSERT_TRUE(rc.feasible) << rc.message;
+  std::printf("central differences: %.9g m in %d evaluations, %d simulations\n", rc.objective_smooth,
+              rc.evaluations, rc.simulations);
+  EXPECT_NEAR(rc.objective_smooth, r.objective_smooth, 1e-6 * std::abs(r.objective_smooth));
+  EXPECT_EQ(rc.jet_passes, 0);
 }
 
 TEST(HingeDesign, InfeasibleStudyEndsWithAClearMessage) {
