@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "optimize/design_study.h"
+#include "optimize/statistics.h"
 #include "sim/mechanics/test_cluster_system.h"
 
 namespace sepsim::optimize {
@@ -321,6 +322,24 @@ TEST(HingeDesign, TwoVariableOptimumIsAsGoodAsADenseSweep) {
   // At least as good as every feasible grid point (minimisation), to 1e-6 of the figure:
   // the optimizer's tolerance (xtol 1e-6 scaled) is far below the grid spacing.
   EXPECT_LE(r.objective_smooth, best + 1e-6 * std::abs(best));
+  // A global search (DIRECT-L, penalty, 300 evaluations) and a seeded multistart find no
+  // better feasible design. The optimum sits on the lower bound of the release angle, which
+  // DIRECT-L (box centres, trisection) only approaches: measured 1.7 % short at 300
+  // evaluations, so 3e-2 relative; the gradient optimum must be at least as good.
+  DesignStudy g = s;
+  g.options.algorithm = DesignAlgorithm::kDirectL;
+  g.options.max_evaluations = 300;
+  const DesignResult rg = OptimizeDesign(g);
+  ASSERT_TRUE(rg.feasible) << rg.message;
+  std::printf("direct_l: %.9g m in %d evaluations\n", rg.objective_smooth, rg.evaluations);
+  EXPECT_LE(r.objective_smooth, rg.objective_smooth + 1e-9 * std::abs(best));
+  EXPECT_NEAR(rg.objective_smooth, r.objective_smooth, 3e-2 * std::abs(r.objective_smooth));
+  g.options.algorithm = DesignAlgorithm::kMultistart;
+  g.options.starts = 3;
+  g.options.max_evaluations = 40;
+  const DesignResult rm = OptimizeDesign(g);
+  ASSERT_TRUE(rm.feasible) << rm.message;
+  EXPECT_NEAR(rm.objective_smooth, r.objective_smooth, 1e-6 * std::abs(r.objective_smooth));
   // The same study with central-difference gradients (options.gradient: central) reaches
   // the same optimum: 1e-6 relative (step 1e-5 at rtol 1e-10: gradient noise ~1e-5
   // relative, the constrained optimum moves by its square).
@@ -372,6 +391,14 @@ TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
   for (double v : a.sample_objectives) mean += v / 4;
   EXPECT_NEAR(a.objective, mean, 1e-15 * std::abs(mean));
   EXPECT_NE(a.sample_objectives[0], a.sample_objectives[1]);  // the samples differ
+  // Percentile statistic: the type-7 percentile of optimize/statistics.h, same samples.
+  DesignStudy sp = s;
+  sp.objective.statistic = ObjectiveSpec::Statistic::kPercentile;
+  sp.objective.percentile = 25.0;
+  const DesignEvaluator ep(sp);
+  const DesignEvaluation pa = ep.Evaluate(x, false);
+  EXPECT_EQ(pa.sample_objectives, a.sample_objectives);
+  EXPECT_NEAR(pa.objective, Percentile(a.sample_objectives, 0.25), 1e-14 * std::abs(mean));
   // Jet gradient of the mean = mean of the per-sample gradients, checked against CD.
   // Central differences h = 1e-4·|x| at rtol 1e-10: noise rtol·|f|/h ~ 1e-6·|f|/|x|; 1e-5
   // of |f| per unit of log x covers it and the O(h²) truncation.
