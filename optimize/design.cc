@@ -563,6 +563,22 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
     ev.message = e.what();
     return ev;
   }
+  if (gradient && !values_checked_) {
+    values_checked_ = true;
+    const DesignEvaluation plain = Evaluate(x, false);
+    if (plain.ok) {
+      ev.simulations += plain.simulations;
+      for (int s = 0; s < S; ++s)
+        for (int m = 0; m < M; ++m) {
+          const double ref = m == 0 ? plain.sample_objectives[s] : plain.constraint_figures[(m - 1) * S + s];
+          if (!(std::abs(F[s][m] - ref) <= 1e-9 * std::abs(ref) + 1e-12))  // SI values: 1e-12 absolute floor
+            throw std::logic_error("design evaluator: figure " + std::to_string(m) + " of sample " +
+                                   std::to_string(s) + " is " + Num(F[s][m], 17) + " in the Jet run but " +
+                                   Num(ref, 17) + " in the double run: the Jet run did not follow the "
+                                   "double run's steps");
+        }
+    }
+  }
   // Objective statistic.
   ev.sample_objectives.resize(S);
   for (int s = 0; s < S; ++s) ev.sample_objectives[s] = F[s][0];

@@ -275,7 +275,9 @@ class DesignEvaluator final : public DesignFunction {
   std::string ChannelUnit(const std::string& channel) const;
   double ChannelScale(const std::string& channel) const;
 
-  /// Figures at x [SI]; with gradient: Jet8 passes (no double run).
+  /// Figures at x [SI]; with gradient: Jet8 passes (no double run, except once: the first
+  /// Jet evaluation's values are compared with a double run to 1e-9 relative, and a
+  /// mismatch — the Jet run took other steps — throws std::logic_error).
   DesignEvaluation Evaluate(const Eigen::VectorXd& x, bool gradient) const override;
   /// The same by central differences (tests): relative step h·|x| (h when x = 0).
   DesignEvaluation EvaluateCentral(const Eigen::VectorXd& x, double h = 1e-6) const;
@@ -298,6 +300,7 @@ class DesignEvaluator final : public DesignFunction {
   std::vector<int> figure_channel_;  ///< channel index per figure
   std::vector<double> rho_;          ///< per figure
   std::vector<sim::Channel> channels_;
+  mutable bool values_checked_ = false;  ///< first Jet evaluation compared with a double run
 };
 
 /// KS aggregate of samples: smooth max (sign +1) or min (sign −1), for double and Jet8.
