@@ -11,6 +11,7 @@
 #include "cli/calibrate_command.h"  // [calibrate]
 #include "cli/commands.h"
 #include "cli/synth_command.h"  // [calibrate]
+#include "cli/optimize_command.h"
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -57,12 +58,22 @@ int main(int argc, char** argv) {
   synth_cmd->add_option("study", synth.study, "Study file (YAML) with a synth section")->required()->check(CLI::ExistingFile);
   synth_cmd->add_option("-o,--out", synth.out_dir, "Output folder (default: the data files the study names)");
   // [/calibrate]
+  sepsim::cli::OptimizeOptions optimize_opt;  // [design] issue 7
+  CLI::App* optimize_cmd = app.add_subcommand(
+      "optimize", "Design optimization of a study (NLopt): writes DIR/history.csv, DIR/result.json");
+  optimize_cmd->add_option("study", optimize_opt.study, "Study file (YAML)")->required()->check(CLI::ExistingFile);
+  optimize_cmd->add_option("-o,--out", optimize_opt.out_dir, "Output folder (created)")->capture_default_str();
+  optimize_cmd->add_option("-s,--set", optimize_opt.overrides, "Override a scenario input: PATH=VALUE; repeatable");
+  optimize_cmd->add_option("--algorithm", optimize_opt.algorithm, "Replace the study's algorithm");
+  optimize_cmd->add_option("--max-evaluations", optimize_opt.max_evaluations, "Replace the study's limit");
+  optimize_cmd->footer(sepsim::cli::OptimizeHelpFooter());
 
   app.footer(
       "Examples:\n"
       "  sepsim run problems/nesc/atmos_09_eastward_cannonball.yaml --out out/case09\n"
       "  sepsim run SCENARIO.yaml --set 'bodies.ball.mass=2 slug' --units us\n"
       "  sepsim params SCENARIO.yaml\n"
+      "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n"
       "Run 'sepsim COMMAND --help' for a command's options.");
 
   CLI11_PARSE(app, argc, argv);
@@ -74,5 +85,6 @@ int main(int argc, char** argv) {
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
   if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);  // [calibrate]
   if (*synth_cmd) return sepsim::cli::SynthCommand(synth);              // [calibrate]
+  if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
   return 2;
 }
