@@ -42,7 +42,8 @@ bodies:
     inertia: {xx: 2e5 kg*m^2, yy: 6e6 kg*m^2, zz: 6e6 kg*m^2}
     aero:
       model: constant
-      reference: {area: 15 m^2, chord: 30 m, moment_point: [1 m, 0 m, 0.5 m]}
+      # moment point 1 m ahead of and 0.5 m below the CG (station aft, WL up: −1, −0.5)
+      reference: {area: 15 m^2, chord: 30 m, moment_point: [-1 m, 0 m, -0.5 m]}
       coefficients: {CA: 0.25, CN: 0.2, Cm: -0.01}
 )";
   if (interference)
