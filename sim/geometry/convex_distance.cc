@@ -286,7 +286,8 @@ ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a, const PosedPr
     const Vertex w = SupportM(a, b, -v);
     // Certified gap: the distance lies in [v·w/|v|, |v|].
     const double vn = std::sqrt(vv);
-    if (vn - v.dot(w.w) / vn <= tol) {
+    result.gap = vn - v.dot(w.w) / vn;
+    if (result.gap <= tol) {
       result.converged = true;
       break;
     }
@@ -297,6 +298,8 @@ ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a, const PosedPr
       result.converged = true;  // numerically no further progress
       break;
     }
+    // v as a point of M with its witnesses (convex combinations stay in A and B).
+    const Vertex current{v, Combination(s, &Vertex::a), Combination(s, &Vertex::b)};
     s.v[s.size++] = w;
     Simplex reduced;
     if (s.size == 2) {
@@ -307,16 +310,30 @@ ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a, const PosedPr
       overlap = true;
       break;
     }
-    const Vec3 v_new = Combination(reduced, &Vertex::w);
-    if (v_new.squaredNorm() >= vv) {  // no progress: v is optimal to round-off
-      result.converged = true;
-      break;
+    Vec3 v_new = Combination(reduced, &Vertex::w);
+    if (v_new.squaredNorm() >= vv) {
+      // The sub-algorithm gave no closer point although the gap test above says one
+      // exists: on a flat face of M the support points are nearly coplanar and the
+      // simplex becomes a sliver whose Voronoi-region tests are lost to round-off. Take
+      // Gilbert's step instead, the closest point of the segment [v, w], which in exact
+      // arithmetic lowers |v|² by (|v| gap)²/|v − w|² > 0, and restart the simplex from
+      // that segment (its vertices are points of M with valid witnesses).
+      ReduceSegment(current, w, &reduced);
+      v_new = Combination(reduced, &Vertex::w);
+      if (v_new.squaredNorm() >= vv) {
+        // No progress even so: the step's decrease is below the round-off of |v|², which
+        // happens once gap < √ε |v − w| ≤ 2√ε size ≈ 3e-8 size (near-touching cores,
+        // where the direction of v is ill-conditioned). Accept that floor, with margin.
+        result.converged = result.gap <= std::max(tol, 1e-7 * size);
+        break;
+      }
     }
     s = reduced;
     v = v_new;
   }
   if (overlap) {
     result.normal_W = dir.normalized();  // kept only if M is degenerate (touching)
+    result.gap = 0.0;
     Epa(a, b, s, size, options, &result);
   } else {
     result.core_a_W = Combination(s, &Vertex::a);

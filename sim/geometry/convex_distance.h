@@ -42,7 +42,8 @@ struct PosedPrimitive {
 
 struct ConvexDistanceOptions {
   /// [m] GJK stops when the certified gap on the distance is below
-  /// max(distance_tolerance, 1e-13 × size), size = sum of bounding radii.
+  /// max(distance_tolerance, 1e-13 × size), size = sum of bounding radii. When round-off
+  /// stalls it first (near-touching cores), converged means gap ≤ max(tol, 1e-7 × size).
   double distance_tolerance = 1e-10;
   /// [-] EPA stops when the support in the nearest face's normal is within this fraction
   /// of `size` of the face (the penetration depth's error bound).
@@ -57,6 +58,9 @@ struct ConvexDistanceResult {
   Vector3<double> normal_W = Vector3<double>::UnitX();  ///< [-] unit, from A to B
   Vector3<double> core_a_W = Vector3<double>::Zero();   ///< [m] a* on core A, W
   Vector3<double> core_b_W = Vector3<double>::Zero();   ///< [m] b* on core B, W
+  /// [m] GJK's certified bracket on core_distance when it stopped (|v| − v·w/|v|): the
+  /// exact distance lies in [core_distance − gap, core_distance]. 0 after EPA.
+  double gap = 0.0;
   bool penetrating_cores = false;  ///< EPA was used
   bool converged = false;          ///< stopping test met (else the iteration cap)
   int iterations = 0;              ///< GJK + EPA iterations
