@@ -61,6 +61,7 @@ nlohmann::json RunSummary(const sim::Model<double>& model, const sim::Simulation
                      {"rhs_evaluations", st.evaluations},
                      {"events", st.events},
                      {"wall_time_s", r.wall_time}};
+  s.update(SeparationSummary(model, r));  // [geometry] release, clearance, loads, pilots
   return s;
 }
 

@@ -21,6 +21,11 @@ void WriteTimeHistoryCsv(const sim::Trajectory<double>& trajectory, sim::OutputP
 nlohmann::json RunSummary(const sim::Model<double>& model, const sim::SimulationResult<double>& result,
                           const std::string& tool_version);
 
+/// [geometry] Separation figures (release times, minimum clearances, peak loads, α/β,
+/// pilot acceleration, recontact), merged into RunSummary (README "What a run reports").
+nlohmann::json SeparationSummary(const sim::Model<double>& model,
+                                 const sim::SimulationResult<double>& result);
+
 /// Read a CSV written by WriteTimeHistoryCsv (or any CSV with a header row of names
 /// `name {unit}` or bare names): column names (without units), units, and rows.
 struct CsvTable {

@@ -8,6 +8,8 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
+#include "io/scenario_geometry.h"  // [geometry]
+
 namespace sepsim::io {
 
 namespace {
@@ -77,6 +79,8 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"airspeed", dim::kVelocity},  {"speed", dim::kVelocity},
       {"p", dim::kAngularRate},      {"q", dim::kAngularRate},
       {"r", dim::kAngularRate},      {"clearance", dim::kLength},
+      {"plume_clearance", dim::kLength}, {"pilot_nx", dim::kDimensionless},  // [geometry]
+      {"pilot_ny", dim::kDimensionless}, {"pilot_nz", dim::kDimensionless},
       {"x", dim::kLength},           {"y", dim::kLength},
       {"z", dim::kLength},           {"vx", dim::kVelocity},
       {"vy", dim::kVelocity},        {"vz", dim::kVelocity},
@@ -378,6 +382,7 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
   b->cg_reference = m.Vector<3>("cg", dim::kLength, b->cg_reference);
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
+  ReadBodyGeometry(m.Map("geometry"), &b->geometry);  // [geometry]
   m.CheckUnknownKeys();
 }
 
@@ -549,6 +554,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
+  ReadClearance(top.Map("clearance"), problem.bodies, &problem.clearance);  // [geometry]
   ReadEvents(context, top.Node("events"), problem.bodies, &problem.events);
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
@@ -666,8 +672,10 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"cg", vec(b.cg_reference)},
                       {"aero", aero},
                       {"initial", initial}};
+    if (!b.geometry.empty()) bodies[b.name]["geometry"] = GeometryJson(b.geometry);  // [geometry]
   }
   j["bodies"] = bodies;
+  j["clearance"] = ClearanceJson(p.clearance);  // [geometry]
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},

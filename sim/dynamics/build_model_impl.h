@@ -10,6 +10,7 @@
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/mechanics/build_mechanism_impl.h"  // [mechanics]
+#include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
 
 namespace sepsim::sim {
 
@@ -197,6 +198,9 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   m.integrator.event_tolerance = ip.event_tolerance;
   m.integrator.output_interval = problem.output.interval;
   m.output_units = problem.output.units;
+
+  // [geometry] outlines, clearance monitors (channels) and the recontact events.
+  BuildGeometryModel(problem, &m);
 
   // Events on channels.
   const std::vector<Channel> channels = ModelChannels(m);

@@ -6,6 +6,7 @@
 #include "sim/core/rotation.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/mechanics/joint_reactions.h"  // [mechanics]
+#include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
 
 namespace sepsim::sim {
 
@@ -92,6 +93,7 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
           c.push_back({pre + a, "deg", kDeg, "deg", kDeg});
       }
   }
+  AppendGeometryChannels(model, &c);  // [geometry] clearances, pilot stations
   return c;
 }
 
@@ -139,7 +141,8 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     }
   }
   // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
-  if (model.mechanism.joints.empty()) return;
+  if (model.mechanism.joints.empty())
+    return ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
   EvaluateAccelerations(model, t, x, data);
   for (const JointState<T>& js : data->mechanism.joints) {
     out[k++] = T(static_cast<double>(js.phase));
@@ -162,6 +165,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       for (int a = 0; a < 3; ++a) out[k++] = p[a];
       for (int a = 0; a < 3; ++a) out[k++] = e[a];
     }
+  ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
 }
 
 }  // namespace sepsim::sim

@@ -27,6 +27,7 @@
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
 #include "sim/propulsion/body_propulsion.h"  // [propulsion]
+#include "sim/dynamics/geometry_model.h"  // [geometry]
 
 namespace sepsim::sim {
 
@@ -72,6 +73,7 @@ struct EventModel {
   double threshold = 0.0; ///< [SI]
   EventDirection direction = EventDirection::kEither;
   bool stop = true;
+  int recontact_monitor = -1;  ///< [geometry] armed only after this pair's release (else −1)
 };
 
 template <typename T>
@@ -81,6 +83,7 @@ struct Model {
   std::vector<BodyModel<T>> bodies;
   std::vector<EventModel> events;
   MechanismModel<T> mechanism;  ///< joints between the bodies (sim/mechanics)
+  GeometryModel geometry;       ///< [geometry] outlines, clearance monitors, pilot stations
   T start_time{0.0};       ///< [s]
   double stop_time = 0.0;  ///< [s]
   VectorX<T> x0;           ///< initial state

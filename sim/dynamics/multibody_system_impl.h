@@ -8,6 +8,7 @@
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/mechanics/joint_reactions.h"
+#include "sim/dynamics/clearance_channels_impl.h"  // [geometry] RecontactArmed
 
 namespace sepsim::sim {
 
@@ -176,6 +177,8 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
     for (int k = 0; k < nm; ++k) {
       const EventModel& e = model_.events[k];
       (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
+      if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
+        (*g)[k] = T(1.0);  // [geometry] recontact counts only after the pair's release
     }
   }
   // [mechanics] joint conditions (−1 while not armed).

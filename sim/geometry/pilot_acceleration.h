@@ -16,11 +16,12 @@
 
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
+#include "sim/environment/atmosphere.h"  // kStandardGravity
 
 namespace sepsim::sim {
 
-/// [m/s²] standard gravity, the unit of PilotSpecificForce.
-inline constexpr double kStandardGravity = 9.80665;
+// kStandardGravity [m/s²] (9.80665, the unit of PilotSpecificForce) is the one of
+// sim/environment/atmosphere.h.
 
 /// Specific force at a body-fixed point, in g, body axes.
 /// @param a_WBcm_W inertial acceleration of the CG [m/s²], frame W (dim 3)

@@ -15,6 +15,7 @@
 
 #include "sim/problem/joint_problem.h"  // [mechanics] joints
 #include "sim/problem/propulsion_problem.h"  // [propulsion/control]
+#include "sim/problem/geometry_problem.h"  // [geometry]
 
 namespace sepsim::sim {
 
@@ -127,6 +128,7 @@ struct BodyProblem {
   std::vector<EngineProblem> engines;
   ThrottleScheduleProblem throttle;
   std::vector<ThrusterProblem> thrusters;
+  GeometryProblem geometry;  ///< [geometry] bodies.<name>.geometry (geometry_problem.h)
 };
 
 /// A continuous event: a named output channel crossing a threshold.
@@ -168,6 +170,7 @@ struct Problem {
   std::vector<SpringProblem> springs;          ///< [propulsion] springs.<name>…
   std::vector<ControllerProblem> controllers;  ///< [control] control.<name>…
   std::vector<EventProblem> events;
+  ClearanceProblem clearance;  ///< [geometry] clearance: monitors and recontact
   IntegratorProblem integrator;
   OutputProblem output;
 };

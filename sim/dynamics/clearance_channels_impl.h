@@ -1,0 +1,244 @@
+// [geometry] Building the geometry model and its output channels (clearances, pilot
+// specific force) and the recontact arming. Included by build_model_impl.h and
+// channels_impl.h (one definition per scalar type through their .cc files).
+//
+// Channels (SI; US output in ft):
+//   <a>.<b>.clearance               outline of a to outline of b [m] (a before b in body order)
+//   <a>.<point>.<b>.clearance       named point of a to the outline of b [m]
+//   <a>.<plume>.<b>.plume_clearance plume of a to the outline of b [m]; +inf while a's
+//                                   engines do not thrust
+//   <body>.<station>.pilot_nx|ny|nz specific force at a pilot station [g], body axes
+// All T-valued: the clearance derivative is the envelope-theorem one (clearance.h), the
+// pilot channels are differentiated through the accelerations.
+#pragma once
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "sim/dynamics/model.h"
+#include "sim/dynamics/multibody_system.h"
+#include "sim/geometry/clearance.h"
+#include "sim/geometry/pilot_acceleration.h"
+
+namespace sepsim::sim {
+
+namespace geometry_detail {
+
+inline std::array<double, 3> RefPointToBody(const std::array<double, 3>& ref,
+                                            const Vector3<double>& cg) {
+  return {-(ref[0] - cg[0]), ref[1] - cg[1], -(ref[2] - cg[2])};
+}
+inline std::array<double, 3> RefDirectionToBody(const std::array<double, 3>& d) {
+  return {-d[0], d[1], -d[2]};
+}
+
+/// The body's shapes in body axes from the CG (GeometryProblem::coordinates).
+inline BodyGeometryProblem ShapesInBodyAxes(const GeometryProblem& g, const Vector3<double>& cg) {
+  BodyGeometryProblem s = g.shapes;
+  if (g.coordinates == GeometryProblem::Coordinates::kBody) return s;
+  for (PrimitiveProblem& p : s.outline.primitives) {
+    p.end0_B = RefPointToBody(p.end0_B, cg);
+    p.end1_B = RefPointToBody(p.end1_B, cg);
+    p.center_B = RefPointToBody(p.center_B, cg);
+  }
+  for (ClearancePointProblem& c : s.clearance_points) c.position_B = RefPointToBody(c.position_B, cg);
+  for (PilotStationProblem& c : s.pilot_stations) c.position_B = RefPointToBody(c.position_B, cg);
+  for (PlumeProblem& p : s.plumes) {
+    p.exit_B = RefPointToBody(p.exit_B, cg);
+    p.direction_B = RefDirectionToBody(p.direction_B);
+  }
+  return s;
+}
+
+inline Vector3<double> V3(const std::array<double, 3>& a) { return {a[0], a[1], a[2]}; }
+
+}  // namespace geometry_detail
+
+/// Fills model->geometry from the problem (after the bodies and the mechanism are built)
+/// and appends the recontact events. @throws std::invalid_argument naming the body and
+/// shape on an unusable outline, plume or monitor.
+template <typename T>
+void BuildGeometryModel(const Problem& problem, Model<T>* m) {
+  using namespace geometry_detail;
+  GeometryModel& g = m->geometry;
+  const int nb = static_cast<int>(m->bodies.size());
+  g.bodies.assign(nb, BodyGeometryModel());
+  for (int b = 0; b < nb; ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    const Vector3<double> cg(ValueOf(m->bodies[b].p_RefCg_Ref[0]), ValueOf(m->bodies[b].p_RefCg_Ref[1]),
+                             ValueOf(m->bodies[b].p_RefCg_Ref[2]));
+    const BodyGeometryProblem s = ShapesInBodyAxes(bp.geometry, cg);
+    BodyGeometryModel& bg = g.bodies[b];
+    const std::string where = "bodies." + bp.name + ".geometry";
+    try {
+      bg.outline = CompileOutline(s.outline);
+      for (const PlumeProblem& p : s.plumes) bg.plumes.push_back({p.name, PlumeOutline(p)});
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(where + ": " + e.what());
+    }
+    for (const ClearancePointProblem& p : s.clearance_points)
+      bg.points.push_back({p.name, V3(p.position_B)});
+    for (const PilotStationProblem& p : s.pilot_stations) bg.stations.push_back({p.name, V3(p.position_B)});
+    if (!bg.stations.empty()) g.has_stations = true;
+  }
+  auto joints_between = [&](int a, int b) {
+    std::vector<int> js;
+    for (size_t j = 0; j < m->mechanism.joints.size(); ++j) {
+      const auto& jm = m->mechanism.joints[j];
+      if ((jm.parent == a && jm.child == b) || (jm.parent == b && jm.child == a))
+        js.push_back(static_cast<int>(j));
+    }
+    return js;
+  };
+  auto add = [&](ClearanceMonitorModel::Kind kind, int body, int feature, int other) {
+    ClearanceMonitorModel mon;
+    mon.kind = kind;
+    mon.body = body;
+    mon.feature = feature;
+    mon.other = other;
+    const std::string& a = m->bodies[body].name;
+    const std::string& o = m->bodies[other].name;
+    switch (kind) {
+      case ClearanceMonitorModel::Kind::kPair:
+        mon.channel = a + "." + o + ".clearance";
+        mon.joints = joints_between(body, other);
+        break;
+      case ClearanceMonitorModel::Kind::kPoint:
+        mon.channel = a + "." + g.bodies[body].points[feature].name + "." + o + ".clearance";
+        break;
+      case ClearanceMonitorModel::Kind::kPlume:
+        mon.channel = a + "." + g.bodies[body].plumes[feature].name + "." + o + ".plume_clearance";
+        break;
+    }
+    for (const ClearanceMonitorModel& other_mon : g.monitors)
+      if (other_mon.channel == mon.channel) return;  // listed and also a default
+    g.monitors.push_back(mon);
+  };
+  const ClearanceProblem& cp = problem.clearance;
+  if (cp.defaults) {
+    for (int a = 0; a < nb; ++a)
+      for (int b = a + 1; b < nb; ++b)
+        if (!g.bodies[a].outline.empty() && !g.bodies[b].outline.empty())
+          add(ClearanceMonitorModel::Kind::kPair, a, -1, b);
+    for (int a = 0; a < nb; ++a)
+      for (int b = 0; b < nb; ++b)
+        if (a != b && !g.bodies[b].outline.empty())
+          for (size_t k = 0; k < g.bodies[a].points.size(); ++k)
+            add(ClearanceMonitorModel::Kind::kPoint, a, static_cast<int>(k), b);
+    for (int a = 0; a < nb; ++a)
+      for (int b = 0; b < nb; ++b)
+        if (a != b && !g.bodies[b].outline.empty())
+          for (size_t k = 0; k < g.bodies[a].plumes.size(); ++k)
+            add(ClearanceMonitorModel::Kind::kPlume, a, static_cast<int>(k), b);
+  }
+  for (const ClearanceMonitorProblem& mp : cp.monitors) {
+    const int a = m->FindBody(mp.body), b = m->FindBody(mp.other);
+    const std::string what = "clearance: '" + mp.body + "' to '" + mp.other + "'";
+    if (a < 0 || b < 0 || a == b) throw std::invalid_argument(what + ": needs two different bodies");
+    if (g.bodies[b].outline.empty())
+      throw std::invalid_argument(what + ": body '" + mp.other + "' has no outline");
+    int feature = -1;
+    if (mp.kind == ClearanceMonitorProblem::Kind::kPair) {
+      if (g.bodies[a].outline.empty())
+        throw std::invalid_argument(what + ": body '" + mp.body + "' has no outline");
+      add(ClearanceMonitorModel::Kind::kPair, std::min(a, b), -1, std::max(a, b));
+      continue;
+    }
+    const bool point = mp.kind == ClearanceMonitorProblem::Kind::kPoint;
+    const int n = static_cast<int>(point ? g.bodies[a].points.size() : g.bodies[a].plumes.size());
+    for (int k = 0; k < n; ++k)
+      if ((point ? g.bodies[a].points[k].name : g.bodies[a].plumes[k].name) == mp.feature) feature = k;
+    if (feature < 0)
+      throw std::invalid_argument(what + ": no " + (point ? "point" : "plume") + " '" + mp.feature +
+                                  "' in body '" + mp.body + "'");
+    add(point ? ClearanceMonitorModel::Kind::kPoint : ClearanceMonitorModel::Kind::kPlume, a,
+        feature, b);
+  }
+  if (!cp.recontact_event) return;
+  // Recontact events: on the pair channels, falling through 0, armed after release.
+  const std::vector<Channel> channels = ModelChannels(*m);
+  for (size_t i = 0; i < g.monitors.size(); ++i) {
+    const ClearanceMonitorModel& mon = g.monitors[i];
+    if (mon.kind != ClearanceMonitorModel::Kind::kPair) continue;
+    EventModel e;
+    e.name = "recontact." + m->bodies[mon.body].name + "." + m->bodies[mon.other].name;
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].name == mon.channel) e.channel = static_cast<int>(c);
+    e.threshold = 0.0;
+    e.direction = EventDirection::kFalling;
+    e.stop = problem.clearance.stop_on_recontact;
+    e.recontact_monitor = static_cast<int>(i);
+    m->events.push_back(e);
+  }
+}
+
+/// True once every joint connecting the monitored pair is free (at once if none does).
+template <typename T>
+bool RecontactArmed(const Model<T>& model, const Data<T>& data, int monitor) {
+  for (int j : model.geometry.monitors[monitor].joints)
+    if (data.mechanism.joints[j].type != JointType::kFree) return false;
+  return true;
+}
+
+/// Appends the geometry channels to c (see the file comment).
+template <typename T>
+void AppendGeometryChannels(const Model<T>& model, std::vector<Channel>* c) {
+  const double kFt = 1.0 / 0.3048;
+  for (const ClearanceMonitorModel& mon : model.geometry.monitors)
+    c->push_back({mon.channel, "m", 1.0, "ft", kFt});
+  for (size_t b = 0; b < model.geometry.bodies.size(); ++b)
+    for (const NamedPointModel& s : model.geometry.bodies[b].stations)
+      for (const char* a : {"pilot_nx", "pilot_ny", "pilot_nz"})
+        c->push_back({model.bodies[b].name + "." + s.name + "." + a, "g", 1.0, "g", 1.0});
+}
+
+/// Evaluates the geometry channels into out (after the other channels; data->bodies
+/// already evaluated at (t, x); the accelerations are computed here when needed).
+template <typename T>
+void ComputeGeometryChannels(const Model<T>& model, const T& t, const VectorX<T>& x,
+                             Data<T>* data, T* out) {
+  const GeometryModel& g = model.geometry;
+  if (g.empty()) return;
+  int k = 0;
+  auto pose = [&](int b) {
+    BodyPose<T> p;
+    p.R_WB = data->bodies[b].R_WB;
+    p.p_WB = x.template segment<3>(model.BodyOffset(b));
+    return p;
+  };
+  for (const ClearanceMonitorModel& mon : g.monitors) {
+    const BodyGeometryModel& ga = g.bodies[mon.body];
+    const BodyGeometryModel& gb = g.bodies[mon.other];
+    switch (mon.kind) {
+      case ClearanceMonitorModel::Kind::kPair:
+        out[k++] = OutlineClearance(ga.outline, pose(mon.body), gb.outline, pose(mon.other)).distance;
+        break;
+      case ClearanceMonitorModel::Kind::kPoint:
+        out[k++] = PointClearance(ga.points[mon.feature].p_B, pose(mon.body), gb.outline,
+                                  pose(mon.other)).distance;
+        break;
+      case ClearanceMonitorModel::Kind::kPlume:
+        if (ValueOf(data->bodies[mon.body].propulsion.engine_thrust) > 0.0)
+          out[k++] = OutlineClearance(gb.outline, pose(mon.other), ga.plumes[mon.feature].outline,
+                                      pose(mon.body)).distance;
+        else
+          out[k++] = T(std::numeric_limits<double>::infinity());
+        break;
+    }
+  }
+  if (!g.has_stations) return;
+  if (model.mechanism.joints.empty()) EvaluateAccelerations(model, t, x, data);
+  for (size_t b = 0; b < g.bodies.size(); ++b) {
+    if (g.bodies[b].stations.empty()) continue;
+    const BodyData<T>& bd = data->bodies[b];
+    const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(static_cast<int>(b)) + 10);
+    for (const NamedPointModel& s : g.bodies[b].stations) {
+      const Vector3<T> n = PilotSpecificForce(bd.a_W, bd.alpha_B, w_B, bd.g_W, bd.R_WB, s.p_B);
+      for (int i = 0; i < 3; ++i) out[k++] = n[i];
+    }
+  }
+}
+
+}  // namespace sepsim::sim
