@@ -12,20 +12,6 @@ namespace {
 
 using nlohmann::json;
 
-const char* JointTypeName(sim::JointType t) {
-  switch (t) {
-    case sim::JointType::kFree: return "free";
-    case sim::JointType::kFixed: return "fixed";
-    case sim::JointType::kRevolute: return "revolute";
-    case sim::JointType::kSpherical: return "spherical";
-    case sim::JointType::kPrismatic: return "prismatic";
-    case sim::JointType::kPlanar: return "planar";
-    case sim::JointType::kDistance: return "distance";
-    case sim::JointType::kLinkage: return "linkage";
-  }
-  return "?";
-}
-
 struct Extremum {
   double value = std::numeric_limits<double>::quiet_NaN();
   double time = std::numeric_limits<double>::quiet_NaN();
@@ -100,7 +86,7 @@ nlohmann::json SeparationSummary(const sim::Model<double>& model,
       const sim::JointType type =
           to >= 0 && to < static_cast<int>(jm.phases.size()) ? jm.phases[to].type : sim::JointType::kFree;
       releases.push_back({{"joint", jm.name}, {"time_s", tr.samples[k][0]}, {"from_phase", from},
-                          {"to_phase", to}, {"to_type", JointTypeName(type)},
+                          {"to_phase", to}, {"to_type", std::string(sim::JointTypeName(type))},
                           {"released", type == sim::JointType::kFree}});
     }
   }
