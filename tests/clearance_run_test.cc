@@ -59,7 +59,8 @@ double AnalyticClearance(double t, double Y) {
   return std::hypot(kX0 - kV * t, Y - kL) - kRa - kRb;
 }
 
-int Column(const sim::Trajectory<double>& tr, const std::string& name) {
+template <typename T>
+int Column(const sim::Trajectory<T>& tr, const std::string& name) {
   for (size_t c = 0; c < tr.channels.size(); ++c)
     if (tr.channels[c].name == name) return static_cast<int>(c);
   return -1;
@@ -93,11 +94,10 @@ TEST(ClearanceRun, PairAndPointClearanceFollowTheClosedForm) {
 
 // The summary's minimum clearance and its time against the closed form: minimum
 // Y − L − rA − rB at t* = X0/V = 2.003 s, between the 0.1 s samples. The parabola through
-// the three samples around the minimum has the error of the quartic term of
-// c(t) ≈ c* + V²τ²/(2d) − V⁴τ⁴/(8d³) (d = Y − L): measured 2.3e-5 m in value and
-// 1e-12 s in time (the samples 2.0 and 2.1 bracket t* nearly symmetrically, so the time
-// is fixed by symmetry to first order). Tolerances 1e-4 m and 1e-3 s; the bare sampled
-// minimum would be off by 4.5e-4 m... the test asserts the refined one is closer.
+// the three samples around the minimum misses the quartic term of
+// c(t) ≈ c* + V²τ²/(2d) − V⁴τ⁴/(8d³) (d = Y − L): measured 3.4e-5 m in value and
+// 1.6e-4 s in time, against 2.3e-4 m for the bare sampled minimum at 2.0 s. Tolerances
+// 1e-4 m and 1e-3 s; the test also asserts the refined value beats the sampled one.
 TEST(ClearanceRun, SummaryMinimumClearanceAndTime) {
   const double Y = 3.0;
   const Problem p = Flyby(Y);

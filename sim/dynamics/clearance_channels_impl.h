@@ -12,6 +12,7 @@
 // pilot channels are differentiated through the accelerations.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -172,6 +173,15 @@ void BuildGeometryModel(const Problem& problem, Model<T>* m) {
     e.recontact_monitor = static_cast<int>(i);
     m->events.push_back(e);
   }
+  // The driver finds a crossing from the event values at the ends of a step; on a coast
+  // (no forces) the error control lets the step grow to the whole run, which would step
+  // over a dip of the clearance below 0. With recontact events, steps are therefore at
+  // most one output interval (a dip shorter than that can still be missed).
+  IntegratorOptions& io = m->integrator;
+  const bool any = std::any_of(m->events.begin(), m->events.end(),
+                               [](const EventModel& e) { return e.recontact_monitor >= 0; });
+  if (any && io.output_interval > 0.0 && (io.max_step <= 0.0 || io.max_step > io.output_interval))
+    io.max_step = io.output_interval;
 }
 
 /// True once every joint connecting the monitored pair is free (at once if none does).
