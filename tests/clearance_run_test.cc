@@ -129,6 +129,8 @@ TEST(ClearanceRun, RecontactEventAtTheAnalyticContactTime) {
   ASSERT_EQ(r.integration.events.size(), 1u);
   EXPECT_EQ(r.integration.events[0].name, "recontact.a.b");
   EXPECT_NEAR(r.integration.events[0].time, tc, 1e-8);
+  std::printf("recontact at %.12f s, analytic %.12f s (error %.1e s)\n", r.integration.events[0].time,
+              tc, r.integration.events[0].time - tc);
   EXPECT_EQ(r.integration.status, sim::IntegrationStatus::kReachedEnd);  // reported, not a stop
   const nlohmann::json s = io::RunSummary(m, r, "test");
   EXPECT_EQ(s.at("recontact").at("pair").get<std::string>(), "a.b");
@@ -190,6 +192,8 @@ TEST(ClearanceRun, JetDerivativesOfClearanceAndContactTime) {
     EXPECT_NEAR(tc.v[1], tc.a / kV, 1e-7);
     EXPECT_NEAR(tc.v[0], dY, 1e-6);
     EXPECT_NEAR(tc.v[1], dV, 1e-6);
+    std::printf("dtc/dY: Jet %.10f analytic %.10f central %.10f; dtc/dvx: Jet %.10f analytic "
+                "%.10f central %.10f\n", tc.v[0], (Y - kL) / (s * kV), dY, tc.v[1], tc.a / kV, dV);
   }
 }
 
