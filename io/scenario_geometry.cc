@@ -59,6 +59,7 @@ void ReadEuler(MapReader& m, std::array<double, 3>* euler) {
 
 // One outline element: {name: ..., <kind>: {...}} with exactly one kind.
 void ReadPrimitive(MapReader& m, const std::string& path, PrimitiveProblem* p) {
+  const size_t errors_before = m.context()->diagnostics().size();
   p->name = m.String("name", "");
   static const char* kKinds[] = {"capsule", "sphere", "frustum", "cone", "ellipsoid", "box"};
   std::string kind;
@@ -104,7 +105,8 @@ void ReadPrimitive(MapReader& m, const std::string& path, PrimitiveProblem* p) {
     ReadEuler(s, &p->euler);
   }
   s.CheckUnknownKeys();
-  if (!m.context()->ok()) return;  // sizes may be placeholders after an error
+  // Sizes may be placeholders after an error in this element.
+  if (m.context()->diagnostics().size() != errors_before) return;
   try {
     sim::CompilePrimitive(*p);
   } catch (const std::invalid_argument& e) {
@@ -163,6 +165,7 @@ void ReadBodyGeometry(MapReader m, GeometryProblem* g) {
     s.pilot_stations.push_back(c);
   });
   ForEachListElement(m, "plumes", "plumes", [&](MapReader& e, const std::string& p, size_t) {
+    const size_t errors_before = e.context()->diagnostics().size();
     sim::PlumeProblem c;
     c.name = e.RequiredString("name").value_or("");
     CheckName(e, p, c.name, &names);
@@ -171,7 +174,7 @@ void ReadBodyGeometry(MapReader m, GeometryProblem* g) {
     c.exit_radius = e.Quantity("exit_radius", dim::kLength, 0.0);
     c.half_angle = e.RequiredQuantity("half_angle", dim::kAngle).value_or(0.0);
     c.length = e.RequiredQuantity("length", dim::kLength).value_or(0.0);
-    if (e.context()->ok()) {
+    if (e.context()->diagnostics().size() == errors_before) {
       try {
         sim::PlumeOutline(c);
       } catch (const std::invalid_argument& ex) {

@@ -144,6 +144,11 @@ TEST(ScenarioGeometry, ErrorsNameFileLineAndColumn) {
   e = AllErrors(Replace(kScenario, "{name: tail,", "{name: body,"));
   EXPECT_NE(e.find("g.yaml:14:"), std::string::npos) << e;
   EXPECT_NE(e.find("duplicate name 'body'"), std::string::npos) << e;
+  // Two errors in different elements are both reported (lines 10 and 16).
+  e = AllErrors(Replace(Replace(kScenario, "radius: 8 ft}}", "radius: -8 ft}}"), "length: 200 ft",
+                        "length: 0 ft"));
+  EXPECT_NE(e.find("g.yaml:10:"), std::string::npos) << e;
+  EXPECT_NE(e.find("g.yaml:16:"), std::string::npos) << e;
   // An unknown key inside a primitive (line 26).
   e = AllErrors(Replace(kScenario, "radius: 1 ft}}", "radius: 1 ft, colour: red}}"));
   EXPECT_NE(e.find("g.yaml:26:"), std::string::npos) << e;
