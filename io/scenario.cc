@@ -14,6 +14,7 @@
 
 #include "io/scenario_propulsion.h"  // [propulsion/control]
 #include "io/scenario_sections.h"
+#include "io/scenario_geometry.h"  // [geometry]
 
 namespace sepsim::io {
 
@@ -89,6 +90,8 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"airspeed", dim::kVelocity},  {"speed", dim::kVelocity},
       {"p", dim::kAngularRate},      {"q", dim::kAngularRate},
       {"r", dim::kAngularRate},      {"clearance", dim::kLength},
+      {"plume_clearance", dim::kLength}, {"pilot_nx", dim::kDimensionless},  // [geometry]
+      {"pilot_ny", dim::kDimensionless}, {"pilot_nz", dim::kDimensionless},
       {"x", dim::kLength},           {"y", dim::kLength},
       {"z", dim::kLength},           {"vx", dim::kVelocity},
       {"vy", dim::kVelocity},        {"vz", dim::kVelocity},
@@ -483,6 +486,7 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
   ReadBodyPropulsion(m, b);  // [propulsion] engines, throttle, thrusters
+  ReadBodyGeometry(m.Map("geometry"), &b->geometry);  // [geometry]
   m.CheckUnknownKeys();
 }
 
@@ -673,6 +677,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   CheckInterference(context, problem.bodies);  // [interference]
   ReadJoints(top, &problem);  // [mechanics] mechanism, joints (io/scenario_joints.cc)
   ReadSpringsAndControl(top, &problem);  // [propulsion/control] springs:, control:
+  ReadClearance(top.Map("clearance"), problem.bodies, &problem.clearance);  // [geometry]
   ReadEvents(context, top.Node("events"), problem.bodies, problem.joints,
              PropulsionChannelPrefixes(problem), &problem.events);
   CheckPropulsionEvents(root, problem, context);  // [propulsion/control] after events, joints
@@ -802,11 +807,13 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"aero", aero},
                       {"initial", initial}};
     AddBodyPropulsionJson(b, &bodies[b.name]);  // [propulsion]
+    if (!b.geometry.empty()) bodies[b.name]["geometry"] = GeometryJson(b.geometry);  // [geometry]
   }
   j["bodies"] = bodies;
   WriteJointsJson(p, &j);  // [mechanics] mechanism, joints
   j["springs"] = SpringsJson(p);  // [propulsion/control]
   j["control"] = ControlJson(p);
+  j["clearance"] = ClearanceJson(p.clearance);  // [geometry]
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},
