@@ -6,8 +6,10 @@
 
 #include <glog/logging.h>
 
+#include "cli/montecarlo_command.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "optimize/study.h"
 #include "sim/dynamics/simulate.h"
 
 namespace sepsim::cli {
@@ -29,12 +31,21 @@ bool Load(const std::string& path, const std::vector<std::string>& overrides, si
 
 int RunCommand(const RunOptions& opt) {
   sim::Problem problem;
-  if (!Load(opt.scenario, opt.overrides, &problem)) return 2;
+  sim::Parameters<double> parameters;  // the nominal values, or a study sample's inputs
+  nlohmann::json sample;
+  if (opt.sample) {
+    if (!LoadSample(opt.scenario, *opt.sample, opt.seed, opt.overrides, &problem, &parameters,
+                    &sample))
+      return 2;
+  } else if (!Load(opt.scenario, opt.overrides, &problem)) {
+    return 2;
+  }
   if (opt.units == "si") problem.output.units = sim::OutputProblem::Units::kSi;
   if (opt.units == "us") problem.output.units = sim::OutputProblem::Units::kUs;
   sim::Model<double> model;
   try {
-    model = sim::BuildModel(problem, sim::Parameters<double>());
+    model = sim::BuildModel(problem, parameters);
+    if (opt.sample) optimize::CheckDispersedModel(model);
   } catch (const std::exception& e) {
     std::cerr << opt.scenario << ": " << e.what() << "\n";
     return 2;
@@ -49,6 +60,10 @@ int RunCommand(const RunOptions& opt) {
   {
     std::ofstream resolved(fs::path(opt.out_dir) / "resolved.json");
     io::WriteResolvedScenario(problem, resolved);
+  }
+  if (opt.sample) {
+    std::ofstream js(fs::path(opt.out_dir) / "sample.json");
+    js << sample.dump(2) << "\n";
   }
   LOG(INFO) << "running " << opt.scenario;
   const sim::SimulationResult<double> result = sim::Simulate(model);

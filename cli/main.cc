@@ -9,6 +9,8 @@
 #include <glog/logging.h>
 
 #include "cli/commands.h"
+#include "cli/montecarlo_command.h"
+#include "cli/sweep_command.h"
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -29,7 +31,13 @@ int main(int argc, char** argv) {
   sepsim::cli::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Run one scenario: writes DIR/history.csv, DIR/summary.json, DIR/resolved.json");
-  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML), or a study file with --sample")
+      ->required()->check(CLI::ExistingFile);
+  run_cmd->add_option_function<uint64_t>(
+      "--sample", [&run](const uint64_t& i) { run.sample = i; },
+      "Replay sample I of the Monte Carlo study given as the file (e.g. DIR/study.yaml)");
+  run_cmd->add_option_function<uint64_t>(
+      "--seed", [&run](const uint64_t& s) { run.seed = s; }, "With --sample: the study's master seed");
   run_cmd->add_option("-o,--out", run.out_dir, "Output folder (created)")->capture_default_str();
   run_cmd->add_option("-s,--set", run.overrides,
                       "Override an input: PATH=VALUE, e.g. --set 'bodies.ball.mass=2 slug'; repeatable");
@@ -42,11 +50,18 @@ int main(int argc, char** argv) {
   params_cmd->add_option("scenario", params.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   params_cmd->add_option("-s,--set", params.overrides, "Override an input: PATH=VALUE; repeatable");
 
+  sepsim::cli::MonteCarloOptions montecarlo;
+  CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
+  sepsim::cli::SweepOptions sweep;
+  CLI::App* sweep_cmd = sepsim::cli::AddSweepCommand(&app, &sweep);
+
   app.footer(
       "Examples:\n"
       "  sepsim run problems/nesc/atmos_09_eastward_cannonball.yaml --out out/case09\n"
       "  sepsim run SCENARIO.yaml --set 'bodies.ball.mass=2 slug' --units us\n"
       "  sepsim params SCENARIO.yaml\n"
+      "  sepsim montecarlo problems/examples/montecarlo_nesc.yaml --out out/mc\n"
+      "  sepsim sweep SCENARIO.yaml --vary 'bodies.ball.mass=0.5:1.5:0.25 slug' --out out/sweep\n"
       "Run 'sepsim COMMAND --help' for a command's options.");
 
   CLI11_PARSE(app, argc, argv);
@@ -56,5 +71,7 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return sepsim::cli::RunCommand(run);
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
+  if (*montecarlo_cmd) return sepsim::cli::MonteCarloCommand(montecarlo);
+  if (*sweep_cmd) return sepsim::cli::SweepCommand(sweep);
   return 2;
 }

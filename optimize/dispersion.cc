@@ -594,11 +594,11 @@ DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& se
             }
             if (lookup) {
               std::optional<PathInfo> info = lookup(m.paths[i]);
-              if (info && info->dimension != u->dimension) {
+              if (info && info->dimension && *info->dimension != u->dimension) {
                 context->Error(units[i].Mark(), ipath,
                                ipath + ": '" + units[i].Scalar() + "' is " +
                                    io::DimensionName(u->dimension) + " but " + m.paths[i] +
-                                   " is " + io::DimensionName(info->dimension));
+                                   " is " + io::DimensionName(*info->dimension));
                 ok = false;
               }
             }

@@ -129,7 +129,9 @@ struct DispersionSpec {
 
 /// What the scenario knows about a path: its dimension and nominal SI value.
 struct PathInfo {
-  io::Dimension dimension;
+  /// nullopt when the scenario does not say (e.g. a bare number in the file): the entry's
+  /// own values decide, as without a lookup.
+  std::optional<io::Dimension> dimension;
   double nominal = 0.0;  ///< [SI]
 };
 /// Lookup of a path in the scenario: nullopt for a path the scenario does not have.

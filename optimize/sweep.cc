@@ -1,0 +1,247 @@
+#include "optimize/sweep.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <stdexcept>
+
+#include <nlohmann/json.hpp>
+
+#include "io/run_output.h"
+#include "io/scenario.h"
+#include "io/units.h"
+#include "optimize/sample_store.h"
+#include "optimize/study.h"
+#include "sim/dynamics/simulate.h"
+
+namespace sepsim::optimize {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t");
+  return s.substr(b, e - b + 1);
+}
+
+// Splits "<number> [unit]" into the number and the unit text ("" when bare).
+bool SplitQuantity(const std::string& text, double* number, std::string* unit) {
+  const std::string t = Trim(text);
+  char* end = nullptr;
+  *number = std::strtod(t.c_str(), &end);
+  if (end == t.c_str() || !std::isfinite(*number)) return false;
+  *unit = Trim(std::string(end));
+  return true;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace
+
+std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLookup& lookup,
+                                        std::string* error) {
+  const auto eq = text.find('=');
+  if (eq == std::string::npos) {
+    *error = "--vary '" + text + "': expected PATH=START:STOP:STEP";
+    return std::nullopt;
+  }
+  SweepAxis axis;
+  axis.path = Trim(text.substr(0, eq));
+  const std::string range = text.substr(eq + 1);
+  std::vector<std::string> parts;
+  size_t from = 0;
+  for (;;) {
+    const auto colon = range.find(':', from);
+    parts.push_back(range.substr(from, colon == std::string::npos ? std::string::npos : colon - from));
+    if (colon == std::string::npos) break;
+    from = colon + 1;
+  }
+  const std::string where = "--vary " + text;
+  if (axis.path.empty() || parts.size() != 3) {
+    *error = where + ": expected PATH=START:STOP:STEP (e.g. 'separation.release_angle=10 deg:30 deg:5 deg')";
+    return std::nullopt;
+  }
+  double number[3];
+  std::string unit[3];
+  for (int k = 0; k < 3; ++k) {
+    if (!SplitQuantity(parts[k], &number[k], &unit[k])) {
+      *error = where + ": '" + Trim(parts[k]) + "' is not a number with an optional unit";
+      return std::nullopt;
+    }
+  }
+  // The unit: the first one written; the others must have its dimension.
+  std::optional<io::Unit> u;
+  for (int k = 0; k < 3; ++k) {
+    if (unit[k].empty()) continue;
+    std::string unit_error;
+    std::optional<io::Unit> uk = io::ParseUnit(unit[k], &unit_error);
+    if (!uk) {
+      *error = where + ": " + unit_error;
+      return std::nullopt;
+    }
+    if (!u) {
+      u = uk;
+      axis.unit = unit[k];
+    } else if (uk->dimension != u->dimension) {
+      *error = where + ": '" + unit[k] + "' is " + io::DimensionName(uk->dimension) + " but '" +
+               axis.unit + "' is " + io::DimensionName(u->dimension);
+      return std::nullopt;
+    }
+    number[k] = number[k] * uk->factor / u->factor;  // into the first unit
+  }
+  if (u) axis.si_per_unit = u->factor;
+  if (lookup) {
+    std::optional<PathInfo> info = lookup(axis.path);
+    if (!info) {
+      *error = where + ": '" + axis.path + "' is not a parameter of the scenario (see sepsim params)";
+      return std::nullopt;
+    }
+    if (u && info->dimension && *info->dimension != u->dimension) {
+      *error = where + ": '" + axis.unit + "' is " + io::DimensionName(u->dimension) + " but " +
+               axis.path + " is " + io::DimensionName(*info->dimension);
+      return std::nullopt;
+    }
+  }
+  const double start = number[0], stop = number[1], step = number[2];
+  if (step == 0.0 || (stop - start) * step < 0.0) {
+    *error = where + ": STEP must be non-zero and go from START towards STOP";
+    return std::nullopt;
+  }
+  const double count = std::floor((stop - start) / step + 1e-9);
+  if (count > 1e6) {
+    *error = where + ": more than a million values";
+    return std::nullopt;
+  }
+  for (long k = 0; k <= static_cast<long>(count); ++k) axis.values.push_back(start + k * step);
+  return axis;
+}
+
+std::vector<std::vector<double>> SweepGrid(const std::vector<SweepAxis>& axes) {
+  std::vector<std::vector<double>> grid;
+  if (axes.empty()) return grid;
+  size_t total = 1;
+  for (const SweepAxis& a : axes) total *= a.values.size();
+  grid.reserve(total);
+  for (size_t k = 0; k < total; ++k) {
+    std::vector<double> row(axes.size());
+    size_t rest = k;
+    for (size_t a = axes.size(); a-- > 0;) {
+      row[a] = axes[a].values[rest % axes[a].values.size()];
+      rest /= axes[a].values.size();
+    }
+    grid.push_back(std::move(row));
+  }
+  return grid;
+}
+
+SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& axes,
+                     const SweepOptions& options) {
+  const fs::path dir(options.out_dir);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create the output folder: " + ec.message());
+  {
+    std::ofstream resolved(dir / "resolved.json");
+    io::WriteResolvedScenario(problem, resolved);
+  }
+  const std::vector<std::vector<double>> grid = SweepGrid(axes);
+  std::vector<std::vector<std::pair<std::string, double>>> figures(grid.size());
+  std::vector<SampleRecord> records(grid.size());
+
+  const SampleFunction fn = [&](uint64_t k) {
+    SampleRecord r;
+    sim::Parameters<double> params;
+    nlohmann::json varied = nlohmann::json::object();
+    for (size_t a = 0; a < axes.size(); ++a) {
+      params.Set(axes[a].path, grid[k][a] * axes[a].si_per_unit);
+      varied[axes[a].Column()] = grid[k][a];
+    }
+    const fs::path run_dir = dir / ("run_" + std::to_string(k));
+    fs::create_directories(run_dir);
+    {
+      std::ofstream out(run_dir / "parameters.json");
+      out << nlohmann::json{{"run", k}, {"varied", varied}}.dump(2) << "\n";
+    }
+    sim::Model<double> model;
+    try {
+      model = sim::BuildModel(problem, params);
+      CheckDispersedModel(model);
+    } catch (const std::exception& e) {
+      r.ok = false;
+      r.reason = std::string("model: ") + e.what();
+      return r;
+    }
+    const sim::SimulationResult<double> result = sim::Simulate(model);
+    {
+      std::ofstream csv(run_dir / "history.csv");
+      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, csv);
+    }
+    const nlohmann::json summary = io::RunSummary(model, result, options.tool_version);
+    {
+      std::ofstream js(run_dir / "summary.json");
+      js << summary.dump(2) << "\n";
+    }
+    if (!result.ok()) {
+      r.ok = false;
+      r.reason = "integration failed: " + result.integration.message;
+      return r;
+    }
+    figures[k] = SummaryFigures(summary, false);  // each run writes its own slot
+    return r;
+  };
+  std::vector<uint64_t> indices(grid.size());
+  for (size_t k = 0; k < grid.size(); ++k) indices[k] = k;
+  BatchOptions batch;
+  batch.threads = options.threads;
+  batch.progress = options.progress;
+  batch.on_record = [&records](const SampleRecord& r) { records[r.index] = r; };
+  SweepResult result;
+  result.batch = RunBatch(indices, fn, batch);
+  result.runs = grid.size();
+
+  // Figure columns: union in order of first appearance.
+  std::map<std::string, size_t> column_of;
+  for (const auto& run : figures) {
+    for (const auto& [name, value] : run) {
+      if (column_of.emplace(name, result.figures.size()).second) result.figures.push_back(name);
+    }
+  }
+  std::string table = "run,status";
+  for (const SweepAxis& a : axes) table += "," + CsvField(a.Column());
+  for (const std::string& f : result.figures) table += "," + CsvField(f);
+  table += ",reason\n";
+  for (size_t k = 0; k < grid.size(); ++k) {
+    const SampleRecord& r = records[k];
+    if (!r.ok) ++result.failed;
+    table += std::to_string(k) + (r.ok ? ",ok" : ",failed");
+    for (double v : grid[k]) table += "," + FormatExact(v);
+    std::vector<double> row(result.figures.size(), std::numeric_limits<double>::quiet_NaN());
+    for (const auto& [name, value] : figures[k]) row[column_of[name]] = value;
+    for (double v : row) table += "," + FormatExact(v);
+    table += "," + CsvField(r.reason) + "\n";
+  }
+  const fs::path temporary = dir / "sweep.csv.tmp";
+  {
+    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+    out << table;
+    if (!out) throw std::runtime_error(temporary.string() + ": write failed");
+  }
+  fs::rename(temporary, dir / "sweep.csv");
+  return result;
+}
+
+}  // namespace sepsim::optimize

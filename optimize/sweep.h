@@ -1,0 +1,72 @@
+// Parameter sweeps: the first paper's "multiple-run capability". A grid of values of
+// scenario parameters (by dotted path, sim/problem/parameters.h), one run per grid point,
+// each run's outputs kept, one summary table.
+//
+//   --vary PATH=START:STOP:STEP   e.g. separation.release_angle=10 deg:30 deg:5 deg
+//
+// START, STOP and STEP may each carry a unit; bare numbers take the unit of the others
+// ("10:30:5 deg" is 10, 15, … 30 deg); without any unit the values are SI (radians for
+// angles). The values are START + k·STEP for k = 0, 1, … while they do not pass STOP (STOP
+// is included when it is reached within 1e-9 steps), so a negative STEP sweeps downwards.
+// The grid is the Cartesian product of the axes, the first --vary varying slowest: run k
+// has axis values (k / (n_2 ⋯ n_m) mod n_1, …).
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "optimize/batch.h"
+#include "optimize/dispersion.h"
+#include "sim/problem/problem.h"
+
+namespace sepsim::optimize {
+
+/// One axis of a sweep.
+struct SweepAxis {
+  std::string path;
+  std::string unit;            ///< the unit the values are written in ("" = SI)
+  double si_per_unit = 1.0;    ///< value_SI = value · si_per_unit
+  std::vector<double> values;  ///< [unit]
+  /// Table column: "PATH {unit}" (or PATH for SI values).
+  std::string Column() const { return unit.empty() ? path : path + " {" + unit + "}"; }
+};
+
+/// Parses "PATH=START:STOP:STEP". With a lookup, the path must be a scenario parameter
+/// (did-you-mean otherwise) and the unit must have the dimension of the scenario's value.
+/// @return nullopt with *error set.
+std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLookup& lookup,
+                                        std::string* error);
+
+/// The grid: one row per run, one value per axis (in the axis unit), first axis slowest.
+std::vector<std::vector<double>> SweepGrid(const std::vector<SweepAxis>& axes);
+
+struct SweepOptions {
+  std::string out_dir;
+  int threads = 1;  ///< 0 = all cores
+  std::function<void(const BatchProgress&)> progress;
+  std::string tool_version;  ///< written in each summary.json
+};
+
+struct SweepResult {
+  BatchSummary batch;
+  size_t runs = 0;
+  size_t failed = 0;
+  std::vector<std::string> figures;  ///< the figure columns of the table
+};
+
+/// Runs the grid into out_dir:
+///   run_<k>/history.csv, run_<k>/summary.json, run_<k>/parameters.json   each run
+///   resolved.json   the base scenario (the varied values are in each parameters.json)
+///   sweep.csv       "run,status,<axis columns>,<figures>,reason", a row per run in run
+///                   order; the figures are the union of every run's summary figures
+///                   (optimize/study.h SummaryFigures) in order of first appearance
+/// A run that fails (invalid model, integration failure) has status "failed", NaN figures
+/// and the reason; its outputs up to the failure are kept. Never stops the sweep.
+/// @throws std::runtime_error on I/O errors.
+SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& axes,
+                     const SweepOptions& options);
+
+}  // namespace sepsim::optimize
