@@ -291,7 +291,9 @@ std::optional<Condition> ParseCondition(const std::string& name, const std::stri
              "threshold as a bare number in the figure's unit";
     return std::nullopt;
   }
-  std::optional<io::Unit> u = io::ParseUnit(*unit, &parse_error);
+  std::optional<io::Unit> u = (*unit == "-" || *unit == "1")
+                                  ? std::optional<io::Unit>(io::Unit{1.0, io::dim::kDimensionless})
+                                  : io::ParseUnit(*unit, &parse_error);
   if (!u) {
     *error = "'" + text + "': unit '" + *unit + "' of figure '" + c.figure + "': " + parse_error;
     return std::nullopt;

@@ -13,6 +13,6 @@ endif()
 
 file(GLOB cross_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 if(cross_tests)
-  sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::io sepsim::sim sepsim_reference)
+  sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::optimize sepsim::io sepsim::sim sepsim_reference)
   add_dependencies(validation_test sepsim)
 endif()

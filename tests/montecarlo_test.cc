@@ -1,0 +1,148 @@
+// End-to-end tests of `sepsim montecarlo`, `sepsim run --sample` and `sepsim sweep` through
+// the command-line binary: the per-sample table of `mpirun -np 2` is byte-identical to one
+// thread; replaying sample i reproduces its table row exactly; a 3 × 2 sweep gives 6 rows.
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "optimize/sample_store.h"
+#include "optimize/study.h"
+
+namespace sepsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Binary() {
+  const char* dir = std::getenv("SEPSIM_BINARY_DIR");
+  const fs::path build = dir ? fs::path(dir) : fs::path(SEPSIM_SOURCE_DIR) / "build/release";
+  return build / "cli/sepsim";
+}
+
+std::string ReadBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() /
+                       ("sepsim_montecarlo_test_" + std::to_string(::getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+int Run(const std::string& command) {
+  const int status = std::system((command + " > /dev/null 2> /tmp/sepsim_mc_test_stderr.txt").c_str());
+  if (status != 0) std::cerr << command << "\n" << ReadBytes("/tmp/sepsim_mc_test_stderr.txt");
+  return status;
+}
+
+fs::path Example() {
+  return fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/montecarlo_nesc.yaml";
+}
+
+std::vector<std::string> Split(const std::string& line) {
+  std::vector<std::string> cells;
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  return cells;
+}
+
+TEST(MonteCarloCli, MpirunTwoRanksGivesTheTableOfOneThread) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "mpirun is absent (scripts/setup.sh installs openmpi-bin)";
+  const fs::path dir = TempDir("mpi");
+  const std::string base = Binary().string() + " montecarlo " + Example().string() + " --samples 60";
+  ASSERT_EQ(Run(base + " --threads 1 --out " + (dir / "one").string()), 0);
+  ASSERT_EQ(Run("mpirun --allow-run-as-root --oversubscribe -np 2 " + base + " --out " +
+                (dir / "mpi").string()),
+            0);
+  EXPECT_TRUE(fs::exists(dir / "mpi/samples.rank0.log"));
+  EXPECT_TRUE(fs::exists(dir / "mpi/samples.rank1.log"));
+  const std::string one = ReadBytes(dir / "one/samples.csv");
+  ASSERT_FALSE(one.empty());
+  EXPECT_EQ(one, ReadBytes(dir / "mpi/samples.csv"));
+  EXPECT_EQ(ReadBytes(dir / "one/statistics.json"), ReadBytes(dir / "mpi/statistics.json"));
+}
+
+TEST(MonteCarloCli, RunSampleReplaysTheTableRowExactly) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  const fs::path dir = TempDir("replay");
+  ASSERT_EQ(Run(Binary().string() + " montecarlo " + Example().string() +
+                " --samples 20 --threads 2 --out " + (dir / "mc").string()),
+            0);
+  const int index = 13;
+  ASSERT_EQ(Run(Binary().string() + " run " + (dir / "mc/study.yaml").string() + " --sample " +
+                std::to_string(index) + " --out " + (dir / "replay").string()),
+            0);
+  // The table row of sample 13.
+  std::ifstream table(dir / "mc/samples.csv");
+  std::string header, line, row;
+  std::getline(table, header);
+  while (std::getline(table, line))
+    if (line.rfind(std::to_string(index) + ",", 0) == 0) row = line;
+  ASSERT_FALSE(row.empty());
+  const std::vector<std::string> names = Split(header), cells = Split(row);
+  ASSERT_EQ(names.size(), cells.size());
+  // The replay's inputs and figures, formatted as the table formats them.
+  const nlohmann::json sample = nlohmann::json::parse(ReadBytes(dir / "replay/sample.json"));
+  const nlohmann::json summary = nlohmann::json::parse(ReadBytes(dir / "replay/summary.json"));
+  std::map<std::string, double> figures;
+  for (const auto& [name, value] : optimize::SummaryFigures(summary, true)) figures[name] = value;
+  size_t compared = 0;
+  for (size_t c = 2; c + 1 < names.size(); ++c) {
+    double value;
+    if (sample["inputs_si"].contains(names[c])) {
+      value = sample["inputs_si"][names[c]].get<double>();
+    } else {
+      ASSERT_TRUE(figures.count(names[c])) << names[c];
+      value = figures[names[c]];
+    }
+    EXPECT_EQ(optimize::FormatExact(value), cells[c]) << names[c];
+    ++compared;
+  }
+  EXPECT_GT(compared, 5u);
+}
+
+TEST(SweepCli, ThreeByTwoGridGivesSixRows) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  const fs::path dir = TempDir("sweep");
+  const fs::path scenario =
+      fs::path(SEPSIM_SOURCE_DIR) / "problems/nesc/atmos_10_northward_cannonball.yaml";
+  ASSERT_EQ(Run(Binary().string() + " sweep " + scenario.string() +
+                " --vary 'bodies.ball.initial.velocity_ned[0]=800 ft/s:1200 ft/s:200 ft/s'"
+                " --vary 'bodies.ball.aero.coefficients.CD=0.1:0.2:0.1' --set 'output.interval=1 s'"
+                " --threads 2 --out " + (dir / "out").string()),
+            0);
+  std::ifstream in(dir / "out/sweep.csv");
+  std::string line;
+  std::getline(in, line);
+  EXPECT_EQ(line.rfind("run,status,bodies.ball.initial.velocity_ned[0] {ft/s},"
+                       "bodies.ball.aero.coefficients.CD,", 0), 0u) << line;
+  std::vector<std::string> rows;
+  while (std::getline(in, line)) rows.push_back(line);
+  ASSERT_EQ(rows.size(), 6u);
+  const char* expected[] = {"0,ok,800,0.1,", "1,ok,800,0.2,", "2,ok,1000,0.1,",
+                            "3,ok,1000,0.2,", "4,ok,1200,0.1,", "5,ok,1200,0.2,"};
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_EQ(rows[k].rfind(expected[k], 0), 0u) << rows[k];
+    EXPECT_TRUE(fs::exists(dir / "out" / ("run_" + std::to_string(k)) / "history.csv"));
+  }
+}
+
+}  // namespace
+}  // namespace sepsim
