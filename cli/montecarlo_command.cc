@@ -137,8 +137,7 @@ bool LoadSample(const std::string& study_file, uint64_t index, std::optional<uin
                   {"index", index},
                   {"seed", study.seed},
                   {"fingerprint", study.fingerprint},
-                  {"inputs_si", in},
-                  {"figures", study.figures}};
+                  {"inputs_si", in}};
   return true;
 }
 

@@ -6,6 +6,7 @@
 
 #include "io/scenario.h"
 #include "optimize/batch.h"
+#include "optimize/gradient.h"
 #include "optimize/study.h"
 #include "optimize/sweep.h"
 
@@ -55,6 +56,11 @@ int SweepCommand(const SweepOptions& opt) {
       std::string error;
       std::optional<optimize::SweepAxis> axis = optimize::ParseSweepAxis(text, lookup, &error);
       if (!axis) {
+        const std::string path = text.substr(0, text.find('='));
+        if (!lookup(path)) {
+          const std::string guess = optimize::SuggestParameterPath(optimize::KnownParameters(problem), path);
+          if (!guess.empty()) error += " (did you mean '" + guess + "'?)";
+        }
         std::cerr << error << "\n";
         ok = false;
         continue;

@@ -11,7 +11,7 @@
 
 scenario: ../nesc/atmos_10_northward_cannonball.yaml
 set:
-  - "stop_time=90 s"          # the check-case stops at 30 s; let every shot land (≈ 62 s)
+  - "stop_time=90 s"          # the check-case stops at 30 s; let every shot land (≈ 51 s)
   - "integrator.rtol=1e-8"    # the check-case's 1e-10 is for comparing with the references
   - "integrator.atol=1e-8"
   - "output.interval=1 s"     # only the summary is kept per sample
@@ -39,8 +39,8 @@ dispersions:
 # figures: default — every scalar of the run summary (final values, event times).
 
 probabilities:
-  # The nominal shot lands at about 62 s.
-  lands_before_61s: "events.ground.time_s < 61 s"
-  lands_after_63s: "events.ground.time_s > 63 s"
-  # Downrange: final latitude beyond 0.55 deg (≈ 61 km north).
-  beyond_0p55_deg: "final.ball.latitude {deg} > 0.55 deg"
+  # The nominal shot lands after 51.5 s (σ ≈ 0.7 s over the dispersions, mostly from CD).
+  lands_before_50s: "events.ground.time_s < 50 s"
+  lands_after_53s: "events.ground.time_s > 53 s"
+  # Downrange: final latitude beyond 0.1 deg (≈ 11 km north of the gun).
+  beyond_0p1_deg: "final.ball.latitude {deg} > 0.1 deg"
