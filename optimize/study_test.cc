@@ -16,6 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "io/scenario.h"
+#include "io/units.h"
 #include "io/yaml_reader.h"
 #include "optimize/statistics.h"
 #include "optimize/sweep.h"
@@ -155,7 +156,7 @@ TEST(LoadStudy, ReadsTheStudyAndDefaultsTheFigures) {
   EXPECT_EQ(std::find(s.figures.begin(), s.figures.end(), "integrator.wall_time_s"), s.figures.end());
   ASSERT_EQ(s.probabilities.size(), 2u);
   EXPECT_DOUBLE_EQ(s.probabilities[1].threshold, 60.0);
-  EXPECT_EQ(s.spec.nominal.at("bodies.ball.mass"), 14.59390293720636)
+  EXPECT_EQ(s.spec.nominal.at("bodies.ball.mass"), io::ToSi(1.0, "slug"))
       << "the nominal comes from the scenario (1 slug)";
   // The copy for replay loads to the same study.
   WriteStudyCopy(s, (dir / "copy.yaml").string());
@@ -200,7 +201,7 @@ TEST(LoadStudy, ReportsEveryErrorWithItsLocation) {
 
 // ------------------------------------------------------------------------ determinism
 
-MonteCarloResult Run(const Study& s, const fs::path& dir, int threads, bool resume = false,
+MonteCarloResult RunStudy(const Study& s, const fs::path& dir, int threads, bool resume = false,
                      uint64_t limit = 0) {
   MonteCarloOptions o;
   o.out_dir = dir.string();
@@ -214,11 +215,11 @@ MonteCarloResult Run(const Study& s, const fs::path& dir, int threads, bool resu
 TEST(MonteCarlo, TableIsByteIdenticalForOneAndTwoThreadsAndForRanks) {
   const fs::path dir = TempDir("threads");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(60)).string());
-  const MonteCarloResult one = Run(s, dir / "one", 1);
+  const MonteCarloResult one = RunStudy(s, dir / "one", 1);
   ASSERT_TRUE(one.complete);
   ASSERT_TRUE(one.wrote_outputs);
   EXPECT_EQ(one.batch.ran, 60u);
-  const MonteCarloResult two = Run(s, dir / "two", 2);
+  const MonteCarloResult two = RunStudy(s, dir / "two", 2);
   ASSERT_TRUE(two.complete);
   const std::string table = ReadBytes(dir / "one/samples.csv");
   EXPECT_EQ(std::count(table.begin(), table.end(), '\n'), 61);
@@ -249,29 +250,29 @@ TEST(MonteCarlo, TableIsByteIdenticalForOneAndTwoThreadsAndForRanks) {
 TEST(MonteCarlo, RefusesToOverwriteAStudyWithoutResume) {
   const fs::path dir = TempDir("refuse");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(4)).string());
-  Run(s, dir / "out", 1);
-  EXPECT_THROW(Run(s, dir / "out", 1), std::runtime_error);
-  const MonteCarloResult again = Run(s, dir / "out", 1, /*resume=*/true);
+  RunStudy(s, dir / "out", 1);
+  EXPECT_THROW(RunStudy(s, dir / "out", 1), std::runtime_error);
+  const MonteCarloResult again = RunStudy(s, dir / "out", 1, /*resume=*/true);
   EXPECT_EQ(again.batch.ran, 0u) << "a complete study has nothing left to run";
   EXPECT_EQ(again.resumed, 4u);
   // A log of another study (other seed) is refused on resume.
   StudyOptions other;
   other.seed = 7;
   const Study t = LoadStudy((dir / "study.yaml").string(), other);
-  EXPECT_THROW(Run(t, dir / "out", 1, true), std::runtime_error);
+  EXPECT_THROW(RunStudy(t, dir / "out", 1, true), std::runtime_error);
 }
 
 TEST(MonteCarlo, ResumeAfterAStopOrATornLogEqualsTheUninterruptedStudy) {
   const fs::path dir = TempDir("resume");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(50)).string());
-  Run(s, dir / "full", 2);
+  RunStudy(s, dir / "full", 2);
   const std::string table = ReadBytes(dir / "full/samples.csv");
 
   // Stopped after 18 samples (a limit), then resumed on another thread count.
-  const MonteCarloResult part = Run(s, dir / "stopped", 2, false, 18);
+  const MonteCarloResult part = RunStudy(s, dir / "stopped", 2, false, 18);
   EXPECT_FALSE(part.complete);
   EXPECT_FALSE(fs::exists(dir / "stopped/samples.csv"));
-  const MonteCarloResult rest = Run(s, dir / "stopped", 1, true);
+  const MonteCarloResult rest = RunStudy(s, dir / "stopped", 1, true);
   EXPECT_EQ(rest.resumed, 18u);
   EXPECT_EQ(rest.batch.ran, 32u) << "finished samples are not redone";
   EXPECT_EQ(table, ReadBytes(dir / "stopped/samples.csv"));
@@ -283,7 +284,7 @@ TEST(MonteCarlo, ResumeAfterAStopOrATornLogEqualsTheUninterruptedStudy) {
   while (log[cut - 1] == '\n') ++cut;  // make sure the cut is inside a line
   const size_t complete_lines = std::count(log.begin(), log.begin() + cut, '\n') - 1;  // - header
   std::ofstream(dir / "torn/samples.log", std::ios::binary) << log.substr(0, cut);
-  const MonteCarloResult resumed = Run(s, dir / "torn", 2, true);
+  const MonteCarloResult resumed = RunStudy(s, dir / "torn", 2, true);
   EXPECT_EQ(resumed.resumed, complete_lines);
   EXPECT_EQ(resumed.batch.ran, 50u - complete_lines);
   EXPECT_EQ(table, ReadBytes(dir / "torn/samples.csv"));
@@ -296,7 +297,7 @@ TEST(MonteCarlo, ResumeAfterAStopOrATornLogEqualsTheUninterruptedStudy) {
   StudyOptions more;
   more.samples = 60;
   const Study bigger = LoadStudy((dir / "study.yaml").string(), more);
-  const MonteCarloResult ext = Run(bigger, dir / "torn", 1, true);
+  const MonteCarloResult ext = RunStudy(bigger, dir / "torn", 1, true);
   EXPECT_EQ(ext.batch.ran, 10u);
   const std::string extended = ReadBytes(dir / "torn/samples.csv");
   EXPECT_EQ(extended.substr(0, table.size()), table);
@@ -306,7 +307,7 @@ TEST(MonteCarlo, AFailingSampleIsRecordedWithItsReasonAndTheRestComplete) {
   const fs::path dir = TempDir("failing");
   // σ = 1 slug around 1 slug: about 16 % of the masses are negative.
   const Study s = LoadStudy(WriteStudy(dir, StudyText(40, "1 slug")).string());
-  const MonteCarloResult r = Run(s, dir / "out", 2);
+  const MonteCarloResult r = RunStudy(s, dir / "out", 2);
   ASSERT_TRUE(r.complete);
   ASSERT_EQ(r.records.size(), 40u);
   size_t failed = 0, ok = 0;
@@ -335,7 +336,7 @@ TEST(MonteCarlo, AFailingSampleIsRecordedWithItsReasonAndTheRestComplete) {
 TEST(MonteCarlo, StatisticsAgreeWithTheTable) {
   const fs::path dir = TempDir("stats");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(80)).string());
-  const MonteCarloResult r = Run(s, dir / "out", 2);
+  const MonteCarloResult r = RunStudy(s, dir / "out", 2);
   const nlohmann::json stats = StudyStatistics(s, r.records);
   // Recomputed directly from the records: the same numbers (same algorithms, same order).
   const size_t k_time = s.inputs.size() +
@@ -377,10 +378,13 @@ TEST(Sweep, ParsesAxesWithUnits) {
   ASSERT_TRUE(a) << error;
   EXPECT_EQ(a->values, (std::vector<double>{0.5, 1.0, 1.5}));
   EXPECT_EQ(a->Column(), "bodies.ball.mass {slug}");
-  EXPECT_NEAR(a->si_per_unit, 14.59390293720636, 1e-12);
+  EXPECT_EQ(a->si_per_unit, io::ToSi(1.0, "slug"));
   a = ParseSweepAxis("x=30 deg:10 deg:-10 deg", {}, &error);
   ASSERT_TRUE(a) << error;
   EXPECT_EQ(a->values, (std::vector<double>{30, 20, 10}));
+  a = ParseSweepAxis("x=1 km:3000 m:1 km", {}, &error);
+  ASSERT_TRUE(a) << error;
+  EXPECT_EQ(a->values, (std::vector<double>{1, 2, 3})) << "STOP converted to the first unit";
   a = ParseSweepAxis("x=0:1:0.25", {}, &error);
   ASSERT_TRUE(a) << error;
   EXPECT_EQ(a->values.size(), 5u) << "STOP included";

@@ -101,7 +101,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
                axis.unit + "' is " + io::DimensionName(u->dimension);
       return std::nullopt;
     }
-    number[k] = number[k] * uk->factor / u->factor;  // into the first unit
+    if (uk->factor != u->factor) number[k] = number[k] * uk->factor / u->factor;  // first unit
   }
   if (u) axis.si_per_unit = u->factor;
   if (lookup) {
