@@ -43,7 +43,7 @@ fs::path TempDir(const std::string& name) {
   return dir;
 }
 
-int Run(const std::string& command) {
+int Shell(const std::string& command) {
   const int status = std::system((command + " > /dev/null 2> /tmp/sepsim_mc_test_stderr.txt").c_str());
   if (status != 0) std::cerr << command << "\n" << ReadBytes("/tmp/sepsim_mc_test_stderr.txt");
   return status;
@@ -58,6 +58,7 @@ std::vector<std::string> Split(const std::string& line) {
   std::stringstream ss(line);
   std::string cell;
   while (std::getline(ss, cell, ',')) cells.push_back(cell);
+  if (!line.empty() && line.back() == ',') cells.push_back("");  // an empty last field
   return cells;
 }
 
@@ -67,8 +68,8 @@ TEST(MonteCarloCli, MpirunTwoRanksGivesTheTableOfOneThread) {
     GTEST_SKIP() << "mpirun is absent (scripts/setup.sh installs openmpi-bin)";
   const fs::path dir = TempDir("mpi");
   const std::string base = Binary().string() + " montecarlo " + Example().string() + " --samples 60";
-  ASSERT_EQ(Run(base + " --threads 1 --out " + (dir / "one").string()), 0);
-  ASSERT_EQ(Run("mpirun --allow-run-as-root --oversubscribe -np 2 " + base + " --out " +
+  ASSERT_EQ(Shell(base + " --threads 1 --out " + (dir / "one").string()), 0);
+  ASSERT_EQ(Shell("mpirun --allow-run-as-root --oversubscribe -np 2 " + base + " --out " +
                 (dir / "mpi").string()),
             0);
   EXPECT_TRUE(fs::exists(dir / "mpi/samples.rank0.log"));
@@ -82,11 +83,11 @@ TEST(MonteCarloCli, MpirunTwoRanksGivesTheTableOfOneThread) {
 TEST(MonteCarloCli, RunSampleReplaysTheTableRowExactly) {
   ASSERT_TRUE(fs::exists(Binary())) << Binary();
   const fs::path dir = TempDir("replay");
-  ASSERT_EQ(Run(Binary().string() + " montecarlo " + Example().string() +
+  ASSERT_EQ(Shell(Binary().string() + " montecarlo " + Example().string() +
                 " --samples 20 --threads 2 --out " + (dir / "mc").string()),
             0);
   const int index = 13;
-  ASSERT_EQ(Run(Binary().string() + " run " + (dir / "mc/study.yaml").string() + " --sample " +
+  ASSERT_EQ(Shell(Binary().string() + " run " + (dir / "mc/study.yaml").string() + " --sample " +
                 std::to_string(index) + " --out " + (dir / "replay").string()),
             0);
   // The table row of sample 13.
@@ -123,7 +124,7 @@ TEST(SweepCli, ThreeByTwoGridGivesSixRows) {
   const fs::path dir = TempDir("sweep");
   const fs::path scenario =
       fs::path(SEPSIM_SOURCE_DIR) / "problems/nesc/atmos_10_northward_cannonball.yaml";
-  ASSERT_EQ(Run(Binary().string() + " sweep " + scenario.string() +
+  ASSERT_EQ(Shell(Binary().string() + " sweep " + scenario.string() +
                 " --vary 'bodies.ball.initial.velocity_ned[0]=800 ft/s:1200 ft/s:200 ft/s'"
                 " --vary 'bodies.ball.aero.coefficients.CD=0.1:0.2:0.1' --set 'output.interval=1 s'"
                 " --threads 2 --out " + (dir / "out").string()),
