@@ -495,7 +495,23 @@ Study LoadStudy(const std::string& file, const StudyOptions& options) {
     }
     study.probabilities.push_back(*c);
   }
-  context.ThrowIfErrors();
+  if (!context.ok()) {
+    // Unknown paths: add the closest scenario path to the dispersion reader's message.
+    std::map<std::string, double> known;
+    try {
+      known = KnownParameters(study.problem);
+    } catch (const std::exception&) {
+    }
+    std::vector<io::Diagnostic> diagnostics = context.diagnostics();
+    static const std::regex kUnknown("'([^']+)' is not a scenario path$");
+    for (io::Diagnostic& d : diagnostics) {
+      std::smatch m;
+      if (!std::regex_search(d.message, m, kUnknown)) continue;
+      const std::string guess = SuggestParameterPath(known, m[1].str());
+      d.message += guess.empty() ? " (see sepsim params SCENARIO)" : " (did you mean '" + guess + "'?)";
+    }
+    throw io::LoadError(diagnostics);
+  }
 
   // Fingerprint: what a sample's values depend on.
   sim::Problem canonical = study.problem;

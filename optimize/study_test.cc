@@ -190,6 +190,7 @@ TEST(LoadStudy, ReportsEveryErrorWithItsLocation) {
     const std::string what = e.what();
     EXPECT_NE(what.find(file.string() + ":4:3: dispersions.bodies.ball.mas: 'bodies.ball.mas' is not a scenario path"),
               std::string::npos) << what;
+    EXPECT_NE(what.find("(did you mean 'bodies.ball.mass'?)"), std::string::npos) << what;
     EXPECT_NE(what.find("bodies.ball.inertia.xx"), std::string::npos) << what;
     EXPECT_NE(what.find(":6:"), std::string::npos) << what;
     EXPECT_NE(what.find("did you mean 'final.ball.altitude {m}'"), std::string::npos) << what;
