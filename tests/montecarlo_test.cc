@@ -35,17 +35,30 @@ std::string ReadBytes(const fs::path& path) {
   return s.str();
 }
 
+fs::path TempRoot() {
+  return fs::temp_directory_path() / ("sepsim_montecarlo_test_" + std::to_string(::getpid()));
+}
+
+// Removes this process's temporary folders after the last test.
+class RemoveTempRoot : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(TempRoot()); }
+};
+::testing::Environment* const kRemoveTempRoot =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempRoot);
+
+// A fresh folder under the test temporary directory.
 fs::path TempDir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() /
-                       ("sepsim_montecarlo_test_" + std::to_string(::getpid())) / name;
+  const fs::path dir = TempRoot() / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;
 }
 
 int Shell(const std::string& command) {
-  const int status = std::system((command + " > /dev/null 2> /tmp/sepsim_mc_test_stderr.txt").c_str());
-  if (status != 0) std::cerr << command << "\n" << ReadBytes("/tmp/sepsim_mc_test_stderr.txt");
+  const fs::path err = TempRoot() / "stderr.txt";
+  const int status = std::system((command + " > /dev/null 2> " + err.string()).c_str());
+  if (status != 0) std::cerr << command << "\n" << ReadBytes(err);
   return status;
 }
 
