@@ -345,6 +345,21 @@ TEST(MonteCarlo, AFailingSampleIsRecordedWithItsReasonAndTheRestComplete) {
   EXPECT_EQ(stats["failed_samples"]["events"].get<size_t>(), failed);
 }
 
+TEST(MonteCarlo, AnIntegrationFailureIsRecordedAsTheSamplesOutcome) {
+  const fs::path dir = TempDir("integration_failure");
+  StudyOptions o;
+  o.extra_overrides = {"integrator.max_steps=20"};  // a 50 s flight needs about 100 steps
+  const Study s = LoadStudy(WriteStudy(dir, StudyText(6)).string(), o);
+  const MonteCarloResult r = RunStudy(s, dir / "out", 2);
+  ASSERT_TRUE(r.complete);
+  ASSERT_EQ(r.records.size(), 6u);
+  for (const auto& [index, rec] : r.records) {
+    EXPECT_FALSE(rec.ok);
+    EXPECT_EQ(rec.reason.rfind("integration failed: ", 0), 0u) << rec.reason;
+    EXPECT_FALSE(std::isnan(rec.values[0])) << "the inputs are kept";
+  }
+}
+
 TEST(MonteCarlo, StatisticsAgreeWithTheTable) {
   const fs::path dir = TempDir("stats");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(80)).string());
