@@ -1,5 +1,8 @@
 #include "io/scenario.h"
 
+#include "io/aero_table_file.h"
+#include "sim/aero/aero_model.h"
+
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -7,6 +10,8 @@
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+
+#include "io/scenario_sections.h"
 
 namespace sepsim::io {
 
@@ -42,7 +47,12 @@ const std::vector<std::pair<std::string, AtmosphereProblem::Model>> kAtmosphereM
     {"us1976", AtmosphereProblem::Model::kUs1976},
     {"exponential", AtmosphereProblem::Model::kExponential}};
 const std::vector<std::pair<std::string, AeroProblem::Model>> kAeroModels = {
-    {"none", AeroProblem::Model::kNone}, {"constant", AeroProblem::Model::kConstant}};
+    {"none", AeroProblem::Model::kNone},
+    {"constant", AeroProblem::Model::kConstant},
+    {"table", AeroProblem::Model::kTable},
+    {"daveml", AeroProblem::Model::kDaveml}};
+const std::vector<std::pair<std::string, std::string>> kAeroAxes = {
+    {"auto", "auto"}, {"body", "body"}, {"stability", "stability"}, {"wind", "wind"}};
 const std::vector<std::pair<std::string, EventProblem::Direction>> kDirections = {
     {"rising", EventProblem::Direction::kRising},
     {"falling", EventProblem::Direction::kFalling},
@@ -86,7 +96,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"speed_of_sound", dim::kVelocity}, {"gravity_down", dim::kAcceleration},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
-  return std::nullopt;
+  return JointChannelDimension(q);  // [mechanics] <joint>.theta, <a>.<b>.dx, ...
 }
 
 bool IsIdentifier(const std::string& s) {
@@ -248,6 +258,78 @@ void ReadInertia(MapReader m, BodyProblem* b) {
   }
 }
 
+// A map of names to names (e.g. aero inputs: model input → quantity).
+std::map<std::string, std::string> ReadNameMap(MapReader m) {
+  std::map<std::string, std::string> out;
+  for (const MapReader::Entry& e : m.Entries()) {
+    const std::string path = ChildPath(m.path(), e.key);
+    if (!e.value.IsScalar()) {
+      m.context()->Error(e.key_mark, path, path + ": expected a name or a number");
+      continue;
+    }
+    out[e.key] = e.value.Scalar();
+  }
+  return out;
+}
+
+// The database keys of an aero section (model table / daveml): file, inputs, outputs, axes,
+// controls. The file is loaded here (relative to the scenario's folder), so a bad database
+// is reported at its `file` key with the database's own file:line.
+void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
+  const bool database =
+      a->model == AeroProblem::Model::kTable || a->model == AeroProblem::Model::kDaveml;
+  const std::string& p = m.path();
+  std::optional<std::string> file = m.String("file");
+  a->input_map = ReadNameMap(m.Map("inputs"));
+  a->output_map = ReadNameMap(m.Map("outputs"));
+  a->axes = m.Enum<std::string>("axes", kAeroAxes, a->axes);
+  a->controls.clear();
+  const YAML::Node controls = m.Node("controls");
+  if (controls.IsDefined() && !controls.IsNull()) {
+    if (!controls.IsSequence()) {
+      m.Error("controls", ChildPath(p, "controls") + ": expected a list of control names");
+    } else {
+      for (size_t i = 0; i < controls.size(); ++i) {
+        const std::string name = controls[i].IsScalar() ? controls[i].Scalar() : "";
+        if (!IsIdentifier(name)) {
+          m.context()->Error(controls[i].Mark(), ChildPath(p, "controls") + "[" +
+                                                     std::to_string(i) + "]",
+                             ChildPath(p, "controls") + "[" + std::to_string(i) +
+                                 "]: a control name must be letters, digits and '_'");
+        } else {
+          a->controls.push_back(name);
+        }
+      }
+      if (a->controls.size() > static_cast<size_t>(sim::kMaxAeroControls)) {
+        m.Error("controls", ChildPath(p, "controls") + ": at most " +
+                                std::to_string(sim::kMaxAeroControls) + " controls");
+      }
+    }
+  }
+  if (!database) {
+    for (const char* key : {"file", "inputs", "outputs", "axes", "controls"}) {
+      if (m.Has(key)) {
+        m.Error(key, ChildPath(p, key) + ": '" + key +
+                         "' belongs to a database model (model: table or daveml)");
+      }
+    }
+    return;
+  }
+  if (!file) {
+    m.MissingKey("file");
+    return;
+  }
+  a->database_file = *file;
+  const std::string& scenario = m.context()->file();
+  const size_t slash = scenario.find_last_of('/');
+  const std::string base_dir = slash == std::string::npos ? "." : scenario.substr(0, slash);
+  try {
+    LoadAeroDatabase(a, base_dir);
+  } catch (const std::exception& e) {
+    m.Error("file", ChildPath(p, "file") + ": " + e.what());
+  }
+}
+
 void ReadAero(MapReader m, AeroProblem* a) {
   a->model = m.Enum("model", kAeroModels,
                     m.present() ? AeroProblem::Model::kConstant : AeroProblem::Model::kNone);
@@ -255,7 +337,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   a->reference_area = ref.Quantity("area", dim::kArea, 0.0);
   a->reference_span = ref.Quantity("span", dim::kLength, 0.0);
   a->reference_chord = ref.Quantity("chord", dim::kLength, 0.0);
-  a->moment_reference_B = ref.Vector<3>("moment_point", dim::kLength, a->moment_reference_B);
+  a->moment_reference_ref = ref.OptionalVector<3>("moment_point", dim::kLength);
   ref.CheckUnknownKeys();
   MapReader co = m.Map("coefficients");
   a->CA = co.Quantity("CA", dim::kDimensionless, 0.0);
@@ -275,6 +357,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   da.CheckUnknownKeys();
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
+  ReadAeroDatabase(m, a);
   m.CheckUnknownKeys();
 
   if (a->model == AeroProblem::Model::kNone) return;
@@ -289,8 +372,12 @@ void ReadAero(MapReader m, AeroProblem* a) {
     ref.Error("area", ChildPath(p, "area") + ": the reference area must be positive when aero "
                                              "is on, got " + Format(a->reference_area) + " m^2");
   }
-  const bool needs_span = a->Cl != 0.0 || a->Cn != 0.0 || a->Clp != 0.0 || a->Cnr != 0.0;
-  const bool needs_chord = a->Cm != 0.0 || a->Cmq != 0.0;
+  // A database gives all six coefficients: it needs span and chord.
+  const bool database =
+      a->model == AeroProblem::Model::kTable || a->model == AeroProblem::Model::kDaveml;
+  const bool needs_span =
+      database || a->Cl != 0.0 || a->Cn != 0.0 || a->Clp != 0.0 || a->Cnr != 0.0;
+  const bool needs_chord = database || a->Cm != 0.0 || a->Cmq != 0.0;
   if (needs_span && a->reference_span <= 0.0) {
     ref.Error("span", ChildPath(p, "span") +
                           ": a positive reference span is needed for Cl, Cn, Clp, Cnr");
@@ -424,7 +511,7 @@ void ReadBodies(MapReader m, const EarthProblem& earth, std::vector<BodyProblem>
 }
 
 void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyProblem>& bodies,
-                std::vector<EventProblem>* events) {
+                const std::vector<sim::JointProblem>& joints, std::vector<EventProblem>* events) {
   if (!node.IsDefined() || node.IsNull()) return;
   if (!node.IsSequence()) {
     c->Error(node.Mark(), "events", "events: expected a list of events, got a section or value");
@@ -458,10 +545,23 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
       const size_t dot = channel->find('.');
       if (dot != std::string::npos) {
         const std::string body = channel->substr(0, dot);
-        if (std::find(body_names.begin(), body_names.end(), body) == body_names.end()) {
-          std::string message = path + ".channel: no body '" + body + "' for channel '" +
-                                *channel + "'";
-          const std::string guess = ClosestMatch(body, body_names);
+        const auto joint = std::find_if(joints.begin(), joints.end(),  // [mechanics]
+                                        [&](const sim::JointProblem& j) { return j.name == body; });
+        if (joint != joints.end()) {
+          const std::string q = channel->substr(dot + 1);
+          const std::vector<std::string>& known = JointChannelQuantities();
+          if (std::find(known.begin(), known.end(), q) == known.end()) {
+            std::string message = path + ".channel: joint '" + body + "' has no channel '" + q + "'";
+            const std::string guess = ClosestMatch(q, known);
+            if (!guess.empty()) message += " (did you mean '" + body + "." + guess + "'?)";
+            m.Error("channel", message);
+          }
+        } else if (std::find(body_names.begin(), body_names.end(), body) == body_names.end()) {
+          std::string message = path + ".channel: no body " + (joints.empty() ? "" : "or joint ") +
+                                "'" + body + "' for channel '" + *channel + "'";
+          std::vector<std::string> names = body_names;
+          for (const sim::JointProblem& j : joints) names.push_back(j.name);
+          const std::string guess = ClosestMatch(body, names);
           if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
           m.Error("channel", message);
         }
@@ -549,7 +649,8 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
-  ReadEvents(context, top.Node("events"), problem.bodies, &problem.events);
+  ReadJoints(top, &problem);  // [mechanics] mechanism, joints (io/scenario_joints.cc)
+  ReadEvents(context, top.Node("events"), problem.bodies, problem.joints, &problem.events);
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
@@ -571,6 +672,7 @@ sim::Problem LoadScenarioFromString(const std::string& text, const std::string& 
     if (e.mark.line < 0) d.line = d.column = 0;
     throw LoadError({d});
   }
+  PrepareJointOverrides(root, overrides, &context);  // [mechanics] joints.<name>.…
   for (const std::string& assignment : overrides) {
     std::string error;
     std::optional<Override> o = ParseOverride(assignment, &error);
@@ -653,12 +755,19 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
     }
     reference["span"] = a.reference_span;
     reference["chord"] = a.reference_chord;
-    reference["moment_point"] = vec(a.moment_reference_B);
+    if (a.moment_reference_ref) reference["moment_point"] = vec(*a.moment_reference_ref);
     aero["reference"] = reference;
     aero["coefficients"] = {{"CA", a.CA}, {"CY", a.CY}, {"CN", a.CN}, {"CD", a.CD}, {"CL", a.CL},
                             {"CS", a.CS}, {"Cl", a.Cl}, {"Cm", a.Cm}, {"Cn", a.Cn}};
     aero["damping"] = {{"Clp", a.Clp}, {"Cmq", a.Cmq}, {"Cnr", a.Cnr}};
     aero["min_airspeed_for_damping"] = a.min_airspeed_for_damping;
+    if (a.model == AeroProblem::Model::kTable || a.model == AeroProblem::Model::kDaveml) {
+      aero["file"] = a.database_file;
+      aero["inputs"] = a.input_map;
+      aero["outputs"] = a.output_map;
+      aero["axes"] = a.axes;
+      aero["controls"] = a.controls;
+    }
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
                        {{"xx", b.Ixx}, {"yy", b.Iyy}, {"zz", b.Izz},
@@ -668,6 +777,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"initial", initial}};
   }
   j["bodies"] = bodies;
+  WriteJointsJson(p, &j);  // [mechanics] mechanism, joints
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},
