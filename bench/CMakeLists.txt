@@ -10,3 +10,7 @@ target_link_libraries(design_bench PRIVATE sepsim::optimize sepsim_options)
 # [mechanics] a core with 1–5 hinged auxiliaries: run time double / Jet8, cost per RHS.
 add_executable(cluster_bench cluster_bench.cc)
 target_link_libraries(cluster_bench PRIVATE sepsim::sim benchmark::benchmark sepsim_options)
+
+add_executable(montecarlo_bench montecarlo_bench.cc)
+target_link_libraries(montecarlo_bench PRIVATE sepsim::optimize benchmark::benchmark sepsim_options)
+target_compile_definitions(montecarlo_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,6 +12,8 @@
 #include "cli/commands.h"
 #include "cli/synth_command.h"  // [calibrate]
 #include "cli/optimize_command.h"
+#include "cli/montecarlo_command.h"
+#include "cli/sweep_command.h"
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -32,7 +34,13 @@ int main(int argc, char** argv) {
   sepsim::cli::RunOptions run;
   CLI::App* run_cmd = app.add_subcommand(
       "run", "Run one scenario: writes DIR/history.csv, DIR/summary.json, DIR/resolved.json");
-  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
+  run_cmd->add_option("scenario", run.scenario, "Scenario file (YAML), or a study file with --sample")
+      ->required()->check(CLI::ExistingFile);
+  run_cmd->add_option_function<uint64_t>(
+      "--sample", [&run](const uint64_t& i) { run.sample = i; },
+      "Replay sample I of the Monte Carlo study given as the file (e.g. DIR/study.yaml)");
+  run_cmd->add_option_function<uint64_t>(
+      "--seed", [&run](const uint64_t& s) { run.seed = s; }, "With --sample: the study's master seed");
   run_cmd->add_option("-o,--out", run.out_dir, "Output folder (created)")->capture_default_str();
   run_cmd->add_option("-s,--set", run.overrides,
                       "Override an input: PATH=VALUE, e.g. --set 'bodies.ball.mass=2 slug'; repeatable");
@@ -67,6 +75,10 @@ int main(int argc, char** argv) {
   optimize_cmd->add_option("--algorithm", optimize_opt.algorithm, "Replace the study's algorithm");
   optimize_cmd->add_option("--max-evaluations", optimize_opt.max_evaluations, "Replace the study's limit");
   optimize_cmd->footer(sepsim::cli::OptimizeHelpFooter());
+  sepsim::cli::MonteCarloOptions montecarlo;
+  CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
+  sepsim::cli::SweepOptions sweep;
+  CLI::App* sweep_cmd = sepsim::cli::AddSweepCommand(&app, &sweep);
 
   app.footer(
       "Examples:\n"
@@ -74,6 +86,8 @@ int main(int argc, char** argv) {
       "  sepsim run SCENARIO.yaml --set 'bodies.ball.mass=2 slug' --units us\n"
       "  sepsim params SCENARIO.yaml\n"
       "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n"
+      "  sepsim montecarlo problems/examples/montecarlo_nesc.yaml --out out/mc\n"
+      "  sepsim sweep SCENARIO.yaml --vary 'bodies.ball.mass=0.5:1.5:0.25 slug' --out out/sweep\n"
       "Run 'sepsim COMMAND --help' for a command's options.");
 
   CLI11_PARSE(app, argc, argv);
@@ -86,5 +100,7 @@ int main(int argc, char** argv) {
   if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);  // [calibrate]
   if (*synth_cmd) return sepsim::cli::SynthCommand(synth);              // [calibrate]
   if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
+  if (*montecarlo_cmd) return sepsim::cli::MonteCarloCommand(montecarlo);
+  if (*sweep_cmd) return sepsim::cli::SweepCommand(sweep);
   return 2;
 }
