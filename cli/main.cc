@@ -12,6 +12,7 @@
 #include "cli/commands.h"
 #include "cli/synth_command.h"  // [calibrate]
 #include "cli/optimize_command.h"
+#include "cli/aero_command.h"
 #include "cli/montecarlo_command.h"
 #include "cli/sweep_command.h"
 
@@ -75,6 +76,38 @@ int main(int argc, char** argv) {
   optimize_cmd->add_option("--algorithm", optimize_opt.algorithm, "Replace the study's algorithm");
   optimize_cmd->add_option("--max-evaluations", optimize_opt.max_evaluations, "Replace the study's limit");
   optimize_cmd->footer(sepsim::cli::OptimizeHelpFooter());
+  // [aero] sepsim aero check / export (cli/aero_command.h)
+  CLI::App* aero_cmd = app.add_subcommand("aero", "DAVE-ML models: run their check cases, tabulate them");
+  aero_cmd->require_subcommand(1);
+  sepsim::cli::AeroCheckOptions aero_check;
+  CLI::App* aero_check_cmd = aero_cmd->add_subcommand(
+      "check", "Run a DAVE-ML model's own check cases (<checkData> staticShots) and report each");
+  aero_check_cmd->add_option("file", aero_check.file, "DAVE-ML file (.dml)")->required()->check(CLI::ExistingFile);
+  aero_check_cmd->add_option("--tolerance", aero_check.tolerance,
+                             "Absolute tolerance for outputs without their own <tol>")->capture_default_str();
+  aero_check_cmd->add_flag("--all", aero_check.verbose, "Print every compared signal, not only failures");
+  aero_check_cmd->footer("Example:\n  sepsim aero check ../shared/data/hl20/HL20_aero.dml\n"
+                         "Exit status: 0 all cases pass, 1 a case fails, 2 unreadable file or no cases.");
+  sepsim::cli::AeroExportOptions aero_export;
+  CLI::App* aero_export_cmd = aero_cmd->add_subcommand(
+      "export", "Evaluate a DAVE-ML model on a grid into a sepsim table file (provenance written in it)");
+  aero_export_cmd->add_option("file", aero_export.file, "DAVE-ML file (.dml)")->required()->check(CLI::ExistingFile);
+  aero_export_cmd->add_option("--grid", aero_export.grids,
+                              "Axis INPUT=START:STOP:STEP or INPUT=v1,v2,... in the input's units; "
+                              "repeat, first = slowest")->required();
+  aero_export_cmd->add_option("--output", aero_export.outputs,
+                              "Model output to tabulate (default: CL CD CY Cl Cm Cn); repeat");
+  aero_export_cmd->add_option("--fix", aero_export.fixed, "Fixed input INPUT=VALUE (model units); repeat");
+  aero_export_cmd->add_option("--interpolation", aero_export.interpolation, "linear or cubic")
+      ->capture_default_str();
+  aero_export_cmd->add_option("-o,--out", aero_export.out, "Table file to write (.yaml)")->required();
+  aero_export_cmd->footer(
+      "Example:\n  sepsim aero export ../shared/data/hl20/HL20_aero.dml \\\n"
+      "      --grid angleOfAttack=-10:40:2 --grid mach=0.3:4:0.1 --fix heightOfCgWrtRwy=50000 \\\n"
+      "      --out hl20_table.yaml\n"
+      "Inputs not on a grid or fixed keep the model's initial values. Axes and outputs get the\n"
+      "short names a table-model body binds by default (alpha, beta, mach, CL, CD, Cm, ...).");
+  // [/aero]
   sepsim::cli::MonteCarloOptions montecarlo;
   CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
   sepsim::cli::SweepOptions sweep;
@@ -100,6 +133,8 @@ int main(int argc, char** argv) {
   if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);  // [calibrate]
   if (*synth_cmd) return sepsim::cli::SynthCommand(synth);              // [calibrate]
   if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
+  if (*aero_check_cmd) return sepsim::cli::AeroCheckCommand(aero_check);     // [aero]
+  if (*aero_export_cmd) return sepsim::cli::AeroExportCommand(aero_export);  // [aero]
   if (*montecarlo_cmd) return sepsim::cli::MonteCarloCommand(montecarlo);
   if (*sweep_cmd) return sepsim::cli::SweepCommand(sweep);
   return 2;
