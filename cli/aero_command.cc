@@ -231,7 +231,9 @@ int AeroExportCommand(const AeroExportOptions& options) {
   }
 
   sim::TableSet set;
-  set.name = model->name.empty() ? "daveml_export" : model->name;
+  std::string stem = options.file.substr(options.file.find_last_of('/') + 1);
+  stem = stem.substr(0, stem.find_last_of('.'));
+  set.name = model->name.empty() ? stem : model->name;
   set.description = "Evaluation of the DAVE-ML model " + options.file + " on a grid";
   set.provenance = {{"source", options.file + (model->file_version.empty() ? "" : " (fileVersion " +
                                                                                     model->file_version + ")")},

@@ -172,3 +172,56 @@ TEST(AeroDatabase, BadDatabaseEntriesNameTheScenarioLine) {
 
 }  // namespace
 }  // namespace sepsim
+
+namespace sepsim {
+namespace {
+
+// The same glider on data/aero/hl20_table.yaml (the HL-20 model exported on a 2° × 0.1 Mach
+// grid by `sepsim aero export`): the simulator's loads equal the table interpolated
+// independently at the simulator's α and Mach (the table-model wiring, 1e-12), and agree
+// with the DAVE-ML model to the table's interpolation error (a few percent of CL).
+TEST(AeroDatabase, TableModelEqualsItsTableAndApproximatesTheModel) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  std::string text = Hl20Scenario(8.0);
+  const size_t f = text.find(Hl20Path());
+  text.replace(f, Hl20Path().size(),
+               (std::filesystem::path(SEPSIM_SOURCE_DIR) / "data/aero/hl20_table.yaml").string());
+  text.replace(text.find("model: daveml"), 13, "model: table");
+  sim::Problem p = io::LoadScenarioFromString(text, "hl20_table.yaml");
+  const sim::Model<double> model = sim::BuildModel(p, sim::Parameters<double>());
+  sim::MultibodySystem<double> system(model);
+  Eigen::VectorXd xdot(model.StateSize());
+  ASSERT_TRUE(system.Derivative(model.start_time, model.x0, &xdot).ok);
+  const std::vector<sim::Channel> channels = sim::ModelChannels(model);
+  std::vector<double> v(channels.size());
+  sim::ComputeChannels(model, model.start_time, model.x0, &system.data(), v.data());
+  auto get = [&](const std::string& n) {
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].name == n) return v[c];
+    ADD_FAILURE() << n;
+    return double(NAN);
+  };
+  const double alpha = get("hl20.alpha"), mach = get("hl20.mach"), qbar = get("hl20.qbar");
+  const sim::TableSet& set = *p.bodies[0].aero.table;
+  auto coefficient = [&](const std::string& name) {
+    for (const auto& o : set.outputs) {
+      if (o.name != name) continue;
+      const double x[2] = {alpha / kDeg, mach};
+      double y = NAN;
+      EXPECT_TRUE(o.table.Evaluate(x, &y).ok);
+      return y;
+    }
+    ADD_FAILURE() << name;
+    return double(NAN);
+  };
+  const double CL = coefficient("CL"), CD = coefficient("CD");
+  const double F = qbar * 286.45 * kFt * kFt;
+  const double CN = CL * std::cos(alpha) + CD * std::sin(alpha);
+  EXPECT_NEAR(get("hl20.aero_fz"), -F * CN, 1e-12 * F);
+  // Against the model itself: linear interpolation over 0.1 in Mach and 2° in α.
+  const Hl20State s = Evaluate(8.0);
+  EXPECT_NEAR(get("hl20.aero_fz"), s.Get("hl20.aero_fz"), 0.03 * std::abs(s.Get("hl20.aero_fz")));
+}
+
+}  // namespace
+}  // namespace sepsim
