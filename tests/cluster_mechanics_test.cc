@@ -90,5 +90,85 @@ TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
   EXPECT_LT(worst_force, 1e-7 * f_scale);
 }
 
+// The actuated linkage (LC = 0: both links from one core pivot P, L1 driven by a constant
+// L1DD) against the reference's rheonomic Lagrange model: θ(t), θ̇(t), L1(t) and the link
+// loads T1, T2 through release at θR.
+TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+  const PairCase pc;
+  reference::ActuatedLinkage lk;
+  lk.l1_0 = 2.4;      // [m] ≈ 8 ft, the proportions of Figure A-1 (L1 8, L2 18, LA 20 ft)
+  lk.l1d_0 = 0.0;
+  lk.l1dd = 2.0;      // [m/s²] the link extends and pushes the auxiliary's nose out
+  lk.l2 = 5.5;
+  lk.la = 6.1;
+  lk.p_AoQ1_A = Eigen::Vector2d(-12.0, 3.5);
+  reference::PinnedPairModel ref;
+  ref.core = {pc.Mc, pc.Ic};
+  ref.aux = {pc.Ma, pc.Ia};
+  ref.p_CoP_C = pc.c;
+  ref.linkage = lk;
+  ref.thrust = pc.F;
+  ref.core_attitude = reference::CoreAttitude::kFree;
+  ref.release_angle = pc.theta_r;
+  const reference::PairRun rr =
+      reference::SimulatePinnedPair(ref, reference::PairInitialState(), 3.0, 1e-3);
+  ASSERT_TRUE(std::isfinite(rr.release_time)) << "the reference never reaches θR";
+
+  sim::Problem p = testing::VacuumProblem();
+  p.bodies.push_back(testing::PlainBody("core", pc.Mc, 1e6, pc.Ic, pc.Ic));
+  p.bodies.push_back(testing::PlainBody("aux", pc.Ma, 1e6, pc.Ia, pc.Ia));
+  sim::JointProblem j = testing::Hinge("link", "core", "aux", 0.0,
+                                       testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
+                                       testing::RefFromBody(lk.p_AoQ1_A[0], 0.0, lk.p_AoQ1_A[1]),
+                                       pc.theta_r);
+  j.phases[0].type = "linkage";
+  j.l1 = lk.l1_0;
+  j.l1_rate = lk.l1d_0;
+  j.l1dd_times = {0.0};
+  j.l1dd_values = {lk.l1dd};
+  j.l2 = lk.l2;
+  j.la = lk.la;
+  j.lc = 0.0;
+  p.joints.push_back(j);
+  p.stop_time = 3.0;
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  testing::ThrustedCluster<double> sys(m, {Vector3<double>(pc.F, 0, 0)});
+  const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
+  ASSERT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  ASSERT_EQ(sys.event_times.size(), 1u);
+  std::printf("linkage release: ours %.12f s, reference %.12f s\n", sys.event_times[0],
+              rr.release_time);
+  // As for the hinge: both solutions accurate to ~1e-11 in θ; 1e-8 s leaves a margin of 100.
+  EXPECT_NEAR(sys.event_times[0], rr.release_time, 1e-8);
+
+  double worst_theta = 0, worst_rate = 0, worst_l1 = 0, worst_t = 0, t_scale = 0;
+  int compared = 0;
+  for (size_t k = 0; k < sys.times.size(); ++k) {
+    const double t = sys.times[k];
+    const reference::PairSample* s = nullptr;
+    for (const reference::PairSample& q : rr.samples)
+      if (std::abs(q.t - t) < 1e-9) s = &q;
+    if (!s || std::abs(t - rr.release_time) < 1e-6) continue;
+    ++compared;
+    const sim::JointState<double>& js = sys.joints[k][0];
+    worst_theta = std::max(worst_theta, std::abs(js.theta - s->theta));
+    worst_rate = std::max(worst_rate, std::abs(js.theta_dot - s->theta_dot));
+    if (s->attached) {
+      worst_l1 = std::max(worst_l1, std::abs(js.l1 - s->l1));
+      worst_t = std::max({worst_t, std::abs(js.t1 - s->t1), std::abs(js.t2 - s->t2)});
+      t_scale = std::max({t_scale, std::abs(s->t1), std::abs(s->t2)});
+    }
+  }
+  std::printf("compared %d samples: |Δθ| %.3g rad, |Δθ̇| %.3g rad/s, |ΔL1| %.3g m, "
+              "|ΔT| %.3g N of %.3g N\n", compared, worst_theta, worst_rate, worst_l1, worst_t, t_scale);
+  EXPECT_GT(compared, 20);
+  EXPECT_GT(t_scale, 1e4);  // the links carry real loads: the comparison can fail
+  // Same budget as the hinge (RK4 at 1 ms vs DOPRI5 rtol 1e-11, ×1000 margin).
+  EXPECT_LT(worst_theta, 1e-8);
+  EXPECT_LT(worst_rate, 1e-8);
+  EXPECT_LT(worst_l1, 1e-8);
+  EXPECT_LT(worst_t, 1e-7 * t_scale);
+}
+
 }  // namespace
 }  // namespace sepsim
