@@ -1,7 +1,11 @@
 // Cluster mechanics against the independent minimal-coordinate references of
 // tests/reference/planar_pinned_pair.h (hand-derived Lagrange equations, own RK4): the
 // maximal-coordinate solver through BuildModel, the joint phases and the release event.
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -168,6 +172,102 @@ TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
   EXPECT_LT(worst_rate, 1e-8);
   EXPECT_LT(worst_l1, 1e-8);
   EXPECT_LT(worst_t, 1e-7 * t_scale);
+}
+
+// Gradients through the release event: the release time and the relative state 2 s after
+// release (auxiliary CG from the core CG in core axes, relative pitch) of the actuated
+// linkage, with respect to THETAR, the L1DD knot, L1(0), both masses, the pitch inertias and
+// the auxiliary's CG station, from one Jet8 run, against central differences.
+//
+// After an event the simulation time carries the event time's derivative (integrator.h):
+// the Jet run's final state is the state at t_release(p) + (T − t_release(p0)), i.e. a fixed
+// 2 s after release. The central differences reproduce exactly that: each perturbed run is
+// integrated to its own release time plus the same 2 s.
+sim::Problem LinkageGradientProblem() {
+  const PairCase pc;
+  sim::Problem p = testing::VacuumProblem();
+  p.integrator.rtol = 1e-12;
+  p.integrator.atol = 1e-12;
+  p.integrator.event_tolerance = 1e-13;
+  p.bodies.push_back(testing::PlainBody("core", pc.Mc, 1e6, pc.Ic, pc.Ic));
+  p.bodies.push_back(testing::PlainBody("aux", pc.Ma, 1e6, pc.Ia, pc.Ia));
+  sim::JointProblem j = testing::Hinge("link", "core", "aux", 0.0,
+                                       testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
+                                       testing::RefFromBody(-12.0, 0.0, 3.5), pc.theta_r);
+  j.phases[0].type = "linkage";
+  j.l1 = 2.4;
+  j.l1dd_times = {0.0};
+  j.l1dd_values = {2.0};
+  j.l2 = 5.5;
+  j.la = 6.1;
+  p.joints.push_back(j);
+  return p;
+}
+
+// Release time and (dx, dz, dθ) of the auxiliary relative to the core at `stop`.
+template <typename T>
+std::array<T, 4> ReleaseFigures(const sim::Problem& p, const sim::Parameters<T>& P, double stop) {
+  sim::Problem q = p;
+  q.stop_time = stop;
+  const sim::Model<T> m = sim::BuildModel(q, P);
+  testing::ThrustedCluster<T> sys(m, {Vector3<double>(PairCase().F, 0, 0)});
+  const auto r = sim::Integrate(sys, m.start_time, m.x0, stop, m.integrator);
+  EXPECT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  EXPECT_EQ(sys.event_times.size(), 1u);
+  const int c = m.BodyOffset(0), a = m.BodyOffset(1);
+  const Matrix3<T> R_c = RotationFromQuaternion(Vector4<T>(r.x_final.template segment<4>(c + 6)));
+  const Matrix3<T> R_a = RotationFromQuaternion(Vector4<T>(r.x_final.template segment<4>(a + 6)));
+  const Vector3<T> d = R_c.transpose() * Vector3<T>(r.x_final.template segment<3>(a) -
+                                                    r.x_final.template segment<3>(c));
+  const Matrix3<T> R_rel = R_c.transpose() * R_a;
+  using std::atan2;
+  const T dtheta = atan2(R_rel(0, 2), R_rel(0, 0));  // relative pitch about y
+  return {sys.event_times.empty() ? T(NAN) : sys.event_times[0], d[0], d[2], dtheta};
+}
+
+TEST(ActuatedLinkage, ReleaseTimeAndStateAfterReleaseGradientsMatchCentralDifferences) {
+  const sim::Problem p = LinkageGradientProblem();
+  sim::Parameters<double> known;
+  sim::BuildModel(p, known);
+  const std::vector<std::string> paths = {
+      "joints.link.phases[0].until[0].threshold", "joints.link.l1dd.values[0]",
+      "joints.link.l1", "bodies.core.mass", "bodies.aux.mass", "bodies.aux.inertia.yy",
+      "bodies.aux.cg[0]", "bodies.core.inertia.yy"};
+  sim::Parameters<Jet8> jp;
+  for (size_t i = 0; i < paths.size(); ++i) {
+    ASSERT_TRUE(known.Known().count(paths[i])) << "not a parameter: " << paths[i];
+    Jet8 v(known.Known().at(paths[i]));
+    v.v[i] = 1.0;
+    jp.Set(paths[i], v);
+  }
+  const double t_rel = ReleaseFigures(p, sim::Parameters<double>(), 4.0)[0];
+  ASSERT_TRUE(std::isfinite(t_rel));
+  const double after = 2.0;
+  const std::array<Jet8, 4> jet = ReleaseFigures(p, jp, t_rel + after);
+  EXPECT_NEAR(jet[0].a, t_rel, 1e-12);
+  const char* names[4] = {"release time", "dx", "dz", "dtheta"};
+  for (size_t i = 0; i < paths.size(); ++i) {
+    const double v0 = known.Known().at(paths[i]);
+    // Step 1e-5 relative (1e-5 absolute for the zero CG station): truncation ~h² f''' and
+    // round-off ~rtol/h both stay well below 1e-6 relative at rtol 1e-12.
+    const double h = v0 != 0.0 ? 1e-5 * std::abs(v0) : 1e-5;
+    std::array<double, 4> plus{}, minus{};
+    for (int sign : {+1, -1}) {
+      sim::Parameters<double> dp;
+      dp.Set(paths[i], v0 + sign * h);
+      const double t_e = ReleaseFigures(p, dp, 4.0)[0];
+      (sign > 0 ? plus : minus) = ReleaseFigures(p, dp, t_e + after);
+    }
+    for (int k = 0; k < 4; ++k) {
+      const double fd = (plus[k] - minus[k]) / (2 * h);
+      const double ad = jet[k].v[i];
+      // 1e-6 relative (the bar) of the larger of the two; a floor of 1e-9 of the
+      // figure per unit of the parameter lets zero derivatives compare.
+      const double scale = std::max({std::abs(fd), std::abs(ad),
+                                     1e-3 * std::abs(jet[k].a) / std::max(std::abs(v0), 1.0)});
+      EXPECT_NEAR(ad, fd, 1e-6 * scale) << names[k] << " w.r.t. " << paths[i];
+    }
+  }
 }
 
 }  // namespace
