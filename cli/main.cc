@@ -14,6 +14,7 @@
 #include "cli/optimize_command.h"
 #include "cli/montecarlo_command.h"
 #include "cli/sweep_command.h"
+#include "cli/report_command.h"  // [report]
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -79,6 +80,8 @@ int main(int argc, char** argv) {
   CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
   sepsim::cli::SweepOptions sweep;
   CLI::App* sweep_cmd = sepsim::cli::AddSweepCommand(&app, &sweep);
+  sepsim::cli::ReportOptions report;                                  // [report]
+  CLI::App* report_cmd = sepsim::cli::AddReportCommand(&app, &report);  // [report]
 
   app.footer(
       "Examples:\n"
@@ -88,6 +91,7 @@ int main(int argc, char** argv) {
       "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n"
       "  sepsim montecarlo problems/examples/montecarlo_nesc.yaml --out out/mc\n"
       "  sepsim sweep SCENARIO.yaml --vary 'bodies.ball.mass=0.5:1.5:0.25 slug' --out out/sweep\n"
+      "  sepsim report out/case09\n"
       "Run 'sepsim COMMAND --help' for a command's options.");
 
   CLI11_PARSE(app, argc, argv);
@@ -102,5 +106,6 @@ int main(int argc, char** argv) {
   if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
   if (*montecarlo_cmd) return sepsim::cli::MonteCarloCommand(montecarlo);
   if (*sweep_cmd) return sepsim::cli::SweepCommand(sweep);
+  if (*report_cmd) return sepsim::cli::ReportCommand(report);  // [report]
   return 2;
 }
