@@ -498,7 +498,7 @@ def stills_figures(page, hist, resolved, outlines, core, others, events):
     return idx
 
 
-def make_gif(page, hist, outlines, core, others, frames=36):
+def make_gif(page, hist, outlines, core, others, frames=25):
     try:
         from PIL import Image
     except ImportError:
@@ -512,7 +512,7 @@ def make_gif(page, hist, outlines, core, others, frames=36):
     colors = plt.get_cmap("tab10")
     images = []
     for k in ks:
-        fig, ax = plt.subplots(figsize=(6, 4))
+        fig, ax = plt.subplots(figsize=(5.5, 3.7), dpi=64)
         draw_body(ax, outlines, hist, core, core, k, lf, "k", label=core)
         for j, b in enumerate(others):
             draw_body(ax, outlines, hist, core, b, k, lf, colors(j + 1), label=b)
@@ -528,7 +528,7 @@ def make_gif(page, hist, outlines, core, others, frames=36):
         fig.tight_layout()
         fig.canvas.draw()
         buf = np.asarray(fig.canvas.buffer_rgba())
-        images.append(Image.fromarray(buf[:, :, :3]).convert("P", palette=Image.ADAPTIVE, colors=64))
+        images.append(Image.fromarray(buf[:, :, :3]).convert("P", palette=Image.ADAPTIVE, colors=32))
         plt.close(fig)
     duration = int(max(60, min(200, 1000.0 * (t[-1] - t[0]) / max(1, len(ks)))))
     images[0].save(os.path.join(page.outdir, "separation.gif"), save_all=True,

@@ -1,0 +1,57 @@
+#!/usr/bin/env bash
+# Regenerates reports/gallery/: runs every paper case of problems/ that is present (and the
+# simple_hinge example), renders its report with `sepsim report`, and writes
+# reports/gallery/<case>/ (report.html, PNGs, GIF). Absent case files are skipped, so the
+# list can name cases not written yet. Run outputs go to a temporary folder.
+#
+#   scripts/make_gallery.sh                 # uses build/release/cli/sepsim
+#   SEPSIM=/path/to/sepsim scripts/make_gallery.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SEPSIM=${SEPSIM:-build/release/cli/sepsim}
+[ -x "$SEPSIM" ] || { echo "make_gallery: $SEPSIM not built (cmake --build build/release --target sepsim)" >&2; exit 1; }
+GALLERY=reports/gallery
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+
+# Runs: gallery folder name and scenario file.
+RUNS=(
+  "abort_mach1p63 problems/abort_mach1p63.yaml"
+  "staging_mach4 problems/staging_mach4.yaml"
+  "shuttle_three_element problems/shuttle_three_element.yaml"
+  "lgbb_bimese_mach3 problems/lgbb_bimese_mach3.yaml"
+  "five_auxiliary_cluster problems/five_auxiliary_cluster.yaml"
+  "simple_hinge problems/examples/simple_hinge.yaml"
+)
+# Sweeps: gallery folder name, scenario file, --vary specification (like Figure 14).
+SWEEPS=(
+  "simple_hinge_sweep|problems/examples/simple_hinge.yaml|joints.aux_hinge.theta_rate=10:30:10 deg/s"
+)
+
+made=() skipped=() failed=()
+for entry in "${RUNS[@]}"; do
+  read -r name scenario <<<"$entry"
+  if [ ! -f "$scenario" ]; then skipped+=("$name (no $scenario)"); continue; fi
+  echo "== $name: $scenario"
+  if "$SEPSIM" run "$scenario" -o "$WORK/$name" && \
+     rm -rf "${GALLERY:?}/$name" && "$SEPSIM" report "$WORK/$name" --out "$GALLERY/$name"; then
+    made+=("$name")
+  else
+    failed+=("$name")
+  fi
+done
+for entry in "${SWEEPS[@]}"; do
+  IFS='|' read -r name scenario vary <<<"$entry"
+  if [ ! -f "$scenario" ]; then skipped+=("$name (no $scenario)"); continue; fi
+  echo "== $name: sweep $scenario --vary '$vary'"
+  if "$SEPSIM" sweep "$scenario" --vary "$vary" --threads 2 --out "$WORK/$name" && \
+     rm -rf "${GALLERY:?}/$name" && "$SEPSIM" report "$WORK/$name" --out "$GALLERY/$name"; then
+    made+=("$name")
+  else
+    failed+=("$name")
+  fi
+done
+echo "gallery: made ${#made[@]}: ${made[*]:-}"
+[ ${#skipped[@]} -eq 0 ] || printf 'skipped: %s\n' "${skipped[@]}"
+[ ${#failed[@]} -eq 0 ] || { printf 'FAILED: %s\n' "${failed[@]}"; exit 1; }
+du -sh "$GALLERY"

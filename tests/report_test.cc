@@ -1,0 +1,180 @@
+// [report] End-to-end tests of `sepsim report` through the command-line binary: a run of
+// problems/examples/simple_hinge.yaml (as given, and with outlines added so that the
+// clearance figure and the outline drawing are exercised) and a 3-run sweep of it are
+// rendered; every PNG the HTML references exists and is a valid, non-empty PNG (signature
+// and IHDR with width, height > 0), and every PNG in the folder is referenced by the HTML.
+// Skipped when Debian's /usr/bin/python3 or its matplotlib is missing (the report needs them).
+#include <unistd.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+
+namespace sepsim {
+namespace {
+
+namespace fs = std::filesystem;
+
+fs::path Binary() {
+  const char* dir = std::getenv("SEPSIM_BINARY_DIR");
+  const fs::path build = dir ? fs::path(dir) : fs::path(SEPSIM_SOURCE_DIR) / "build/release";
+  return build / "cli/sepsim";
+}
+
+std::string ReadBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path TempRoot() { return fs::temp_directory_path() / ("sepsim_report_test_" + std::to_string(::getpid())); }
+
+class RemoveTempRoot : public ::testing::Environment {
+ public:
+  void TearDown() override { fs::remove_all(TempRoot()); }
+};
+::testing::Environment* const kRemoveTempRoot = ::testing::AddGlobalTestEnvironment(new RemoveTempRoot);
+
+fs::path TempDir(const std::string& name) {
+  const fs::path dir = TempRoot() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// Exit status of a shell command (its output to a file, echoed on failure).
+int Shell(const std::string& command, bool show_failure = true) {
+  fs::create_directories(TempRoot());
+  const fs::path err = TempRoot() / "output.txt";
+  const int status = std::system((command + " > " + err.string() + " 2>&1").c_str());
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code != 0 && show_failure) std::cerr << command << "\n" << ReadBytes(err);
+  return code;
+}
+
+std::string Quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+#define SKIP_WITHOUT_MATPLOTLIB()                                                                   \
+  do {                                                                                              \
+    if (::access("/usr/bin/python3", X_OK) != 0)                                                    \
+      GTEST_SKIP() << "/usr/bin/python3 is missing: sepsim report needs Debian's Python "           \
+                      "(scripts/setup.sh)";                                                         \
+    if (Shell("/usr/bin/python3 -c 'import matplotlib, numpy'", false) != 0)                        \
+      GTEST_SKIP() << "/usr/bin/python3 has no matplotlib/numpy: apt-get install "                  \
+                      "python3-matplotlib python3-numpy (scripts/setup.sh)";                        \
+  } while (0)
+
+uint32_t BigEndian32(const std::string& s, size_t at) {
+  return (uint32_t(uint8_t(s[at])) << 24) | (uint32_t(uint8_t(s[at + 1])) << 16) |
+         (uint32_t(uint8_t(s[at + 2])) << 8) | uint32_t(uint8_t(s[at + 3]));
+}
+
+// Checks report.html in `dir` against the PNG files there; returns the referenced names.
+std::set<std::string> CheckReportFolder(const fs::path& dir) {
+  std::set<std::string> referenced;
+  const std::string html = ReadBytes(dir / "report.html");
+  EXPECT_FALSE(html.empty()) << dir / "report.html";
+  EXPECT_NE(html.find("simple_hinge"), std::string::npos) << "the scenario name is on the page";
+  EXPECT_NE(html.find("sepsim "), std::string::npos) << "the tool version is on the page";
+  const std::regex src(R"(src='([^']+\.png)')");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator(); ++it)
+    referenced.insert((*it)[1]);
+  for (const std::string& name : referenced) {
+    const fs::path png = dir / name;
+    ASSERT_TRUE(fs::exists(png)) << png << " is referenced but missing";
+    const std::string bytes = ReadBytes(png);
+    ASSERT_GT(bytes.size(), 33u) << png;
+    EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png << ": PNG signature";
+    EXPECT_EQ(BigEndian32(bytes, 8), 13u) << png << ": IHDR length";
+    EXPECT_EQ(bytes.substr(12, 4), "IHDR") << png;
+    EXPECT_GT(BigEndian32(bytes, 16), 0u) << png << ": width";
+    EXPECT_GT(BigEndian32(bytes, 20), 0u) << png << ": height";
+  }
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() == ".png")
+      EXPECT_TRUE(referenced.count(entry.path().filename().string()))
+          << entry.path() << " is in the folder but not referenced by report.html";
+  }
+  return referenced;
+}
+
+fs::path SimpleHinge() { return fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/simple_hinge.yaml"; }
+
+TEST(ReportCli, RunReportHasValidReferencedFigures) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("run");
+  ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(SimpleHinge()) + " -o " + Quote(dir / "out")), 0);
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  const std::set<std::string> figures = CheckReportFolder(dir / "report");
+  // The figures a hinged two-body run must have: the channels all exist in this scenario.
+  for (const char* name : {"relative_position.png", "alpha.png", "pitch_rate.png", "loads.png",
+                           "timelapse.png", "stills.png"})
+    EXPECT_TRUE(figures.count(name)) << name;
+  EXPECT_TRUE(fs::exists(dir / "report/separation.gif"));
+  // Default report folder: OUTDIR/report.
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out")), 0);
+  EXPECT_TRUE(fs::exists(dir / "out/report/report.html"));
+}
+
+// The same scenario with outlines (capsules around each CG, body axes): the clearance
+// channels exist, so the clearance figure must appear and the stills draw outlines.
+TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("outlines");
+  std::string text = ReadBytes(SimpleHinge());
+  for (const auto& [key, radius] : {std::pair<std::string, std::string>{"\n  core:\n", "8 ft"},
+                                    std::pair<std::string, std::string>{"\n  aux:\n", "5 ft"}}) {
+    const size_t at = text.find(key);
+    ASSERT_NE(at, std::string::npos) << key;
+    text.insert(at + key.size(), "    geometry: {outline: [{capsule: {from: [40 ft, 0 ft, 0 ft], to: [-60 ft, 0 ft, 0 ft], radius: " +
+                                     radius + "}}]}\n");
+  }
+  std::ofstream(dir / "hinge_outlines.yaml") << text;
+  ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(dir / "hinge_outlines.yaml") + " -o " + Quote(dir / "out")), 0);
+  ASSERT_NE(ReadBytes(dir / "out/history.csv").find("core.aux.clearance"), std::string::npos);
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  const std::set<std::string> figures = CheckReportFolder(dir / "report");
+  EXPECT_TRUE(figures.count("clearance.png"));
+  EXPECT_TRUE(figures.count("timelapse.png"));
+  EXPECT_EQ(ReadBytes(dir / "report/report.html").find("No outline geometry"), std::string::npos);
+}
+
+TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("sweep");
+  ASSERT_EQ(Shell(Quote(Binary()) + " sweep " + Quote(SimpleHinge()) +
+                  " --vary 'joints.aux_hinge.theta_rate=15:25:5 deg/s' --threads 2 --out " + Quote(dir / "out")),
+            0);
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  const std::set<std::string> figures = CheckReportFolder(dir / "report");
+  EXPECT_TRUE(figures.count("sweep_trajectories.png"));
+  const std::string html = ReadBytes(dir / "report/report.html");
+  EXPECT_NE(html.find("3 runs"), std::string::npos) << "the summary table has the three runs";
+}
+
+TEST(ReportCli, BadFoldersAndMissingInterpreterGiveClearExitCodes) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  const fs::path dir = TempDir("bad");
+  // Not a folder, and a folder without any sepsim output: invalid input, 2.
+  EXPECT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "nonexistent"), false), 2);
+  EXPECT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir), false), 2);
+  EXPECT_NE(ReadBytes(TempRoot() / "output.txt").find("not a sepsim output folder"), std::string::npos);
+  // A run folder but no interpreter: the report cannot be made, 1, saying why.
+  std::ofstream(dir / "history.csv") << "time {s}\n0\n";
+  EXPECT_EQ(Shell("SEPSIM_REPORT_PYTHON=/nonexistent/python3 " + Quote(Binary()) + " report " + Quote(dir), false), 1);
+  EXPECT_NE(ReadBytes(TempRoot() / "output.txt").find("not found"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sepsim
