@@ -713,8 +713,10 @@ def sweep_report(src, outdir, version):
         for n, (i, k) in enumerate((i, k) for i, k in enumerate(runs) if k in hists):
             h = hists[k]
             if h.has(f"{core}.{b}.dx") and h.has(f"{core}.{b}.dz"):
-                ax.plot(h.data[f"{core}.{b}.dx"], -h.data[f"{core}.{b}.dz"], color=cmap(n / max(1, len(hists) - 1)),
-                        label=run_label(i, k))
+                c = cmap(n / max(1, len(hists) - 1))
+                ax.plot(h.data[f"{core}.{b}.dx"], -h.data[f"{core}.{b}.dz"], color=c, label=run_label(i, k))
+                ticks = sample_indices(h.t, nice_interval(h.t[-1] - h.t[0], 6))
+                ax.plot(h.data[f"{core}.{b}.dx"][ticks], -h.data[f"{core}.{b}.dz"][ticks], "o", color=c, ms=3)
         ax.set_xlabel(f"x of {b}'s CG in {core} axes [{lu}]")
         ax.set_ylabel(f"−z of {b}'s CG in {core} axes [{lu}] (up)")
         ax.set_aspect("equal", adjustable="datalim")
@@ -723,7 +725,8 @@ def sweep_report(src, outdir, version):
         ax.set_title(f"{b} trajectory relative to {core}, per run — {page.scenario}", fontsize=10)
         fig.tight_layout(rect=(0, 0.02, 1, 1))
         page.save(fig, "sweep_trajectories.png",
-                  f"Path of {b}'s CG in {core}'s axes for each value (like the first paper's Figure 14).")
+                  f"Path of {b}'s CG in {core}'s axes for each value (like the first paper's Figure 14); "
+                  "dots at equal time intervals.")
     else:
         page.miss("pair channels A.B.dx|dz for the trajectory overlay")
     # Overlaid channels against time.
@@ -750,8 +753,12 @@ def sweep_report(src, outdir, version):
         fig.tight_layout(rect=(0, 0.02, 1, 0.97))
         page.save(fig, "sweep_histories.png", "Selected channels of every run, colour = run.")
     # Summary figures against the varied value.
+    def spread(n):
+        v = [x for x in cols[n] if isinstance(x, float) and math.isfinite(x)]
+        return len(v) > 1 and max(v) > min(v)
+
     figs = [n for n in names if n.startswith(("min_clearance", "peak", "events.", "recontact"))
-            and any(isinstance(v, float) and math.isfinite(v) for v in cols[n])][:6]
+            and (n.startswith("events.") or not n.endswith(".time_s")) and spread(n)][:6]
     if vary_cols and figs:
         x = np.array([v if isinstance(v, float) else np.nan for v in cols[vary_cols[0]]])
         fig, axes = plt.subplots(len(figs), 1, figsize=(7, 2.0 * len(figs) + 0.8), sharex=True, squeeze=False)

@@ -25,7 +25,7 @@ RUNS=(
 )
 # Sweeps: gallery folder name, scenario file, --vary specification (like Figure 14).
 SWEEPS=(
-  "simple_hinge_sweep|problems/examples/simple_hinge.yaml|joints.aux_hinge.theta_rate=10:30:10 deg/s"
+  "simple_hinge_sweep|problems/examples/simple_hinge.yaml|joints.aux_hinge.phases[0].until[0].threshold=10:30:10 deg"
 )
 
 made=() skipped=() failed=()

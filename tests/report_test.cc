@@ -154,7 +154,7 @@ TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
   SKIP_WITHOUT_MATPLOTLIB();
   const fs::path dir = TempDir("sweep");
   ASSERT_EQ(Shell(Quote(Binary()) + " sweep " + Quote(SimpleHinge()) +
-                  " --vary 'joints.aux_hinge.theta_rate=15:25:5 deg/s' --threads 2 --out " + Quote(dir / "out")),
+                  " --vary 'joints.aux_hinge.phases[0].until[0].threshold=10:30:10 deg' --threads 2 --out " + Quote(dir / "out")),
             0);
   ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
   const std::set<std::string> figures = CheckReportFolder(dir / "report");
