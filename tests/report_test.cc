@@ -89,9 +89,10 @@ std::set<std::string> CheckReportFolder(const fs::path& dir) {
     referenced.insert((*it)[1]);
   for (const std::string& name : referenced) {
     const fs::path png = dir / name;
-    ASSERT_TRUE(fs::exists(png)) << png << " is referenced but missing";
-    const std::string bytes = ReadBytes(png);
-    ASSERT_GT(bytes.size(), 33u) << png;
+    const std::string bytes = fs::exists(png) ? ReadBytes(png) : std::string();
+    EXPECT_TRUE(fs::exists(png)) << png << " is referenced but missing";
+    EXPECT_GT(bytes.size(), 33u) << png << ": too short for a PNG with its IHDR";
+    if (bytes.size() <= 33u) continue;
     EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << png << ": PNG signature";
     EXPECT_EQ(BigEndian32(bytes, 8), 13u) << png << ": IHDR length";
     EXPECT_EQ(bytes.substr(12, 4), "IHDR") << png;
