@@ -596,10 +596,10 @@ def run_report(src, outdir, version):
     page.raw(summary_table(summary) if summary else "<p>No summary.json.</p>")
     page.section("Time histories")
     if others:
-        groups = [(f"{core}→{b} {c}", [f"{core}.{b}.{c}"]) for b in others for c in ("dx", "dz", "dtheta")]
-        time_figure(page, hist, [("relative x (B's CG in core axes)", [f"{core}.{b}.dx" for b in others]),
-                                 ("relative z (B's CG in core axes)", [f"{core}.{b}.dz" for b in others]),
-                                 ("relative pitch", [f"{core}.{b}.dtheta" for b in others])],
+        who = ", ".join(others)
+        time_figure(page, hist, [(f"x of the CG of {who} in {core} axes (+ forward)", [f"{core}.{b}.dx" for b in others]),
+                                 (f"z of the CG of {who} in {core} axes (+ down)", [f"{core}.{b}.dz" for b in others]),
+                                 (f"pitch of {who} relative to {core}", [f"{core}.{b}.dtheta" for b in others])],
                     "Relative position and pitch", "relative_position.png",
                     f"Position of each auxiliary's CG in {core}'s body axes (dx, dz) and relative pitch "
                     "(like the first paper's Figures 10, 11 and 16). Dotted: events.", events)
