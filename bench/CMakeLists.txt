@@ -6,3 +6,7 @@ target_compile_definitions(free_flight_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJEC
 # [design] gradient cost of a design study as a multiple of one simulation.
 add_executable(design_bench design_bench.cc)
 target_link_libraries(design_bench PRIVATE sepsim::optimize sepsim_options)
+
+# [mechanics] a core with 1–5 hinged auxiliaries: run time double / Jet8, cost per RHS.
+add_executable(cluster_bench cluster_bench.cc)
+target_link_libraries(cluster_bench PRIVATE sepsim::sim benchmark::benchmark sepsim_options)

@@ -1,0 +1,107 @@
+// Cluster mechanics benchmarks (issue 3): a core with N hinged auxiliaries, 10 s, vacuum,
+// no gravity, DOPRI5 at rtol = atol = 1e-8; double and Jet<double, 8>; cost per
+// right-hand side; growth from 1 to 5 auxiliaries.
+// Run: build/bench/bench/cluster_bench  (recorded results: BENCHMARKS.md)
+//
+// The auxiliaries sit around the core at AHINGE = 360°/N·k, each on an aft revolute hinge
+// with an initial relative pitch rate of 20 deg/s (Table 3's release rate), released at its
+// own THETAR = 15° + 2.5°·k, so every run goes through N release events. Masses and
+// inertias are Table 3 scale (SI).
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+#include <string>
+
+#include "sim/dynamics/multibody_system.h"
+#include "sim/dynamics/simulate.h"
+#include "sim/mechanics/test_cluster_system.h"
+
+namespace {
+
+using namespace sepsim;
+constexpr double kDeg = M_PI / 180.0;
+
+sim::Problem Cluster(int n_aux) {
+  sim::Problem p = testing::VacuumProblem();
+  p.integrator.rtol = 1e-8;
+  p.integrator.atol = 1e-8;
+  p.integrator.event_tolerance = 1e-10;
+  p.output.interval = 0.1;
+  p.stop_time = 10.0;
+  p.bodies.push_back(testing::PlainBody("core", 2.2e5, 5.8e5, 1.36e7, 1.36e7));
+  for (int k = 0; k < n_aux; ++k) {
+    const std::string name = "aux" + std::to_string(k + 1);
+    const double roll = 2.0 * M_PI * k / n_aux;
+    p.bodies.push_back(testing::PlainBody(name, 4.3e4, 2.6e5, 6.7e6, 6.7e6));
+    sim::JointProblem j = testing::Hinge(name + "_hinge", "core", name, roll,
+                                         testing::RolledCorePoint(roll, -18.0, -4.0),
+                                         testing::RefFromBody(-12.0, 0.0, 3.5),
+                                         (15.0 + 2.5 * k) * kDeg);
+    j.theta_rate = 20.0 * kDeg;
+    p.joints.push_back(j);
+  }
+  return p;
+}
+
+template <typename T>
+sim::Parameters<T> NoParameters() {
+  return sim::Parameters<T>();
+}
+
+void BM_ClusterRun(benchmark::State& state) {
+  const sim::Model<double> model = sim::BuildModel(Cluster(state.range(0)), NoParameters<double>());
+  long steps = 0, rhs = 0;
+  for (auto _ : state) {
+    const auto r = sim::Simulate(model);
+    steps = r.integration.stats.steps;
+    rhs = r.integration.stats.evaluations;
+    benchmark::DoNotOptimize(r.integration.x_final.data());
+  }
+  state.counters["steps"] = steps;
+  state.counters["rhs"] = rhs;
+}
+BENCHMARK(BM_ClusterRun)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
+// The same run with all 8 Jet directions seeded (masses, inertias and THETARs).
+void BM_ClusterRunJet8(benchmark::State& state) {
+  const sim::Problem p = Cluster(state.range(0));
+  sim::Parameters<double> known;
+  sim::BuildModel(p, known);  // records every parameter path with its nominal value
+  sim::Parameters<Jet8> jp;
+  int k = 0;
+  for (const auto& [path, value] : known.Known()) {
+    if (k == kJetSize) break;
+    Jet8 j(value);
+    j.v[k++] = 1.0;
+    jp.Set(path, j);
+  }
+  const sim::Model<Jet8> model = sim::BuildModel(p, jp);
+  long steps = 0;
+  for (auto _ : state) {
+    const auto r = sim::Simulate(model);
+    steps = r.integration.stats.steps;
+    benchmark::DoNotOptimize(r.integration.x_final.data());
+  }
+  state.counters["steps"] = steps;
+}
+BENCHMARK(BM_ClusterRunJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
+// One right-hand side of the attached cluster (joint rows, Schur complement, solve).
+template <typename T>
+void RhsLoop(benchmark::State& state, const sim::Model<T>& model) {
+  sim::MultibodySystem<T> system(model);
+  VectorX<T> xdot(model.StateSize());
+  for (auto _ : state) {
+    system.Derivative(model.start_time, model.x0, &xdot);
+    benchmark::DoNotOptimize(xdot.data());
+  }
+}
+
+void BM_ClusterRhs(benchmark::State& state) {
+  RhsLoop(state, sim::BuildModel(Cluster(state.range(0)), NoParameters<double>()));
+}
+BENCHMARK(BM_ClusterRhs)->DenseRange(1, 5, 1)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
