@@ -2,6 +2,9 @@
 // no gravity, DOPRI5 at rtol = atol = 1e-8; double and Jet<double, 8>; cost per
 // right-hand side; growth from 1 to 5 auxiliaries.
 // Run: build/bench/bench/cluster_bench  (recorded results: BENCHMARKS.md)
+// Heap allocations per right-hand side (goal: none, issue 3): malloc, calloc and realloc
+// are interposed (glibc), which counts operator new (it calls malloc) and Eigen's own
+// aligned allocations of dynamic-size temporaries (they call malloc directly).
 //
 // The auxiliaries sit around the core at AHINGE = 360°/N·k, each on an aft revolute hinge
 // with an initial relative pitch rate of 20 deg/s (Table 3's release rate), released at its
@@ -9,12 +12,38 @@
 // inertias are Table 3 scale (SI).
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstddef>
 #include <string>
 
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"
 #include "sim/mechanics/test_cluster_system.h"
+
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
+#define SEPSIM_COUNT_MALLOC 1
+namespace {
+std::atomic<long> g_mallocs{0};
+}  // namespace
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* malloc(std::size_t n) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t s) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_calloc(n, s);
+}
+void* realloc(void* p, std::size_t n) {
+  g_mallocs.fetch_add(1, std::memory_order_relaxed);
+  return __libc_realloc(p, n);
+}
+}
+#endif
 
 namespace {
 
@@ -62,9 +91,9 @@ void BM_ClusterRun(benchmark::State& state) {
 }
 BENCHMARK(BM_ClusterRun)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
-// The same run with all 8 Jet directions seeded (masses, inertias and THETARs).
-void BM_ClusterRunJet8(benchmark::State& state) {
-  const sim::Problem p = Cluster(state.range(0));
+/// The cluster with all 8 Jet directions seeded (masses, inertias and THETARs).
+sim::Model<Jet8> JetCluster(int n_aux) {
+  const sim::Problem p = Cluster(n_aux);
   sim::Parameters<double> known;
   sim::BuildModel(p, known);  // records every parameter path with its nominal value
   sim::Parameters<Jet8> jp;
@@ -75,7 +104,12 @@ void BM_ClusterRunJet8(benchmark::State& state) {
     j.v[k++] = 1.0;
     jp.Set(path, j);
   }
-  const sim::Model<Jet8> model = sim::BuildModel(p, jp);
+  return sim::BuildModel(p, jp);
+}
+
+// The same run in Jet8.
+void BM_ClusterRunJet8(benchmark::State& state) {
+  const sim::Model<Jet8> model = JetCluster(state.range(0));
   long steps = 0;
   for (auto _ : state) {
     const auto r = sim::Simulate(model);
@@ -101,6 +135,39 @@ void BM_ClusterRhs(benchmark::State& state) {
   RhsLoop(state, sim::BuildModel(Cluster(state.range(0)), NoParameters<double>()));
 }
 BENCHMARK(BM_ClusterRhs)->DenseRange(1, 5, 1)->Unit(benchmark::kMicrosecond);
+
+void BM_ClusterRhsJet8(benchmark::State& state) { RhsLoop(state, JetCluster(state.range(0))); }
+BENCHMARK(BM_ClusterRhsJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMicrosecond);
+
+#ifdef SEPSIM_COUNT_MALLOC
+// Heap allocations per right-hand side of the attached cluster, after a first call
+// (counter allocs_per_rhs; goal 0).
+template <typename T>
+void AllocationLoop(benchmark::State& state, const sim::Model<T>& model) {
+  sim::MultibodySystem<T> system(model);
+  VectorX<T> xdot(model.StateSize());
+  system.Derivative(model.start_time, model.x0, &xdot);
+  long allocations = 0, calls = 0;
+  for (auto _ : state) {
+    const long before = g_mallocs.load(std::memory_order_relaxed);
+    system.Derivative(model.start_time, model.x0, &xdot);
+    allocations += g_mallocs.load(std::memory_order_relaxed) - before;
+    ++calls;
+    benchmark::DoNotOptimize(xdot.data());
+  }
+  state.counters["allocs_per_rhs"] = static_cast<double>(allocations) / static_cast<double>(calls);
+}
+
+void BM_ClusterRhsAllocations(benchmark::State& state) {
+  AllocationLoop(state, sim::BuildModel(Cluster(state.range(0)), NoParameters<double>()));
+}
+BENCHMARK(BM_ClusterRhsAllocations)->Arg(2)->Unit(benchmark::kMicrosecond);
+
+void BM_ClusterRhsAllocationsJet8(benchmark::State& state) {
+  AllocationLoop(state, JetCluster(state.range(0)));
+}
+BENCHMARK(BM_ClusterRhsAllocationsJet8)->Arg(2)->Unit(benchmark::kMicrosecond);
+#endif
 
 }  // namespace
 
