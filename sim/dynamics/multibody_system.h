@@ -18,6 +18,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/dynamics/model.h"
@@ -91,6 +92,8 @@ class MultibodySystem final : public OdeSystem<T> {
   std::string StateName(int i) const override;
 
   const Trajectory<T>& trajectory() const { return trajectory_; }
+  /// [perf] Moves the recorded trajectory out (Simulate: no copy of every Jet sample).
+  Trajectory<T> TakeTrajectory() { return std::move(trajectory_); }
   Data<T>& data() { return data_; }
 
  private:

@@ -14,7 +14,7 @@ SimulationResult<T> Simulate(const Model<T>& model) {
   result.integration = Integrate(system, model.start_time, model.x0, model.stop_time, model.integrator);
   result.wall_time =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  result.trajectory = system.trajectory();
+  result.trajectory = system.TakeTrajectory();
   return result;
 }
 

@@ -8,7 +8,8 @@
 //     M a = f + Gᵀ λ,    G a = γ      (G: one row per scalar constraint, rows × 6·bodies)
 // so with a_free = M⁻¹ f (what the dynamics computed):
 //     (G M⁻¹ Gᵀ) λ = γ − G a_free,    a = a_free + M⁻¹ Gᵀ λ.
-// G M⁻¹ Gᵀ is only rows × rows (≤ 6 per joint) and is factored densely (LDLᵀ in place);
+// G M⁻¹ Gᵀ is only rows × rows (≤ 6 per joint) and is factored densely (LDLᵀ of its value
+// part; Jet derivatives of λ by substitution, joint_reactions_impl.h step 4);
 // the whole system is never factored. Each row touches two bodies.
 //
 // ROWS (A = parent, B = child; vectors in W; r_P = R_A p_AoP_A, r_Q = R_B p_BoQ_B;

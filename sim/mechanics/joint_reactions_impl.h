@@ -362,17 +362,29 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
           if (ri.body[a] == rk.body[b]) s += ri.G[a].dot(rk.MinvGt[b]);
       md.S(i, k) = s;
     }
-    md.work[i] = md.S(i, i);
   }
 
-  // 4. LDLᵀ in place (S is symmetric positive definite for independent rows). A pivot
-  //    below 1e-10 of its diagonal means the row is (numerically) a combination of
-  //    earlier rows: rounding alone leaves pivots ~1e-16 relative, and a genuine
-  //    mechanism near a dead point reaches 1e-10 only within ~1e-5 rad of it.
+  // 4. λ from S λ = rhs through an LDLᵀ of the value part of S only. For a Jet with N
+  //    derivative directions, S = S₀ + Σₖ Sₖ εₖ and rhs = b₀ + Σₖ bₖ εₖ (ε² = 0); the
+  //    ε-expansion of S λ = b with λ = λ₀ + Σₖ λₖ εₖ is, order by order,
+  //        S₀ λ₀ = b₀,    S₀ λₖ = bₖ − Sₖ λ₀   (k = 1…N),
+  //    so one factorization of S₀ (in double) and N + 1 substitutions give exactly the
+  //    λ that Jet arithmetic through the factorization gives (up to rounding), at n³/6 +
+  //    O(N n²) double operations instead of n³/6 Jet operations (each ~2N + 1 flops).
+  //    For double (N = 0) this is the plain LDLᵀ solve. S is symmetric positive definite
+  //    for independent rows. A pivot below 1e-10 of its diagonal means the row is
+  //    (numerically) a combination of earlier rows: rounding alone leaves pivots ~1e-16
+  //    relative, and a genuine mechanism near a dead point reaches 1e-10 only within
+  //    ~1e-5 rad of it.
+  Eigen::MatrixXd& F = md.factor;
+  Eigen::VectorXd& x0 = md.lambda_value;
+  for (int k = 0; k < n; ++k)
+    for (int i = k; i < n; ++i) F(i, k) = ValueOf(md.S(i, k));
+  for (int i = 0; i < n; ++i) md.diagonal[i] = F(i, i);
   for (int j = 0; j < n; ++j) {
-    T d = md.S(j, j);
-    for (int k = 0; k < j; ++k) d -= md.S(j, k) * md.S(j, k) * md.S(k, k);
-    if (!(ValueOf(d) > 1e-10 * ValueOf(md.work[j]))) {
+    double d = F(j, j);
+    for (int k = 0; k < j; ++k) d -= F(j, k) * F(j, k) * F(k, k);
+    if (!(d > 1e-10 * md.diagonal[j])) {
       int joint = 0;
       while (joint + 1 < static_cast<int>(mech.joints.size()) &&
              md.joints[joint + 1].row_begin <= j)
@@ -384,23 +396,46 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
                                   "the same bodies, or a linkage at a dead point) at t = " +
                                   std::to_string(ValueOf(t)) + " s"};
     }
-    md.S(j, j) = d;
+    F(j, j) = d;
     for (int i = j + 1; i < n; ++i) {
-      T s = md.S(i, j);
-      for (int k = 0; k < j; ++k) s -= md.S(i, k) * md.S(j, k) * md.S(k, k);
-      md.S(i, j) = s / d;
+      double s = F(i, j);
+      for (int k = 0; k < j; ++k) s -= F(i, k) * F(j, k) * F(k, k);
+      F(i, j) = s / d;
     }
   }
-  for (int i = 0; i < n; ++i) {  // L y = rhs
-    T s = md.rhs[i];
-    for (int k = 0; k < i; ++k) s -= md.S(i, k) * md.lambda[k];
-    md.lambda[i] = s;
+  // λ₀: L y = b₀, then D, then Lᵀ λ₀ = D⁻¹ y.
+  for (int i = 0; i < n; ++i) {
+    double s = ValueOf(md.rhs[i]);
+    for (int k = 0; k < i; ++k) s -= F(i, k) * x0[k];
+    x0[i] = s;
   }
-  for (int i = 0; i < n; ++i) md.lambda[i] /= md.S(i, i);
-  for (int i = n - 1; i >= 0; --i) {  // Lᵀ λ = y
-    T s = md.lambda[i];
-    for (int k = i + 1; k < n; ++k) s -= md.S(k, i) * md.lambda[k];
-    md.lambda[i] = s;
+  for (int i = 0; i < n; ++i) x0[i] /= F(i, i);
+  for (int i = n - 1; i >= 0; --i) {
+    double s = x0[i];
+    for (int k = i + 1; k < n; ++k) s -= F(k, i) * x0[k];
+    x0[i] = s;
+  }
+  if constexpr (IsJet<T>::value) {
+    // λₖ for all k at once, in the derivative parts of md.lambda (N-wide vector operations):
+    // bₖ − Sₖ λ₀ from the lower triangle of S (one pass, each entry used for (i, k) and
+    // (k, i)), then the same substitutions as λ₀.
+    for (int i = 0; i < n; ++i) md.lambda[i].v = md.rhs[i].v;
+    for (int k = 0; k < n; ++k) {
+      md.lambda[k].v -= md.S(k, k).v * x0[k];
+      for (int i = k + 1; i < n; ++i) {
+        const auto& sv = md.S(i, k).v;
+        md.lambda[i].v -= sv * x0[k];
+        md.lambda[k].v -= sv * x0[i];
+      }
+    }
+    for (int i = 0; i < n; ++i)
+      for (int k = 0; k < i; ++k) md.lambda[i].v -= F(i, k) * md.lambda[k].v;
+    for (int i = 0; i < n; ++i) md.lambda[i].v /= F(i, i);
+    for (int i = n - 1; i >= 0; --i)
+      for (int k = i + 1; k < n; ++k) md.lambda[i].v -= F(k, i) * md.lambda[k].v;
+    for (int i = 0; i < n; ++i) md.lambda[i].a = x0[i];
+  } else {
+    for (int i = 0; i < n; ++i) md.lambda[i] = x0[i];
   }
 
   // 5. a += M⁻¹ Gᵀ λ.

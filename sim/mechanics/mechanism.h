@@ -198,7 +198,9 @@ struct MechanismData {
         S(model.max_rows, model.max_rows),
         rhs(model.max_rows),
         lambda(model.max_rows),
-        work(model.max_rows),
+        factor(model.max_rows, model.max_rows),
+        diagonal(model.max_rows),
+        lambda_value(model.max_rows),
         event_values(model.events.size()) {
     Reset(model);
   }
@@ -216,10 +218,14 @@ struct MechanismData {
   std::vector<MechanismBodyKinematics<T>> bodies;
   std::vector<ConstraintRow<T>> rows;  ///< the first num_rows are active
   int num_rows = 0;
-  MatrixX<T> S;       ///< Schur complement G M⁻¹ Gᵀ, factored in place (LDLᵀ)
+  MatrixX<T> S;       ///< Schur complement G M⁻¹ Gᵀ (lower triangle)
   VectorX<T> rhs;     ///< γ − G a_free
   VectorX<T> lambda;  ///< multipliers (joint reactions in row coordinates)
-  VectorX<T> work;    ///< diagonal of S before factoring (pivot test)
+  // [perf] LDLᵀ of the value part of S (joint_reactions_impl.h, step 4): L below the
+  // diagonal, D on it; the value of S's diagonal (pivot test); the value part of λ.
+  Eigen::MatrixXd factor;
+  Eigen::VectorXd diagonal;
+  Eigen::VectorXd lambda_value;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
 };
 
