@@ -69,6 +69,12 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                                     # ILLUSTRATIVE increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
