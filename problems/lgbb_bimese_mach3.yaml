@@ -39,9 +39,9 @@
 #   investigated).
 # KNOWN NON-PHYSICAL RESULT: with the booster's elevon saturated (K_α × 5 deg = −75 deg) and
 # the orbiter pitching down, θ first goes to −0.6 deg (nose towards the orbiter) before rising
-# to the 1 deg release; the outlines overlap after release (orbiter.booster.clearance < 0,
-# no recontact event because it is already negative at release). There is no contact model;
-# our aerodynamics are not the LGBB's.
+# to the 1 deg release (3.65 s, θ̇ only 1.4 deg/s); the orbiter's nose then pitches into the
+# booster: recontact orbiter.booster at 4.06 s, overlap down to −1.6 m (reported, the run goes
+# on: there is no contact model). Our aerodynamics are not the LGBB's (no LGBB database).
 
 name: lgbb_bimese_mach3
 description: second paper, LGBB bimese Mach 3 staging — fixed → revolute at 0.5 s → free at 1 deg, PD elevons
