@@ -13,6 +13,7 @@
 // The cases read NASA's HL-20 model from ../shared/data: skipped when it is absent.
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <map>
 #include <string>
 #include <vector>
@@ -179,10 +180,18 @@ nlohmann::json RunCase(const std::string& file, const std::vector<std::string>& 
   return s;
 }
 
+// The scenario files name the model as ../../shared/data/hl20/HL20_aero.dml (relative to
+// problems/), i.e. ../shared/data beside the project.
+#define SEPSIM_REQUIRE_HL20()                                                               \
+  SEPSIM_REQUIRE_SHARED_DATA();                                                             \
+  if (!std::filesystem::exists(testing::ProblemPath("../../shared/data/hl20/HL20_aero.dml"))) \
+  GTEST_SKIP() << "HL-20 model absent: ../shared/data/hl20/HL20_aero.dml beside the project "  \
+                  "is needed by the scenario files"
+
 class PaperCase : public ::testing::TestWithParam<size_t> {};
 
 TEST_P(PaperCase, SummaryMatchesTheRecordedRun) {
-  SEPSIM_REQUIRE_SHARED_DATA();
+  SEPSIM_REQUIRE_HL20();
   const Case& c = Cases()[GetParam()];
   const nlohmann::json s = RunCase(c.file + ".yaml", {});
   EXPECT_EQ(s.at("status").get<std::string>(), "reached_end") << c.file;
@@ -211,7 +220,7 @@ INSTANTIATE_TEST_SUITE_P(Problems, PaperCase, ::testing::Range<size_t>(0, 5), Ca
 // is 6.2 ft above and 45 ft forward of its pivot, so its inertia turns its nose outboard:
 // θ̇ > 0 throughout the hinged phase and θ reaches THETAR = 20 deg (release) within 5 s.
 TEST(PaperCases, AbortWithoutAerodynamicsStillRotatesOffTheHinge) {
-  SEPSIM_REQUIRE_SHARED_DATA();
+  SEPSIM_REQUIRE_HL20();
   sim::SimulationResult<double> r;
   const nlohmann::json s = RunCase("abort_mach1p63.yaml",
                                    {"atmosphere.model=none", "stop_time=5 s"}, &r);
