@@ -342,7 +342,7 @@ void MapReader::CheckUnknownKeys() {
   if (!is_map_) return;
   std::map<std::string, int> first_line;
   for (YAML::const_iterator it = node_.begin(); it != node_.end(); ++it) {
-    const YAML::Node& k = it->first;
+    const YAML::Node k = it->first;  // a copy: it-> yields a temporary proxy
     if (!k.IsScalar()) {
       context_->Error(k.Mark(), path_,
                       SectionName(path_) + ": keys must be names, got " + DescribeNode(k));

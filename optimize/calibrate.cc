@@ -1076,9 +1076,12 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
         "determine every unknown (see the unidentifiable directions)";
   } else {
     ceres::Covariance::Options co;
-    co.algorithm_type = ceres::DENSE_SVD;
+    // Sparse QR, not DENSE_SVD: rank deficiency is already decided above by our own SVD of
+    // the column-scaled Jacobian, so the QR factorisation is only asked for a full-rank
+    // (JᵀJ)⁻¹. (DENSE_SVD runs Eigen's BDCSVD, whose template copy in Debian's libceres and
+    // ours differ under AddressSanitizer or AVX2 and free each other's aligned blocks.)
+    co.algorithm_type = ceres::SPARSE_QR;
     co.min_reciprocal_condition_number = study.solver.min_reciprocal_condition_number;
-    co.null_space_rank = 0;
     co.apply_loss_function = true;
     ceres::Covariance covariance(co);
     std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
