@@ -35,10 +35,7 @@
 #   the orbiter's axis the stack pitches nose-down and the booster's nose swings 5 m into the
 #   orbiter while the revolute joint holds).
 # * Staging (the fixed joint becomes revolute) at t = 0.5 s; the run lasts 6 s (the paper's
-#   Figure 16 shows 6 s after separation). KNOWN BUG (sim/geometry, not this file): run on to
-#   6.5 s, the clearance of the orbiter's plume cone to the booster's capsule does not return
-#   somewhere between 6.2 and 6.4 s (the run hangs; with `--set clearance.defaults=false
-#   --set "clearance.pairs=[{a: orbiter, b: booster}]"` it finishes in 0.3 s).
+#   Figure 16 shows 6 s after separation).
 # KNOWN NON-PHYSICAL RESULT: with the booster's elevon saturated (K_α × 5 deg = −75 deg) and
 # the orbiter pitching down, θ first goes to −0.6 deg (nose towards the orbiter) before rising
 # to the 1 deg release (3.65 s, θ̇ only 1.4 deg/s); the orbiter's nose then pitches into the

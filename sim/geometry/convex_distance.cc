@@ -245,6 +245,16 @@ void Epa(const PosedPrimitive& A, const PosedPrimitive& B, const Simplex& start,
       break;
     }
     for (const auto& [a, b] : edges) kept.push_back(MakeFace(v, a, b, index));
+    // A closed triangulated polytope with V vertices on its surface has 2V − 4 faces. More
+    // means round-off made the visible set inconsistent (a horizon edge left unpaired);
+    // the next iterations would then multiply the faces (seen: 20,000 faces after 150
+    // iterations, a run that never returned). Keep the last consistent polytope: its
+    // nearest face still bounds the depth from below, flagged as not converged.
+    if (kept.size() + 4 > 2 * v.size()) {
+      v.pop_back();
+      result->converged = false;
+      break;
+    }
     faces.swap(kept);
   }
   best = 0;
@@ -258,10 +268,32 @@ void Epa(const PosedPrimitive& A, const PosedPrimitive& B, const Simplex& start,
   result->core_distance = -f.dist;
 }
 
+ConvexDistanceResult ConvexSignedDistanceLocal(const PosedPrimitive& a, const PosedPrimitive& b,
+                                               const ConvexDistanceOptions& options);
+
 }  // namespace
 
-ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a, const PosedPrimitive& b,
+ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a_W, const PosedPrimitive& b_W,
                                           const ConvexDistanceOptions& options) {
+  // Work about the midpoint of the two centres: the distance does not depend on the
+  // origin, but round-off does. Trajectories put bodies tens of kilometres from W's
+  // origin while the primitives are metres to a few hundred metres across; about the
+  // midpoint the support points keep their full relative precision.
+  const Vec3 origin_W = 0.5 * (a_W.R_WB * a_W.primitive->center_B + a_W.p_WB +
+                               b_W.R_WB * b_W.primitive->center_B + b_W.p_WB);
+  PosedPrimitive a = a_W, b = b_W;
+  a.p_WB -= origin_W;
+  b.p_WB -= origin_W;
+  ConvexDistanceResult result = ConvexSignedDistanceLocal(a, b, options);
+  result.core_a_W += origin_W;
+  result.core_b_W += origin_W;
+  return result;
+}
+
+namespace {
+
+ConvexDistanceResult ConvexSignedDistanceLocal(const PosedPrimitive& a, const PosedPrimitive& b,
+                                               const ConvexDistanceOptions& options) {
   ConvexDistanceResult result;
   const double size = a.primitive->bounding_radius + b.primitive->bounding_radius +
                       std::numeric_limits<double>::min();
@@ -344,5 +376,7 @@ ConvexDistanceResult ConvexSignedDistance(const PosedPrimitive& a, const PosedPr
   result.distance = result.core_distance - a.primitive->core_radius - b.primitive->core_radius;
   return result;
 }
+
+}  // namespace
 
 }  // namespace sepsim::sim

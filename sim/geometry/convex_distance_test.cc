@@ -170,5 +170,45 @@ TEST(ConvexDistanceTest, SliverSimplexRegression) {
   }
 }
 
+// The LGBB case (problems/lgbb_bimese_mach3.yaml) at t ≈ 6.2 s: the booster's capsule deep
+// in the orbiter's plume cone (a 244 m frustum), both about 30 km from W's origin. EPA's
+// polytope lost consistency to round-off there and its faces multiplied (20,000 after 150
+// iterations; the run never returned). Poses and primitives as dumped from that run. The
+// answer must come back within the iteration caps, and it must be right: the dual bound at
+// the reported normal equals the reported depth, and the penetration depth is bracketed by
+// support values in the reported normal (tolerance: EPA's 1e-7 × size ≈ 2e-5 m, ×10).
+TEST(ConvexDistanceTest, DeepPlumeOverlapFarFromOriginRegression) {
+  PrimitiveProblem cap = testing::CapsuleP(A3(56.57088, 0, 0), A3(-15.3924, 0, 0), 3.6576);
+  PrimitiveProblem cone =
+      testing::FrustumP(A3(-39.65448, 0, 0), A3(-283.49448, 0, 0), 2.4384, 67.775131082404954);
+  const Primitive capsule = CompilePrimitive(cap), plume = CompilePrimitive(cone);
+  Matrix3<double> Ra, Rb;
+  Ra << 0.75013969551043291, 8.0876663920494717e-16, -0.66127939421965587,
+      1.4440283254865489e-16, -1, -1.0592260222966965e-15, -0.66127939421965587,
+      6.9907686821099391e-16, -0.75013969551043291;
+  Rb << 0.50159079435842002, -1.7770466437435151e-16, 0.8651050080856596,
+      2.0712063778352419e-17, 1, 1.9340505752152399e-16, -0.8651050080856596,
+      -7.9092086332714865e-17, 0.50159079435842002;
+  const Vec3 pa(3405.4638636365262, 1.7875324437527074e-14, -30194.747202540588);
+  const Vec3 pb(3474.5434808803411, 8.1393301005520366e-15, -30302.298967493763);
+  for (const Vec3& shift : {Vec3(0, 0, 0), Vec3(-3400, 0, 30200)}) {
+    const PosedPrimitive a{&capsule, Ra, pa + shift}, b{&plume, Rb, pb + shift};
+    const ConvexDistanceResult r = ConvexSignedDistance(a, b);
+    ConvexDistanceOptions o;
+    EXPECT_LE(r.iterations, o.max_gjk_iterations + o.max_epa_iterations);
+    EXPECT_TRUE(r.penetrating_cores);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LT(r.distance, 0.0);
+    const double size = capsule.bounding_radius + plume.bounding_radius;
+    const double lower = -Support(a, r.normal_W) - Support(b, -r.normal_W);
+    EXPECT_NEAR(lower, r.distance, 1e-6 * size);
+    // The same pair near the origin must give the same answer (translation invariance).
+    const ConvexDistanceResult near =
+        ConvexSignedDistance({&capsule, Ra, pa - pb}, {&plume, Rb, Vec3::Zero()});
+    EXPECT_NEAR(near.distance, r.distance, 1e-6 * size);
+    EXPECT_LE((near.core_a_W + pb + shift - r.core_a_W).norm(), 1e-3 * size);
+  }
+}
+
 }  // namespace
 }  // namespace sepsim::sim
