@@ -155,6 +155,37 @@ nlohmann::json SeparationSummary(const sim::Model<double>& model,
       contacts.push_back({{"pair", ev.name.substr(10)}, {"time_s", ev.time}});
   s["recontacts"] = contacts;
   s["recontact"] = contacts.empty() ? json(nullptr) : contacts[0];
+  // Proximity database exits: a body's summed interference weight falling from > 0 to 0
+  // (its placement beyond every entry's outer blend distance), seen in the samples. The
+  // exit lies in (last_inside_s, time_s]; the samples' spacing is the resolution.
+  json exits = json::array();
+  json inside_at_end = json::object();
+  for (const auto& body : model.bodies) {
+    if (body.interference.empty()) continue;
+    const int w = column(body.name + ".interference_weight");
+    const int active = column(body.name + ".interference_entry");
+    if (w < 0) continue;
+    double last_inside = std::numeric_limits<double>::quiet_NaN();
+    int last_entry = 0;
+    bool inside = false;
+    for (const auto& row : tr.samples) {
+      if (!std::isfinite(row[w])) continue;
+      if (row[w] > 0.0) {
+        inside = true;
+        last_inside = row[0];
+        if (active >= 0) last_entry = static_cast<int>(row[active]);
+      } else if (inside) {
+        inside = false;
+        json e{{"body", body.name}, {"time_s", row[0]}, {"last_inside_s", last_inside}};
+        if (last_entry >= 1 && last_entry <= static_cast<int>(body.interference.size()))
+          e["entry"] = body.interference[last_entry - 1].name;
+        exits.push_back(e);
+      }
+    }
+    inside_at_end[body.name] = inside;
+  }
+  s["proximity_database_exits"] = exits;
+  s["inside_proximity_database_at_end"] = inside_at_end;
   return s;
 }
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "io/aero_table_file.h"
+#include "io/run_output.h"
 #include "io/scenario.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
@@ -131,6 +132,35 @@ TEST(InterferencePair, WeightChannelFadesAsTheBodiesPart) {
     in_band |= s[k][cw] > 0.0 && s[k][cw] < 1.0;
   }
   EXPECT_TRUE(in_band);
+  // The summary reports the exit: the first sample with weight 0 after the last with
+  // weight > 0, from the only entry. The distance criterion (d = |r_core|/L ≥ outer = 2.1)
+  // checked independently from the sampled positions brackets it the same way.
+  const nlohmann::json summary = io::SeparationSummary(m, res);
+  const nlohmann::json& exits = summary.at("proximity_database_exits");
+  ASSERT_EQ(exits.size(), 1u) << summary.dump(2);
+  EXPECT_EQ(exits[0].at("body").get<std::string>(), "aux");
+  EXPECT_EQ(exits[0].at("entry").get<std::string>(), "near_core");
+  EXPECT_FALSE(summary.at("inside_proximity_database_at_end").at("aux").get<bool>());
+  const double t_out = exits[0].at("time_s").get<double>();
+  const double t_in = exits[0].at("last_inside_s").get<double>();
+  auto col = [&](const std::string& n) {
+    for (size_t c = 0; c < res.trajectory.channels.size(); ++c)
+      if (res.trajectory.channels[c].name == n) return static_cast<int>(c);
+    return -1;
+  };
+  const int cx = col("core.x"), ax = col("aux.x");
+  ASSERT_GE(cx, 0);
+  ASSERT_GE(ax, 0);
+  auto distance_over_l = [&](const std::vector<double>& row) {
+    return std::sqrt(std::pow(row[ax] - row[cx], 2) + std::pow(row[ax + 1] - row[cx + 1], 2) +
+                     std::pow(row[ax + 2] - row[cx + 2], 2)) / 40.0;
+  };
+  for (size_t k = 1; k < s.size(); ++k)
+    if (s[k][0] == t_out) {
+      EXPECT_EQ(s[k - 1][0], t_in);
+      EXPECT_GE(distance_over_l(s[k]), 2.1);
+      EXPECT_LT(distance_over_l(s[k - 1]), 2.1);
+    }
 }
 
 TEST(InterferencePair, ResolvedScenarioRoundTrips) {
