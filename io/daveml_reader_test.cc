@@ -2,6 +2,7 @@
 // and error messages for malformed files.
 #include "io/daveml_reader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -82,6 +83,50 @@ TEST(DavemlReader, Hl20JetDerivativeMatchesCentralDifferences) {
   EXPECT_NEAR(wj.slots[cl].v[1], dcl_dm, 1e-8);
   EXPECT_NEAR(wj.slots[cm].v[2], dcm_dq, 1e-8);
   EXPECT_GT(std::abs(wj.slots[cl].v[0]), 1e-3);  // dCL/dα is not trivially zero
+}
+
+// The shared axis lookups (DavemlModel::AssignAxisKeys: the HL-20's 241 tables take
+// their 409 inputs from far fewer distinct lookups, 193 tables of Mach alone) are an
+// optimisation only: a workspace reused across evaluations at different inputs must give
+// bit for bit what a fresh workspace gives (no lookup of a previous evaluation leaks),
+// and what the tables give when evaluated one by one without sharing.
+TEST(DavemlReader, Hl20SharedAxisLookupsChangeNothing) {
+  const auto path = Shared("hl20/HL20_aero.dml");
+  REQUIRE_FILE(path);
+  const sim::DavemlModel m = ReadDavemlFile(path.string());
+  size_t inputs = 0;
+  for (const auto& f : m.functions) inputs += f.inputs.size();
+  EXPECT_EQ(m.functions.size(), 241u);
+  EXPECT_EQ(inputs, 409u);
+  EXPECT_LT(m.num_axis_keys, 30);  // few distinct (variable, breakpoints) pairs
+  EXPECT_GT(m.num_axis_keys, 5);
+  const int alpha = m.FindVariable("ALP_UNLIM"), mach = m.FindVariable("XMACH");
+  const int vt = m.FindVariable("VRW"), dwfl = m.FindVariable("DWFL");
+  ASSERT_TRUE(alpha >= 0 && mach >= 0 && vt >= 0 && dwfl >= 0);
+  const double points[3][3] = {{12.34, 0.77, -10.0}, {3.0, 2.45, 7.5}, {-4.0, 0.31, 0.0}};
+  sim::DavemlWorkspace<double> reused(m);
+  for (const auto& p : points) {
+    sim::DavemlWorkspace<double> fresh(m);
+    for (auto* ws : {&reused, &fresh}) {
+      ws->slots[alpha] = p[0];
+      ws->slots[mach] = p[1];
+      ws->slots[vt] = 300.0;
+      ws->slots[dwfl] = p[2];
+      ASSERT_TRUE(m.Evaluate(ws).ok);
+    }
+    for (size_t v = 0; v < m.variables.size(); ++v)
+      EXPECT_EQ(reused.slots[v], fresh.slots[v]) << m.variables[v].var_id;
+    // Each function's output equals its table evaluated alone at its (clamped) inputs.
+    for (const auto& f : m.functions) {
+      if (!f.gridded) continue;
+      double x[sim::kMaxTableAxes];
+      for (size_t k = 0; k < f.inputs.size(); ++k)
+        x[k] = std::clamp(fresh.slots[f.inputs[k].variable], f.inputs[k].lo, f.inputs[k].hi);
+      double y = NAN;
+      ASSERT_TRUE(f.table.Evaluate(x, &y).ok);
+      EXPECT_EQ(fresh.slots[f.output], y) << f.name;
+    }
+  }
 }
 
 TEST(DavemlReader, NescModelsReadAndEvaluate) {

@@ -10,7 +10,10 @@
 namespace sepsim::sim {
 
 template <typename T>
-DavemlWorkspace<T>::DavemlWorkspace(const DavemlModel& model) : slots(model.num_slots, T(0.0)) {
+DavemlWorkspace<T>::DavemlWorkspace(const DavemlModel& model)
+    : slots(model.num_slots, T(0.0)),
+      axis_weights(model.num_axis_keys),
+      axis_stamp(model.num_axis_keys, 0u) {
   for (size_t v = 0; v < model.variables.size(); ++v)
     if (model.variables[v].initial_value) slots[v] = T(*model.variables[v].initial_value);
 }
@@ -31,11 +34,11 @@ T IntegerPower(const T& x, int n) {
 }  // namespace daveml_detail
 
 template <typename T>
-DavemlStatus DavemlModel::EvaluateFunction(const DavemlFunction& f, std::vector<T>* slots) const {
-  std::vector<T>& s = *slots;
+DavemlStatus DavemlModel::EvaluateFunction(const DavemlFunction& f, DavemlWorkspace<T>* ws) const {
+  std::vector<T>& s = ws->slots;
   const int d = static_cast<int>(f.inputs.size());
-  T x[kMaxTableAxes];
-  for (int k = 0; k < d; ++k) {
+  // The input as the function sees it: snapped to a breakpoint if asked, then clamped.
+  const auto input = [&](int k) {
     const DavemlFunction::Input& in = f.inputs[k];
     T xk = s[in.variable];
     const double v = ValueOf(xk);
@@ -51,11 +54,34 @@ DavemlStatus DavemlModel::EvaluateFunction(const DavemlFunction& f, std::vector<
     }
     if (ValueOf(xk) < in.lo) xk = T(in.lo);
     else if (ValueOf(xk) > in.hi) xk = T(in.hi);
-    x[k] = xk;
+    return xk;
+  };
+  const auto failed = [&](const TableStatus& ts) {
+    return DavemlStatus{false, file + ": function '" + f.name + "': " +
+                                   ts.Message(f.table.name(), f.table.axes())};
+  };
+  if (f.keyed) {
+    // Each input's lookup is made once per evaluation and shared by every function with
+    // the same axis key (AssignAxisKeys); the table then only combines the weights.
+    const TableAxisWeights<T>* weights[kMaxTableAxes];
+    for (int k = 0; k < d; ++k) {
+      const int key = f.inputs[k].axis_key;
+      TableAxisWeights<T>& w = ws->axis_weights[key];
+      if (ws->axis_stamp[key] != ws->stamp) {
+        const TableStatus ts = f.table.LocateAxis(k, input(k), &w);
+        if (!ts.ok) return failed(ts);
+        ws->axis_stamp[key] = ws->stamp;
+      }
+      weights[k] = &w;
+    }
+    s[f.output] = f.table.Combine(weights, f.table.values().data());
+    return {};
   }
+  T x[kMaxTableAxes];
+  for (int k = 0; k < d; ++k) x[k] = input(k);
   if (f.gridded) {
     const TableStatus ts = f.table.Evaluate(x, &s[f.output]);
-    if (!ts.ok) return {false, file + ": function '" + f.name + "': " + ts.Message(f.table.name(), f.table.axes())};
+    if (!ts.ok) return failed(ts);
     return {};
   }
   // Ungridded: the nearest data point in coordinates scaled by each axis' data range.
@@ -85,6 +111,15 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
   using std::log10; using std::pow; using std::sin; using std::tan;
   using daveml_detail::Truth;
   std::vector<T>& s = ws->slots;
+  if (ws->axis_stamp.size() != static_cast<size_t>(num_axis_keys)) {  // a workspace of another model
+    ws->axis_weights.assign(num_axis_keys, TableAxisWeights<T>{});
+    ws->axis_stamp.assign(num_axis_keys, 0u);
+    ws->stamp = 0;
+  }
+  if (++ws->stamp == 0) {  // wrapped after 2^32 evaluations: forget every lookup
+    std::fill(ws->axis_stamp.begin(), ws->axis_stamp.end(), 0u);
+    ws->stamp = 1;
+  }
   for (const DavemlInstruction& ins : program) {
     const int* a = args.data() + ins.arg0;
     T& out = s[ins.dst];
@@ -177,7 +212,7 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
         break;
       }
       case DavemlOp::kFunction: {
-        DavemlStatus st = EvaluateFunction(functions[ins.function], &s);
+        DavemlStatus st = EvaluateFunction(functions[ins.function], ws);
         if (!st.ok) return st;
         break;
       }

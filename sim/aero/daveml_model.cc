@@ -68,6 +68,7 @@ void DavemlModel::Finalize() {
     ins.hi = variables[v].max_value.value_or(inf);
     return ins;
   };
+  AssignAxisKeys();
   program.clear();
   for (int v = 0; v < nv; ++v)
     if (defined_by[v] < 0 && (variables[v].min_value || variables[v].max_value))
@@ -77,6 +78,40 @@ void DavemlModel::Finalize() {
     const int v = blocks[b].variable;
     if (variables[v].min_value || variables[v].max_value) program.push_back(limit(v));
   }
+}
+
+void DavemlModel::AssignAxisKeys() {
+  struct Key {
+    const DavemlFunction* f;
+    int k;
+  };
+  std::vector<Key> keys;
+  const auto same = [](const DavemlFunction& a, int i, const DavemlFunction& b, int j) {
+    const DavemlFunction::Input &x = a.inputs[i], &y = b.inputs[j];
+    const TableAxis &p = a.table.axes()[i], &q = b.table.axes()[j];
+    return x.variable == y.variable && x.snap == y.snap && x.lo == y.lo && x.hi == y.hi &&
+           p.breakpoints == q.breakpoints && p.extrapolate_below == q.extrapolate_below &&
+           p.extrapolate_above == q.extrapolate_above &&
+           a.table.interpolation() == b.table.interpolation() &&
+           a.table.out_of_range() == b.table.out_of_range();
+  };
+  for (DavemlFunction& f : functions) {
+    f.keyed = f.gridded && !f.inputs.empty() &&
+              f.inputs.size() == f.table.axes().size() &&
+              f.inputs.size() <= static_cast<size_t>(kMaxTableAxes);
+    if (!f.keyed) continue;
+    for (int i = 0; i < static_cast<int>(f.inputs.size()); ++i) {
+      int key = -1;
+      for (size_t m = 0; m < keys.size() && key < 0; ++m)
+        if (same(*keys[m].f, keys[m].k, f, i)) key = static_cast<int>(m);
+      if (key < 0) {
+        key = static_cast<int>(keys.size());
+        keys.push_back({&f, i});
+      }
+      f.inputs[i].axis_key = key;
+    }
+  }
+  num_axis_keys = static_cast<int>(keys.size());
 }
 
 std::vector<DavemlCheckCaseResult> RunDavemlCheckCases(const DavemlModel& model,

@@ -86,9 +86,14 @@ struct DavemlFunction {
     int variable = -1;
     double lo = 0.0, hi = 0.0;       ///< clamp range of the input (±inf: extrapolate)
     enum class Snap { kNone, kFloor, kCeiling, kNearest } snap = Snap::kNone;
+    /// Gridded: the shared axis lookup this input uses (Finalize): inputs of equal
+    /// variable, clamp range, snap, breakpoints, extrapolation and interpolation share
+    /// one, located once per evaluation.
+    int axis_key = -1;
   };
   std::vector<Input> inputs;
   bool gridded = true;
+  bool keyed = false;                ///< gridded with every input's axis_key set (Finalize)
   GriddedTable table;                ///< gridded: axes in input order
   /// Ungridded: points (row-major, one row of inputs.size() coordinates) and values.
   std::vector<double> points, point_values, point_scale;
@@ -122,6 +127,10 @@ struct DavemlWorkspace {
   DavemlWorkspace() = default;
   explicit DavemlWorkspace(const DavemlModel& model);
   std::vector<T> slots;
+  /// Per axis key: its weights and the evaluation (stamp) that located them.
+  std::vector<TableAxisWeights<T>> axis_weights;
+  std::vector<unsigned> axis_stamp;
+  unsigned stamp = 0;
 };
 
 /// A parsed, flattened and sorted DAVE-ML model (constant; evaluate with a workspace).
@@ -138,6 +147,7 @@ class DavemlModel {
   std::vector<DavemlInstruction> program;
   std::vector<DavemlCheckCase> check_cases;
   int num_slots = 0;                  ///< variables + temporaries
+  int num_axis_keys = 0;              ///< distinct gridded-function axis lookups (Finalize)
 
   /// Index of a variable by varID, else by name; −1 if absent.
   int FindVariable(const std::string& id_or_name) const;
@@ -156,7 +166,8 @@ class DavemlModel {
 
  private:
   template <typename T>
-  DavemlStatus EvaluateFunction(const DavemlFunction& f, std::vector<T>* slots) const;
+  DavemlStatus EvaluateFunction(const DavemlFunction& f, DavemlWorkspace<T>* ws) const;
+  void AssignAxisKeys();
 };
 
 extern template struct DavemlWorkspace<double>;

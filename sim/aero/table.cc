@@ -123,89 +123,108 @@ GriddedTable GriddedTable::Create(std::string name, std::vector<TableAxis> axes,
   return t;
 }
 
-template <typename T, typename V>
-TableStatus GriddedTable::EvaluateValues(const T* x, const V* values, T* y) const {
-  constexpr int kMaxNodes = 6;  // cubic: cell nodes plus the slope stencils (c−2 … c+3)
-  const int d = dimension();
-  std::array<int, kMaxTableAxes> first{}, count{};
-  std::array<std::array<T, kMaxNodes>, kMaxTableAxes> w;
+template <typename T>
+TableStatus GriddedTable::LocateAxis(int k, const T& x, TableAxisWeights<T>* out) const {
+  TableAxisWeights<T>& w = *out;
   TableStatus status;
-  for (int k = 0; k < d; ++k) {
-    const TableAxis& a = axes_[k];
-    const std::vector<double>& bp = a.breakpoints;
-    const int n = static_cast<int>(bp.size());
-    if (n == 1) {  // a single breakpoint: the value does not depend on this input
-      first[k] = 0;
-      count[k] = 1;
-      w[k][0] = T(1.0);
-      continue;
-    }
-    T xk = x[k];
-    const double v = ValueOf(xk);
-    const bool below = v < bp.front() && !a.extrapolate_below;
-    const bool above = v > bp.back() && !a.extrapolate_above;
-    if (below || above || !std::isfinite(v)) {
-      if (out_of_range_ == TableOutOfRange::kError || !std::isfinite(v)) {
-        status.ok = false;
-        status.axis = k;
-        status.value = v;
-        status.lo = bp.front();
-        status.hi = bp.back();
-        return status;
-      }
-      if (warned_ && !warned_->exchange(true))
-        LOG(WARNING) << "table '" << name_ << "': axis '" << a.name << "' value " << v
-                     << " is outside [" << bp.front() << ", " << bp.back()
-                     << "]; clamped (warned once per table)";
-      xk = T(below ? bp.front() : bp.back());
-    }
-    const int c = FindCell(bp, ValueOf(xk));
-    const double h = bp[c + 1] - bp[c];
-    const T t = (xk - T(bp[c])) / h;
-    if (interpolation_ == TableInterpolation::kLinear) {
-      first[k] = c;
-      count[k] = 2;
-      w[k][0] = T(1.0) - t;
-      w[k][1] = t;
-      continue;
-    }
-    // Cubic Hermite on the cell, as weights over the nodes the slopes reach.
-    const SlopeStencil& s0 = slopes_[k][c];
-    const SlopeStencil& s1 = slopes_[k][c + 1];
-    const int lo = std::min(c, s0.first);
-    const int hi = std::max(c + 1, s1.first + s1.count - 1);
-    first[k] = lo;
-    count[k] = hi - lo + 1;
-    const T t2 = t * t, t3 = t2 * t;
-    const T h00 = T(2.0) * t3 - T(3.0) * t2 + T(1.0);
-    const T h01 = T(3.0) * t2 - T(2.0) * t3;
-    const T h10 = (t3 - T(2.0) * t2 + t) * h;
-    const T h11 = (t3 - t2) * h;
-    for (int j = 0; j < count[k]; ++j) w[k][j] = T(0.0);
-    w[k][c - lo] += h00;
-    w[k][c + 1 - lo] += h01;
-    for (int j = 0; j < s0.count; ++j) w[k][s0.first + j - lo] += h10 * s0.w[j];
-    for (int j = 0; j < s1.count; ++j) w[k][s1.first + j - lo] += h11 * s1.w[j];
+  const TableAxis& a = axes_[k];
+  const std::vector<double>& bp = a.breakpoints;
+  const int n = static_cast<int>(bp.size());
+  if (n == 1) {  // a single breakpoint: the value does not depend on this input
+    w.first = 0;
+    w.count = 1;
+    w.w[0] = T(1.0);
+    return status;
   }
+  T xk = x;
+  const double v = ValueOf(xk);
+  const bool below = v < bp.front() && !a.extrapolate_below;
+  const bool above = v > bp.back() && !a.extrapolate_above;
+  if (below || above || !std::isfinite(v)) {
+    if (out_of_range_ == TableOutOfRange::kError || !std::isfinite(v)) {
+      status.ok = false;
+      status.axis = k;
+      status.value = v;
+      status.lo = bp.front();
+      status.hi = bp.back();
+      return status;
+    }
+    if (warned_ && !warned_->exchange(true))
+      LOG(WARNING) << "table '" << name_ << "': axis '" << a.name << "' value " << v
+                   << " is outside [" << bp.front() << ", " << bp.back()
+                   << "]; clamped (warned once per table)";
+    xk = T(below ? bp.front() : bp.back());
+  }
+  const int c = FindCell(bp, ValueOf(xk));
+  const double h = bp[c + 1] - bp[c];
+  const T t = (xk - T(bp[c])) / h;
+  if (interpolation_ == TableInterpolation::kLinear) {
+    w.first = c;
+    w.count = 2;
+    w.w[0] = T(1.0) - t;
+    w.w[1] = t;
+    return status;
+  }
+  // Cubic Hermite on the cell, as weights over the nodes the slopes reach.
+  const SlopeStencil& s0 = slopes_[k][c];
+  const SlopeStencil& s1 = slopes_[k][c + 1];
+  const int lo = std::min(c, s0.first);
+  const int hi = std::max(c + 1, s1.first + s1.count - 1);
+  w.first = lo;
+  w.count = hi - lo + 1;
+  const T t2 = t * t, t3 = t2 * t;
+  const T h00 = T(2.0) * t3 - T(3.0) * t2 + T(1.0);
+  const T h01 = T(3.0) * t2 - T(2.0) * t3;
+  const T h10 = (t3 - T(2.0) * t2 + t) * h;
+  const T h11 = (t3 - t2) * h;
+  for (int j = 0; j < w.count; ++j) w.w[j] = T(0.0);
+  w.w[c - lo] += h00;
+  w.w[c + 1 - lo] += h01;
+  for (int j = 0; j < s0.count; ++j) w.w[s0.first + j - lo] += h10 * s0.w[j];
+  for (int j = 0; j < s1.count; ++j) w.w[s1.first + j - lo] += h11 * s1.w[j];
+  return status;
+}
+
+template <typename T, typename V>
+T GriddedTable::Combine(const TableAxisWeights<T>* const* axes, const V* values) const {
   // Tensor-product sum over the node boxes (odometer over the axes).
+  const int d = dimension();
   std::array<int, kMaxTableAxes> idx{};
   T sum(0.0);
   while (true) {
     int flat = 0;
     T weight(1.0);
     for (int k = 0; k < d; ++k) {
-      flat += (first[k] + idx[k]) * strides_[k];
-      weight *= w[k][idx[k]];
+      flat += (axes[k]->first + idx[k]) * strides_[k];
+      weight *= axes[k]->w[idx[k]];
     }
     sum += weight * values[flat];
     int k = d - 1;
-    while (k >= 0 && ++idx[k] == count[k]) idx[k--] = 0;
+    while (k >= 0 && ++idx[k] == axes[k]->count) idx[k--] = 0;
     if (k < 0) break;
   }
-  *y = sum;
-  return status;
+  return sum;
 }
 
+template <typename T, typename V>
+TableStatus GriddedTable::EvaluateValues(const T* x, const V* values, T* y) const {
+  const int d = dimension();
+  std::array<TableAxisWeights<T>, kMaxTableAxes> w;
+  std::array<const TableAxisWeights<T>*, kMaxTableAxes> pw;
+  for (int k = 0; k < d; ++k) {
+    const TableStatus status = LocateAxis(k, x[k], &w[k]);
+    if (!status.ok) return status;
+    pw[k] = &w[k];
+  }
+  *y = Combine(pw.data(), values);
+  return {};
+}
+
+template TableStatus GriddedTable::LocateAxis(int, const double&, TableAxisWeights<double>*) const;
+template TableStatus GriddedTable::LocateAxis(int, const Jet8&, TableAxisWeights<Jet8>*) const;
+template double GriddedTable::Combine(const TableAxisWeights<double>* const*, const double*) const;
+template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const double*) const;
+template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const Jet8*) const;
 template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
 template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
 template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;  // [interference]

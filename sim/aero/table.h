@@ -61,6 +61,18 @@ struct TableStatus {
   std::string Message(const std::string& table_name, const std::vector<TableAxis>& axes) const;
 };
 
+/// Where an input lies on one axis: the nodes first … first + count − 1 it weighs and
+/// their weights (GriddedTable::LocateAxis). Tables whose axis has the same breakpoints
+/// and interpolation share it, so a caller evaluating many tables of one input (DAVE-ML
+/// models: the HL-20 has 193 tables of Mach) locates the input once (GriddedTable::Combine).
+template <typename T>
+struct TableAxisWeights {
+  static constexpr int kMaxNodes = 6;  ///< cubic: cell nodes plus the slope stencils
+  int first = 0;
+  int count = 0;
+  std::array<T, kMaxNodes> w;
+};
+
 /// An immutable N-D table. Build with Create (validates), evaluate with Evaluate<T>.
 class GriddedTable {
  public:
@@ -86,6 +98,16 @@ class GriddedTable {
   /// @tparam V double or T
   template <typename T, typename V>
   TableStatus EvaluateValues(const T* x, const V* values, T* y) const;
+
+  /// The first half of EvaluateValues: the weights of input x on axis k (range policy
+  /// applied; a non-finite x or, with kError, an x out of range is a failed status).
+  template <typename T>
+  TableStatus LocateAxis(int k, const T& x, TableAxisWeights<T>* out) const;
+  /// The second half: Σ over the node box of Π_k w_k · values (axes[k] for axis k, as
+  /// LocateAxis made them for THIS table's axis k or one with equal breakpoints and
+  /// interpolation). Evaluate ≡ LocateAxis on every axis, then Combine, bit for bit.
+  template <typename T, typename V>
+  T Combine(const TableAxisWeights<T>* const* axes, const V* values) const;
 
   const std::string& name() const { return name_; }
   const std::vector<TableAxis>& axes() const { return axes_; }
@@ -113,6 +135,10 @@ class GriddedTable {
   std::shared_ptr<std::atomic<bool>> warned_;  ///< shared: copies warn once together
 };
 
+extern template TableStatus GriddedTable::LocateAxis(int, const double&, TableAxisWeights<double>*) const;
+extern template TableStatus GriddedTable::LocateAxis(int, const Jet8&, TableAxisWeights<Jet8>*) const;
+extern template double GriddedTable::Combine(const TableAxisWeights<double>* const*, const double*) const;
+extern template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const double*) const;
 extern template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
 extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
 extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;
