@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include "sim/dynamics/clearance_channels_impl.h"
+
 #include "io/run_output.h"
 #include "io/scenario.h"
 #include "sim/dynamics/simulate.h"
@@ -320,6 +322,40 @@ TEST(ClearanceRun, RecontactAfterReleaseAndReleaseTime) {
               ma * F / (mc + ma), 1e-6 * F);
   std::printf("gap at release %.6f m, recontact %.9f s (analytic %.9f s)\n", gap0,
               s.at("recontact").at("time_s").get<double>(), t_contact);
+  // After release the event function is the pair clearance alone (MonitorClearance, no
+  // right-hand side): at every recorded sample it equals the sampled clearance channel bit
+  // for bit (the same poses, the same distance code).
+  {
+    sim::MultibodySystem<double> sys(m);
+    sim::SimulationResult<double> again = sim::Simulate(m);
+    int cc = -1;
+    for (size_t c = 0; c < again.trajectory.channels.size(); ++c)
+      if (again.trajectory.channels[c].name == "core.aux.clearance") cc = static_cast<int>(c);
+    ASSERT_GE(cc, 0);
+    int k = -1;
+    for (size_t i = 0; i < sys.Events().size(); ++i)
+      if (sys.Events()[i].name == "recontact.core.aux") k = static_cast<int>(i);
+    ASSERT_GE(k, 0);
+    int checked = 0;
+    for (const auto& row : again.trajectory.samples) {
+      if (row[0] <= tr + 1e-9) continue;
+      VectorX<double> x(m.StateSize());
+      for (int i = 0; i < m.StateSize(); ++i) x[i] = 0.0;
+      // Rebuild the state from the sampled positions and quaternions of both bodies.
+      for (int b = 0; b < 2; ++b) {
+        const std::string n = b == 0 ? "core" : "aux";
+        int cx = -1;
+        for (size_t c = 0; c < again.trajectory.channels.size(); ++c)
+          if (again.trajectory.channels[c].name == n + ".x") cx = static_cast<int>(c);
+        ASSERT_GE(cx, 0);
+        for (int a = 0; a < 3; ++a) x[m.BodyOffset(b) + a] = row[cx + a];
+        x[m.BodyOffset(b) + 6] = 1.0;  // no rotation in this run (no torques)
+      }
+      EXPECT_EQ(sim::MonitorClearance(m, x, 0), row[cc]) << row[0];
+      ++checked;
+    }
+    EXPECT_GT(checked, 10);
+  }
 }
 
 }  // namespace

@@ -187,8 +187,35 @@ TableStatus GriddedTable::LocateAxis(int k, const T& x, TableAxisWeights<T>* out
 
 template <typename T, typename V>
 T GriddedTable::Combine(const TableAxisWeights<T>* const* axes, const V* values) const {
-  // Tensor-product sum over the node boxes (odometer over the axes).
+  // Tensor-product sum over the node boxes (odometer over the axes, last axis fastest).
+  // One and two axes (nearly every aerodynamic table) unrolled: the same operations in
+  // the same order as the general loop, so the result is the same to the bit.
   const int d = dimension();
+  if (d == 1) {
+    const TableAxisWeights<T>& a = *axes[0];
+    T sum(0.0);
+    for (int i = 0; i < a.count; ++i) {
+      T weight(1.0);
+      weight *= a.w[i];
+      sum += weight * values[(a.first + i) * strides_[0]];
+    }
+    return sum;
+  }
+  if (d == 2) {
+    const TableAxisWeights<T>& a = *axes[0];
+    const TableAxisWeights<T>& b = *axes[1];
+    T sum(0.0);
+    for (int i = 0; i < a.count; ++i) {
+      const int row = (a.first + i) * strides_[0];
+      for (int j = 0; j < b.count; ++j) {
+        T weight(1.0);
+        weight *= a.w[i];
+        weight *= b.w[j];
+        sum += weight * values[row + (b.first + j) * strides_[1]];
+      }
+    }
+    return sum;
+  }
   std::array<int, kMaxTableAxes> idx{};
   T sum(0.0);
   while (true) {

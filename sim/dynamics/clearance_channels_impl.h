@@ -18,6 +18,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "sim/core/rotation.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/geometry/clearance.h"
@@ -190,6 +191,28 @@ bool RecontactArmed(const Model<T>& model, const Data<T>& data, int monitor) {
   for (int j : model.geometry.monitors[monitor].joints)
     if (data.mechanism.joints[j].type != JointType::kFree) return false;
   return true;
+}
+
+/// The value of a pair or point clearance monitor at state x alone (the poses from the
+/// state: no forces, no other channel), equal to its channel in ComputeGeometryChannels.
+/// EventFunctions uses it when every model event is such a clearance (recontact events),
+/// so locating an event costs the clearances, not a whole right-hand side per call.
+template <typename T>
+T MonitorClearance(const Model<T>& model, const VectorX<T>& x, int monitor) {
+  const ClearanceMonitorModel& mon = model.geometry.monitors[monitor];
+  auto pose = [&](int b) {
+    const int o = model.BodyOffset(b);
+    BodyPose<T> p;
+    p.R_WB = RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6)));
+    p.p_WB = x.template segment<3>(o);
+    return p;
+  };
+  const BodyGeometryModel& ga = model.geometry.bodies[mon.body];
+  const BodyGeometryModel& gb = model.geometry.bodies[mon.other];
+  if (mon.kind == ClearanceMonitorModel::Kind::kPoint)
+    return PointClearance(ga.points[mon.feature].p_B, pose(mon.body), gb.outline, pose(mon.other))
+        .distance;
+  return OutlineClearance(ga.outline, pose(mon.body), gb.outline, pose(mon.other)).distance;
 }
 
 /// Appends the geometry channels to c (see the file comment).

@@ -102,6 +102,10 @@ class MultibodySystem final : public OdeSystem<T> {
   std::vector<EventSpec> event_specs_;
   Trajectory<T> trajectory_;
   std::vector<T> channel_buffer_;
+  // [geometry] per model event, the pair/point clearance monitor its channel is (−1: any
+  // other channel); all_events_are_clearances_: EventFunctions needs no other channel.
+  std::vector<int> event_monitor_;
+  bool all_events_are_clearances_ = false;
   // [mechanics] joint phases: apply the named events and every armed condition that
   // already holds at (t, x); returns the number of joint phase changes.
   // [propulsion/control] snapshot: record the phases first (false: the caller did, before

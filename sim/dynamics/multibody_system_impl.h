@@ -102,7 +102,17 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     : model_(model), data_(model) {
   trajectory_.channels = ModelChannels(model);
   channel_buffer_.resize(trajectory_.channels.size());
+  all_events_are_clearances_ = !model.events.empty();
   for (const EventModel& e : model.events) {
+    int monitor = -1;
+    for (size_t i = 0; i < model.geometry.monitors.size() && monitor < 0; ++i) {
+      const ClearanceMonitorModel& mon = model.geometry.monitors[i];
+      if (mon.kind != ClearanceMonitorModel::Kind::kPlume && e.channel >= 0 &&
+          trajectory_.channels[e.channel].name == mon.channel)
+        monitor = static_cast<int>(i);
+    }
+    event_monitor_.push_back(monitor);
+    all_events_are_clearances_ = all_events_are_clearances_ && monitor >= 0;
     EventSpec spec;
     spec.name = e.name;
     spec.direction = e.direction;
@@ -265,7 +275,15 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
 template <typename T>
 void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) {
   const int nm = static_cast<int>(model_.events.size());
-  if (nm > 0) {
+  if (nm > 0 && all_events_are_clearances_) {  // [geometry] only the clearances
+    for (int k = 0; k < nm; ++k) {
+      const EventModel& e = model_.events[k];
+      if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
+        (*g)[k] = T(1.0);  // counts only after the pair's release
+      else
+        (*g)[k] = MonitorClearance(model_, x, event_monitor_[k]) - T(e.threshold);
+    }
+  } else if (nm > 0) {
     ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
     for (int k = 0; k < nm; ++k) {
       const EventModel& e = model_.events[k];
