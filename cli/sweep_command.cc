@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "cli/sweep_command.h"
 
 #include <cstdio>
@@ -23,7 +24,8 @@ CLI::App* AddSweepCommand(CLI::App* app, SweepOptions* opt) {
   cmd->add_option("--vary", opt->vary,
                   "PATH=START:STOP:STEP, values START, START+STEP, ... up to STOP (units on any of\n"
                   "the three; bare numbers take the unit given, SI without one); repeatable:\n"
-                  "the grid is the product, the first --vary varying slowest")
+                  "the grid is the product, the first --vary varying slowest; PATH1,PATH2=...\n"
+                  "links paths: all take the axis value (e.g. the release angle of both links)")
       ->required();
   cmd->add_option("-o,--out", opt->out_dir, "Output folder (created)")->required();
   cmd->add_option("-j,--threads", opt->threads, "Worker threads (0 = all cores)")->capture_default_str();
@@ -35,8 +37,11 @@ CLI::App* AddSweepCommand(CLI::App* app, SweepOptions* opt) {
       "Examples:\n"
       "  sepsim sweep problems/nesc/atmos_10_northward_cannonball.yaml \\\n"
       "      --vary 'bodies.ball.mass=0.5:1.5:0.25 slug' --out out/sweep_mass\n"
-      "  sepsim sweep SCENARIO.yaml --vary 'separation.release_angle=10 deg:30 deg:5 deg' \\\n"
-      "      --vary 'bodies.aux.mass=-5 %:5 %:5 %' --out out/sweep --threads 2");
+      "  sepsim sweep problems/examples/simple_hinge.yaml \\\n"
+      "      --vary 'joints.aux_hinge.release_angle=10 deg:30 deg:5 deg' \\\n"
+      "      --vary 'bodies.aux.mass=40000 kg:46000 kg:3000 kg' --out out/sweep --threads 2\n"
+      "  sepsim sweep problems/shuttle_three_element.yaml --out out/sweep_release \\\n"
+      "      --vary 'joints.upper_link.phases[0].until[0].threshold,joints.lower_link.phases[0].until[0].threshold=10 deg:30 deg:5 deg'");
   return cmd;
 }
 
@@ -65,12 +70,12 @@ int SweepCommand(const SweepOptions& opt) {
         ok = false;
         continue;
       }
-      for (const optimize::SweepAxis& a : axes) {
-        if (a.path == axis->path) {
-          std::cerr << "--vary " << text << ": " << a.path << " is varied twice\n";
-          ok = false;
-        }
-      }
+      for (const optimize::SweepAxis& a : axes)
+        for (const std::string& p : a.paths)
+          if (std::find(axis->paths.begin(), axis->paths.end(), p) != axis->paths.end()) {
+            std::cerr << "--vary " << text << ": " << p << " is varied twice\n";
+            ok = false;
+          }
       axes.push_back(*axis);
     }
     if (!ok) return 2;

@@ -416,6 +416,17 @@ TEST(Sweep, ParsesAxesWithUnits) {
   ASSERT_TRUE(a) << error;
   EXPECT_EQ(a->values.size(), 5u) << "STOP included";
   EXPECT_TRUE(a->unit.empty());
+  // Linked paths: one axis, every path set to its value; a path listed twice is an error.
+  a = ParseSweepAxis("joints.u.release_angle, joints.l.release_angle=10 deg:30 deg:10 deg", {}, &error);
+  ASSERT_TRUE(a) << error;
+  ASSERT_EQ(a->paths.size(), 2u);
+  EXPECT_EQ(a->paths[0], "joints.u.release_angle");
+  EXPECT_EQ(a->paths[1], "joints.l.release_angle");
+  EXPECT_EQ(a->values.size(), 3u);
+  EXPECT_NEAR(a->si_per_unit, M_PI / 180.0, 1e-15);
+  EXPECT_FALSE(ParseSweepAxis("x,x=0:1:0.5", {}, &error));
+  EXPECT_NE(error.find("listed twice"), std::string::npos) << error;
+  EXPECT_FALSE(ParseSweepAxis("x,=0:1:0.5", {}, &error));
   EXPECT_FALSE(ParseSweepAxis("x=0:1:0", {}, &error));
   EXPECT_FALSE(ParseSweepAxis("x=0:1:-1", {}, &error));
   EXPECT_FALSE(ParseSweepAxis("x=0 m:1 s:1", {}, &error));

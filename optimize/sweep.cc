@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "optimize/sweep.h"
 
 #include <cmath>
@@ -72,7 +73,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
   }
   const std::string where = "--vary " + text;
   if (axis.path.empty() || parts.size() != 3) {
-    *error = where + ": expected PATH=START:STOP:STEP (e.g. 'separation.release_angle=10 deg:30 deg:5 deg')";
+    *error = where + ": expected PATH=START:STOP:STEP (e.g. 'joints.aux_hinge.release_angle=10 deg:30 deg:5 deg')";
     return std::nullopt;
   }
   double number[3];
@@ -104,16 +105,34 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
     if (uk->factor != u->factor) number[k] = number[k] * uk->factor / u->factor;  // first unit
   }
   if (u) axis.si_per_unit = u->factor;
-  if (lookup) {
-    std::optional<PathInfo> info = lookup(axis.path);
-    if (!info) {
-      *error = where + ": '" + axis.path + "' is not a parameter of the scenario (see sepsim params)";
+  for (size_t from_p = 0;;) {  // linked paths: "A,B"
+    const auto comma = axis.path.find(',', from_p);
+    const std::string p = Trim(axis.path.substr(
+        from_p, comma == std::string::npos ? std::string::npos : comma - from_p));
+    if (p.empty()) {
+      *error = where + ": an empty path in '" + axis.path + "'";
       return std::nullopt;
     }
-    if (u && info->dimension && *info->dimension != u->dimension) {
-      *error = where + ": '" + axis.unit + "' is " + io::DimensionName(u->dimension) + " but " +
-               axis.path + " is " + io::DimensionName(*info->dimension);
+    if (std::find(axis.paths.begin(), axis.paths.end(), p) != axis.paths.end()) {
+      *error = where + ": '" + p + "' is listed twice";
       return std::nullopt;
+    }
+    axis.paths.push_back(p);
+    if (comma == std::string::npos) break;
+    from_p = comma + 1;
+  }
+  if (lookup) {
+    for (const std::string& p : axis.paths) {
+      std::optional<PathInfo> info = lookup(p);
+      if (!info) {
+        *error = where + ": '" + p + "' is not a parameter of the scenario (see sepsim params)";
+        return std::nullopt;
+      }
+      if (u && info->dimension && *info->dimension != u->dimension) {
+        *error = where + ": '" + axis.unit + "' is " + io::DimensionName(u->dimension) + " but " +
+                 p + " is " + io::DimensionName(*info->dimension);
+        return std::nullopt;
+      }
     }
   }
   const double start = number[0], stop = number[1], step = number[2];
@@ -167,7 +186,7 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
     sim::Parameters<double> params;
     nlohmann::json varied = nlohmann::json::object();
     for (size_t a = 0; a < axes.size(); ++a) {
-      params.Set(axes[a].path, grid[k][a] * axes[a].si_per_unit);
+      for (const std::string& p : axes[a].paths) params.Set(p, grid[k][a] * axes[a].si_per_unit);
       varied[axes[a].Column()] = grid[k][a];
     }
     const fs::path run_dir = dir / ("run_" + std::to_string(k));

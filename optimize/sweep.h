@@ -26,7 +26,8 @@ namespace sepsim::optimize {
 
 /// One axis of a sweep.
 struct SweepAxis {
-  std::string path;
+  std::string path;            ///< as written: one path, or linked paths "A,B"
+  std::vector<std::string> paths;  ///< the parameters set to the axis value (linked: all)
   std::string unit;            ///< the unit the values are written in ("" = SI)
   double si_per_unit = 1.0;    ///< value_SI = value · si_per_unit
   std::vector<double> values;  ///< [unit]
@@ -34,7 +35,8 @@ struct SweepAxis {
   std::string Column() const { return unit.empty() ? path : path + " {" + unit + "}"; }
 };
 
-/// Parses "PATH=START:STOP:STEP". With a lookup, the path must be a scenario parameter
+/// Parses "PATH=START:STOP:STEP" or "PATH1,PATH2,…=START:STOP:STEP" (linked: every path
+/// takes the axis value, e.g. the release angle of both links). With a lookup, each path must be a scenario parameter
 /// (did-you-mean otherwise) and the unit must have the dimension of the scenario's value.
 /// @return nullopt with *error set.
 std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLookup& lookup,
