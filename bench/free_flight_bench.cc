@@ -43,8 +43,17 @@ sim::Problem WithMethod(const std::string& method, double tol) {
   return p;
 }
 
+// state.range(0) = 1: outputs only at the start and the end (output.interval = the run),
+// which separates the cost of recording 301 samples of every channel from the dynamics.
+sim::Problem Case9Outputs(bool end_only) {
+  sim::Problem p = Case9();
+  if (end_only) p.output.interval = p.stop_time - p.start_time;
+  return p;
+}
+
 void BM_Case9Double(benchmark::State& state) {
-  const sim::Model<double> model = sim::BuildModel(Case9(), sim::Parameters<double>());
+  const sim::Model<double> model =
+      sim::BuildModel(Case9Outputs(state.range(0) == 1), sim::Parameters<double>());
   long steps = 0;
   for (auto _ : state) {
     const auto r = sim::Simulate(model);
@@ -53,7 +62,7 @@ void BM_Case9Double(benchmark::State& state) {
   }
   state.counters["steps"] = steps;
 }
-BENCHMARK(BM_Case9Double)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Case9Double)->ArgName("end_only")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_Case9Jet8(benchmark::State& state) {
   sim::Parameters<double> known;
@@ -68,13 +77,13 @@ void BM_Case9Jet8(benchmark::State& state) {
     j.v[k++] = 1.0;
     jp.Set(path, j);
   }
-  const sim::Model<Jet8> model = sim::BuildModel(Case9(), jp);
+  const sim::Model<Jet8> model = sim::BuildModel(Case9Outputs(state.range(0) == 1), jp);
   for (auto _ : state) {
     const auto r = sim::Simulate(model);
     benchmark::DoNotOptimize(r.integration.x_final.data());
   }
 }
-BENCHMARK(BM_Case9Jet8)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Case9Jet8)->ArgName("end_only")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // DOPRI5 and CVODE each at a tolerance; the end-point error against a DOPRI5 run at
 // 1e-13 is a counter, so equal-error pairs can be read off the table.

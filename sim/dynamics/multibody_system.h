@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "sim/dynamics/model.h"
+#include "sim/dynamics/sample_table.h"
 #include "sim/integrators/ode_system.h"
 
 namespace sepsim::sim {
@@ -75,7 +76,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
 template <typename T>
 struct Trajectory {
   std::vector<Channel> channels;
-  std::vector<std::vector<T>> samples;  ///< samples[k][c]: channel c at output k
+  SampleTable<T> samples;  ///< samples[k][c]: channel c at output k (sample_table.h)
 };
 
 template <typename T>

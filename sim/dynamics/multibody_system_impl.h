@@ -102,6 +102,12 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     : model_(model), data_(model) {
   trajectory_.channels = ModelChannels(model);
   channel_buffer_.resize(trajectory_.channels.size());
+  // [perf] room for the regular outputs, plus a few event samples (a before/after pair each).
+  const double interval = model.integrator.output_interval;
+  const double span = model.stop_time - ValueOf(model.start_time);
+  const size_t rows = interval > 0.0 && span > 0.0 && span / interval < 1e6
+                          ? static_cast<size_t>(span / interval) + 16 : 64;
+  trajectory_.samples.reserve(rows, trajectory_.channels.size());
   all_events_are_clearances_ = !model.events.empty();
   for (const EventModel& e : model.events) {
     int monitor = -1;
