@@ -4,19 +4,18 @@
 // 10°, 2 s), objective core.aux.dz at 1.5 s, constraints min α (KS) and max θ (KS); 8 and
 // 10 design variables (release angle, hinge rate, masses, pitch inertias, pivot stations
 // and waterlines). Prints a table; run build/…/bench/design_bench.
-// Measured (release build, portable ISA, shared 2-core machine): one double run 0.45 ms
-// (72 steps, 437 right-hand sides); one Jet8 run 24 ms with the same steps, so a gradient
-// costs ≈ 50× a simulation for ≤ 8 variables and ≈ 100× for 10 (2 passes), against 17 and
-// 21 runs for central differences: on this joint case the Jet8 mechanics path (joint
-// reactions, its Schur solve and allocations seen in perf) is the bottleneck, not the
-// design code.
+// With a study file as argument (e.g. problems/design/shuttle_three_element_design.yaml) it
+// also measures that study's initial design. Times are CPU time of this process (the machines
+// are shared), medians of 9 simulations and 5 gradients. Figures: BENCHMARKS.md.
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
 #include "optimize/design.h"
+#include "optimize/design_study.h"
 #include "sim/mechanics/test_cluster_system.h"
 
 using namespace sepsim;
@@ -42,16 +41,16 @@ DesignStudy Study(int variables) {
   DesignStudy s;
   s.problem = p;
   const std::vector<DesignVariable> all = {
-      {"joints.hinge.phases[0].until[0].threshold", 5 * kDeg, 30 * kDeg, std::nullopt, "deg", ""},
-      {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, std::nullopt, "deg/s", ""},
-      {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", ""},
-      {"bodies.core.mass", 1.5e5, 3e5, std::nullopt, "kg", ""},
-      {"bodies.aux.inertia.yy", 5e6, 8e6, std::nullopt, "", ""},
-      {"bodies.core.inertia.yy", 1e7, 2e7, std::nullopt, "", ""},
-      {"joints.hinge.parent_point[0]", 16, 20, std::nullopt, "m", ""},
-      {"joints.hinge.child_point[0]", 10, 14, std::nullopt, "m", ""},
-      {"joints.hinge.parent_point[2]", 3, 5, std::nullopt, "m", ""},
-      {"joints.hinge.child_point[2]", -4.5, -2.5, std::nullopt, "m", ""}};
+      {"joints.hinge.phases[0].until[0].threshold", 5 * kDeg, 30 * kDeg, std::nullopt, "deg", "", {}},
+      {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, std::nullopt, "deg/s", "", {}},
+      {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", "", {}},
+      {"bodies.core.mass", 1.5e5, 3e5, std::nullopt, "kg", "", {}},
+      {"bodies.aux.inertia.yy", 5e6, 8e6, std::nullopt, "", "", {}},
+      {"bodies.core.inertia.yy", 1e7, 2e7, std::nullopt, "", "", {}},
+      {"joints.hinge.parent_point[0]", 16, 20, std::nullopt, "m", "", {}},
+      {"joints.hinge.child_point[0]", 10, 14, std::nullopt, "m", "", {}},
+      {"joints.hinge.parent_point[2]", 3, 5, std::nullopt, "m", "", {}},
+      {"joints.hinge.child_point[2]", -4.5, -2.5, std::nullopt, "m", "", {}}};
   s.variables.assign(all.begin(), all.begin() + variables);
   s.objective.figure.channel = "core.aux.dz";
   s.objective.figure.measure = FigureSpec::Measure::kValueAt;
@@ -71,13 +70,19 @@ DesignStudy Study(int variables) {
   return s;
 }
 
+double CpuSeconds() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 template <typename F>
 double Median(int n, F f) {
   std::vector<double> t;
   for (int i = 0; i < n; ++i) {
-    const auto start = std::chrono::steady_clock::now();
+    const double start = CpuSeconds();
     f();
-    t.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    t.push_back(CpuSeconds() - start);
   }
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
@@ -85,9 +90,21 @@ double Median(int n, F f) {
 
 }  // namespace
 
-int main() {
-  std::printf("| variables | one simulation [ms] | Jet gradient [ms] (passes) | x simulation | central differences x |\n");
-  std::printf("|---|---|---|---|---|\n");
+// One table row: CPU medians of a value-only evaluation and a Jet gradient of study e.
+void Row(const char* label, const DesignEvaluator& e) {
+  const int P = e.NumVariables();
+  const Eigen::VectorXd x = e.Initial();
+  e.Evaluate(x, true);  // the one-time Jet/double consistency check, outside the timing
+  const double sim = Median(9, [&] { e.Evaluate(x, false); });
+  int passes = 0;
+  const double jet = Median(5, [&] { passes = e.Evaluate(x, true).jet_passes; });
+  std::printf("| %s | %d | %.2f | %.2f (%d) | %.2f | %d |\n", label, P, sim * 1e3, jet * 1e3, passes,
+              jet / sim, 2 * P + 1);
+}
+
+int main(int argc, char** argv) {
+  std::printf("| case | variables | one simulation [ms CPU] | Jet gradient [ms CPU] (passes) | x simulation | central differences x |\n");
+  std::printf("|---|---|---|---|---|---|\n");
   for (int P : {2, 8, 10}) {
     const DesignEvaluator e(Study(P));
     const Eigen::VectorXd x = e.Initial();
@@ -105,10 +122,11 @@ int main() {
     std::printf("(double: %ld steps, %ld evaluations, %zu samples; Jet8: %ld steps, %ld evaluations, %.2f ms, integration %.2f ms)\n",
                 run.integration.stats.steps, run.integration.stats.evaluations, run.trajectory.samples.size(),
                 jr.integration.stats.steps, jr.integration.stats.evaluations, tj * 1e3, jr.wall_time * 1e3);
-    const double sim = Median(7, [&] { e.Evaluate(x, false); });
-    int passes = 0;
-    const double jet = Median(5, [&] { passes = e.Evaluate(x, true).jet_passes; });
-    std::printf("| %d | %.2f | %.2f (%d) | %.2f | %d |\n", P, sim * 1e3, jet * 1e3, passes, jet / sim, 2 * P + 1);
+    Row("hinge", e);
+  }
+  if (argc > 1) {
+    const DesignEvaluator e(LoadDesignStudy(argv[1]));
+    Row(argv[1], e);
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "io/run_output.h"
 #include "io/scenario.h"
 #include "optimize/design.h"
 #include "optimize/design_study.h"
@@ -36,6 +37,41 @@ const char* OptimizeHelpFooter() {
          "Example:\n"
          "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n";
 }
+
+namespace {
+
+// DIR/<name>/: history.csv, summary.json and resolved.json of the (nominal-sample) run at x,
+// like `sepsim run`, for `sepsim report DIR` (nominal vs optimized). Returns false, with
+// the reason on stderr, when the run cannot be made.
+bool WriteDesignRun(const optimize::DesignStudy& study, const sim::Problem& resolved,
+                    const Eigen::VectorXd& x, const std::filesystem::path& dir) {
+  try {
+    sim::Parameters<double> params;
+    for (size_t i = 0; i < study.variables.size(); ++i) {
+      params.Set(study.variables[i].path, x[i]);
+      for (const std::string& a : study.variables[i].also) params.Set(a, x[i]);
+    }
+    const sim::Model<double> model = sim::BuildModel(study.problem, params);
+    const sim::SimulationResult<double> result = sim::Simulate(model);
+    std::filesystem::create_directories(dir);
+    {
+      std::ofstream f(dir / "resolved.json");
+      io::WriteResolvedScenario(resolved, f);
+    }
+    {
+      std::ofstream f(dir / "history.csv");
+      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, f);
+    }
+    std::ofstream f(dir / "summary.json");
+    f << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << dir.string() << ": " << e.what() << "\n";
+    return false;
+  }
+}
+
+}  // namespace
 
 int OptimizeCommand(const OptimizeOptions& opt) {
   optimize::DesignStudy study;
@@ -103,12 +139,30 @@ int OptimizeCommand(const OptimizeOptions& opt) {
     }
   } catch (const std::exception&) {
   }
+  // The runs of the initial and the optimized design, for the report. Shapes and every
+  // other input are the scenario's; only the variables differ (resolved.json of the
+  // optimum is the optimized scenario when it could be re-loaded, else the study's).
+  sim::Problem optimized_problem = study.problem;
+  if (scenario_written) {
+    try {
+      std::vector<std::string> all = study.scenario_overrides;
+      all.insert(all.end(), result.overrides.begin(), result.overrides.end());
+      optimized_problem = io::LoadScenario(study.problem.source_file, all);
+    } catch (const std::exception&) {
+    }
+  }
+  const bool runs = WriteDesignRun(study, study.problem, result.x_initial, out / "nominal") &&
+                    WriteDesignRun(study, optimized_problem, result.x_optimum, out / "optimum");
   optimize::WriteDesignReport(result, std::cout);
   std::cout << "\nresults: " << (fs::absolute(out) / "history.csv").string() << "\n"
             << "         " << (fs::absolute(out) / "result.json").string() << "\n"
             << "         " << (fs::absolute(out) / "optimum_overrides.txt").string() << "\n";
   if (scenario_written)
     std::cout << "         " << (fs::absolute(out) / "optimized_scenario.json").string() << "\n";
+  if (runs)
+    std::cout << "         " << (fs::absolute(out) / "nominal").string() << "/, "
+              << (fs::absolute(out) / "optimum").string() << "/ (runs of both designs; sepsim report "
+              << out.string() << ")\n";
   else
     std::cout << "(no optimized_scenario.json: some variable paths are not scenario keys that --set can "
                  "reach; optimum_overrides.txt lists the values by parameter path)\n";

@@ -233,8 +233,16 @@ bool UsesPenalty(DesignAlgorithm a) {
 std::string FigureSpec::Describe() const {
   std::string s;
   switch (measure) {
-    case Measure::kMax: s = "max " + channel; break;
-    case Measure::kMin: s = "min " + channel; break;
+    case Measure::kMax:
+    case Measure::kMin: {
+      s = (measure == Measure::kMax ? "max " : "min ") + channel;
+      if (!also.empty()) {
+        s = (measure == Measure::kMax ? "max over {" : "min over {") + channel;
+        for (const std::string& a : also) s += ", " + a;
+        s += "}";
+      }
+      break;
+    }
     case Measure::kFinal: s = "final " + channel; break;
     case Measure::kValueAt: s = channel + " at t = " + Num(time) + " s"; break;
     case Measure::kTimeTo:
@@ -293,6 +301,11 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
                        Num(v.upper) + "] (SI); give `initial`");
     if (std::count(paths.begin(), paths.end(), v.path) > 1)
       errors.push_back(at + ": variable '" + v.path + "' given twice");
+    for (const std::string& a : v.also) {
+      paths.push_back(a);
+      if (std::count(paths.begin(), paths.end(), a) > 1)
+        errors.push_back(at + ": variable '" + v.path + "': path '" + a + "' of `also` is already a design variable");
+    }
   }
   try {
     ValidateParameterPaths(known, paths, where);
@@ -329,6 +342,20 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
       figure_channel_.push_back(-1);
     } else {
       figure_channel_.push_back(static_cast<int>(it - names.begin()));
+    }
+    figure_also_.emplace_back();
+    if (!fs.also.empty() && fs.measure != FigureSpec::Measure::kMax && fs.measure != FigureSpec::Measure::kMin)
+      errors.push_back(origins[f] + ": more than one channel (`also`) only for measure max or min");
+    for (const std::string& a : fs.also) {
+      const auto ia = std::find(names.begin(), names.end(), a);
+      if (ia == names.end()) {
+        std::string e = origins[f] + ": unknown channel '" + a + "' in `also`";
+        const std::string guess = io::ClosestMatch(a, names);
+        if (!guess.empty()) e += " (did you mean '" + guess + "'?)";
+        errors.push_back(e);
+      } else {
+        figure_also_.back().push_back(static_cast<int>(ia - names.begin()));
+      }
     }
     if (fs.rho && !(*fs.rho > 0)) errors.push_back(origins[f] + ": rho must be positive");
     if (!(fs.from < fs.to)) errors.push_back(origins[f] + ": window 'from' must be before 'to'");
@@ -379,11 +406,16 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
     }
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     int n = 0;
+    std::vector<int> cols{figure_channel_[f]};
+    cols.insert(cols.end(), figure_also_[f].begin(), figure_also_[f].end());
     for (const std::vector<double>& row : initial.trajectory.samples) {
       if (row[0] < fs.from || row[0] > fs.to) continue;
-      lo = std::min(lo, row[figure_channel_[f]]);
-      hi = std::max(hi, row[figure_channel_[f]]);
-      ++n;
+      for (int col : cols) {
+        if (!std::isfinite(row[col])) continue;  // a plume clearance is +inf without thrust
+        lo = std::min(lo, row[col]);
+        hi = std::max(hi, row[col]);
+        ++n;
+      }
     }
     if (n == 0)
       throw std::invalid_argument(origins[f] + ": no samples of '" + fs.channel +
@@ -429,7 +461,10 @@ sim::SimulationResult<double> DesignEvaluator::Run(const Eigen::VectorXd& x, int
   sim::Parameters<double> params;
   if (sample >= 0 && sample < static_cast<int>(sample_inputs_.size()))
     for (const auto& [p, v] : sample_inputs_[sample]) params.Set(p, v);
-  for (int i = 0; i < NumVariables(); ++i) params.Set(study_.variables[i].path, x[i]);
+  for (int i = 0; i < NumVariables(); ++i) {
+    params.Set(study_.variables[i].path, x[i]);
+    for (const std::string& a : study_.variables[i].also) params.Set(a, x[i]);
+  }
   sim::Problem problem = study_.problem;
   if (refine > 1) problem.output.interval /= refine;
   sim::SimulationResult<double> r = sim::Simulate(sim::BuildModel(problem, params));
@@ -451,6 +486,11 @@ void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth,
       window.push_back(k);
       t.push_back(series.t[k]);
       g.push_back(series.g[k]);
+    }
+    for (int col : figure_also_[f]) {
+      const Series<T> more = FixedTimeSeries(trajectory, col);
+      for (size_t k = 0; k < more.t.size(); ++k)
+        if (more.t[k] >= fs.from && more.t[k] <= fs.to) g.push_back(more.g[k]);
     }
     if (g.empty())
       throw SimulationError("no samples of '" + fs.channel + "' in the window of " + fs.Describe());
@@ -544,6 +584,7 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
           const int slot = i - k * kJetSize;
           if (slot >= 0 && slot < kJetSize) xi.v[slot] = 1.0;
           params.Set(study_.variables[i].path, xi);
+          for (const std::string& a : study_.variables[i].also) params.Set(a, xi);
         }
         const sim::SimulationResult<Jet8> r = sim::Simulate(sim::BuildModel(study_.problem, params));
         ++ev.jet_passes;
@@ -568,14 +609,21 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
     const DesignEvaluation plain = Evaluate(x, false);
     if (plain.ok) {
       ev.simulations += plain.simulations;
+      // The Jet run uses the same method and tolerances, but it may take a few other steps:
+      // its error estimate and event location run in Jet arithmetic (on the three-element
+      // shuttle 310 vs 315 steps, the release time 2e-8 s apart, figures 1.3e-7 relative
+      // apart). Its figures then differ by the integration error, O(rtol) times the error
+      // growth: allowed up to 1000·rtol (at least 1e-9). A Jet run on another branch (a
+      // missed event, another phase) moves the figures by far more and is caught.
+      const double tol = std::max(1e-9, 1e3 * study_.problem.integrator.rtol);
       for (int s = 0; s < S; ++s)
         for (int m = 0; m < M; ++m) {
           const double ref = m == 0 ? plain.sample_objectives[s] : plain.constraint_figures[(m - 1) * S + s];
-          if (!(std::abs(F[s][m] - ref) <= 1e-9 * std::abs(ref) + 1e-12))  // SI values: 1e-12 absolute floor
+          if (!(std::abs(F[s][m] - ref) <= tol * std::abs(ref) + 1e-12))  // SI values: 1e-12 absolute floor
             throw std::logic_error("design evaluator: figure " + std::to_string(m) + " of sample " +
                                    std::to_string(s) + " is " + Num(F[s][m], 17) + " in the Jet run but " +
                                    Num(ref, 17) + " in the double run: the Jet run did not follow the "
-                                   "double run's steps");
+                                   "double run's steps (allowed: " + Num(tol) + " relative)");
         }
     }
   }
@@ -669,7 +717,7 @@ int DesignEvaluator::SampleCount(const Eigen::VectorXd& x, int figure) const {
   int n = 0;
   for (const std::vector<double>& row : r.trajectory.samples)
     if (row[0] >= fs.from && row[0] <= fs.to) ++n;
-  return n;
+  return n * static_cast<int>(1 + fs.also.size());
 }
 
 // --------------------------------------------------------------------------------------
@@ -984,8 +1032,11 @@ DesignResult OptimizeDesign(const DesignStudy& study) {
     const double u = (res.x_optimum[i] - res.lower[i]) / (res.upper[i] - res.lower[i]);
     res.at_bound[i] = u <= 1e-6 || u >= 1 - 1e-6;
   }
-  for (int i = 0; i < P; ++i)
+  for (int i = 0; i < P; ++i) {
     res.overrides.push_back(st.variables[i].path + "=" + OverrideValue(st.variables[i], res.x_optimum[i]));
+    for (const std::string& a : st.variables[i].also)
+      res.overrides.push_back(a + "=" + OverrideValue(st.variables[i], res.x_optimum[i]));
+  }
   if (!evo.ok) {
     res.stopped_by_failure = true;
     res.message = "the optimum cannot be re-simulated: " + evo.message;

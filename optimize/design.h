@@ -80,12 +80,18 @@ struct DesignVariable {
   std::optional<double> initial;  ///< [SI] start; the scenario's value when absent
   std::string unit;               ///< display unit for reports ("deg"; "" → SI)
   std::string origin;             ///< "study.yaml:12" for messages
+  /// Further paths set to the same value (one shared variable, e.g. the release angle of two
+  /// identical linkages); its derivative is the sum over the paths (chain rule).
+  std::vector<std::string> also;
 };
 
 /// A scalar figure of one run computed from a channel's samples.
 struct FigureSpec {
   enum class Measure { kMax, kMin, kFinal, kValueAt, kTimeTo } measure = Measure::kMax;
   std::string channel;  ///< an output channel name (ModelChannels), e.g. "aux1.alpha"
+  /// max/min only: further channels of the same dimension; the figure is the max (min) over
+  /// the samples of all of them (one KS aggregate over the union, N = channels × samples).
+  std::vector<std::string> also;
   double time = 0.0;    ///< [s] kValueAt
   double value = 0.0;   ///< [SI] kTimeTo: level to reach
   int direction = 0;    ///< kTimeTo: +1 rising, −1 falling, 0 either
@@ -298,6 +304,7 @@ class DesignEvaluator final : public DesignFunction {
   DesignStudy study_;
   std::vector<std::map<std::string, double>> sample_inputs_;  ///< per robust sample
   std::vector<int> figure_channel_;  ///< channel index per figure
+  std::vector<std::vector<int>> figure_also_;  ///< indices of the figure's `also` channels
   std::vector<double> rho_;          ///< per figure
   std::vector<sim::Channel> channels_;
   mutable bool values_checked_ = false;  ///< first Jet evaluation compared with a double run

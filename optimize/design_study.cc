@@ -62,6 +62,24 @@ class StudyReader {
     return q;
   }
 
+  // `also: NAME` or `also: [NAME, …]` (strings); empty when absent.
+  std::vector<std::string> StringList(io::MapReader& m, const char* key) {
+    std::vector<std::string> out;
+    if (!m.Has(key)) return out;
+    const YAML::Node n = m.Node(key);
+    if (n.IsScalar()) {
+      out.push_back(n.Scalar());
+    } else if (n.IsSequence()) {
+      for (const YAML::Node& e : n) {
+        if (e.IsScalar()) out.push_back(e.Scalar());
+        else m.Error(key, ChildPathOf(m, key) + ": expected a list of names");
+      }
+    } else {
+      m.Error(key, ChildPathOf(m, key) + ": expected a name or a list of names");
+    }
+    return out;
+  }
+
   void Variables(io::MapReader& root, DesignStudy* study) {
     if (!root.Has("variables")) {
       root.MissingKey("variables");
@@ -107,6 +125,14 @@ class StudyReader {
       read("upper", true, &hi);
       read("initial", false, &init);
       if (m.Has("unit")) v.unit = m.String("unit", v.unit);
+      v.also = StringList(m, "also");
+      for (const std::string& a : v.also)
+        if (!known_.count(a)) {
+          std::string msg = path + ".also: unknown parameter path '" + a + "'";
+          const std::string s = SuggestParameterPath(known_, a);
+          msg += s.empty() ? " (`sepsim params SCENARIO` lists the known paths)" : " (did you mean '" + s + "'?)";
+          m.Error("also", msg);
+        }
       if (lo) v.lower = *lo;
       if (hi) v.upper = *hi;
       v.initial = init;
@@ -153,6 +179,21 @@ class StudyReader {
     f.measure = m.Enum<M>("measure", {{"max", M::kMax}, {"min", M::kMin}, {"final", M::kFinal},
                                       {"value_at", M::kValueAt}, {"time_to", M::kTimeTo}},
                           M::kMax);
+    f.also = StringList(m, "also");
+    if (!f.also.empty() && f.measure != M::kMax && f.measure != M::kMin)
+      m.Error("also", m.path() + ".also: more than one channel only for measure max or min");
+    for (const std::string& a : f.also) {
+      const auto it = channels_.find(a);
+      if (it == channels_.end()) {
+        std::string msg = m.path() + ".also: unknown channel '" + a + "'";
+        const std::string g = io::ClosestMatch(a, names_);
+        msg += g.empty() ? "" : " (did you mean '" + g + "'?)";
+        m.Error("also", msg);
+      } else if (channel_known_ && it->second.dimension != info.dimension) {
+        m.Error("also", m.path() + ".also: channel '" + a + "' is a " + io::DimensionName(it->second.dimension) +
+                            ", not a " + io::DimensionName(info.dimension) + " like '" + channel + "'");
+      }
+    }
     if (f.measure == M::kValueAt) {
       if (std::optional<double> t = m.RequiredQuantity("time", io::dim::kTime)) f.time = *t;
     } else {

@@ -7,9 +7,11 @@
 //   set: ["bodies.aux1.mass=40000 kg"]   # optional --set overrides of the scenario
 //   variables:                           # path: {lower, upper, initial}; bare numbers are SI
 //     joints.aux1_hinge.phases[0].until[0].threshold: {lower: 10 deg, upper: 30 deg}
+//     joints.J1.l1: {lower: 7 ft, upper: 9 ft, also: [joints.J2.l1]}  # one value for both paths
 //   objective: {maximize: CHANNEL, measure: max|min|final|value_at|time_to, time: 2 s,
 //               value: 30 deg, direction: rising|falling|either, from: 0 s, to: 5 s,
 //               rho: 200, statistic: mean|percentile, percentile: 5, scale: 1 m}
+//   (max/min figures: `also: [CHANNEL, …]` takes the max/min over several channels)
 //   constraints:                         # figure keys as above, and upper (≤) or lower (≥)
 //     - {name: alpha, channel: aux1.alpha, measure: max, upper: 60 deg}
 //   algorithm: slsqp                     # mma cobyla nelder_mead direct_l isres multistart

@@ -208,7 +208,7 @@ DesignStudy HingeStudy() {
   s.where = "hinge study";
   s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", ""},
                  {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", ""},
-                 {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", ""}};
+                 {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", "", {}}};
   s.objective.figure.channel = "core.aux.dz";
   s.objective.figure.measure = FigureSpec::Measure::kValueAt;
   s.objective.figure.time = 1.5;
