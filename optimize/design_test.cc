@@ -5,6 +5,8 @@
 #include "optimize/design.h"
 
 #include <cmath>
+#include <filesystem>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -206,8 +208,8 @@ DesignStudy HingeStudy() {
   DesignStudy s;
   s.problem = HingeProblem();
   s.where = "hinge study";
-  s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", ""},
-                 {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", ""},
+  s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", "", {}},
+                 {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", "", {}},
                  {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", "", {}}};
   s.objective.figure.channel = "core.aux.dz";
   s.objective.figure.measure = FigureSpec::Measure::kValueAt;
@@ -405,6 +407,58 @@ TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
   const DesignEvaluation jet = e.Evaluate(x, true), cd = e.EvaluateCentral(x, 1e-4);
   for (int j = 0; j < 3; ++j)
     EXPECT_NEAR(jet.objective_gradient[j] * x[j], cd.objective_gradient[j] * x[j], 1e-5 * std::abs(mean));
+}
+
+
+// ---------------------------------------------------------------------------------------
+// The three-element shuttle (problems/design/shuttle_three_element_design.yaml, 9 shared
+// variables over both boosters: THETAR, four L1DD knots, k_α, k_q, α_cmd, nose-jet thrust):
+// the SLSQP optimum (Jet gradients) is at least as good as every feasible point of a
+// coordinate sweep around it, every constraint holds when re-simulated without smoothing,
+// and it beats the paper's nominal (THETAR 20°), which violates α ≤ 60°. The global checks
+// (DIRECT-L, ISRES) are documented commands (problems/CASES.md, "Design"): too long here.
+TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
+  if (!std::filesystem::is_directory(SEPSIM_SHARED_DATA_DIR))
+    GTEST_SKIP() << "reference data absent: " SEPSIM_SHARED_DATA_DIR " (HL-20 aerodynamics)";
+  const std::string file =
+      std::string(SEPSIM_SOURCE_DIR) + "/problems/design/shuttle_three_element_design.yaml";
+  const DesignStudy s = LoadDesignStudy(file);
+  ASSERT_EQ(s.variables.size(), 9u);
+  const DesignResult r = OptimizeDesign(s);
+  std::ostringstream rep;
+  WriteDesignReport(r, rep);
+  std::printf("%s", rep.str().c_str());
+  ASSERT_TRUE(r.feasible) << r.message;
+  for (const ConstraintReport& c : r.constraints) EXPECT_TRUE(c.satisfied) << c.name;
+  // The nominal violates both α constraints (103° and 95° at 4 s), and the optimum's true
+  // minimum plume clearance is more than twice the nominal's 1.27 m.
+  const DesignEvaluator e(s);
+  const Eigen::VectorXd nominal = e.Initial();
+  const Eigen::VectorXd truth0 = e.TrueFigures(nominal, 10, nullptr);
+  EXPECT_GT(truth0[1], 60 * kDeg);
+  EXPECT_GT(truth0[2], 60 * kDeg);
+  std::printf("true min plume clearance: nominal %.4f m, optimum %.4f m\n", truth0[0], r.objective_true);
+  EXPECT_GT(r.objective_true, 2 * truth0[0]);
+  // Coordinate sweep: each variable moved by ±1 %, ±5 % and ±20 % of its range (inside the
+  // bounds), the others at the optimum: no feasible point has a larger smooth objective, to
+  // 1e-4 relative. SLSQP stops at ftol_rel 1e-6, but k_α and k_q barely act on the figures
+  // (the trimmer has little authority at q ≈ 50 psf: their derivatives are ~1e-4 of the
+  // others'), so their optimum is resolved only to ~1e-5 of the objective.
+  int feasible = 0;
+  double best = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < e.NumVariables(); ++i)
+    for (double f : {-0.2, -0.05, -0.01, 0.01, 0.05, 0.2}) {
+      Eigen::VectorXd x = r.x_optimum;
+      x[i] += f * (r.upper[i] - r.lower[i]);
+      if (x[i] < r.lower[i] || x[i] > r.upper[i]) continue;
+      const DesignEvaluation ev = e.Evaluate(x, false);
+      if (!ev.ok || ev.max_violation > 0) continue;
+      ++feasible;
+      best = std::max(best, ev.objective);
+    }
+  std::printf("optimum %.9g m, best of %d feasible sweep points %.9g m\n", r.objective_smooth, feasible, best);
+  ASSERT_GT(feasible, 9);
+  EXPECT_GE(r.objective_smooth, best - 1e-4 * std::abs(best));
 }
 
 }  // namespace
