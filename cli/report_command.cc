@@ -50,6 +50,7 @@ int Spawn(const std::vector<std::string>& args, bool quiet) {
 
 std::string DetectOutputKind(const std::string& dir) {
   const fs::path d(dir);
+  if (fs::exists(d / "result.json") && fs::exists(d / "history.csv")) return "optimize";  // sepsim optimize
   if (fs::exists(d / "sweep.csv")) return "sweep";
   if (fs::exists(d / "samples.csv") && fs::exists(d / "statistics.json")) return "montecarlo";
   if (fs::exists(d / "history.csv")) return "run";
@@ -76,6 +77,8 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "time; core-relative time-lapse stills of the outlines and an animated GIF. A sweep's:\n"
       "the summary table and overlaid trajectories per value. A Monte Carlo study's:\n"
       "histograms, scatter against the most influential inputs, running estimates.\n"
+      "A design optimization's (result.json + history.csv): convergence history, the variables,\n"
+      "initial vs optimized clearances, angle of attack and link loads, stills of the optimum.\n"
       "Needs Debian's /usr/bin/python3 with matplotlib and numpy (python3-pil for the GIF;\n"
       "scripts/setup.sh installs them). Environment: SEPSIM_REPORT_SCRIPT (the script,\n"
       "default SOURCE/reports/make_report.py), SEPSIM_REPORT_PYTHON (the interpreter).\n"

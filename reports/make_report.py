@@ -9,6 +9,7 @@ OUTDIR is one of
   * a run        (`sepsim run SCENARIO -o DIR`):   history.csv, summary.json, resolved.json
   * a sweep      (`sepsim sweep ... --out DIR`):   sweep.csv, run_<k>/...
   * a Monte Carlo study (`sepsim montecarlo`):     samples.csv, statistics.json
+  * a design study (`sepsim optimize ... --out DIR`): result.json, history.csv, nominal/, optimum/
 Normally called by `sepsim report OUTDIR` (cli/report_command.cc). Exit status: 0 done,
 1 the report could not be made (unreadable files), 2 bad arguments or not a sepsim folder.
 
@@ -1054,7 +1055,7 @@ def optimize_report(src, outdir, version):
             stills_figures(page, ho, runs["optimum"][2], Outlines(runs["optimum"][2]), core, others,
                            run_events(runs["optimum"][1]))
     else:
-        page.miss("nominal/ and optimum/ run folders (written by sepsim optimize since issue 7's report work)")
+        page.miss("nominal/ and optimum/ run folders (outputs of an older sepsim optimize): no comparison")
     page.write()
     return page
 

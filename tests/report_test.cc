@@ -164,6 +164,26 @@ TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
   EXPECT_NE(html.find("3 runs"), std::string::npos) << "the summary table has the three runs";
 }
 
+// A design study's folder (sepsim optimize of problems/examples/design_hinge.yaml, vacuum,
+// well under a second): detected as such (result.json + history.csv, not a run), with the
+// convergence history, the variables and the initial-vs-optimized comparison.
+TEST(ReportCli, OptimizeReportHasConvergenceAndComparison) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("optimize");
+  const fs::path study = fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/design_hinge.yaml";
+  ASSERT_EQ(Shell(Quote(Binary()) + " optimize " + Quote(study) + " --out " + Quote(dir / "out")), 0);
+  ASSERT_TRUE(fs::exists(dir / "out/nominal/history.csv"));
+  ASSERT_TRUE(fs::exists(dir / "out/optimum/summary.json"));
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  const std::set<std::string> figures = CheckReportFolder(dir / "report");
+  for (const char* name : {"design_convergence.png", "design_variables.png", "design_comparison.png"})
+    EXPECT_TRUE(figures.count(name)) << name;
+  const std::string html = ReadBytes(dir / "report/report.html");
+  EXPECT_NE(html.find("design optimization report"), std::string::npos);
+  EXPECT_NE(html.find("hinge_angle"), std::string::npos) << "the constraints table names the constraints";
+}
+
 TEST(ReportCli, BadFoldersAndMissingInterpreterGiveClearExitCodes) {
   ASSERT_TRUE(fs::exists(Binary())) << Binary();
   const fs::path dir = TempDir("bad");
