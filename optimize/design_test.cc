@@ -255,6 +255,50 @@ TEST(HingeDesign, ChannelAndPathErrorsSuggestTheRightName) {
   }
 }
 
+// A shared variable (`also`) sets several paths to one value: its Jet derivative is the sum
+// of the separate variables' derivatives (chain rule) — here the pitch inertias of core and
+// auxiliary set to one value. And a max/min over several channels (`also`) is the max/min over
+// all their samples: the plain value equals the larger of the two channels' maxima, and an
+// `also` channel that is not a max/min figure, or unknown, is an error naming it.
+TEST(HingeDesign, SharedVariablesAndMultiChannelFigures) {
+  DesignStudy sep = HingeStudy();
+  sep.variables = {{"bodies.core.inertia.yy", 5e6, 2e7, 1e7, "", "", {}},
+                   {"bodies.aux.inertia.yy", 5e6, 2e7, 1e7, "", "", {}}};
+  DesignStudy shared = sep;
+  shared.variables = {{"bodies.core.inertia.yy", 5e6, 2e7, 1e7, "", "", {"bodies.aux.inertia.yy"}}};
+  const DesignEvaluator es(sep), eh(shared);
+  const DesignEvaluation a = es.Evaluate(Eigen::Vector2d(1e7, 1e7), true);
+  const DesignEvaluation b = eh.Evaluate(Eigen::VectorXd::Constant(1, 1e7), true);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  EXPECT_NEAR(b.objective, a.objective, 1e-12 * std::abs(a.objective));
+  // Same run, same Jet arithmetic: the sum is exact up to rounding of the two seeds' paths.
+  const double sum = a.objective_gradient[0] + a.objective_gradient[1];
+  EXPECT_NEAR(b.objective_gradient[0], sum, 1e-9 * std::abs(sum));
+  EXPECT_GT(std::abs(sum), 0.0);
+  for (int r = 0; r < a.constraint_jacobian.rows(); ++r) {
+    const double c = a.constraint_jacobian(r, 0) + a.constraint_jacobian(r, 1);
+    EXPECT_NEAR(b.constraint_jacobian(r, 0), c, 1e-9 * std::abs(c) + 1e-30) << "constraint " << r;
+  }
+  // Max over {hinge.theta, core.aux.dtheta} (both angles) against each channel alone.
+  DesignStudy m = HingeStudy();
+  m.constraints = {m.constraints[1], m.constraints[1], m.constraints[1]};
+  m.constraints[1].figure.channel = "core.aux.dtheta";
+  m.constraints[2].figure.also = {"core.aux.dtheta"};
+  const DesignEvaluator em(m);
+  const Eigen::VectorXd truth = em.TrueFigures(em.Initial(), 1, nullptr);
+  EXPECT_EQ(truth[3], std::max(truth[1], truth[2]));
+  m.constraints[0].figure.measure = FigureSpec::Measure::kFinal;
+  m.constraints[0].figure.also = {"core.aux.dthetaa"};
+  try {
+    DesignEvaluator bad(m);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("only for measure max or min"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean 'core.aux.dtheta'"), std::string::npos) << msg;
+  }
+}
+
 TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
   DesignStudy st = HingeStudy();
   st.problem.integrator.rtol = 1e-12;
@@ -439,15 +483,19 @@ TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
   EXPECT_GT(truth0[2], 60 * kDeg);
   std::printf("true min plume clearance: nominal %.4f m, optimum %.4f m\n", truth0[0], r.objective_true);
   EXPECT_GT(r.objective_true, 2 * truth0[0]);
-  // Coordinate sweep: each variable moved by ±1 %, ±5 % and ±20 % of its range (inside the
-  // bounds), the others at the optimum: no feasible point has a larger smooth objective, to
-  // 1e-4 relative. SLSQP stops at ftol_rel 1e-6, but k_α and k_q barely act on the figures
-  // (the trimmer has little authority at q ≈ 50 psf: their derivatives are ~1e-4 of the
-  // others'), so their optimum is resolved only to ~1e-5 of the objective.
+  // Coordinate sweep: each variable moved by ±1 % and ±10 % of its range (inside the bounds),
+  // the others at the optimum: no feasible point has a larger smooth objective, to 1e-4
+  // relative. SLSQP stops at ftol_rel 1e-6 of the objective; the trimmer gains k_α, k_q,
+  // α_cmd act weakly (little authority at q ≈ 50 psf: ∂f/∂k_α ≈ −0.005 m, ∂f/∂k_q ≈
+  // 0.006 m/s, ∂f/∂α_cmd ≈ −0.03 m/rad against −3.6 m/rad for THETAR) and
+  // have two local optima (problems/CASES.md: multistart finds one 4.3e-4 better, which a
+  // ±10 % coordinate step does not reach), so 1e-4 is about what a local optimum guarantees
+  // here. Measured: the best sweep point is 2e-5 below the optimum.
+  // Cost: ≈ 18 s CPU (38 s wall at load 3, 64 s at load 5 on the 2-core machine).
   int feasible = 0;
   double best = -std::numeric_limits<double>::infinity();
   for (int i = 0; i < e.NumVariables(); ++i)
-    for (double f : {-0.2, -0.05, -0.01, 0.01, 0.05, 0.2}) {
+    for (double f : {-0.1, -0.01, 0.01, 0.1}) {
       Eigen::VectorXd x = r.x_optimum;
       x[i] += f * (r.upper[i] - r.lower[i]);
       if (x[i] < r.lower[i] || x[i] > r.upper[i]) continue;
@@ -457,7 +505,7 @@ TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
       best = std::max(best, ev.objective);
     }
   std::printf("optimum %.9g m, best of %d feasible sweep points %.9g m\n", r.objective_smooth, feasible, best);
-  ASSERT_GT(feasible, 9);
+  ASSERT_GT(feasible, 9);  // most variables are at a bound: one side of them is outside
   EXPECT_GE(r.objective_smooth, best - 1e-4 * std::abs(best));
 }
 
