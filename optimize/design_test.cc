@@ -454,6 +454,37 @@ TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
 }
 
 
+// Study files: `also` on a variable and on a figure is read (values and paths), and its
+// errors name file:line with did-you-mean (a path, a channel) or the dimension mismatch.
+TEST(DesignStudyFile, AlsoKeysAreReadAndCheckedWithLineNumbers) {
+  const std::string file = std::string(SEPSIM_SOURCE_DIR) + "/problems/examples/also_study.yaml";
+  const std::string good =
+      "scenario: simple_hinge.yaml\n"
+      "variables:\n"
+      "  bodies.core.inertia.yy: {lower: 1e7, upper: 2e7, also: [bodies.aux.inertia.yy]}\n"
+      "objective: {minimize: core.aux.dz, measure: value_at, time: 1.5 s}\n"
+      "constraints:\n"
+      "  - {name: angles, channel: aux_hinge.theta, also: [core.aux.dtheta], measure: max, upper: 45 deg}\n";
+  const DesignStudy s = LoadDesignStudyFromString(good, file);
+  ASSERT_EQ(s.variables.size(), 1u);
+  EXPECT_EQ(s.variables[0].also, std::vector<std::string>{"bodies.aux.inertia.yy"});
+  ASSERT_EQ(s.constraints.size(), 1u);
+  EXPECT_EQ(s.constraints[0].figure.also, std::vector<std::string>{"core.aux.dtheta"});
+  std::string bad = good;
+  bad.replace(bad.find("also: [bodies.aux.inertia.yy]"), 29, "also: [bodies.aux.inertia.yyy]");
+  bad.replace(bad.find("also: [core.aux.dtheta]"), 23, "also: [core.aux.dz]");
+  try {
+    LoadDesignStudyFromString(bad, file);
+    FAIL() << "expected errors";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("also_study.yaml:3:"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'bodies.aux.inertia.yy'"), std::string::npos) << m;
+    EXPECT_NE(m.find("also_study.yaml:6:"), std::string::npos) << m;
+    EXPECT_NE(m.find("channel 'core.aux.dz' is a"), std::string::npos) << m;
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // The three-element shuttle (problems/design/shuttle_three_element_design.yaml, 9 shared
 // variables over both boosters: THETAR, four L1DD knots, k_α, k_q, α_cmd, nose-jet thrust):
