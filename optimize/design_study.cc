@@ -190,8 +190,9 @@ class StudyReader {
         msg += g.empty() ? "" : " (did you mean '" + g + "'?)";
         m.Error("also", msg);
       } else if (channel_known_ && it->second.dimension != info.dimension) {
-        m.Error("also", m.path() + ".also: channel '" + a + "' is a " + io::DimensionName(it->second.dimension) +
-                            ", not a " + io::DimensionName(info.dimension) + " like '" + channel + "'");
+        m.Error("also", m.path() + ".also: channel '" + a + "' is of dimension " +
+                            io::DimensionName(it->second.dimension) + ", '" + channel + "' of " +
+                            io::DimensionName(info.dimension) + ": one figure needs one dimension");
       }
     }
     if (f.measure == M::kValueAt) {

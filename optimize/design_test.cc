@@ -481,7 +481,7 @@ TEST(DesignStudyFile, AlsoKeysAreReadAndCheckedWithLineNumbers) {
     EXPECT_NE(m.find("also_study.yaml:3:"), std::string::npos) << m;
     EXPECT_NE(m.find("did you mean 'bodies.aux.inertia.yy'"), std::string::npos) << m;
     EXPECT_NE(m.find("also_study.yaml:6:"), std::string::npos) << m;
-    EXPECT_NE(m.find("channel 'core.aux.dz' is a"), std::string::npos) << m;
+    EXPECT_NE(m.find("channel 'core.aux.dz' is of dimension"), std::string::npos) << m;
   }
 }
 
