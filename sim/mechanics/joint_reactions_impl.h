@@ -220,7 +220,7 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
   const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
   const Matrix3<T> R_WJc = B.R_WB * jm.R_CJc;
   const Vector3<T> xp = R_WJp.col(0), yp = R_WJp.col(1), zp = R_WJp.col(2);
-  const Vector3<T> xc = R_WJc.col(0), yc = R_WJc.col(1), zc = R_WJc.col(2);
+  const Vector3<T> yc = R_WJc.col(1), zc = R_WJc.col(2);  // the child x axis is never needed
   const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
   switch (type) {
     case JointType::kFree:
