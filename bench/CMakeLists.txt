@@ -14,3 +14,8 @@ target_link_libraries(cluster_bench PRIVATE sepsim::sim benchmark::benchmark sep
 add_executable(montecarlo_bench montecarlo_bench.cc)
 target_link_libraries(montecarlo_bench PRIVATE sepsim::optimize benchmark::benchmark sepsim_options)
 target_compile_definitions(montecarlo_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# [calibration] one Jacobian of a captive-trajectory calibration as a multiple of one simulation.
+add_executable(calibrate_bench calibrate_bench.cc)
+target_link_libraries(calibrate_bench PRIVATE sepsim::optimize sepsim_options)
+target_compile_definitions(calibrate_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

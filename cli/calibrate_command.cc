@@ -13,6 +13,7 @@
 #include "optimize/calibrate.h"
 #include "optimize/study.h"
 #include "sim/aero/table.h"
+#include "sim/dynamics/multibody_system.h"
 
 namespace sepsim::cli {
 namespace {
@@ -32,11 +33,16 @@ std::string UnitOf(const std::string& path) {
 std::vector<std::string> WriteCalibratedTables(const optimize::StudyFile& s,
                                                const optimize::CalibrationResult& r,
                                                const std::string& dir) {
-  std::map<std::string, double> est;
-  for (const auto& e : r.unknowns) est[e.path] = e.estimate;
   std::vector<std::string> files;
   std::set<std::string> done;
-  for (const auto& [key, problem] : s.scenarios)
+  for (const auto& [key, problem] : s.scenarios) {
+    // The estimates that apply to this scenario (unqualified, or qualified with its key).
+    std::map<std::string, double> est;
+    for (const auto& e : r.unknowns) {
+      const size_t colon = e.path.find(':');
+      if (colon == std::string::npos) est[e.path] = e.estimate;
+      else if (e.path.substr(0, colon) == key) est[e.path.substr(colon + 1)] = e.estimate;
+    }
     for (const sim::BodyProblem& b : problem.bodies)
       for (const sim::InterferenceProblem& ip : b.aero.interference) {
         const std::string prefix = "bodies." + b.name + ".aero.interference." + ip.name;
@@ -63,6 +69,68 @@ std::vector<std::string> WriteCalibratedTables(const optimize::StudyFile& s,
         io::WriteAeroTableFile(set, f);
         files.push_back(f);
       }
+  }
+  return files;
+}
+
+// fit_<data set>.csv: the measured values and the model before (initial unknowns) and after
+// (estimate) at every data point, SI units (optimize/STUDY.md), for `sepsim report`.
+std::vector<std::string> WriteFitCsvs(const optimize::StudyFile& s, const optimize::CalibrationStudy& study,
+                                      const optimize::CalibrationResult& r, const std::string& dir) {
+  std::vector<std::string> files;
+  for (const optimize::DataSetFit& f : r.data_sets) {
+    std::map<std::string, std::string> unit;  // channel → SI unit
+    std::vector<std::string> placement;
+    const std::vector<optimize::TraversePoint>* points = nullptr;
+    if (f.captive) {
+      for (const auto& d : study.captive)
+        if (d.name == f.name)
+          for (const sim::Channel& c : sim::ModelChannels(sim::BuildModel(d.problem, sim::Parameters<double>()))) {
+            // Values stay SI (as fit.json's sigma): the display unit of an angle is deg.
+            std::string u = c.si_unit;
+            if (c.si_scale != 1.0) {
+              const size_t k = u.find("deg");
+              u = k == std::string::npos ? "SI" : u.replace(k, 3, "rad");
+            }
+            unit[c.name] = u;
+          }
+    } else {
+      for (const auto& d : study.traverse)
+        if (d.name == f.name) {
+          placement = d.placement_names;
+          points = &d.points;
+        }
+    }
+    const std::string file = (fs::path(dir) / ("fit_" + f.name + ".csv")).string();
+    std::ofstream o(file);
+    o << "# data set '" << f.name << "' (" << (f.captive ? "captive trajectory" : "traverse") << ", " << f.file
+      << ") of study " << s.file << "\n"
+      << "# measured values and the model at the initial unknowns and at the estimate, SI units (angles rad)\n";
+    o.precision(12);
+    if (f.captive) {
+      o << "time {s}";
+    } else {
+      for (size_t k = 0; k < placement.size(); ++k)
+        o << (k ? "," : "") << placement[k] << " {" << (placement[k].find("alpha") != std::string::npos ? "rad" : "-")
+          << "}";
+    }
+    for (const std::string& c : f.channels) {
+      const std::string u = unit.count(c) && !unit[c].empty() ? unit[c] : "-";
+      for (const char* what : {"measured", "initial", "fitted"}) o << "," << c << " " << what << " {" << u << "}";
+    }
+    o << "\n";
+    for (int i = 0; i < f.measured.rows(); ++i) {
+      if (f.captive) {
+        o << f.times[i];
+      } else {
+        for (size_t k = 0; k < placement.size(); ++k) o << (k ? "," : "") << (*points)[i].Get(placement[k]);
+      }
+      for (int c = 0; c < f.measured.cols(); ++c)
+        o << "," << f.measured(i, c) << "," << f.initial(i, c) << "," << f.fitted(i, c);
+      o << "\n";
+    }
+    files.push_back(file);
+  }
   return files;
 }
 
@@ -132,12 +200,35 @@ int CalibrateCommand(const CalibrateOptions& opt) {
     }
     {
       std::ofstream f(fs::path(opt.out_dir) / "fit.json");
-      f << FitJson(r).dump(2) << "\n";
+      nlohmann::ordered_json j = FitJson(r);
+      j["study"] = s.file;
+      j["name"] = s.name;
+      nlohmann::ordered_json files = nlohmann::ordered_json::array();
+      for (const auto& d : r.data_sets) files.push_back("fit_" + d.name + ".csv");
+      j["fit_files"] = files;
+      f << j.dump(2) << "\n";
     }
     {
       std::ofstream f(fs::path(opt.out_dir) / "overrides.txt");
       f << "# calibrated values as PATH=VALUE (parameter paths; SI, angles with their unit)\n";
       for (const std::string& l : optimize::CalibratedOverrides(r, UnitOf)) f << l << "\n";
+    }
+    if (s.scenarios.size() > 1) {
+      // One file per scenario: the lines that apply to it, without the "KEY:" qualifier,
+      // ready for `sepsim run SCENARIO --set LINE`.
+      for (const auto& [key, file] : s.scenario_files) {
+        std::ofstream f(fs::path(opt.out_dir) / ("overrides." + key + ".txt"));
+        f << "# calibrated values for scenario '" << key << "' (" << file << ") as PATH=VALUE\n";
+        const std::map<std::string, double> known = optimize::KnownParameters(s.scenarios.at(key));
+        for (const std::string& l : optimize::CalibratedOverrides(r, UnitOf)) {
+          const size_t colon = l.find(':'), eq = l.find('=');
+          if (colon == std::string::npos || colon > eq) {
+            if (known.count(l.substr(0, eq))) f << l << "\n";
+          } else if (l.substr(0, colon) == key) {
+            f << l.substr(colon + 1) << "\n";
+          }
+        }
+      }
     }
     const std::string report = optimize::FormatReport(r);
     {
@@ -145,6 +236,7 @@ int CalibrateCommand(const CalibrateOptions& opt) {
       f << report;
     }
     for (const std::string& t : WriteCalibratedTables(s, r, opt.out_dir)) std::cout << "wrote " << t << "\n";
+    WriteFitCsvs(s, study, r, opt.out_dir);
     std::cout << report << "outputs in " << opt.out_dir << "\n";
   } catch (const std::exception& e) {
     std::cerr << "sepsim calibrate: writing the outputs: " << e.what() << "\n";

@@ -59,7 +59,7 @@ int main(int argc, char** argv) {
   sepsim::cli::CalibrateOptions calibrate;
   CLI::App* calibrate_cmd = app.add_subcommand(
       "calibrate", "Fit unknown inputs (dotted paths) to traverse and captive-trajectory data (Ceres): "
-                   "writes DIR/estimates.csv, covariance.csv, fit.json, overrides.txt, report.txt");
+                   "writes DIR/estimates.csv, covariance.csv, fit.json, overrides.txt, report.txt, fit_<data set>.csv");
   calibrate_cmd->add_option("study", calibrate.study, "Study file (YAML, optimize/STUDY.md)")->required()->check(CLI::ExistingFile);
   calibrate_cmd->add_option("-o,--out", calibrate.out_dir, "Output folder (created)")->capture_default_str();
   sepsim::cli::SynthOptions synth;

@@ -52,6 +52,7 @@ std::string DetectOutputKind(const std::string& dir) {
   const fs::path d(dir);
   if (fs::exists(d / "sweep.csv")) return "sweep";
   if (fs::exists(d / "samples.csv") && fs::exists(d / "statistics.json")) return "montecarlo";
+  if (fs::exists(d / "fit.json") && fs::exists(d / "estimates.csv")) return "calibrate";  // sepsim calibrate
   if (fs::exists(d / "history.csv")) return "run";
   return "";
 }
@@ -76,6 +77,8 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "time; core-relative time-lapse stills of the outlines and an animated GIF. A sweep's:\n"
       "the summary table and overlaid trajectories per value. A Monte Carlo study's:\n"
       "histograms, scatter against the most influential inputs, running estimates.\n"
+      "A calibration's (fit.json + estimates.csv, sepsim calibrate): data vs model before\n"
+      "and after, residuals in units of sigma, the correlation matrix of the estimates.\n"
       "Needs Debian's /usr/bin/python3 with matplotlib and numpy (python3-pil for the GIF;\n"
       "scripts/setup.sh installs them). Environment: SEPSIM_REPORT_SCRIPT (the script,\n"
       "default SOURCE/reports/make_report.py), SEPSIM_REPORT_PYTHON (the interpreter).\n"
@@ -95,7 +98,8 @@ int ReportCommand(const ReportOptions& opt) {
   if (kind.empty()) {
     std::cerr << "sepsim report: '" << opt.out_dir
               << "' is not a sepsim output folder: it has none of history.csv (sepsim run), "
-                 "sweep.csv (sepsim sweep), samples.csv + statistics.json (sepsim montecarlo)\n";
+                 "sweep.csv (sepsim sweep), samples.csv + statistics.json (sepsim montecarlo), "
+                 "fit.json + estimates.csv (sepsim calibrate)\n";
     return 2;
   }
   const std::string python = Python();

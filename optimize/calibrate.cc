@@ -472,7 +472,12 @@ ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
 }
 
 std::string UnknownWhere(const Unknown& u) {
-  return (u.origin.empty() ? std::string("unknown") : u.origin + ": unknown") + " '" + u.path + "'";
+  return (u.origin.empty() ? std::string("unknown") : u.origin + ": unknown") + " '" + UnknownLabel(u) + "'";
+}
+
+// Whether unknown u applies to a data set of scenario key `scenario`.
+bool AppliesTo(const Unknown& u, const std::string& scenario) {
+  return u.scenario.empty() || u.scenario == scenario;
 }
 
 // Null directions of the column-scaled Jacobian, as messages naming the unknowns.
@@ -485,7 +490,7 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
   std::vector<int> live;
   for (int j = 0; j < P; ++j) {
     if (!(norm[j] > 1e-300) || norm[j] < 1e-14 * max_norm) {
-      messages.push_back("the data cannot determine '" + unknowns[j].path +
+      messages.push_back("the data cannot determine '" + UnknownLabel(unknowns[j]) +
                          "': no residual depends on it (zero Jacobian column at the estimate)");
     } else {
       live.push_back(j);
@@ -526,7 +531,7 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
     msg << "the data cannot separate ";
     for (size_t i = 0; i < involved.size(); ++i)
       msg << (i ? (i + 1 == involved.size() ? " and " : ", ") : "") << "'"
-          << unknowns[live[involved[i]]].path << "'";
+          << UnknownLabel(unknowns[live[involved[i]]]) << "'";
     msg << ": changing them in the ratio ";
     for (size_t i = 0; i < involved.size(); ++i)
       msg << (i ? " : " : "") << Signed(dx[involved[i]] / dmax);
@@ -545,6 +550,8 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
 }
 
 }  // namespace
+
+std::string UnknownLabel(const Unknown& u) { return u.scenario.empty() ? u.path : u.scenario + ":" + u.path; }
 
 // ---------------------------------------------------------------------------------------
 // Data files.
@@ -770,8 +777,13 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     const Unknown& u = study.unknowns[j];
     paths.push_back(u.path);
     x0[j] = u.initial;
-    for (int k = 0; k < j; ++k)
-      if (study.unknowns[k].path == u.path) error(UnknownWhere(u) + " is declared twice");
+    for (int k = 0; k < j; ++k) {
+      const Unknown& o = study.unknowns[k];
+      if (o.path == u.path && (o.scenario.empty() || u.scenario.empty() || o.scenario == u.scenario))
+        error(UnknownWhere(u) + " is declared twice" +
+              (o.scenario == u.scenario ? "" : " (once for every scenario, once for '" +
+                                                   (o.scenario.empty() ? u.scenario : o.scenario) + "')"));
+    }
     if (!std::isfinite(u.initial)) error(UnknownWhere(u) + ": the initial value is not finite");
     if (u.lower && u.upper && !(*u.lower < *u.upper))
       error(UnknownWhere(u) + ": lower bound " + Num(*u.lower, 12) + " is not below the upper bound " +
@@ -801,7 +813,7 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     }
     all_known.insert(known.begin(), known.end());
     for (int j = 0; j < P; ++j)
-      if (known.count(paths[j])) {
+      if (known.count(paths[j]) && AppliesTo(study.unknowns[j], d.scenario)) {
         captive_columns[s].push_back(j);
         used[j] = true;
       }
@@ -810,20 +822,33 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     const TraverseData& d = study.traverse[s];
     if (!d.model) throw std::invalid_argument("data set '" + d.name + "': no traverse model");
     sim::Parameters<double> u;
-    for (int j = 0; j < P; ++j) u.Set(paths[j], x0[j]);
+    for (int j = 0; j < P; ++j)
+      if (AppliesTo(study.unknowns[j], d.scenario)) u.Set(paths[j], x0[j]);
     for (const TraversePoint& p : d.points)
       for (const std::string& c : d.channels) d.model->Increment(c, p, u);
     all_known.insert(u.Known().begin(), u.Known().end());
     const std::vector<std::string> unused = u.Unused();
     for (int j = 0; j < P; ++j)
-      if (std::find(unused.begin(), unused.end(), paths[j]) == unused.end()) {
+      if (AppliesTo(study.unknowns[j], d.scenario) &&
+          std::find(unused.begin(), unused.end(), paths[j]) == unused.end()) {
         traverse_columns[s].push_back(j);
         used[j] = true;
       }
   }
   for (int j = 0; j < P; ++j) {
     if (used[j]) continue;
-    std::string m = UnknownWhere(study.unknowns[j]) + ": no data set's model reads this path";
+    const std::string& key = study.unknowns[j].scenario;
+    if (!key.empty()) {
+      bool any = false;
+      for (const auto& d : study.captive) any |= d.scenario == key;
+      for (const auto& d : study.traverse) any |= d.scenario == key;
+      if (!any) {
+        error(UnknownWhere(study.unknowns[j]) + ": no data set belongs to scenario '" + key + "'");
+        continue;
+      }
+    }
+    std::string m = UnknownWhere(study.unknowns[j]) + ": no data set's model reads this path" +
+                    (key.empty() ? "" : " in scenario '" + key + "'");
     const std::string s = SuggestParameterPath(all_known, paths[j]);
     m += s.empty() ? " (`sepsim params SCENARIO` lists the known paths)" : " (did you mean '" + s + "'?)";
     error(m);
@@ -1113,7 +1138,7 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
   for (int j = 0; j < P; ++j) {
     const Unknown& u = study.unknowns[j];
     UnknownEstimate e;
-    e.path = u.path;
+    e.path = UnknownLabel(u);
     e.initial = u.initial;
     e.estimate = x[j];
     e.sigma = result.covariance_ok ? std::sqrt(result.covariance(j, j))

@@ -62,7 +62,14 @@ struct Unknown {
   std::optional<double> lower, upper; ///< [SI] bounds
   std::optional<Prior> prior;
   std::string origin;                 ///< where it was declared ("study.yaml:12"), for messages
+  /// Scenario key: the unknown is read only by the data sets of that scenario (e.g. the
+  /// auxiliary's mass, which differs between two scenarios whose bodies share a name);
+  /// empty: by every data set whose scenario reads the path (one value for all of them).
+  std::string scenario;
 };
+
+/// "scenario:path" for a scenario-qualified unknown, else the path (reports, outputs).
+std::string UnknownLabel(const Unknown& u);
 
 /// Robust loss of a data set; the scale is in units of the normalized residual (σ).
 struct RobustLoss {
@@ -94,6 +101,7 @@ struct ChannelSigma {
 struct CaptiveTrajectoryData {
   std::string name;              ///< data set name, used in reports
   std::string file;              ///< source file, used in messages
+  std::string scenario;          ///< scenario key (Unknown::scenario), "" when not named
   sim::Problem problem;          ///< the scenario that is simulated
   std::vector<std::string> channels;
   Eigen::VectorXd sigma;         ///< [SI] per channel
@@ -158,6 +166,7 @@ std::shared_ptr<const TraverseModel> MakeTraverseModel(Functor f) {
 struct TraverseData {
   std::string name;
   std::string file;
+  std::string scenario;  ///< scenario key (Unknown::scenario), "" when not named
   std::vector<std::string> placement_names;  ///< placement columns
   std::vector<std::string> channels;         ///< increment columns (dCN, dCm, …)
   Eigen::VectorXd sigma;                     ///< [-] per channel
@@ -203,7 +212,7 @@ struct CalibrationStudy {
 };
 
 struct UnknownEstimate {
-  std::string path;
+  std::string path;       ///< UnknownLabel: "scenario:path" when qualified
   double initial = 0.0;   ///< [SI]
   double estimate = 0.0;  ///< [SI]
   double sigma = 0.0;     ///< [SI] NaN when the covariance is unavailable

@@ -161,10 +161,12 @@ StudyFile ReadStudyFile(const std::string& path) {
         r.Error(kv.second, "scenario '" + key + "' (" + file + "): " + e.what());
       }
     }
-  std::map<std::string, double> known;
+  std::map<std::string, double> known;  // every scenario's paths (the first's value)
+  std::map<std::string, std::map<std::string, double>> known_in;  // by scenario key
   for (const auto& [key, p] : s.scenarios) {
     try {
       const auto k = KnownParameters(p);
+      known_in[key] = k;
       known.insert(k.begin(), k.end());
     } catch (const std::exception& e) {
       r.Error(sc[key], "scenario '" + key + "' cannot be built: " + e.what());
@@ -176,15 +178,28 @@ StudyFile ReadStudyFile(const std::string& path) {
   if (!IsSeq(un) || un.size() == 0) r.Error(un.IsDefined() ? un : root, "'unknowns' must be a non-empty list");
   else
     for (const YAML::Node& u : un) {
-      r.Keys(u, "an unknown", {"path", "initial", "lower", "upper", "prior"});
+      r.Keys(u, "an unknown", {"path", "initial", "lower", "upper", "prior", "scenario"});
       const std::optional<std::string> p = r.Text(u["path"], "unknown path");
       if (!p) {
         r.Error(u, "an unknown needs a 'path'");
         continue;
       }
+      // scenario: the unknown belongs to that scenario's data sets only.
+      const std::string scenario = r.Text(u["scenario"], "scenario").value_or("");
+      if (!scenario.empty() && !s.scenario_files.count(scenario)) {
+        std::vector<std::string> keys;
+        for (const auto& [k, v] : s.scenario_files) keys.push_back(k);
+        std::string m = "unknown '" + *p + "': no scenario '" + scenario + "' in scenarios";
+        const std::string g = io::ClosestMatch(scenario, keys);
+        if (!g.empty()) m += " (did you mean '" + g + "'?)";
+        r.Error(u["scenario"], m);
+        continue;
+      }
+      const std::map<std::string, double>& known_here =
+          scenario.empty() || !known_in.count(scenario) ? known : known_in[scenario];
       std::vector<std::string> paths = {*p};
       if (p->find("[*]") != std::string::npos) {
-        paths = Expand(known, *p);
+        paths = Expand(known_here, *p);
         if (paths.empty()) {
           r.Error(u["path"], "'" + *p + "' matches no parameter of the scenarios");
           continue;
@@ -192,6 +207,7 @@ StudyFile ReadStudyFile(const std::string& path) {
       }
       Unknown base;
       base.origin = r.Where(u["path"]);
+      base.scenario = scenario;
       const std::optional<double> initial = r.Number(u["initial"], "initial");
       base.lower = r.Number(u["lower"], "lower");
       base.upper = r.Number(u["upper"], "upper");
@@ -206,10 +222,10 @@ StudyFile ReadStudyFile(const std::string& path) {
       for (const std::string& q : paths) {
         Unknown x = base;
         x.path = q;
-        const auto it = known.find(q);
+        const auto it = known_here.find(q);
         // Default start: the scenario's value (unknown paths are reported by Calibrate,
         // with a did-you-mean).
-        x.initial = initial ? *initial : it != known.end() ? it->second : 0.0;
+        x.initial = initial ? *initial : it != known_here.end() ? it->second : 0.0;
         s.unknowns.push_back(x);
       }
     }
@@ -302,9 +318,18 @@ StudyFile ReadStudyFile(const std::string& path) {
       for (const auto& kv : sy["truth"]) {
         const std::string p = kv.first.as<std::string>();
         const std::optional<double> v = r.Number(kv.second, "truth of '" + p + "'");
-        if (!known.count(p)) {
-          std::string m = "truth: unknown parameter path '" + p + "'";
-          const std::string g = SuggestParameterPath(known, p);
+        // "KEY:path": the truth of a scenario-qualified unknown.
+        const size_t colon = p.find(':');
+        const std::string key = colon == std::string::npos ? "" : p.substr(0, colon);
+        const std::string bare = colon == std::string::npos ? p : p.substr(colon + 1);
+        if (!key.empty() && !known_in.count(key)) {
+          r.Error(kv.first, "truth '" + p + "': no scenario '" + key + "' in scenarios");
+          continue;
+        }
+        const std::map<std::string, double>& k = key.empty() ? known : known_in[key];
+        if (!k.count(bare)) {
+          std::string m = "truth: unknown parameter path '" + bare + "'" + (key.empty() ? "" : " in scenario '" + key + "'");
+          const std::string g = SuggestParameterPath(k, bare);
           if (!g.empty()) m += " (did you mean '" + g + "'?)";
           r.Error(kv.first, m);
         }
@@ -372,9 +397,11 @@ CalibrationStudy LoadStudy(const StudyFile& s) {
     const sim::Problem& problem = s.scenarios.at(d.scenario);
     if (d.captive) {
       study.captive.push_back(LoadCaptiveTrajectory(d.name, d.file, problem, d.channels, d.loss));
+      study.captive.back().scenario = d.scenario;
     } else {
       study.traverse.push_back(LoadTraverse(d.name, d.file, d.placement, d.channels,
                                             MakeInterferenceTraverseModel(problem, d.body, d.entry), d.loss));
+      study.traverse.back().scenario = d.scenario;
     }
   }
   return study;
@@ -399,8 +426,19 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
     const bool has = d.captive ? s.synth.captive.count(d.name) > 0 : s.synth.traverse.count(d.name) > 0;
     if (!has) continue;
     const sim::Problem& problem = s.scenarios.at(d.scenario);
+    // The truth of this scenario: unqualified paths it reads, and "KEY:path" of its key.
+    const std::map<std::string, double> known = KnownParameters(problem);
     sim::Parameters<double> truth;
-    for (const auto& [p, v] : s.synth.truth) truth.Set(p, v);
+    std::map<std::string, double> truth_here;
+    for (const auto& [p, v] : s.synth.truth) {
+      const size_t colon = p.find(':');
+      if (colon == std::string::npos) {
+        if (known.count(p)) truth_here[p] = v;
+      } else if (p.substr(0, colon) == d.scenario) {
+        truth_here[p.substr(colon + 1)] = v;
+      }
+    }
+    for (const auto& [p, v] : truth_here) truth.Set(p, v);
     const std::string file = out_dir.empty() ? d.file : (fs::path(out_dir) / fs::path(d.file).filename()).string();
     if (!out_dir.empty()) fs::create_directories(out_dir);
     std::ofstream out(file);
@@ -409,9 +447,9 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
         << "` (optimize/study.h Synthesize)\n";
     out << "# scenario '" << d.scenario << "': " << fs::path(s.scenario_files.at(d.scenario)).filename().string() << "\n";
     out << "# truth (SI):";
-    if (s.synth.truth.empty()) out << " the scenario's values";
+    if (truth_here.empty()) out << " the scenario's values";
     out << "\n";
-    for (const auto& [p, v] : s.synth.truth) out << "#   " << p << " = " << Num(v) << "\n";
+    for (const auto& [p, v] : truth_here) out << "#   " << p << " = " << Num(v) << "\n";
     out << "# noise: independent N(0, sigma^2) per value, seed " << s.synth.seed
         << ", Philox stream 'synth/" << d.name << "/<channel>', sample = row; sigma (SI):";
     for (const ChannelSigma& c : d.channels) out << " " << c.name << " " << Num(c.sigma);

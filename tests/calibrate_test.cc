@@ -2,7 +2,9 @@
 // data made by Synthesize (what `sepsim synth` runs), recovery of 8 unknowns from captive
 // trajectories within 3σ with the residual RMS at the injected noise, the traverse study
 // (70 table values, linear) against its closed form, Jacobians of the captive residuals
-// vs central differences, and the command line (`sepsim calibrate`, `--help`).
+// vs central differences, and the command line (`sepsim calibrate`, `--help`). The
+// hinge-release study (the first paper's abort and staging scenarios, 9 unknowns, the
+// release event inside both fitted windows) the same way, when the HL-20 model is there.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +19,7 @@
 #include "optimize/calibrate.h"
 #include "optimize/study.h"
 #include "sim/aero/table.h"
+#include "tests/test_support.h"
 
 namespace sepsim {
 namespace {
@@ -169,6 +172,154 @@ std::string ErrorOf(const std::string& text, const std::string& name) {
   }
   fs::remove(f);
   return what;
+}
+
+// The abort and staging scenarios name the HL-20 model as ../../shared/data/hl20/HL20_aero.dml.
+#define SEPSIM_REQUIRE_HL20_MODEL()                                                           \
+  SEPSIM_REQUIRE_SHARED_DATA();                                                               \
+  if (!fs::exists(testing::ProblemPath("../../shared/data/hl20/HL20_aero.dml")))              \
+  GTEST_SKIP() << "HL-20 model absent: ../shared/data/hl20/HL20_aero.dml beside the project " \
+                  "is needed by problems/abort_mach1p63.yaml and staging_mach4.yaml"
+
+// The release event of a data set's scenario at the given unknowns (SI, study order).
+double ReleaseTime(const optimize::StudyFile& s, const optimize::CalibrationStudy& study, size_t set,
+                   const Eigen::VectorXd& x) {
+  sim::Parameters<double> p;
+  for (size_t j = 0; j < s.unknowns.size(); ++j) {
+    const optimize::Unknown& u = s.unknowns[j];
+    if (u.scenario.empty() || u.scenario == study.captive[set].scenario) p.Set(u.path, x[j]);
+  }
+  const sim::SimulationResult<double> r = sim::Simulate(sim::BuildModel(study.captive[set].problem, p));
+  EXPECT_TRUE(r.ok());
+  for (const auto& e : r.integration.events)
+    if (e.name.find("aux_hinge") != std::string::npos) return e.time;
+  ADD_FAILURE() << "no release event in data set " << study.captive[set].name;
+  return std::nan("");
+}
+
+TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
+  SEPSIM_REQUIRE_HL20_MODEL();
+  const optimize::StudyFile s = Fresh("hinge_release_study.yaml", "hinge");
+  ASSERT_EQ(s.unknowns.size(), 9u);
+  const optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  ASSERT_EQ(study.captive.size(), 2u);
+  const optimize::CalibrationResult r = optimize::Calibrate(study);
+  std::printf("%s", optimize::FormatReport(r).c_str());
+  ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+  EXPECT_TRUE(r.converged) << r.termination;
+  // The release lies inside both fitted windows, at the truth and at the estimate, with
+  // data on both sides of it (≥ 10 samples after: 0.5 s of free flight).
+  Eigen::VectorXd truth(9);
+  for (int j = 0; j < 9; ++j) truth[j] = s.synth.truth.at(r.unknowns[j].path);
+  for (size_t k = 0; k < 2; ++k) {
+    const Eigen::VectorXd& t = study.captive[k].times;
+    for (const Eigen::VectorXd* x : {&truth, &r.estimate}) {
+      const double te = ReleaseTime(s, study, k, *x);
+      std::printf("%s: release at %.4f s, data %.2f … %.2f s\n", study.captive[k].name.c_str(), te, t[0],
+                  t[t.size() - 1]);
+      EXPECT_GT(te, t[0] + 1.0) << study.captive[k].name;
+      EXPECT_LT(te, t[t.size() - 1] - 0.5) << study.captive[k].name;
+    }
+  }
+  for (const optimize::UnknownEstimate& e : r.unknowns) {
+    const double tv = s.synth.truth.at(e.path);
+    EXPECT_LE(std::abs(e.estimate - tv), 3.0 * e.sigma) << e.path << " estimate " << e.estimate << " truth " << tv;
+    EXPECT_GT(std::abs(e.initial - tv), 3.0 * e.sigma) << e.path << ": the start must be far from the truth";
+  }
+  // Residual RMS per channel ≈ the injected σ: 61 (abort) or 71 (staging) samples per
+  // channel, RMS/σ has a standard deviation ≈ 1/√(2·61) ≈ 0.09; accept 0.65 … 1.35 (≈ 4σ).
+  // χ²/dof for 366 + 426 residuals − 9: sd √(2/783) ≈ 0.05; accept 0.8 … 1.2 (4σ).
+  for (const optimize::ChannelFit& c : r.channels) {
+    EXPECT_GT(c.rms / c.sigma, 0.65) << c.data_set << " / " << c.channel;
+    EXPECT_LT(c.rms / c.sigma, 1.35) << c.data_set << " / " << c.channel;
+  }
+  EXPECT_GT(r.chi2_initial / r.dof, 10.0) << "the start must fit badly";
+  EXPECT_GT(r.chi2_per_dof, 0.8);
+  EXPECT_LT(r.chi2_per_dof, 1.2);
+}
+
+TEST(CalibrateStudy, HingeReleaseJacobianFromJetsMatchesCentralDifferences) {
+  // Through the release: after the event every sample's Jet time carries d t_release/dp
+  // (the samples sit at t_release(p) + const), which the residuals' interpolation at the
+  // fixed data times must turn into ∂y/∂p at fixed t. Central differences see that
+  // directly. Steps and tolerances as in CaptiveJacobianFromJetsMatchesCentralDifferences:
+  // rtol = atol = 1e-12, h = 1e-4·|x_j|; the event is located to ≈ 1e-12 s in both runs.
+  SEPSIM_REQUIRE_HL20_MODEL();
+  const optimize::StudyFile s = Fresh("hinge_release_study.yaml", "hinge_jac");
+  optimize::CalibrationStudy study = optimize::LoadStudy(s);
+  for (auto& d : study.captive) {
+    d.problem.integrator.rtol = 1e-12;
+    d.problem.integrator.atol = 1e-12;
+  }
+  study.solver.central_difference_step = 1e-4;
+  const int P = static_cast<int>(s.unknowns.size());
+  Eigen::VectorXd x(P);
+  for (int j = 0; j < P; ++j) x[j] = s.unknowns[j].initial;
+  Eigen::VectorXd rj, rc;
+  Eigen::MatrixXd Jj, Jc;
+  optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kJet, &rj, &Jj);
+  optimize::EvaluateStudy(study, x, optimize::DerivativeMethod::kCentralDifference, &rc, &Jc);
+  EXPECT_LT((rj - rc).cwiseAbs().maxCoeff(), 1e-6 * rc.cwiseAbs().maxCoeff());
+  // Per data set and column, relative to the block's largest entry; and separately on
+  // the rows after the release, where the event-time derivative enters.
+  int row = 0;
+  for (size_t k = 0; k < study.captive.size(); ++k) {
+    const auto& d = study.captive[k];
+    const int C = static_cast<int>(d.channels.size()), rows = static_cast<int>(d.times.size());
+    const double te = ReleaseTime(s, study, k, x);
+    int first_after = 0;
+    while (first_after < rows && d.times[first_after] <= te) ++first_after;
+    ASSERT_LT(first_after, rows - 5) << d.name;
+    for (int j = 0; j < P; ++j) {
+      const Eigen::MatrixXd Bj = Jj.block(row, j, rows * C, 1), Bc = Jc.block(row, j, rows * C, 1);
+      const double scale = Bj.cwiseAbs().maxCoeff();
+      if (!(scale > 0.0)) {  // unknowns of the other scenario: zero in both
+        EXPECT_EQ(Bc.cwiseAbs().maxCoeff(), 0.0) << d.name << " " << s.unknowns[j].path;
+        continue;
+      }
+      EXPECT_LT((Bj - Bc).cwiseAbs().maxCoeff(), 1e-3 * scale) << d.name << " " << optimize::UnknownLabel(s.unknowns[j]);
+      const int a = first_after * C, n = (rows - first_after) * C;
+      const double after = Bj.middleRows(a, n).cwiseAbs().maxCoeff();
+      EXPECT_GT(after, 0.1 * scale) << d.name << " " << s.unknowns[j].path << ": the rows after the release must matter";
+      EXPECT_LT((Bj.middleRows(a, n) - Bc.middleRows(a, n)).cwiseAbs().maxCoeff(), 1e-3 * after)
+          << d.name << " " << optimize::UnknownLabel(s.unknowns[j]) << " after the release";
+    }
+    row += rows * C;
+  }
+}
+
+TEST(CalibrateStudy, HingeReleaseShippedDataAndScenarioQualifiers) {
+  SEPSIM_REQUIRE_HL20_MODEL();
+  const optimize::StudyFile s = optimize::ReadStudyFile(kDir + "hinge_release_study.yaml");
+  // Qualified unknowns: labels "KEY:path", read only by that scenario's data sets.
+  EXPECT_EQ(optimize::UnknownLabel(s.unknowns[2]), "abort:joints.aux_hinge.phases[0].until[0].threshold");
+  EXPECT_NEAR(s.unknowns[2].initial, 20.0 * M_PI / 180.0, 1e-12);  // abort's release angle, not staging's 10°
+  EXPECT_NEAR(s.unknowns[4].initial, 68.3 * 0.3048, 1e-9);           // staging's CG station
+  const fs::path dir = TempDir("again_hinge");
+  for (const std::string& f : optimize::Synthesize(s, dir.string())) {
+    std::ifstream a(f), b(kDir + fs::path(f).filename().string());
+    std::stringstream sa, sb;
+    sa << a.rdbuf();
+    sb << b.rdbuf();
+    EXPECT_EQ(sa.str(), sb.str()) << f;
+  }
+  // A qualifier that names no scenario, and a path the qualified scenario does not read.
+  std::ifstream in(kDir + "hinge_release_study.yaml");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string t = ss.str();
+  const std::string q = "    scenario: staging\n";
+  t.replace(t.find(q), q.size(), "    scenario: stagin\n");
+  std::string e = ErrorOf(t, "bad_hinge1.yaml");
+  EXPECT_NE(e.find("unknown 'bodies.aux.cg[0]': no scenario 'stagin' in scenarios (did you mean 'staging'?)"),
+            std::string::npos) << e;
+  t = ss.str();
+  const std::string u = "  - path: bodies.aux.aero.interference.near_core.dCN.values[667]\n";
+  t.replace(t.find(u), u.size(), u + "    scenario: abort\n");
+  e = ErrorOf(t, "bad_hinge2.yaml");
+  EXPECT_NE(e.find("unknown 'abort:bodies.aux.aero.interference.near_core.dCN.values[667]': no data set's model "
+                   "reads this path in scenario 'abort'"),
+            std::string::npos) << e;
 }
 
 TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
