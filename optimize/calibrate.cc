@@ -362,20 +362,24 @@ class CachedSource {
     const Eigen::Map<const Eigen::VectorXd> xv(x, P_);
     try {
       const bool values_here = has_values_ && xv == x_values_;
+      const bool jacobian_here = has_jacobian_ && xv == x_jacobian_;
       if (jacobian) {
-        if (!(has_jacobian_ && xv == x_jacobian_)) {
-          Eigen::VectorXd values;
-          source_->Jacobian(xv, values_here ? &values_ : nullptr, &values, &jacobian_, &runs_,
+        if (!jacobian_here) {
+          source_->Jacobian(xv, values_here ? &values_ : nullptr, &jacobian_values_, &jacobian_, &runs_,
                             &passes_);
           ++jacobians_;
           x_jacobian_ = xv;
           has_jacobian_ = true;
-          values_ = values;
-          x_values_ = xv;
-          has_values_ = true;
         }
         *J = jacobian_.data();
-      } else if (!values_here) {
+        *r = jacobian_values_.data();  // the values of the Jacobian's point, not of a later candidate
+        return true;
+      }
+      if (jacobian_here) {
+        *r = jacobian_values_.data();
+        return true;
+      }
+      if (!values_here) {
         values_ = source_->Values(xv, &runs_);
         x_values_ = xv;
         has_values_ = true;
@@ -406,13 +410,14 @@ class CachedSource {
   const std::string& last_error() const { return last_error_; }
   long runs() const { return runs_; }
   long passes() const { return passes_; }
+  long jacobians() const { return jacobians_; }
 
  private:
   std::unique_ptr<ResidualSource> source_;
   int P_;
   std::mutex mutex_;
   bool has_values_ = false, has_jacobian_ = false;
-  Eigen::VectorXd x_values_, x_jacobian_, values_;
+  Eigen::VectorXd x_values_, x_jacobian_, values_, jacobian_values_;
   RowMajorMatrix jacobian_;
   long runs_ = 0, passes_ = 0, jacobians_ = 0;
   std::string last_error_, fatal_error_;
@@ -999,6 +1004,13 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
   ceres::Solve(options, &problem, &summary);
   for (auto& s : sources)
     if (!s->fatal_error().empty()) throw std::logic_error(where + ": " + s->fatal_error());
+  if (study.solver.log_progress) {
+    std::printf("Ceres: %d residual evaluations, %d Jacobian evaluations\n", summary.num_residual_evaluations,
+                summary.num_jacobian_evaluations);
+    for (auto& s : sources)
+      std::printf("data set '%s': %ld double runs, %ld Jacobians (%ld Jet passes) so far\n",
+                  s->source().Name().c_str(), s->runs(), s->jacobians(), s->passes());
+  }
 
   CalibrationResult result;
   result.estimate = Eigen::Map<const Eigen::VectorXd>(x.data(), P);

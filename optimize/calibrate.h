@@ -29,7 +29,10 @@
 // channels are interpolated by the cubic Lagrange polynomial through the 4 nearest samples
 // of the same event segment (never across an event), error ≤ (9/16)/4!·Δ⁴·max|y⁽⁴⁾| ≈
 // 0.023·Δ⁴·max|y⁽⁴⁾| (1.6e-6 of max|y⁽⁴⁾| for data every 0.1 s). Node times keep their
-// derivatives, so a sample grid shifted by an event time is differentiated correctly.
+// derivatives, so a sample grid shifted by an event time is differentiated correctly:
+// after a release every sample's Jet time carries dt_event/dp, and the interpolant turns
+// that into −ẏ·dt_event/dp with ẏ the cubic's slope (error O(Δ³·y⁽⁴⁾): ≤ 4e-4 of a
+// Jacobian column on the abort and staging cases, data every 0.05 s; values are exact).
 #pragma once
 
 #include <functional>

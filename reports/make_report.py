@@ -1010,16 +1010,22 @@ def calibrate_report(src, outdir, version):
         P = len(labels)
         short = [re.sub(r"(^|:)(bodies|joints)\.", r"\1", re.sub(r"aero\.interference\.[^.]+\.", "", p))
                  for p in labels]
-        fig, ax = plt.subplots(figsize=(0.55 * P + 6.0, 0.55 * P + 2.2))
+        big = P > 16  # many unknowns (a whole table): no numbers, no per-row labels
+        fig, ax = plt.subplots(figsize=(10, 8.5) if big else (0.55 * P + 6.0, 0.55 * P + 2.2))
         im = ax.imshow(R, vmin=-1, vmax=1, cmap="RdBu_r")
-        for i in range(P):
-            for j in range(P):
-                ax.text(j, i, f"{R[i, j]:.2f}", ha="center", va="center", fontsize=6,
-                        color="w" if abs(R[i, j]) > 0.6 else "k")
-        ax.set_xticks(range(P))
-        ax.set_yticks(range(P))
-        ax.set_xticklabels([str(k) for k in range(P)], fontsize=7)
-        ax.set_yticklabels([f"{k}: {s}" for k, s in enumerate(short)], fontsize=6)
+        if big:
+            ax.set_xlabel("unknown index (estimates.csv order)", fontsize=7)
+            ax.set_ylabel("unknown index", fontsize=7)
+            ax.tick_params(labelsize=6)
+        else:
+            for i in range(P):
+                for j in range(P):
+                    ax.text(j, i, f"{R[i, j]:.2f}", ha="center", va="center", fontsize=6,
+                            color="w" if abs(R[i, j]) > 0.6 else "k")
+            ax.set_xticks(range(P))
+            ax.set_yticks(range(P))
+            ax.set_xticklabels([str(k) for k in range(P)], fontsize=7)
+            ax.set_yticklabels([f"{k}: {s}" for k, s in enumerate(short)], fontsize=6)
         fig.colorbar(im, ax=ax, label="correlation [–]")
         ax.set_title(f"Correlation of the estimates — {page.scenario}", fontsize=9)
         fig.tight_layout(rect=(0, 0.02, 1, 1))

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
@@ -213,7 +214,7 @@ TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
   for (int j = 0; j < 9; ++j) truth[j] = s.synth.truth.at(r.unknowns[j].path);
   for (size_t k = 0; k < 2; ++k) {
     const Eigen::VectorXd& t = study.captive[k].times;
-    for (const Eigen::VectorXd* x : {&truth, &r.estimate}) {
+    for (const Eigen::VectorXd* x : std::vector<const Eigen::VectorXd*>{&truth, &r.estimate}) {
       const double te = ReleaseTime(s, study, k, *x);
       std::printf("%s: release at %.4f s, data %.2f … %.2f s\n", study.captive[k].name.c_str(), te, t[0],
                   t[t.size() - 1]);
@@ -241,9 +242,12 @@ TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
 TEST(CalibrateStudy, HingeReleaseJacobianFromJetsMatchesCentralDifferences) {
   // Through the release: after the event every sample's Jet time carries d t_release/dp
   // (the samples sit at t_release(p) + const), which the residuals' interpolation at the
-  // fixed data times must turn into ∂y/∂p at fixed t. Central differences see that
-  // directly. Steps and tolerances as in CaptiveJacobianFromJetsMatchesCentralDifferences:
-  // rtol = atol = 1e-12, h = 1e-4·|x_j|; the event is located to ≈ 1e-12 s in both runs.
+  // fixed data times must turn into ∂y/∂p at fixed t = ∂y/∂p|node − ẏ·dt_node/dp. Central
+  // differences see that directly. Steps as in CaptiveJacobianFromJetsMatchesCentralDifferences
+  // (rtol = atol = 1e-12, h = 1e-4·|x_j|). Tolerance 1e-3 of the column: before the release
+  // the two agree to ≤ 3e-5 (CD noise and truncation); after it the Jets' ẏ is the slope
+  // of the cubic through 4 samples 0.05 s apart, error O(Δ³ y⁗): measured ≤ 4e-4. Ignoring
+  // the node times' derivatives (a mutation tried once) gives errors ≈ 1 (100 %).
   SEPSIM_REQUIRE_HL20_MODEL();
   const optimize::StudyFile s = Fresh("hinge_release_study.yaml", "hinge_jac");
   optimize::CalibrationStudy study = optimize::LoadStudy(s);
@@ -281,8 +285,12 @@ TEST(CalibrateStudy, HingeReleaseJacobianFromJetsMatchesCentralDifferences) {
       const int a = first_after * C, n = (rows - first_after) * C;
       const double after = Bj.middleRows(a, n).cwiseAbs().maxCoeff();
       EXPECT_GT(after, 0.1 * scale) << d.name << " " << s.unknowns[j].path << ": the rows after the release must matter";
-      EXPECT_LT((Bj.middleRows(a, n) - Bc.middleRows(a, n)).cwiseAbs().maxCoeff(), 1e-3 * after)
-          << d.name << " " << optimize::UnknownLabel(s.unknowns[j]) << " after the release";
+      const double err = (Bj.middleRows(a, n) - Bc.middleRows(a, n)).cwiseAbs().maxCoeff() / after;
+      const double top = Bj.topRows(a).cwiseAbs().maxCoeff();  // ≈ 0 for the release angle
+      const double before = top > 1e-6 * scale ? (Bj.topRows(a) - Bc.topRows(a)).cwiseAbs().maxCoeff() / top : 0.0;
+      std::printf("%s %-58s max |Jet − CD| / max |J|: before the release %.1e, after %.1e\n", d.name.c_str(),
+                  optimize::UnknownLabel(s.unknowns[j]).c_str(), before, err);
+      EXPECT_LT(err, 1e-3) << d.name << " " << optimize::UnknownLabel(s.unknowns[j]) << " after the release";
     }
     row += rows * C;
   }

@@ -78,11 +78,11 @@ uint32_t BigEndian32(const std::string& s, size_t at) {
 }
 
 // Checks report.html in `dir` against the PNG files there; returns the referenced names.
-std::set<std::string> CheckReportFolder(const fs::path& dir) {
+std::set<std::string> CheckReportFolder(const fs::path& dir, const std::string& scenario = "simple_hinge") {
   std::set<std::string> referenced;
   const std::string html = ReadBytes(dir / "report.html");
   EXPECT_FALSE(html.empty()) << dir / "report.html";
-  EXPECT_NE(html.find("simple_hinge"), std::string::npos) << "the scenario name is on the page";
+  EXPECT_NE(html.find(scenario), std::string::npos) << "the scenario name is on the page";
   EXPECT_NE(html.find("sepsim "), std::string::npos) << "the tool version is on the page";
   const std::regex src(R"(src='([^']+\.png)')");
   for (auto it = std::sregex_iterator(html.begin(), html.end(), src); it != std::sregex_iterator(); ++it)
@@ -162,6 +162,30 @@ TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
   EXPECT_TRUE(figures.count("sweep_trajectories.png"));
   const std::string html = ReadBytes(dir / "report/report.html");
   EXPECT_NE(html.find("3 runs"), std::string::npos) << "the summary table has the three runs";
+}
+
+// [calibrate] A calibration's output folder (data/calibration/captive_study.yaml: 8 unknowns,
+// one captive data set; and the traverse study, 70 unknowns): data vs model, residuals and
+// the correlation matrix, from fit_<data set>.csv, fit.json and covariance.csv.
+TEST(ReportCli, CalibrateReportHasFitResidualAndCorrelationFigures) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("calibrate");
+  const fs::path data = fs::path(SEPSIM_SOURCE_DIR) / "data/calibration";
+  ASSERT_EQ(Shell(Quote(Binary()) + " calibrate " + Quote(data / "captive_study.yaml") + " --out " + Quote(dir / "out")), 0);
+  // fit_captive.csv: time, then measured / initial / fitted of each of the 6 channels.
+  const std::string fit = ReadBytes(dir / "out/fit_captive.csv");
+  EXPECT_NE(fit.find("time {s},aux.x measured {m},aux.x initial {m},aux.x fitted {m}"), std::string::npos) << fit.substr(0, 400);
+  EXPECT_NE(fit.find("aux.pitch measured {rad}"), std::string::npos) << "angles stay SI, as fit.json's sigma";
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  std::set<std::string> figures = CheckReportFolder(dir / "report", "captive_aux_separation");
+  for (const char* name : {"calibrate_captive_fit.png", "calibrate_captive_residuals.png", "calibrate_correlation.png"})
+    EXPECT_TRUE(figures.count(name)) << name;
+  ASSERT_EQ(Shell(Quote(Binary()) + " calibrate " + Quote(data / "traverse_study.yaml") + " --out " + Quote(dir / "out2")), 0);
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out2") + " --out " + Quote(dir / "report2")), 0);
+  figures = CheckReportFolder(dir / "report2", "traverse_aux");
+  for (const char* name : {"calibrate_traverse_fit.png", "calibrate_traverse_residuals.png", "calibrate_correlation.png"})
+    EXPECT_TRUE(figures.count(name)) << name;
 }
 
 TEST(ReportCli, BadFoldersAndMissingInterpreterGiveClearExitCodes) {

@@ -33,9 +33,8 @@ unknowns:                      # initial values: the scenarios' (bare numbers ar
   - path: bodies.aux.aero.reference.area
   - path: bodies.aux.aero.reference.moment_point[0]
   - path: joints.aux_hinge.phases[0].until[0].threshold
-    scenario: abort
-    lower: 15 deg
-    upper: 25 deg
+    scenario: abort            # no bounds: with any bound Ceres takes projected line-search
+                               # steps that evaluate the Jacobian ≈ 3 times per iteration
   - path: bodies.aux.inertia.yy
     scenario: abort
   - path: bodies.aux.cg[0]
@@ -57,7 +56,10 @@ data:
     file: captive_staging_mach4.csv
     channels: {aux.x: 0.05 m, aux.z: 0.05 m, aux.pitch: 0.05 deg,
                core.x: 0.05 m, core.z: 0.05 m, core.pitch: 0.05 deg}
-solver: {max_iterations: 30}
+# The cost comes from simulations at rtol 1e-9: relative changes below ≈ 1e-7 (a χ² change
+# of 1e-4 on ≈ 800) are integration noise, so a tighter function tolerance only adds
+# rejected steps.
+solver: {max_iterations: 30, function_tolerance: 1e-7}
 synth:
   seed: 20261216
   truth:
