@@ -14,6 +14,7 @@
 #include "optimize/study.h"
 #include "sim/aero/table.h"
 #include "sim/dynamics/multibody_system.h"
+#include "sim/dynamics/simulate.h"
 
 namespace sepsim::cli {
 namespace {
@@ -206,6 +207,22 @@ int CalibrateCommand(const CalibrateOptions& opt) {
       nlohmann::ordered_json files = nlohmann::ordered_json::array();
       for (const auto& d : r.data_sets) files.push_back("fit_" + d.name + ".csv");
       j["fit_files"] = files;
+      // Events of each captive data set's run at the estimate (the releases the fit went
+      // through), for the report's time axes.
+      nlohmann::ordered_json events = nlohmann::ordered_json::object();
+      for (const optimize::CaptiveTrajectoryData& d : study.captive) {
+        sim::Parameters<double> p;
+        const std::map<std::string, double> known = optimize::KnownParameters(d.problem);
+        for (size_t k = 0; k < study.unknowns.size(); ++k) {
+          const optimize::Unknown& u = study.unknowns[k];
+          if ((u.scenario.empty() || u.scenario == d.scenario) && known.count(u.path)) p.Set(u.path, r.estimate[k]);
+        }
+        const sim::SimulationResult<double> run = sim::Simulate(sim::BuildModel(d.problem, p));
+        nlohmann::ordered_json list = nlohmann::ordered_json::array();
+        for (const auto& e : run.integration.events) list.push_back({{"name", e.name}, {"time_s", e.time}});
+        events[d.name] = list;
+      }
+      j["events_at_estimate"] = events;
       f << j.dump(2) << "\n";
     }
     {

@@ -947,6 +947,9 @@ def calibrate_report(src, outdir, version):
             return v * 180.0 / math.pi, "deg"
         return v, unit or "-"
 
+    events = {k: [(ev.get("name", "event"), float(ev["time_s"])) for ev in v
+                  if isinstance(ev, dict) and isinstance(ev.get("time_s"), (int, float))]
+              for k, v in (fit.get("events_at_estimate") or {}).items()}
     for ds, channels, captive, x, cols, units in datasets:
         n = len(channels)
         ncol = 2 if n > 1 else 1
@@ -962,6 +965,8 @@ def calibrate_report(src, outdir, version):
             a.plot(x, m, ".", ms=3, color="k", label="measured")
             a.plot(x, i0, "--", color="C3", lw=1, label="model, initial")
             a.plot(x, i1, "-", color="C0", lw=1.2, label="model, estimate")
+            if captive:
+                mark_events(a, events.get(ds, []))
             a.set_ylabel(f"{ch} [{du}]", fontsize=7)
             a.tick_params(labelsize=6)
             a.grid(alpha=0.3)
@@ -972,7 +977,8 @@ def calibrate_report(src, outdir, version):
         fig.tight_layout(rect=(0, 0.02, 1, 0.96))
         page.save(fig, f"calibrate_{ds}_fit.png",
                   f"Data set {ds}: measured values (dots), the model at the initial unknowns (dashed) and "
-                  "at the estimate (solid).")
+                  "at the estimate (solid); dotted verticals: the events of the run at the estimate "
+                  "(releases).")
     page.section("Residuals")
     for ds, channels, captive, x, cols, units in datasets:
         n = len(channels)
@@ -987,6 +993,8 @@ def calibrate_report(src, outdir, version):
                        label=f"{ch} (RMS {rms:.3g} σ)")
             if what == "fitted":
                 a.axhspan(-2, 2, color="0.85", zorder=0, label="±2 σ")
+            if captive:
+                mark_events(a, events.get(ds, []))
             a.set_title(title, fontsize=8)
             a.set_xlabel("time [s]" if captive else "traverse point", fontsize=7)
             a.set_ylabel("(measured − model)/σ [–]", fontsize=7)
