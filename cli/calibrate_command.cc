@@ -1,6 +1,7 @@
 #include "cli/calibrate_command.h"
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <iostream>
 #include <cmath>
@@ -28,6 +29,39 @@ std::string UnitOf(const std::string& path) {
     return "rad";
   if (path.find(".initial.rates.") != std::string::npos) return "rad/s";
   return "";
+}
+
+// UnitOf, knowing the joints of the study's scenarios: a phase condition's threshold is an
+// angle (rad), a time (s) or a length (m) by its kind; a joint's roll and theta are angles.
+std::function<std::string(const std::string&)> StudyUnitOf(const optimize::StudyFile& s) {
+  return [&s](const std::string& label) -> std::string {
+    const size_t colon = label.find(':');
+    const std::string key = colon == std::string::npos ? "" : label.substr(0, colon);
+    const std::string path = colon == std::string::npos ? label : label.substr(colon + 1);
+    const std::string u = UnitOf(path);
+    if (!u.empty() || path.compare(0, 7, "joints.") != 0) return u;
+    for (const auto& [k, problem] : s.scenarios) {
+      if (!key.empty() && k != key) continue;
+      for (const sim::JointProblem& j : problem.joints) {
+        const std::string prefix = "joints." + j.name + ".";
+        if (path.compare(0, prefix.size(), prefix) != 0) continue;
+        const std::string rest = path.substr(prefix.size());
+        if (rest == "roll" || rest == "theta") return "rad";
+        if (rest == "theta_rate") return "rad/s";
+        for (size_t p = 0; p < j.phases.size(); ++p)
+          for (size_t c = 0; c < j.phases[p].until.size(); ++c)
+            if (rest == "phases[" + std::to_string(p) + "].until[" + std::to_string(c) + "].threshold") {
+              switch (j.phases[p].until[c].kind) {
+                case sim::JointConditionProblem::Kind::kAngle: return "rad";
+                case sim::JointConditionProblem::Kind::kTime: return "s";
+                case sim::JointConditionProblem::Kind::kLinkLength: return "m";
+                default: return "";
+              }
+            }
+      }
+    }
+    return "";
+  };
 }
 
 // Calibrated copies of the interference tables whose values were unknowns.
@@ -228,16 +262,18 @@ int CalibrateCommand(const CalibrateOptions& opt) {
     {
       std::ofstream f(fs::path(opt.out_dir) / "overrides.txt");
       f << "# calibrated values as PATH=VALUE (parameter paths; SI, angles with their unit)\n";
-      for (const std::string& l : optimize::CalibratedOverrides(r, UnitOf)) f << l << "\n";
+      for (const std::string& l : optimize::CalibratedOverrides(r, StudyUnitOf(s))) f << l << "\n";
     }
     if (s.scenarios.size() > 1) {
       // One file per scenario: the lines that apply to it, without the "KEY:" qualifier,
       // ready for `sepsim run SCENARIO --set LINE`.
       for (const auto& [key, file] : s.scenario_files) {
         std::ofstream f(fs::path(opt.out_dir) / ("overrides." + key + ".txt"));
-        f << "# calibrated values for scenario '" << key << "' (" << file << ") as PATH=VALUE\n";
+        f << "# calibrated values for scenario '" << key << "' (" << file << ") as PATH=VALUE for\n"
+          << "# `sepsim run SCENARIO --set LINE`; interference table values (…values[k]) cannot be set\n"
+          << "# one by one: point the scenario's table at BODY.ENTRY.calibrated.yaml beside this file\n";
         const std::map<std::string, double> known = optimize::KnownParameters(s.scenarios.at(key));
-        for (const std::string& l : optimize::CalibratedOverrides(r, UnitOf)) {
+        for (const std::string& l : optimize::CalibratedOverrides(r, StudyUnitOf(s))) {
           const size_t colon = l.find(':'), eq = l.find('=');
           if (colon == std::string::npos || colon > eq) {
             if (known.count(l.substr(0, eq))) f << l << "\n";

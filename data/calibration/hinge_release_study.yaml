@@ -66,7 +66,7 @@ synth:
     bodies.aux.aero.reference.area: 420 m^2              # scenario 403.757 m² (4,346 ft²)
     bodies.aux.aero.reference.moment_point[0]: 18.5 m    # scenario 18.105 m (59.4 ft)
     abort:joints.aux_hinge.phases[0].until[0].threshold: 19 deg   # scenario 20 deg
-    abort:bodies.aux.inertia.yy: 1.02e7 kg*m^2           # scenario 1.0887e7 (8.03e6 slug ft²)
+    abort:bodies.aux.inertia.yy: 1.11e7 kg*m^2           # scenario 1.0887e7 (8.03e6 slug ft²); Ixx + Izz = 1.1226e7 bounds it
     staging:bodies.aux.cg[0]: 21.0 m                     # scenario 20.818 m (68.3 ft)
     bodies.aux.aero.interference.near_core.dCN.values[667]: 0.040    # table 0.0310
     bodies.aux.aero.interference.near_core.dCN.values[668]: 0.012    # table 0.0305
