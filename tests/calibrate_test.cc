@@ -328,6 +328,14 @@ TEST(CalibrateStudy, HingeReleaseShippedDataAndScenarioQualifiers) {
   EXPECT_NE(e.find("unknown 'abort:bodies.aux.aero.interference.near_core.dCN.values[667]': no data set's model "
                    "reads this path in scenario 'abort'"),
             std::string::npos) << e;
+  // The same path for every scenario and again for one of them.
+  t = ss.str();
+  const std::string a = "  - path: bodies.aux.aero.reference.area\n";
+  t.replace(t.find(a), a.size(), a + a + "    scenario: abort\n");
+  e = ErrorOf(t, "bad_hinge3.yaml");
+  EXPECT_NE(e.find("unknown 'abort:bodies.aux.aero.reference.area' is declared twice (once for every scenario, "
+                   "once for 'abort')"),
+            std::string::npos) << e;
 }
 
 TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
