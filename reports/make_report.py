@@ -9,6 +9,7 @@ OUTDIR is one of
   * a run        (`sepsim run SCENARIO -o DIR`):   history.csv, summary.json, resolved.json
   * a sweep      (`sepsim sweep ... --out DIR`):   sweep.csv, run_<k>/...
   * a Monte Carlo study (`sepsim montecarlo`):     samples.csv, statistics.json
+  * a calibration (`sepsim calibrate --out DIR`):  fit.json, estimates.csv, fit_<data set>.csv
 Normally called by `sepsim report OUTDIR` (cli/report_command.cc). Exit status: 0 done,
 1 the report could not be made (unreadable files), 2 bad arguments or not a sepsim folder.
 
@@ -1095,7 +1096,8 @@ def main(argv):
     kind = args.kind or detect(src)
     if kind is None:
         print(f"sepsim report: '{src}' has none of history.csv (run), sweep.csv (sweep), "
-              "samples.csv + statistics.json (Monte Carlo)", file=sys.stderr)
+              "samples.csv + statistics.json (Monte Carlo), fit.json + estimates.csv (calibration)",
+              file=sys.stderr)
         return 2
     out = args.out or os.path.join(src, "report")
     os.makedirs(out, exist_ok=True)
