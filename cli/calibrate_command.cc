@@ -264,6 +264,29 @@ int CalibrateCommand(const CalibrateOptions& opt) {
       f << "# calibrated values as PATH=VALUE (parameter paths; SI, angles with their unit)\n";
       for (const std::string& l : optimize::CalibratedOverrides(r, StudyUnitOf(s))) f << l << "\n";
     }
+    if (s.scenarios.size() > 1 && r.covariance_ok) {
+      // covariance.KEY.csv: the unknowns that apply to scenario KEY, by their plain paths,
+      // readable as that scenario's correlated dispersion (Monte Carlo covariance_file).
+      for (const auto& [key, problem] : s.scenarios) {
+        const std::map<std::string, double> known = optimize::KnownParameters(problem);
+        std::vector<int> keep;
+        for (size_t j = 0; j < study.unknowns.size(); ++j) {
+          const optimize::Unknown& u = study.unknowns[j];
+          if ((u.scenario.empty() || u.scenario == key) && known.count(u.path)) keep.push_back(static_cast<int>(j));
+        }
+        if (keep.empty()) continue;
+        optimize::CalibrationResult sub = r;
+        sub.unknowns.clear();
+        sub.covariance.resize(keep.size(), keep.size());
+        for (size_t a = 0; a < keep.size(); ++a) {
+          sub.unknowns.push_back(r.unknowns[keep[a]]);
+          sub.unknowns.back().path = study.unknowns[keep[a]].path;
+          for (size_t b = 0; b < keep.size(); ++b) sub.covariance(a, b) = r.covariance(keep[a], keep[b]);
+        }
+        std::ofstream f(fs::path(opt.out_dir) / ("covariance." + key + ".csv"));
+        optimize::WriteCovarianceCsv(sub, f, {"study " + s.file + ", the unknowns of scenario '" + key + "'", r.ceres_report});
+      }
+    }
     if (s.scenarios.size() > 1) {
       // One file per scenario: the lines that apply to it, without the "KEY:" qualifier,
       // ready for `sepsim run SCENARIO --set LINE`.
