@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "io/run_output.h"
 #include "io/scenario.h"
 #include "optimize/design.h"
 #include "optimize/design_study.h"
@@ -18,12 +19,14 @@ const char* OptimizeHelpFooter() {
          "  set: ['bodies.aux.mass=40000 kg']     # optional scenario overrides\n"
          "  variables:                             # any numeric input by dotted path (sepsim params)\n"
          "    joints.aux_hinge.phases[0].until[0].threshold: {lower: 10 deg, upper: 30 deg, initial: 20 deg}\n"
+         "    # one value for several paths: {lower: .., upper: .., also: ['joints.J2.l1']}\n"
          "  objective:                             # maximize|minimize: CHANNEL\n"
          "    maximize: core.aux.dz\n"
          "    measure: value_at                    # max min final value_at time_to\n"
          "    time: 3 s\n"
          "  constraints:                           # upper: figure <= bound, lower: figure >= bound\n"
          "    - {name: alpha, channel: aux.alpha, measure: max, upper: 60 deg, rho: 200}\n"
+         "    # max/min over several channels: also: [aux2.alpha, aux3.alpha]\n"
          "  algorithm: slsqp                       # slsqp mma cobyla nelder_mead direct_l isres multistart\n"
          "  options: {max_evaluations: 100, starts: 4, seed: 1, local: slsqp, gradient: jet}  # or central\n"
          "  robust: {samples: 20, seed: 1, dispersions: {bodies.aux.mass: {normal: {mean_delta: 0 kg, sigma: 300 kg}}}}\n"
@@ -31,11 +34,46 @@ const char* OptimizeHelpFooter() {
          "(rho in 1/SI unit of the channel; default: the bound is 1 % of the channel's range at the start).\n"
          "Nelder-Mead and DIRECT-L take constraints only as a quadratic penalty.\n"
          "Writes DIR/history.csv (every evaluation), DIR/result.json (optimum, constraints, KS bounds),\n"
-         "DIR/optimum_overrides.txt (--set lines) and, when the paths are scenario keys,\n"
-         "DIR/optimized_scenario.json.\n"
+         "DIR/optimum_overrides.txt (--set lines), DIR/nominal/ and DIR/optimum/ (runs of both\n"
+         "designs; sepsim report DIR) and, when the paths are scenario keys, DIR/optimized_scenario.json.\n"
          "Example:\n"
          "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n";
 }
+
+namespace {
+
+// DIR/<name>/: history.csv, summary.json and resolved.json of the (nominal-sample) run at x,
+// like `sepsim run`, for `sepsim report DIR` (nominal vs optimized). Returns false, with
+// the reason on stderr, when the run cannot be made.
+bool WriteDesignRun(const optimize::DesignStudy& study, const sim::Problem& resolved,
+                    const Eigen::VectorXd& x, const std::filesystem::path& dir) {
+  try {
+    sim::Parameters<double> params;
+    for (size_t i = 0; i < study.variables.size(); ++i) {
+      params.Set(study.variables[i].path, x[i]);
+      for (const std::string& a : study.variables[i].also) params.Set(a, x[i]);
+    }
+    const sim::Model<double> model = sim::BuildModel(study.problem, params);
+    const sim::SimulationResult<double> result = sim::Simulate(model);
+    std::filesystem::create_directories(dir);
+    {
+      std::ofstream f(dir / "resolved.json");
+      io::WriteResolvedScenario(resolved, f);
+    }
+    {
+      std::ofstream f(dir / "history.csv");
+      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, f);
+    }
+    std::ofstream f(dir / "summary.json");
+    f << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
+    return true;
+  } catch (const std::exception& e) {
+    std::cerr << dir.string() << ": " << e.what() << "\n";
+    return false;
+  }
+}
+
+}  // namespace
 
 int OptimizeCommand(const OptimizeOptions& opt) {
   optimize::DesignStudy study;
@@ -103,12 +141,30 @@ int OptimizeCommand(const OptimizeOptions& opt) {
     }
   } catch (const std::exception&) {
   }
+  // The runs of the initial and the optimized design, for the report. Shapes and every
+  // other input are the scenario's; only the variables differ (resolved.json of the
+  // optimum is the optimized scenario when it could be re-loaded, else the study's).
+  sim::Problem optimized_problem = study.problem;
+  if (scenario_written) {
+    try {
+      std::vector<std::string> all = study.scenario_overrides;
+      all.insert(all.end(), result.overrides.begin(), result.overrides.end());
+      optimized_problem = io::LoadScenario(study.problem.source_file, all);
+    } catch (const std::exception&) {
+    }
+  }
+  const bool runs = WriteDesignRun(study, study.problem, result.x_initial, out / "nominal") &&
+                    WriteDesignRun(study, optimized_problem, result.x_optimum, out / "optimum");
   optimize::WriteDesignReport(result, std::cout);
   std::cout << "\nresults: " << (fs::absolute(out) / "history.csv").string() << "\n"
             << "         " << (fs::absolute(out) / "result.json").string() << "\n"
             << "         " << (fs::absolute(out) / "optimum_overrides.txt").string() << "\n";
   if (scenario_written)
     std::cout << "         " << (fs::absolute(out) / "optimized_scenario.json").string() << "\n";
+  if (runs)
+    std::cout << "         " << (fs::absolute(out) / "nominal").string() << "/, "
+              << (fs::absolute(out) / "optimum").string() << "/ (runs of both designs; sepsim report "
+              << out.string() << ")\n";
   else
     std::cout << "(no optimized_scenario.json: some variable paths are not scenario keys that --set can "
                  "reach; optimum_overrides.txt lists the values by parameter path)\n";

@@ -5,6 +5,8 @@
 #include "optimize/design.h"
 
 #include <cmath>
+#include <filesystem>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -206,9 +208,9 @@ DesignStudy HingeStudy() {
   DesignStudy s;
   s.problem = HingeProblem();
   s.where = "hinge study";
-  s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", ""},
-                 {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", ""},
-                 {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", ""}};
+  s.variables = {{kRelease, 5 * kDeg, 30 * kDeg, 10 * kDeg, "deg", "", {}},
+                 {"joints.hinge.theta_rate", 5 * kDeg, 40 * kDeg, 20 * kDeg, "deg/s", "", {}},
+                 {"bodies.aux.mass", 3e4, 6e4, std::nullopt, "kg", "", {}}};
   s.objective.figure.channel = "core.aux.dz";
   s.objective.figure.measure = FigureSpec::Measure::kValueAt;
   s.objective.figure.time = 1.5;
@@ -250,6 +252,50 @@ TEST(HingeDesign, ChannelAndPathErrorsSuggestTheRightName) {
     const std::string m = e.what();
     EXPECT_NE(m.find("did you mean 'bodies.aux.mass'"), std::string::npos) << m;
     EXPECT_NE(m.find("did you mean 'aux.alpha'"), std::string::npos) << m;
+  }
+}
+
+// A shared variable (`also`) sets several paths to one value: its Jet derivative is the sum
+// of the separate variables' derivatives (chain rule) — here the pitch inertias of core and
+// auxiliary set to one value. And a max/min over several channels (`also`) is the max/min over
+// all their samples: the plain value equals the larger of the two channels' maxima, and an
+// `also` channel that is not a max/min figure, or unknown, is an error naming it.
+TEST(HingeDesign, SharedVariablesAndMultiChannelFigures) {
+  DesignStudy sep = HingeStudy();
+  sep.variables = {{"bodies.core.inertia.yy", 5e6, 2e7, 1e7, "", "", {}},
+                   {"bodies.aux.inertia.yy", 5e6, 2e7, 1e7, "", "", {}}};
+  DesignStudy shared = sep;
+  shared.variables = {{"bodies.core.inertia.yy", 5e6, 2e7, 1e7, "", "", {"bodies.aux.inertia.yy"}}};
+  const DesignEvaluator es(sep), eh(shared);
+  const DesignEvaluation a = es.Evaluate(Eigen::Vector2d(1e7, 1e7), true);
+  const DesignEvaluation b = eh.Evaluate(Eigen::VectorXd::Constant(1, 1e7), true);
+  ASSERT_TRUE(a.ok && b.ok) << a.message << b.message;
+  EXPECT_NEAR(b.objective, a.objective, 1e-12 * std::abs(a.objective));
+  // Same run, same Jet arithmetic: the sum is exact up to rounding of the two seeds' paths.
+  const double sum = a.objective_gradient[0] + a.objective_gradient[1];
+  EXPECT_NEAR(b.objective_gradient[0], sum, 1e-9 * std::abs(sum));
+  EXPECT_GT(std::abs(sum), 0.0);
+  for (int r = 0; r < a.constraint_jacobian.rows(); ++r) {
+    const double c = a.constraint_jacobian(r, 0) + a.constraint_jacobian(r, 1);
+    EXPECT_NEAR(b.constraint_jacobian(r, 0), c, 1e-9 * std::abs(c) + 1e-30) << "constraint " << r;
+  }
+  // Max over {hinge.theta, core.aux.dtheta} (both angles) against each channel alone.
+  DesignStudy m = HingeStudy();
+  m.constraints = {m.constraints[1], m.constraints[1], m.constraints[1]};
+  m.constraints[1].figure.channel = "core.aux.dtheta";
+  m.constraints[2].figure.also = {"core.aux.dtheta"};
+  const DesignEvaluator em(m);
+  const Eigen::VectorXd truth = em.TrueFigures(em.Initial(), 1, nullptr);
+  EXPECT_EQ(truth[3], std::max(truth[1], truth[2]));
+  m.constraints[0].figure.measure = FigureSpec::Measure::kFinal;
+  m.constraints[0].figure.also = {"core.aux.dthetaa"};
+  try {
+    DesignEvaluator bad(m);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("only for measure max or min"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean 'core.aux.dtheta'"), std::string::npos) << msg;
   }
 }
 
@@ -405,6 +451,93 @@ TEST(HingeDesign, RobustMeanOverFixedSamplesUsesTheSameNumbersEveryTime) {
   const DesignEvaluation jet = e.Evaluate(x, true), cd = e.EvaluateCentral(x, 1e-4);
   for (int j = 0; j < 3; ++j)
     EXPECT_NEAR(jet.objective_gradient[j] * x[j], cd.objective_gradient[j] * x[j], 1e-5 * std::abs(mean));
+}
+
+
+// Study files: `also` on a variable and on a figure is read (values and paths), and its
+// errors name file:line with did-you-mean (a path, a channel) or the dimension mismatch.
+TEST(DesignStudyFile, AlsoKeysAreReadAndCheckedWithLineNumbers) {
+  const std::string file = std::string(SEPSIM_SOURCE_DIR) + "/problems/examples/also_study.yaml";
+  const std::string good =
+      "scenario: simple_hinge.yaml\n"
+      "variables:\n"
+      "  bodies.core.inertia.yy: {lower: 1e7, upper: 2e7, also: [bodies.aux.inertia.yy]}\n"
+      "objective: {minimize: core.aux.dz, measure: value_at, time: 1.5 s}\n"
+      "constraints:\n"
+      "  - {name: angles, channel: aux_hinge.theta, also: [core.aux.dtheta], measure: max, upper: 45 deg}\n";
+  const DesignStudy s = LoadDesignStudyFromString(good, file);
+  ASSERT_EQ(s.variables.size(), 1u);
+  EXPECT_EQ(s.variables[0].also, std::vector<std::string>{"bodies.aux.inertia.yy"});
+  ASSERT_EQ(s.constraints.size(), 1u);
+  EXPECT_EQ(s.constraints[0].figure.also, std::vector<std::string>{"core.aux.dtheta"});
+  std::string bad = good;
+  bad.replace(bad.find("also: [bodies.aux.inertia.yy]"), 29, "also: [bodies.aux.inertia.yyy]");
+  bad.replace(bad.find("also: [core.aux.dtheta]"), 23, "also: [core.aux.dz]");
+  try {
+    LoadDesignStudyFromString(bad, file);
+    FAIL() << "expected errors";
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("also_study.yaml:3:"), std::string::npos) << m;
+    EXPECT_NE(m.find("did you mean 'bodies.aux.inertia.yy'"), std::string::npos) << m;
+    EXPECT_NE(m.find("also_study.yaml:6:"), std::string::npos) << m;
+    EXPECT_NE(m.find("channel 'core.aux.dz' is of dimension"), std::string::npos) << m;
+  }
+}
+
+// ---------------------------------------------------------------------------------------
+// The three-element shuttle (problems/design/shuttle_three_element_design.yaml, 9 shared
+// variables over both boosters: THETAR, four L1DD knots, k_α, k_q, α_cmd, nose-jet thrust):
+// the SLSQP optimum (Jet gradients) is at least as good as every feasible point of a
+// coordinate sweep around it, every constraint holds when re-simulated without smoothing,
+// and it beats the paper's nominal (THETAR 20°), which violates α ≤ 60°. The global checks
+// (DIRECT-L, ISRES) are documented commands (problems/CASES.md, "Design"): too long here.
+TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
+  if (!std::filesystem::is_directory(SEPSIM_SHARED_DATA_DIR))
+    GTEST_SKIP() << "reference data absent: " SEPSIM_SHARED_DATA_DIR " (HL-20 aerodynamics)";
+  const std::string file =
+      std::string(SEPSIM_SOURCE_DIR) + "/problems/design/shuttle_three_element_design.yaml";
+  const DesignStudy s = LoadDesignStudy(file);
+  ASSERT_EQ(s.variables.size(), 9u);
+  const DesignResult r = OptimizeDesign(s);
+  std::ostringstream rep;
+  WriteDesignReport(r, rep);
+  std::printf("%s", rep.str().c_str());
+  ASSERT_TRUE(r.feasible) << r.message;
+  for (const ConstraintReport& c : r.constraints) EXPECT_TRUE(c.satisfied) << c.name;
+  // The nominal violates both α constraints (103° and 95° at 4 s), and the optimum's true
+  // minimum plume clearance is more than twice the nominal's 1.27 m.
+  const DesignEvaluator e(s);
+  const Eigen::VectorXd nominal = e.Initial();
+  const Eigen::VectorXd truth0 = e.TrueFigures(nominal, 10, nullptr);
+  EXPECT_GT(truth0[1], 60 * kDeg);
+  EXPECT_GT(truth0[2], 60 * kDeg);
+  std::printf("true min plume clearance: nominal %.4f m, optimum %.4f m\n", truth0[0], r.objective_true);
+  EXPECT_GT(r.objective_true, 2 * truth0[0]);
+  // Coordinate sweep: each variable moved by ±1 % and ±10 % of its range (inside the bounds),
+  // the others at the optimum: no feasible point has a larger smooth objective, to 1e-4
+  // relative. SLSQP stops at ftol_rel 1e-6 of the objective; the trimmer gains k_α, k_q,
+  // α_cmd act weakly (little authority at q ≈ 50 psf: ∂f/∂k_α ≈ −0.005 m, ∂f/∂k_q ≈
+  // 0.006 m/s, ∂f/∂α_cmd ≈ −0.03 m/rad against −3.6 m/rad for THETAR) and
+  // have two local optima (problems/CASES.md: multistart finds one 4.3e-4 better, which a
+  // ±10 % coordinate step does not reach), so 1e-4 is about what a local optimum guarantees
+  // here. Measured: the best sweep point is 2e-5 below the optimum.
+  // Cost: ≈ 18 s CPU (38 s wall at load 3, 64 s at load 5 on the 2-core machine).
+  int feasible = 0;
+  double best = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i < e.NumVariables(); ++i)
+    for (double f : {-0.1, -0.01, 0.01, 0.1}) {
+      Eigen::VectorXd x = r.x_optimum;
+      x[i] += f * (r.upper[i] - r.lower[i]);
+      if (x[i] < r.lower[i] || x[i] > r.upper[i]) continue;
+      const DesignEvaluation ev = e.Evaluate(x, false);
+      if (!ev.ok || ev.max_violation > 0) continue;
+      ++feasible;
+      best = std::max(best, ev.objective);
+    }
+  std::printf("optimum %.9g m, best of %d feasible sweep points %.9g m\n", r.objective_smooth, feasible, best);
+  ASSERT_GT(feasible, 9);  // most variables are at a bound: one side of them is outside
+  EXPECT_GE(r.objective_smooth, best - 1e-4 * std::abs(best));
 }
 
 }  // namespace
