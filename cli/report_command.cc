@@ -53,6 +53,7 @@ std::string DetectOutputKind(const std::string& dir) {
   if (fs::exists(d / "result.json") && fs::exists(d / "history.csv")) return "optimize";  // sepsim optimize
   if (fs::exists(d / "sweep.csv")) return "sweep";
   if (fs::exists(d / "samples.csv") && fs::exists(d / "statistics.json")) return "montecarlo";
+  if (fs::exists(d / "fit.json") && fs::exists(d / "estimates.csv")) return "calibrate";  // sepsim calibrate
   if (fs::exists(d / "history.csv")) return "run";
   return "";
 }
@@ -77,6 +78,8 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "time; core-relative time-lapse stills of the outlines and an animated GIF. A sweep's:\n"
       "the summary table and overlaid trajectories per value. A Monte Carlo study's:\n"
       "histograms, scatter against the most influential inputs, running estimates.\n"
+      "A calibration's (fit.json + estimates.csv, sepsim calibrate): data vs model before\n"
+      "and after, residuals in units of sigma, the correlation matrix of the estimates.\n"
       "A design optimization's (result.json + history.csv): convergence history, the variables,\n"
       "initial vs optimized clearances, angle of attack and link loads, stills of the optimum.\n"
       "Needs Debian's /usr/bin/python3 with matplotlib and numpy (python3-pil for the GIF;\n"
@@ -98,7 +101,8 @@ int ReportCommand(const ReportOptions& opt) {
   if (kind.empty()) {
     std::cerr << "sepsim report: '" << opt.out_dir
               << "' is not a sepsim output folder: it has none of history.csv (sepsim run), "
-                 "sweep.csv (sepsim sweep), samples.csv + statistics.json (sepsim montecarlo)\n";
+                 "sweep.csv (sepsim sweep), samples.csv + statistics.json (sepsim montecarlo), "
+                 "fit.json + estimates.csv (sepsim calibrate)\n";
     return 2;
   }
   const std::string python = Python();

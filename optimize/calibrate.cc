@@ -362,20 +362,24 @@ class CachedSource {
     const Eigen::Map<const Eigen::VectorXd> xv(x, P_);
     try {
       const bool values_here = has_values_ && xv == x_values_;
+      const bool jacobian_here = has_jacobian_ && xv == x_jacobian_;
       if (jacobian) {
-        if (!(has_jacobian_ && xv == x_jacobian_)) {
-          Eigen::VectorXd values;
-          source_->Jacobian(xv, values_here ? &values_ : nullptr, &values, &jacobian_, &runs_,
+        if (!jacobian_here) {
+          source_->Jacobian(xv, values_here ? &values_ : nullptr, &jacobian_values_, &jacobian_, &runs_,
                             &passes_);
           ++jacobians_;
           x_jacobian_ = xv;
           has_jacobian_ = true;
-          values_ = values;
-          x_values_ = xv;
-          has_values_ = true;
         }
         *J = jacobian_.data();
-      } else if (!values_here) {
+        *r = jacobian_values_.data();  // the values of the Jacobian's point, not of a later candidate
+        return true;
+      }
+      if (jacobian_here) {
+        *r = jacobian_values_.data();
+        return true;
+      }
+      if (!values_here) {
         values_ = source_->Values(xv, &runs_);
         x_values_ = xv;
         has_values_ = true;
@@ -406,13 +410,14 @@ class CachedSource {
   const std::string& last_error() const { return last_error_; }
   long runs() const { return runs_; }
   long passes() const { return passes_; }
+  long jacobians() const { return jacobians_; }
 
  private:
   std::unique_ptr<ResidualSource> source_;
   int P_;
   std::mutex mutex_;
   bool has_values_ = false, has_jacobian_ = false;
-  Eigen::VectorXd x_values_, x_jacobian_, values_;
+  Eigen::VectorXd x_values_, x_jacobian_, values_, jacobian_values_;
   RowMajorMatrix jacobian_;
   long runs_ = 0, passes_ = 0, jacobians_ = 0;
   std::string last_error_, fatal_error_;
@@ -472,7 +477,12 @@ ceres::LossFunction* MakeLoss(const RobustLoss& loss) {
 }
 
 std::string UnknownWhere(const Unknown& u) {
-  return (u.origin.empty() ? std::string("unknown") : u.origin + ": unknown") + " '" + u.path + "'";
+  return (u.origin.empty() ? std::string("unknown") : u.origin + ": unknown") + " '" + UnknownLabel(u) + "'";
+}
+
+// Whether unknown u applies to a data set of scenario key `scenario`.
+bool AppliesTo(const Unknown& u, const std::string& scenario) {
+  return u.scenario.empty() || u.scenario == scenario;
 }
 
 // Null directions of the column-scaled Jacobian, as messages naming the unknowns.
@@ -485,7 +495,7 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
   std::vector<int> live;
   for (int j = 0; j < P; ++j) {
     if (!(norm[j] > 1e-300) || norm[j] < 1e-14 * max_norm) {
-      messages.push_back("the data cannot determine '" + unknowns[j].path +
+      messages.push_back("the data cannot determine '" + UnknownLabel(unknowns[j]) +
                          "': no residual depends on it (zero Jacobian column at the estimate)");
     } else {
       live.push_back(j);
@@ -526,7 +536,7 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
     msg << "the data cannot separate ";
     for (size_t i = 0; i < involved.size(); ++i)
       msg << (i ? (i + 1 == involved.size() ? " and " : ", ") : "") << "'"
-          << unknowns[live[involved[i]]].path << "'";
+          << UnknownLabel(unknowns[live[involved[i]]]) << "'";
     msg << ": changing them in the ratio ";
     for (size_t i = 0; i < involved.size(); ++i)
       msg << (i ? " : " : "") << Signed(dx[involved[i]] / dmax);
@@ -545,6 +555,8 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
 }
 
 }  // namespace
+
+std::string UnknownLabel(const Unknown& u) { return u.scenario.empty() ? u.path : u.scenario + ":" + u.path; }
 
 // ---------------------------------------------------------------------------------------
 // Data files.
@@ -770,8 +782,13 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     const Unknown& u = study.unknowns[j];
     paths.push_back(u.path);
     x0[j] = u.initial;
-    for (int k = 0; k < j; ++k)
-      if (study.unknowns[k].path == u.path) error(UnknownWhere(u) + " is declared twice");
+    for (int k = 0; k < j; ++k) {
+      const Unknown& o = study.unknowns[k];
+      if (o.path == u.path && (o.scenario.empty() || u.scenario.empty() || o.scenario == u.scenario))
+        error(UnknownWhere(u) + " is declared twice" +
+              (o.scenario == u.scenario ? "" : " (once for every scenario, once for '" +
+                                                   (o.scenario.empty() ? u.scenario : o.scenario) + "')"));
+    }
     if (!std::isfinite(u.initial)) error(UnknownWhere(u) + ": the initial value is not finite");
     if (u.lower && u.upper && !(*u.lower < *u.upper))
       error(UnknownWhere(u) + ": lower bound " + Num(*u.lower, 12) + " is not below the upper bound " +
@@ -801,7 +818,7 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     }
     all_known.insert(known.begin(), known.end());
     for (int j = 0; j < P; ++j)
-      if (known.count(paths[j])) {
+      if (known.count(paths[j]) && AppliesTo(study.unknowns[j], d.scenario)) {
         captive_columns[s].push_back(j);
         used[j] = true;
       }
@@ -810,20 +827,33 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     const TraverseData& d = study.traverse[s];
     if (!d.model) throw std::invalid_argument("data set '" + d.name + "': no traverse model");
     sim::Parameters<double> u;
-    for (int j = 0; j < P; ++j) u.Set(paths[j], x0[j]);
+    for (int j = 0; j < P; ++j)
+      if (AppliesTo(study.unknowns[j], d.scenario)) u.Set(paths[j], x0[j]);
     for (const TraversePoint& p : d.points)
       for (const std::string& c : d.channels) d.model->Increment(c, p, u);
     all_known.insert(u.Known().begin(), u.Known().end());
     const std::vector<std::string> unused = u.Unused();
     for (int j = 0; j < P; ++j)
-      if (std::find(unused.begin(), unused.end(), paths[j]) == unused.end()) {
+      if (AppliesTo(study.unknowns[j], d.scenario) &&
+          std::find(unused.begin(), unused.end(), paths[j]) == unused.end()) {
         traverse_columns[s].push_back(j);
         used[j] = true;
       }
   }
   for (int j = 0; j < P; ++j) {
     if (used[j]) continue;
-    std::string m = UnknownWhere(study.unknowns[j]) + ": no data set's model reads this path";
+    const std::string& key = study.unknowns[j].scenario;
+    if (!key.empty()) {
+      bool any = false;
+      for (const auto& d : study.captive) any |= d.scenario == key;
+      for (const auto& d : study.traverse) any |= d.scenario == key;
+      if (!any) {
+        error(UnknownWhere(study.unknowns[j]) + ": no data set belongs to scenario '" + key + "'");
+        continue;
+      }
+    }
+    std::string m = UnknownWhere(study.unknowns[j]) + ": no data set's model reads this path" +
+                    (key.empty() ? "" : " in scenario '" + key + "'");
     const std::string s = SuggestParameterPath(all_known, paths[j]);
     m += s.empty() ? " (`sepsim params SCENARIO` lists the known paths)" : " (did you mean '" + s + "'?)";
     error(m);
@@ -974,6 +1004,13 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
   ceres::Solve(options, &problem, &summary);
   for (auto& s : sources)
     if (!s->fatal_error().empty()) throw std::logic_error(where + ": " + s->fatal_error());
+  if (study.solver.log_progress) {
+    std::printf("Ceres: %d residual evaluations, %d Jacobian evaluations\n", summary.num_residual_evaluations,
+                summary.num_jacobian_evaluations);
+    for (auto& s : sources)
+      std::printf("data set '%s': %ld double runs, %ld Jacobians (%ld Jet passes) so far\n",
+                  s->source().Name().c_str(), s->runs(), s->jacobians(), s->passes());
+  }
 
   CalibrationResult result;
   result.estimate = Eigen::Map<const Eigen::VectorXd>(x.data(), P);
@@ -1113,7 +1150,7 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
   for (int j = 0; j < P; ++j) {
     const Unknown& u = study.unknowns[j];
     UnknownEstimate e;
-    e.path = u.path;
+    e.path = UnknownLabel(u);
     e.initial = u.initial;
     e.estimate = x[j];
     e.sigma = result.covariance_ok ? std::sqrt(result.covariance(j, j))
