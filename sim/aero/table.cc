@@ -149,7 +149,8 @@ TableStatus GriddedTable::LocateAxis(int k, const T& x, TableAxisWeights<T>* out
       status.hi = bp.back();
       return status;
     }
-    if (warned_ && !warned_->exchange(true))
+    // A relaxed load first: once warned, no write to the flag every clamped lookup shares.
+    if (warned_ && !warned_->load(std::memory_order_relaxed) && !warned_->exchange(true))
       LOG(WARNING) << "table '" << name_ << "': axis '" << a.name << "' value " << v
                    << " is outside [" << bp.front() << ", " << bp.back()
                    << "]; clamped (warned once per table)";
