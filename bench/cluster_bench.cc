@@ -21,7 +21,7 @@
 #include "sim/dynamics/simulate.h"
 #include "sim/mechanics/test_cluster_system.h"
 
-#include "sim/mechanics/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
+#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 
 namespace {
 

@@ -17,23 +17,15 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/test_support.h"
+
 namespace sepsim {
 namespace {
 
 namespace fs = std::filesystem;
 
-fs::path Binary() {
-  const char* dir = std::getenv("SEPSIM_BINARY_DIR");
-  const fs::path build = dir ? fs::path(dir) : fs::path(SEPSIM_SOURCE_DIR) / "build/release";
-  return build / "cli/sepsim";
-}
-
-std::string ReadBytes(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using testing::ReadBytes;
+fs::path Binary() { return testing::SepsimBinary(); }
 
 fs::path TempRoot() { return fs::temp_directory_path() / ("sepsim_report_test_" + std::to_string(::getpid())); }
 

@@ -1,8 +1,11 @@
-// Helpers shared by the cross-module tests: where the reference data are, and loading a
-// scenario of problems/.
+// Helpers shared by the cross-module tests: where the reference data are, loading a
+// scenario of problems/, and the sepsim binary for tests of the command line.
 #pragma once
 
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -31,6 +34,22 @@ inline std::filesystem::path ProblemPath(const std::string& relative) {
 inline sim::Problem LoadProblem(const std::string& relative,
                                 const std::vector<std::string>& overrides = {}) {
   return io::LoadScenario(ProblemPath(relative).string(), overrides);
+}
+
+/// The sepsim binary: SEPSIM_BINARY_DIR/cli/sepsim (ctest sets it), else the release build.
+inline std::filesystem::path SepsimBinary() {
+  const char* dir = std::getenv("SEPSIM_BINARY_DIR");
+  const std::filesystem::path build =
+      dir ? std::filesystem::path(dir) : std::filesystem::path(SEPSIM_SOURCE_DIR) / "build/release";
+  return build / "cli/sepsim";
+}
+
+/// The whole file, byte for byte ("" when it cannot be read).
+inline std::string ReadBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace sepsim::testing

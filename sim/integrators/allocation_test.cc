@@ -3,36 +3,11 @@
 // second-to-last Output call of a run, which brackets every step but the last.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
 #include <vector>
 
+#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 #include "sim/integrators/integrator.h"
 #include "sim/integrators/test_systems.h"
-
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)
-#define SEPSIM_COUNT_MALLOC 1
-namespace {
-std::atomic<long> g_mallocs{0};
-}  // namespace
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void* malloc(std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t s) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, s);
-}
-void* realloc(void* p, std::size_t n) {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
-#endif
 
 namespace sepsim::sim {
 namespace {
