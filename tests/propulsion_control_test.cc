@@ -5,6 +5,7 @@
 // thruster fired at a joint release (fire time and its Jet derivative).
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include <Eigen/Eigenvalues>
 #include <gtest/gtest.h>
@@ -456,12 +457,69 @@ TEST(EventTriggers, ThrusterFiresAtJointReleaseWithJetFireTime) {
   const double eps_v = 1e-3;
   const double dv_fd = (v_end(theta_r + eps_v) - v_end(theta_r - eps_v)) / (2 * eps_v);
   std::printf("d v_z(aux, 1.5 s)/d θR: Jet %.9f, central %.9f m/s/rad\n", dv_jet, dv_fd);
-  // The thrust ramps (kinks of Φ) are not events, so the double runs' step sequences differ
-  // at ±ε: measured, v_end carries ~1e-8 m/s of such noise (the quotient drifts as 1/ε below
+  // The thrust ramps (kinks of Φ) are landed on (known discontinuities) but move with the
+  // release time, so the double runs' step sequences differ at ±ε: measured before the
+  // landing existed, v_end carried ~1e-8 m/s of such noise (the quotient drifts as 1/ε below
   // ε = 1e-4: 0.38556 at 1e-5, 0.38468 at 1e-6), and the truncation is 4e-5 at ε = 1e-2.
   // At ε = 1e-3 both are ≤ 1e-5 m/s/rad: 1e-4 relative (4e-5 absolute) is the test.
   EXPECT_GT(std::abs(dv_fd), 1e-2);
   EXPECT_NEAR(dv_jet, dv_fd, 1e-4 * std::abs(dv_fd));
+}
+
+// A MultibodySystem seen by the integrator without its known discontinuities.
+class BlindToDiscontinuities final : public sim::OdeSystem<double> {
+ public:
+  explicit BlindToDiscontinuities(sim::MultibodySystem<double>& s) : s_(s) {}
+  int StateSize() const override { return s_.StateSize(); }
+  sim::RhsStatus Derivative(const double& t, const VectorX<double>& x, VectorX<double>* f) override {
+    return s_.Derivative(t, x, f);
+  }
+  const std::vector<sim::EventSpec>& Events() const override { return s_.Events(); }
+  void EventFunctions(const double& t, const VectorX<double>& x, VectorX<double>* g) override {
+    s_.EventFunctions(t, x, g);
+  }
+  sim::EventAction HandleEvent(int k, const double& t, VectorX<double>* x) override {
+    return s_.HandleEvent(k, t, x);
+  }
+  void Output(const double& t, const VectorX<double>& x) override { s_.Output(t, x); }
+
+ private:
+  sim::MultibodySystem<double>& s_;
+};
+
+// The thruster's table knots become known discontinuities of the system once it fired
+// (release time + 0, 0.05, 0.3, 0.35 s), each as the last time whose table time is still
+// ≤ the knot (left side; the next double is past it), so the integrator lands on them.
+TEST(EventTriggers, FiredThrusterKnotsAreKnownDiscontinuities) {
+  const sim::Model<double> m = sim::BuildModel(HingeWithThruster(5.0 * M_PI / 180.0), Parameters<double>());
+  sim::MultibodySystem<double> sys(m);
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(sys.NextDiscontinuity(0.0), inf);  // not fired yet: no schedule known
+  const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
+  ASSERT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  ASSERT_EQ(r.events.size(), 1u);
+  const double t_f = sys.data().triggers[0].time;
+  double t = t_f;
+  for (const double knot : {0.05, 0.3, 0.35}) {
+    const double next = sys.NextDiscontinuity(t);
+    EXPECT_NEAR(next, t_f + knot, 4e-16 * (t_f + knot)) << "knot " << knot;
+    EXPECT_LE(next - t_f, knot);
+    EXPECT_GT(std::nextafter(next, inf) - t_f, knot);
+    t = next;
+  }
+  EXPECT_EQ(sys.NextDiscontinuity(t), inf);
+  // The same run with the knots hidden from the integrator steps across the thrust
+  // ramps' kinks and rejects steps there; landing on them does not.
+  sim::MultibodySystem<double> inner(m);
+  BlindToDiscontinuities blind(inner);
+  const auto rb = sim::Integrate<double>(blind, m.start_time, m.x0, m.stop_time, m.integrator);
+  ASSERT_NE(rb.status, sim::IntegrationStatus::kFailed) << rb.message;
+  std::printf("hinge + thruster: landing %ld steps, %ld rejected, %ld evaluations; "
+              "blind %ld steps, %ld rejected, %ld evaluations\n", r.stats.steps,
+              r.stats.rejected, r.stats.evaluations, rb.stats.steps, rb.stats.rejected,
+              rb.stats.evaluations);
+  EXPECT_LT(r.stats.rejected, rb.stats.rejected);
+  EXPECT_LT(r.stats.evaluations, rb.stats.evaluations);
 }
 
 // A controller enabled at a release plus a delay stays frozen at its initial deflection

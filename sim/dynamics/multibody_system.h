@@ -91,6 +91,10 @@ class MultibodySystem final : public OdeSystem<T> {
   EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
   void Output(const T& t, const VectorX<T>& x) override;
   std::string StateName(int i) const override;
+  /// [mechanics/propulsion] The next knot after t of a time schedule: L1DD(t) profiles,
+  /// throttle commands, thruster histories (once fired) and engine cutoffs (once
+  /// commanded), each at its start time plus its table's times.
+  double NextDiscontinuity(double t) const override;
 
   const Trajectory<T>& trajectory() const { return trajectory_; }
   /// [perf] Moves the recorded trajectory out (Simulate: no copy of every Jet sample).

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <cmath>
+#include <limits>
 #include <sstream>
+#include <vector>
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
@@ -241,6 +243,74 @@ std::string MultibodySystem<T>::StateName(int i) const {
     }
   if (b < 0 || b >= static_cast<int>(model_.bodies.size())) return "x[" + std::to_string(i) + "]";
   return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
+}
+
+namespace multibody_detail {
+
+// The knot `knot` of a schedule that starts at `start`, as the last time value whose
+// schedule time (t − start, rounded) is still ≤ knot: the step that lands there sees the
+// left side, the next double (Stepper::Resume) the right side of a jump.
+inline double KnotTime(double start, double knot) {
+  double t = start + knot;
+  for (int i = 0; i < 4 && t - start > knot; ++i)
+    t = std::nextafter(t, -std::numeric_limits<double>::infinity());
+  return t;
+}
+
+// *next = min(*next, first knot time > t) over start + knots[k].
+inline void EarliestKnotAfter(double t, double start, const std::vector<double>& knots,
+                              double* next) {
+  for (const double knot : knots) {
+    const double tk = KnotTime(start, knot);
+    if (tk > t) {
+      if (tk < *next) *next = tk;
+      return;  // knots increase
+    }
+  }
+}
+
+}  // namespace multibody_detail
+
+template <typename T>
+double MultibodySystem<T>::NextDiscontinuity(double t) const {
+  using multibody_detail::EarliestKnotAfter;
+  double next = std::numeric_limits<double>::infinity();
+  for (const JointModel<T>& j : model_.mechanism.joints)  // [mechanics] L1DD(t)
+    if (j.l1.knot_times.size() > 1) EarliestKnotAfter(t, j.l1.t0, j.l1.knot_times, &next);
+  // [propulsion] a part started by a trigger has a known schedule once it fired.
+  const auto start_of = [&](int trigger, double timed, double* start) {
+    if (trigger < 0) {
+      *start = timed;
+      return true;
+    }
+    if (data_.triggers.empty() || !data_.triggers[trigger].fired) return false;
+    *start = ValueOf(data_.triggers[trigger].time);
+    return true;
+  };
+  double start = 0.0;
+  for (const BodyModel<T>& body : model_.bodies) {
+    const BodyPropulsionModel<T>& prop = body.propulsion;
+    if (prop.has_throttle &&
+        start_of(prop.start_trigger, ValueOf(prop.throttle.start_time), &start))
+      EarliestKnotAfter(t, start, prop.throttle.command.x, &next);
+    for (size_t i = 0; i < prop.thrusters.size(); ++i) {
+      const ThrusterModel<T>& th = prop.thrusters[i];
+      const int k = i < prop.fire_trigger.size() ? prop.fire_trigger[i] : -1;
+      if (k < 0 && !th.armed) continue;
+      if (start_of(k, ValueOf(th.fire_time), &start)) EarliestKnotAfter(t, start, th.thrust.x, &next);
+    }
+    for (size_t i = 0; i < prop.engines.size(); ++i) {
+      const CutoffModel<T>& c = prop.engines[i].cutoff;
+      if (c.kind == CutoffModel<T>::Kind::kNone) continue;
+      const int k = i < prop.cutoff_trigger.size() ? prop.cutoff_trigger[i] : -1;
+      if (!start_of(k, ValueOf(c.cutoff_time), &start)) continue;
+      const double tail = c.kind == CutoffModel<T>::Kind::kLinear ? ValueOf(c.time_constant) : 0.0;
+      const double tk[2] = {start, start + tail};
+      for (const double v : tk)
+        if (v > t && v < next) next = v;
+    }
+  }
+  return next;
 }
 
 template <typename T>

@@ -13,6 +13,12 @@
 // The Newton step moves the value by at most the tolerance; its derivative part is
 // −(∂g/∂p)/ġ. After the event the fired function is disarmed until it is seen nonzero at
 // a step end, so the root just handled is not found again.
+//
+// Known discontinuities. Before each step of an adaptive method the system is asked for
+// the next time at which f jumps or kinks (OdeSystem::NextDiscontinuity: table knots of
+// time schedules); the step lands on it exactly and the stepper resumes with f from the
+// right side (Stepper::Resume). A step across such a knot would be rejected until it is a
+// few ULPs of local error wide; landing costs one extra evaluation.
 #pragma once
 
 #include <algorithm>
@@ -30,7 +36,8 @@ class Driver {
  public:
   Driver(OdeSystem<T>& system, Stepper<T>& stepper, IntegratorStats* stats,
          const IntegratorOptions& options, double t_end)
-      : system_(system), stepper_(stepper), stats_(stats), options_(options), t_end_(t_end) {}
+      : system_(system), stepper_(stepper), stats_(stats), options_(options), t_end_(t_end),
+        adaptive_(options.adaptive && options.method != IntegratorMethod::kRk4) {}
 
   IntegrationResult<T> Run(const T& t0, const VectorX<T>& x0);
 
@@ -78,6 +85,7 @@ class Driver {
   IntegratorStats* stats_;
   const IntegratorOptions& options_;
   const double t_end_;
+  const bool adaptive_;    ///< steps chosen by error control (lands on discontinuities)
   double t0_ = 0.0;
   double eps_time_ = 0.0;  ///< [s] two times closer than this are the same output time
   double last_output_ = -std::numeric_limits<double>::infinity();
@@ -204,7 +212,12 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
     if (stats_->steps >= options_.max_steps)
       return Fail("too many steps (" + std::to_string(stats_->steps) +
                   ") at t = " + FormatTime(ValueOf(stepper_.t())) + " s");
-    if (!stepper_.Step(t_end_, &msg)) return Fail(msg);
+    // Known discontinuities of f in time (table knots): the step lands on the next one.
+    // Fixed-step runs keep their uniform grid.
+    double t_stop = t_end_;
+    if (adaptive_)
+      t_stop = std::min(t_end_, system_.NextDiscontinuity(ValueOf(stepper_.t()) + eps_time_));
+    if (!stepper_.Step(t_stop, &msg)) return Fail(msg);
     ++stats_->steps;
     const double ta = ValueOf(stepper_.t());
     const double tb = ValueOf(stepper_.t_new());
@@ -228,6 +241,9 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
         Output(stepper_.t_new(), stepper_.x_new());
       stepper_.Commit();
       g_old_.swap(g_new_);  // swaps storage, no allocation
+      if (t_stop < t_end_ && tb == t_stop) {  // landed on a discontinuity: f from the right
+        if (!stepper_.Resume(&msg)) return Fail(msg);
+      }
       continue;
     }
 

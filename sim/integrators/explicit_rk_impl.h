@@ -20,6 +20,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -33,6 +34,13 @@ class ExplicitRkStepper final : public Stepper<T> {
   ExplicitRkStepper(OdeSystem<T>& system, const IntegratorOptions& options, IntegratorStats* stats);
 
   bool Restart(const T& t, const VectorX<T>& x, std::string* message) override;
+  /// f_ = f(t⁺, x): the next double above t (same derivatives), so a table knot at t is
+  /// read from its right; step size and controller history are kept.
+  bool Resume(std::string* message) override {
+    T t_right = t_;
+    SetValue(&t_right, std::nextafter(ValueOf(t_), std::numeric_limits<double>::infinity()));
+    return Eval(t_right, x_, &f_, message);
+  }
   bool Step(double t_end, std::string* message) override;
   void Dense(double tau, VectorX<T>* x) override;
   void Commit() override {

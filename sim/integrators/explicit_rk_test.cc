@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "sim/integrators/integrator.h"
 #include "sim/integrators/test_systems.h"
@@ -375,6 +376,74 @@ TEST(ExplicitRk, BadInputsFailCleanly) {
   const IntegrationResult<double> same = Integrate<double>(sys, 1.0, x1, 1.0, {});
   EXPECT_EQ(same.status, IntegrationStatus::kReachedEnd);
   EXPECT_EQ(sys.rec.t.size(), 1u);  // output at t0 = t_end, once
+}
+
+// x1' = u(t) with u = 1 up to t = 1 (inclusive) and 0 after, x2' = x1: the exact solution
+// is polynomial on each side of the jump (x1 = min(t, 1), x2 = t²/2, then 1/2 + (t − 1)),
+// so DOPRI5 reproduces it to round-off on steps that do not straddle t = 1.
+template <typename T>
+class SwitchedSource : public OdeSystem<T> {
+ public:
+  explicit SwitchedSource(bool announce) : announce_(announce) {}
+  int StateSize() const override { return 2; }
+  RhsStatus Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) override {
+    (*xdot)[0] = T(ValueOf(t) <= 1.0 ? 1.0 : 0.0);
+    (*xdot)[1] = x[0];
+    return {};
+  }
+  double NextDiscontinuity(double t) const override {
+    return announce_ && t < 1.0 ? 1.0 : std::numeric_limits<double>::infinity();
+  }
+
+ private:
+  bool announce_;
+};
+
+IntegrationResult<double> RunSwitched(bool announce, IntegratorMethod method) {
+  SwitchedSource<double> sys(announce);
+  IntegratorOptions o;
+  o.method = method;
+  o.rtol = o.atol = 1e-8;
+  o.output_interval = 0.5;
+  VectorX<double> x0(2);
+  x0 << 0.0, 0.0;
+  return Integrate<double>(sys, 0.0, x0, 2.0, o);
+}
+
+TEST(ExplicitRk, KnownDiscontinuityIsLandedOnAndCostsNoRejection) {
+  const IntegrationResult<double> blind = RunSwitched(false, IntegratorMethod::kDopri5);
+  const IntegrationResult<double> told = RunSwitched(true, IntegratorMethod::kDopri5);
+  ASSERT_EQ(blind.status, IntegrationStatus::kReachedEnd) << blind.message;
+  ASSERT_EQ(told.status, IntegrationStatus::kReachedEnd) << told.message;
+  VectorX<double> exact(2);
+  exact << 1.0, 1.5;
+  const double e_blind = MaxAbsDiff(blind.x_final, exact), e_told = MaxAbsDiff(told.x_final, exact);
+  std::printf("  blind: %ld steps, %ld rejected, %ld evaluations, error %.2e\n", blind.stats.steps,
+              blind.stats.rejected, blind.stats.evaluations, e_blind);
+  std::printf("  told:  %ld steps, %ld rejected, %ld evaluations, error %.2e\n", told.stats.steps,
+              told.stats.rejected, told.stats.evaluations, e_told);
+  // Stepping across the jump: the step is rejected until it is small enough that its
+  // O(h) defect passes the 1e-8 tolerance.
+  EXPECT_GT(blind.stats.rejected, 2);
+  EXPECT_GT(e_blind, 1e-12);
+  // Landing on it: both sides are polynomials of degree ≤ 2, integrated exactly; what is
+  // left is round-off of a few dozen additions (1e-14).
+  EXPECT_EQ(told.stats.rejected, 0);
+  EXPECT_LT(e_told, 1e-14);
+  EXPECT_LT(told.stats.evaluations, blind.stats.evaluations);
+}
+
+TEST(ExplicitRk, FixedStepRunsIgnoreKnownDiscontinuities) {
+  SwitchedSource<double> sys(true);
+  IntegratorOptions o;
+  o.method = IntegratorMethod::kRk4;
+  o.fixed_step = 0.3;  // 1.0 is not on the grid: the uniform grid is kept
+  o.output_interval = 0.0;
+  VectorX<double> x0(2);
+  x0 << 0.0, 0.0;
+  const IntegrationResult<double> r = Integrate<double>(sys, 0.0, x0, 1.5, o);
+  ASSERT_EQ(r.status, IntegrationStatus::kReachedEnd) << r.message;
+  EXPECT_EQ(r.stats.steps, 5);
 }
 
 }  // namespace

@@ -19,6 +19,9 @@
 //   and given its derivatives by one Newton step on the Jet event function. A fired
 //   event is disarmed until its function is seen nonzero at a step end. A restart
 //   (kContinue or kRestart) discards FSAL/multistep history and chooses a new first step.
+// * Adaptive methods land on the system's known discontinuities in time
+//   (OdeSystem::NextDiscontinuity: table knots of time schedules) and resume with f from
+//   the right side; fixed-step runs keep their uniform grid.
 // * Finiteness is checked on values (derivative parts are not checked); the failure
 //   message names the component through OdeSystem::StateName and the time.
 #pragma once

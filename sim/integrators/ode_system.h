@@ -9,6 +9,7 @@
 // Step sizes are double: step control reads values only.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,16 @@ class OdeSystem {
   /// Observer: called at t0, at every output time, at every event (before and after
   /// handling), and at the end, in increasing time.
   virtual void Output(const T& t, const VectorX<T>& x) {}
+
+  /// Time value of the first known discontinuity of f in time strictly after t — a knot
+  /// of a time schedule (prescribed link acceleration, thrust history, throttle command),
+  /// where f or one of its derivatives jumps. The adaptive explicit methods end a step
+  /// exactly there and take the next step's first derivative from the right side, instead
+  /// of stepping across it and rejecting steps until the step is small enough (CVODE
+  /// restarts there). +∞: none known (the default).
+  virtual double NextDiscontinuity(double t) const {
+    return std::numeric_limits<double>::infinity();
+  }
 
   /// Weighting of the state components in the error norm; default all ones. A system
   /// can exclude components (e.g. accumulated quantities) by giving them weight 0.

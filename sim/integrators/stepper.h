@@ -42,6 +42,12 @@ class Stepper {
   /// data) and chooses a first step. False with *message on failure.
   virtual bool Restart(const T& t, const VectorX<T>& x, std::string* message) = 0;
 
+  /// Continues from the current point after a step landed on a known discontinuity of f
+  /// (OdeSystem::NextDiscontinuity): f is re-evaluated from the right side of t. The
+  /// default restarts (new first step, history discarded); explicit RK keep their step
+  /// size. False with *message on failure.
+  virtual bool Resume(std::string* message) { return Restart(t_, x_, message); }
+
   /// Takes one accepted step from t() towards, never past, t_end (landing on it exactly).
   /// False with *message on failure; t(), x() then still hold the last good point.
   virtual bool Step(double t_end, std::string* message) = 0;
