@@ -4,7 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -127,6 +129,93 @@ TEST(DavemlReader, Hl20SharedAxisLookupsChangeNothing) {
       EXPECT_EQ(fresh.slots[f.output], y) << f.name;
     }
   }
+}
+
+// A body's specialised copy (DavemlModel::Specialized: constants folded, tables sliced
+// along constant inputs, dead code dropped, banks) computes what the full model computes.
+// Bindings as a booster's: α, β, Mach, rates, airspeed, height and the wing flaps vary;
+// the body flaps are given as constants off their breakpoints (−7.3°, −12.9°: slicing
+// interpolates there) and rudder and gear keep their initial values.
+TEST(DavemlReader, Hl20SpecializedEqualsTheFullModel) {
+  const auto path = Shared("hl20/HL20_aero.dml");
+  REQUIRE_FILE(path);
+  const sim::DavemlModel m = ReadDavemlFile(path.string());
+  std::vector<int> varying;
+  for (const char* id : {"ALP_UNLIM", "BETA", "XMACH", "PB", "QB", "RB", "VRW", "H_rwy", "DWFL", "DWFR"})
+    varying.push_back(m.FindVariable(id));
+  const std::vector<std::pair<int, double>> constants = {
+      {m.FindVariable("DBFUL"), -7.3}, {m.FindVariable("DBFUR"), -7.3},
+      {m.FindVariable("DBFLL"), -12.9}, {m.FindVariable("DBFLR"), -12.9}};
+  std::vector<int> needed;
+  for (const char* name : {"totalCoefficientOfLift", "totalCoefficientOfDrag", "aeroBodyForceCoefficient_Y",
+                           "aeroBodyMomentCoefficient_Roll", "aeroBodyMomentCoefficient_Pitch",
+                           "aeroBodyMomentCoefficient_Yaw"})
+    needed.push_back(m.FindVariableByName(name));
+  for (int v : varying) ASSERT_GE(v, 0);
+  for (int v : needed) ASSERT_GE(v, 0);
+  const sim::DavemlModel s = m.Specialized(varying, constants, needed);
+  const sim::DavemlSpecialization& st = s.specialization;
+  std::printf("HL-20 specialised: %d -> %d instructions; %d -> %d function evaluations + %d banks "
+              "of %d functions (%d folded, %d sliced)\n", st.instructions_before, st.instructions_after,
+              st.functions_before, st.functions_after, st.banks, st.banked_functions,
+              st.folded_functions, st.sliced_functions);
+  EXPECT_EQ(st.functions_before, 241);
+  EXPECT_GT(st.sliced_functions, 0);  // the flap tables of (deflection, Mach)
+  EXPECT_GT(st.banked_functions, 100);
+  EXPECT_LT(st.functions_after + st.banks, 60);
+  EXPECT_LT(st.instructions_after, st.instructions_before);
+
+  // Random points over (and beyond, to exercise the clamps) the model's ranges.
+  std::mt19937_64 rng(42);
+  const auto u = [&](double lo, double hi) {
+    return lo + (hi - lo) * std::uniform_real_distribution<double>(0.0, 1.0)(rng);
+  };
+  sim::DavemlWorkspace<double> wf(m), wspec(s);
+  sim::DavemlWorkspace<Jet8> jf(m), jspec(s);
+  for (const auto& [slot, value] : constants) {
+    wf.slots[slot] = value;
+    jf.slots[slot] = Jet8(value);
+  }
+  double worst = 0.0, worst_d = 0.0, worst_jet = 0.0, worst_jet_full = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double x[10] = {u(-15, 45), u(-8, 8), u(0.2, 4.2), u(-0.3, 0.3), u(-0.3, 0.3),
+                          u(-0.3, 0.3), u(50, 1500), u(2, 60), u(-25, 5), u(-25, 5)};
+    for (int i = 0; i < 10; ++i) {
+      wf.slots[varying[i]] = wspec.slots[varying[i]] = x[i];
+      jf.slots[varying[i]] = jspec.slots[varying[i]] = Jet8(x[i], i % 8);
+    }
+    ASSERT_TRUE(m.Evaluate(&wf).ok);
+    ASSERT_TRUE(s.Evaluate(&wspec).ok);
+    ASSERT_TRUE(m.Evaluate(&jf).ok);
+    ASSERT_TRUE(s.Evaluate(&jspec).ok);
+    for (int v : needed) {
+      worst = std::max(worst, std::abs(wf.slots[v] - wspec.slots[v]));
+      // The Jet evaluation's values are those of the double one (to rounding: the full
+      // model's Jet and double values differ by as much, e.g. Jet division).
+      worst_jet = std::max(worst_jet, std::abs(jspec.slots[v].a - wspec.slots[v]));
+      worst_jet_full = std::max(worst_jet_full, std::abs(jf.slots[v].a - wf.slots[v]));
+      for (int k = 0; k < 8; ++k) worst_d = std::max(worst_d, std::abs(jf.slots[v].v[k] - jspec.slots[v].v[k]));
+    }
+  }
+  std::printf("largest difference: value %.2e, derivative %.2e; Jet vs double value %.2e "
+              "(full model %.2e)\n", worst, worst_d, worst_jet, worst_jet_full);
+  EXPECT_LT(worst_jet, 1e-14);
+  // Slicing reassociates the sums over the flap axis (two products of O(0.1) numbers per
+  // node), the rest is the same arithmetic: differences are a few ULPs of O(1) sums.
+  EXPECT_LT(worst, 1e-14);
+  EXPECT_LT(worst_d, 1e-13);
+
+  // With every input varying nothing is folded or sliced; the banks alone must reproduce
+  // the file's own check cases.
+  std::vector<int> all_inputs;
+  for (size_t v = 0; v < m.variables.size(); ++v)
+    if (m.variables[v].is_input) all_inputs.push_back(static_cast<int>(v));
+  std::vector<int> all_slots(m.num_slots);
+  for (int v = 0; v < m.num_slots; ++v) all_slots[v] = v;
+  const sim::DavemlModel b = m.Specialized(all_inputs, {}, all_slots);
+  EXPECT_EQ(b.specialization.sliced_functions, 0);
+  EXPECT_GT(b.specialization.banks, 0);
+  for (const auto& r : sim::RunDavemlCheckCases(b)) EXPECT_TRUE(r.pass) << r.name << ": " << r.error;
 }
 
 TEST(DavemlReader, NescModelsReadAndEvaluate) {

@@ -3,7 +3,11 @@
 #include <cmath>
 #include <cstdlib>
 #include <map>
+#include <memory>
+#include <mutex>
 #include <stdexcept>
+#include <utility>
+#include <vector>
 
 #include <glog/logging.h>
 
@@ -13,6 +17,42 @@ const char* const kAeroOutputNames[kNumAeroOutputs] = {
     "CL", "CD", "CY", "CYw", "CX", "CZ", "CA", "CN", "Cl", "Cm", "Cn", "Clp", "Clr", "Cnp", "Cnr", "Cmq"};
 
 namespace {
+
+// Specialised copies of DAVE-ML models, made once per (model, bindings) and shared by
+// every model build (a Monte Carlo study builds one per sample; the bodies of a case with
+// the same bindings share one). Keyed by the original's ownership (owner_less: a new model
+// at a freed one's address is another key); entries of freed models are pruned.
+struct DavemlSpecializationKey {
+  std::vector<int> varying, needed;
+  std::vector<std::pair<int, double>> constants;
+  bool operator==(const DavemlSpecializationKey& o) const {
+    return varying == o.varying && needed == o.needed && constants == o.constants;
+  }
+};
+
+std::shared_ptr<const DavemlModel> SpecializedDaveml(
+    const std::shared_ptr<const DavemlModel>& model, const std::vector<int>& varying,
+    const std::vector<std::pair<int, double>>& constants, const std::vector<int>& needed) {
+  using Entries = std::vector<std::pair<DavemlSpecializationKey, std::shared_ptr<const DavemlModel>>>;
+  static std::mutex mutex;
+  static std::map<std::weak_ptr<const DavemlModel>, Entries, std::owner_less<>> cache;
+  const DavemlSpecializationKey key{varying, needed, constants};
+  std::lock_guard<std::mutex> lock(mutex);
+  for (auto it = cache.begin(); it != cache.end();)
+    it = it->first.expired() ? cache.erase(it) : std::next(it);
+  Entries& entries = cache[std::weak_ptr<const DavemlModel>(model)];
+  for (const auto& [k, specialized] : entries)
+    if (k == key) return specialized;
+  auto specialized = std::make_shared<const DavemlModel>(model->Specialized(varying, constants, needed));
+  const DavemlSpecialization& st = specialized->specialization;
+  VLOG(1) << model->file << ": specialised for " << varying.size() << " varying inputs: "
+          << st.functions_before << " -> " << st.functions_after << " function evaluations + "
+          << st.banks << " banks of " << st.banked_functions << " (" << st.folded_functions
+          << " folded, " << st.sliced_functions << " sliced), " << st.instructions_before
+          << " -> " << st.instructions_after << " instructions";
+  entries.emplace_back(key, specialized);
+  return specialized;
+}
 
 constexpr double kDeg = 180.0 / M_PI;
 constexpr double kFoot = 0.3048;
@@ -198,6 +238,19 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
              : has(kOutCYw)                                              ? ForceAxes::kWind
                                                                          : ForceAxes::kStability;
   else fail("axes '" + a.axes + "' is not auto, body, stability or wind");
+  if (m.daveml) {
+    // [perf] The body's own copy of the model: its unbound and constant inputs folded
+    // into it, only what its outputs need (DavemlModel::Specialized). Same values.
+    std::vector<int> varying, needed;
+    std::vector<std::pair<int, double>> constants;
+    for (const AeroInputBinding& b : m.inputs) {
+      if (b.quantity == AeroQuantity::kConstant) constants.emplace_back(b.target, b.constant);
+      else varying.push_back(b.target);
+    }
+    for (int o = 0; o < kNumAeroOutputs; ++o)
+      if (m.outputs[o] >= 0) needed.push_back(m.outputs[o]);
+    m.daveml = SpecializedDaveml(a.daveml, varying, constants, needed);
+  }
   return m;
 }
 

@@ -2,7 +2,9 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstddef>
 #include <limits>
 
 #include "sim/aero/daveml_model.h"
@@ -13,7 +15,12 @@ template <typename T>
 DavemlWorkspace<T>::DavemlWorkspace(const DavemlModel& model)
     : slots(model.num_slots, T(0.0)),
       axis_weights(model.num_axis_keys),
-      axis_stamp(model.num_axis_keys, 0u) {
+      axis_stamp(model.num_axis_keys, 0u),
+      bank_sums(model.max_bank_size, T(0.0)) {
+  if (model.initial_slots.size() == slots.size()) {
+    for (size_t v = 0; v < slots.size(); ++v) slots[v] = T(model.initial_slots[v]);
+    return;
+  }
   for (size_t v = 0; v < model.variables.size(); ++v)
     if (model.variables[v].initial_value) slots[v] = T(*model.variables[v].initial_value);
 }
@@ -31,49 +38,99 @@ T IntegerPower(const T& x, int n) {
   return n < 0 ? T(1.0) / r : r;
 }
 
+// The input k of f as the function sees it: snapped to a breakpoint if asked, then clamped.
+template <typename T>
+T FunctionInput(const DavemlFunction& f, const std::vector<T>& s, int k) {
+  const DavemlFunction::Input& in = f.inputs[k];
+  T xk = s[in.variable];
+  const double v = ValueOf(xk);
+  if (in.snap != DavemlFunction::Input::Snap::kNone && f.gridded) {
+    const std::vector<double>& bp = f.table.axes()[k].breakpoints;
+    const auto up = std::upper_bound(bp.begin(), bp.end(), v);  // first > v
+    const double below = up == bp.begin() ? bp.front() : *(up - 1);
+    const double above = up == bp.end() ? bp.back() : *up;
+    const double at = in.snap == DavemlFunction::Input::Snap::kFloor     ? below
+                      : in.snap == DavemlFunction::Input::Snap::kCeiling ? (v == below ? below : above)
+                      : (v - below <= above - v ? below : above);
+    xk = T(at);
+  }
+  if (ValueOf(xk) < in.lo) xk = T(in.lo);
+  else if (ValueOf(xk) > in.hi) xk = T(in.hi);
+  return xk;
+}
+
 }  // namespace daveml_detail
+
+template <typename T>
+DavemlStatus DavemlModel::LocateKeyed(const DavemlFunction& f, DavemlWorkspace<T>* ws,
+                                      const TableAxisWeights<T>** weights) const {
+  // Each input's lookup is made once per evaluation and shared by every function with the
+  // same axis key (AssignAxisKeys); the table then only combines the weights.
+  const int d = static_cast<int>(f.inputs.size());
+  for (int k = 0; k < d; ++k) {
+    const int key = f.inputs[k].axis_key;
+    TableAxisWeights<T>& w = ws->axis_weights[key];
+    if (ws->axis_stamp[key] != ws->stamp) {
+      const TableStatus ts = f.table.LocateAxis(k, daveml_detail::FunctionInput(f, ws->slots, k), &w);
+      if (!ts.ok)
+        return {false, file + ": function '" + f.name + "': " + ts.Message(f.table.name(), f.table.axes())};
+      ws->axis_stamp[key] = ws->stamp;
+    }
+    weights[k] = &w;
+  }
+  return {};
+}
+
+template <typename T>
+DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T>* ws) const {
+  const DavemlFunction& f = functions[bank.function];
+  const TableAxisWeights<T>* weights[kMaxTableAxes];
+  {
+    DavemlStatus st = LocateKeyed(f, ws, weights);
+    if (!st.ok) return st;
+  }
+  const int m = static_cast<int>(bank.outputs.size());
+  T* sum = ws->bank_sums.data();
+  for (int j = 0; j < m; ++j) sum[j] = T(0.0);
+  const double* values = bank.values.data();
+  // The node box in GriddedTable::Combine's order (last axis fastest), each node's weight
+  // formed as there (1 · w_0 · w_1 …), then added to every member's sum.
+  const std::vector<TableAxis>& axes = f.table.axes();
+  const int d = static_cast<int>(axes.size());
+  std::array<int, kMaxTableAxes> stride{}, idx{};
+  stride[d - 1] = 1;
+  for (int k = d - 2; k >= 0; --k) stride[k] = stride[k + 1] * static_cast<int>(axes[k + 1].breakpoints.size());
+  while (true) {
+    int flat = 0;
+    T weight(1.0);
+    for (int k = 0; k < d; ++k) {
+      flat += (weights[k]->first + idx[k]) * stride[k];
+      weight *= weights[k]->w[idx[k]];
+    }
+    const double* v = values + static_cast<std::ptrdiff_t>(flat) * m;
+    for (int j = 0; j < m; ++j) sum[j] += weight * v[j];
+    int k = d - 1;
+    while (k >= 0 && ++idx[k] == weights[k]->count) idx[k--] = 0;
+    if (k < 0) break;
+  }
+  std::vector<T>& s = ws->slots;
+  for (int j = 0; j < m; ++j) s[bank.outputs[j]] = sum[j];
+  return {};
+}
 
 template <typename T>
 DavemlStatus DavemlModel::EvaluateFunction(const DavemlFunction& f, DavemlWorkspace<T>* ws) const {
   std::vector<T>& s = ws->slots;
   const int d = static_cast<int>(f.inputs.size());
-  // The input as the function sees it: snapped to a breakpoint if asked, then clamped.
-  const auto input = [&](int k) {
-    const DavemlFunction::Input& in = f.inputs[k];
-    T xk = s[in.variable];
-    const double v = ValueOf(xk);
-    if (in.snap != DavemlFunction::Input::Snap::kNone && f.gridded) {
-      const std::vector<double>& bp = f.table.axes()[k].breakpoints;
-      const auto up = std::upper_bound(bp.begin(), bp.end(), v);  // first > v
-      const double below = up == bp.begin() ? bp.front() : *(up - 1);
-      const double above = up == bp.end() ? bp.back() : *up;
-      const double at = in.snap == DavemlFunction::Input::Snap::kFloor     ? below
-                        : in.snap == DavemlFunction::Input::Snap::kCeiling ? (v == below ? below : above)
-                        : (v - below <= above - v ? below : above);
-      xk = T(at);
-    }
-    if (ValueOf(xk) < in.lo) xk = T(in.lo);
-    else if (ValueOf(xk) > in.hi) xk = T(in.hi);
-    return xk;
-  };
+  const auto input = [&](int k) { return daveml_detail::FunctionInput(f, s, k); };
   const auto failed = [&](const TableStatus& ts) {
     return DavemlStatus{false, file + ": function '" + f.name + "': " +
                                    ts.Message(f.table.name(), f.table.axes())};
   };
   if (f.keyed) {
-    // Each input's lookup is made once per evaluation and shared by every function with
-    // the same axis key (AssignAxisKeys); the table then only combines the weights.
     const TableAxisWeights<T>* weights[kMaxTableAxes];
-    for (int k = 0; k < d; ++k) {
-      const int key = f.inputs[k].axis_key;
-      TableAxisWeights<T>& w = ws->axis_weights[key];
-      if (ws->axis_stamp[key] != ws->stamp) {
-        const TableStatus ts = f.table.LocateAxis(k, input(k), &w);
-        if (!ts.ok) return failed(ts);
-        ws->axis_stamp[key] = ws->stamp;
-      }
-      weights[k] = &w;
-    }
+    DavemlStatus st = LocateKeyed(f, ws, weights);
+    if (!st.ok) return st;
     s[f.output] = f.table.Combine(weights, f.table.values().data());
     return {};
   }
@@ -116,6 +173,7 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
     ws->axis_stamp.assign(num_axis_keys, 0u);
     ws->stamp = 0;
   }
+  if (ws->bank_sums.size() < static_cast<size_t>(max_bank_size)) ws->bank_sums.assign(max_bank_size, T(0.0));
   if (++ws->stamp == 0) {  // wrapped after 2^32 evaluations: forget every lookup
     std::fill(ws->axis_stamp.begin(), ws->axis_stamp.end(), 0u);
     ws->stamp = 1;
@@ -213,6 +271,11 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
       }
       case DavemlOp::kFunction: {
         DavemlStatus st = EvaluateFunction(functions[ins.function], ws);
+        if (!st.ok) return st;
+        break;
+      }
+      case DavemlOp::kBank: {
+        DavemlStatus st = EvaluateBank(banks[ins.function], ws);
         if (!st.ok) return st;
         break;
       }

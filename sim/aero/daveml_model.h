@@ -33,6 +33,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/aero/table.h"
@@ -44,7 +45,8 @@ enum class DavemlOp : unsigned char {
   kConst, kCopy, kPlus, kMinus, kNeg, kTimes, kDivide, kPow, kPowConst,
   kSin, kCos, kTan, kAsin, kAcos, kAtan, kAtan2, kAbs, kExp, kLn, kLog10, kSqrt,
   kFloor, kCeil, kMax, kMin, kLt, kLeq, kGt, kGeq, kEq, kNeq, kAnd, kOr, kNot, kXor,
-  kPiecewise, kFunction, kLimit
+  kPiecewise, kFunction, kLimit,
+  kBank  ///< several gridded functions on the same axis lookups at once (Specialized)
 };
 
 /// One instruction: slots[dst] = op(slots[args[arg0 … arg0 + nargs)]).
@@ -55,7 +57,7 @@ struct DavemlInstruction {
   int nargs = 0;
   double k = 0.0;      ///< kConst value, kPowConst exponent; kPiecewise: 1 if it has otherwise
   double lo = 0.0, hi = 0.0;  ///< kLimit bounds (±inf when absent)
-  int function = -1;   ///< kFunction: index into functions
+  int function = -1;   ///< kFunction: index into functions; kBank: index into banks
 };
 
 struct DavemlVariable {
@@ -99,6 +101,25 @@ struct DavemlFunction {
   std::vector<double> points, point_values, point_scale;
 };
 
+/// Gridded functions that share every axis lookup (same inputs, breakpoints, clamps and
+/// interpolation), evaluated together: the weights once, then one pass over the node box
+/// with the functions' values interleaved (values[node · outputs.size() + j]), each sum in
+/// the order GriddedTable::Combine uses — the same result to the bit.
+struct DavemlBank {
+  int function = -1;          ///< a member, whose inputs and axes the lookups use
+  std::vector<int> outputs;   ///< output slot of each member
+  std::vector<double> values; ///< node-major, member-minor
+};
+
+/// What DavemlModel::Specialized did (counts before → after).
+struct DavemlSpecialization {
+  int instructions_before = 0, instructions_after = 0;
+  int functions_before = 0, functions_after = 0;  ///< function evaluations per run
+  int folded_functions = 0;   ///< constant: evaluated once at specialisation
+  int sliced_functions = 0;   ///< lost their constant axes (a lower-dimensional table)
+  int banks = 0, banked_functions = 0;
+};
+
 /// One signal of a check case (checkInputs / checkOutputs / internalValues).
 struct DavemlCheckSignal {
   std::string name;     ///< signalName or varID as written in the file
@@ -131,6 +152,7 @@ struct DavemlWorkspace {
   std::vector<TableAxisWeights<T>> axis_weights;
   std::vector<unsigned> axis_stamp;
   unsigned stamp = 0;
+  std::vector<T> bank_sums;  ///< the largest bank's sums (kBank)
 };
 
 /// A parsed, flattened and sorted DAVE-ML model (constant; evaluate with a workspace).
@@ -148,6 +170,12 @@ class DavemlModel {
   std::vector<DavemlCheckCase> check_cases;
   int num_slots = 0;                  ///< variables + temporaries
   int num_axis_keys = 0;              ///< distinct gridded-function axis lookups (Finalize)
+  std::vector<DavemlBank> banks;      ///< Specialized: functions evaluated together
+  int max_bank_size = 0;
+  /// Specialized: every slot's value before an evaluation (the folded constants); empty:
+  /// the variables' initial values.
+  std::vector<double> initial_slots;
+  DavemlSpecialization specialization;  ///< Specialized: what it did
 
   /// Index of a variable by varID, else by name; −1 if absent.
   int FindVariable(const std::string& id_or_name) const;
@@ -159,6 +187,23 @@ class DavemlModel {
   /// @throws std::invalid_argument on a cycle or a variable defined twice (names them)
   void Finalize();
 
+  /// A copy that computes the same values of `needed` slots faster when only the input
+  /// variables `varying` change between evaluations (a body's bound inputs) and every
+  /// other input keeps its initial value, or the value given in `constants` (slot, value):
+  ///  * everything that depends on constants only is evaluated once (folded);
+  ///  * a gridded function with constant inputs becomes the table of its other inputs,
+  ///    interpolated along the constant axes once (exact: the interpolation is a tensor
+  ///    product, linear in the values — e.g. the HL-20's flap tables of (deflection,
+  ///    Mach) at a fixed flap become tables of Mach);
+  ///  * what `needed` does not depend on is dropped;
+  ///  * gridded functions on the same axis lookups form banks (DavemlBank).
+  /// Evaluate on the copy gives the needed slots of Evaluate on the original to rounding
+  /// (bit for bit where no table was sliced). The original is unchanged; when the model
+  /// cannot be evaluated at its initial values the copy is not specialised.
+  DavemlModel Specialized(const std::vector<int>& varying,
+                          const std::vector<std::pair<int, double>>& constants,
+                          const std::vector<int>& needed) const;
+
   /// Run the program on ws (inputs already written into ws->slots[variable]).
   /// @tparam T double or Jet8
   template <typename T>
@@ -167,6 +212,12 @@ class DavemlModel {
  private:
   template <typename T>
   DavemlStatus EvaluateFunction(const DavemlFunction& f, DavemlWorkspace<T>* ws) const;
+  /// Keyed gridded f: its inputs' shared lookups, made now if this evaluation has not yet.
+  template <typename T>
+  DavemlStatus LocateKeyed(const DavemlFunction& f, DavemlWorkspace<T>* ws,
+                           const TableAxisWeights<T>** weights) const;
+  template <typename T>
+  DavemlStatus EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T>* ws) const;
   void AssignAxisKeys();
 };
 
