@@ -274,6 +274,9 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
         if (!st.ok) return st;
         break;
       }
+      case DavemlOp::kAdd2: out = s[a[0]] + s[a[1]]; break;
+      case DavemlOp::kMul2: out = s[a[0]] * s[a[1]]; break;
+      case DavemlOp::kMulAdd: out = s[a[0]] + s[a[1]] * s[a[2]]; break;
       case DavemlOp::kBank: {
         DavemlStatus st = EvaluateBank(banks[ins.function], ws);
         if (!st.ok) return st;

@@ -46,7 +46,10 @@ enum class DavemlOp : unsigned char {
   kSin, kCos, kTan, kAsin, kAcos, kAtan, kAtan2, kAbs, kExp, kLn, kLog10, kSqrt,
   kFloor, kCeil, kMax, kMin, kLt, kLeq, kGt, kGeq, kEq, kNeq, kAnd, kOr, kNot, kXor,
   kPiecewise, kFunction, kLimit,
-  kBank  ///< several gridded functions on the same axis lookups at once (Specialized)
+  kBank,  ///< several gridded functions on the same axis lookups at once (Specialized)
+  // Specialized only: two-argument sum and product without the argument loop, and
+  // a0 + a1·a2 (a product feeding one sum, rounded as the two instructions were).
+  kAdd2, kMul2, kMulAdd
 };
 
 /// One instruction: slots[dst] = op(slots[args[arg0 … arg0 + nargs)]).
@@ -118,6 +121,7 @@ struct DavemlSpecialization {
   int folded_functions = 0;   ///< constant: evaluated once at specialisation
   int sliced_functions = 0;   ///< lost their constant axes (a lower-dimensional table)
   int banks = 0, banked_functions = 0;
+  int copies_removed = 0, products_fused = 0;
 };
 
 /// One signal of a check case (checkInputs / checkOutputs / internalValues).
@@ -196,7 +200,9 @@ class DavemlModel {
   ///    product, linear in the values — e.g. the HL-20's flap tables of (deflection,
   ///    Mach) at a fixed flap become tables of Mach);
   ///  * what `needed` does not depend on is dropped;
-  ///  * gridded functions on the same axis lookups form banks (DavemlBank).
+  ///  * gridded functions on the same axis lookups form banks (DavemlBank);
+  ///  * copies are read through, a product read once by a sum is fused with it (kMulAdd),
+  ///    two-argument sums and products skip the argument loop.
   /// Evaluate on the copy gives the needed slots of Evaluate on the original to rounding
   /// (bit for bit where no table was sliced). The original is unchanged; when the model
   /// cannot be evaluated at its initial values the copy is not specialised.
@@ -219,6 +225,8 @@ class DavemlModel {
   template <typename T>
   DavemlStatus EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T>* ws) const;
   void AssignAxisKeys();
+  /// Specialized's last pass: copies read through, products fused into sums, binary ops.
+  static void Peephole(DavemlModel* s, const std::vector<int>& needed);
 };
 
 extern template struct DavemlWorkspace<double>;

@@ -212,9 +212,87 @@ DavemlModel DavemlModel::Specialized(const std::vector<int>& varying,
     s.program.push_back(used[p]);
     if (used[p].op == DavemlOp::kFunction) ++stats.functions_after;
   }
+  Peephole(&s, needed);
   stats.instructions_after = static_cast<int>(s.program.size());
   s.initial_slots = ws.slots;
   return s;
+}
+
+void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed) {
+  std::vector<DavemlInstruction>& prog = s->program;
+  const int n = s->num_slots;
+  // Reads of every slot, and the slots a limit changes in place (never aliased or fused).
+  std::vector<int> reads(n, 0);
+  std::vector<char> pinned(n, 0), read_by_function(n, 0);
+  for (int v : needed)
+    if (v >= 0 && v < n) pinned[v] = 1;
+  for (const DavemlInstruction& ins : prog) {
+    if (ins.op == DavemlOp::kLimit) pinned[ins.dst] = 1;
+    if (ins.op == DavemlOp::kBank) {
+      for (const DavemlFunction::Input& in : s->functions[s->banks[ins.function].function].inputs) {
+        read_by_function[in.variable] = 1;
+        ++reads[in.variable];
+      }
+      continue;
+    }
+    ForEachRead(*s, ins, [&](int slot) {
+      ++reads[slot];
+      if (ins.op == DavemlOp::kFunction) read_by_function[slot] = 1;
+    });
+  }
+  // Copies: dst = src with neither changed by a limit, dst not needed and not a function
+  // input: later reads of dst read src.
+  std::vector<int> alias(n);
+  for (int v = 0; v < n; ++v) alias[v] = v;
+  std::vector<int> producer(n, -1);  // position in out of the instruction defining a slot
+  std::vector<int> new_args;
+  std::vector<DavemlInstruction> out;
+  std::vector<char> dead;
+  for (DavemlInstruction ins : prog) {
+    if (ins.op != DavemlOp::kFunction && ins.op != DavemlOp::kBank && ins.op != DavemlOp::kLimit) {
+      const int first = static_cast<int>(new_args.size());
+      for (int i = 0; i < ins.nargs; ++i) new_args.push_back(alias[s->args[ins.arg0 + i]]);
+      ins.arg0 = first;
+    }
+    if (ins.op == DavemlOp::kCopy) {
+      const int src = new_args[ins.arg0];
+      if (!pinned[ins.dst] && !pinned[src] && !read_by_function[ins.dst]) {
+        alias[ins.dst] = src;
+        reads[src] += reads[ins.dst] - 1;
+        ++s->specialization.copies_removed;
+        continue;
+      }
+    }
+    if (ins.nargs == 2 && (ins.op == DavemlOp::kPlus || ins.op == DavemlOp::kTimes)) {
+      ins.op = ins.op == DavemlOp::kPlus ? DavemlOp::kAdd2 : DavemlOp::kMul2;
+      if (ins.op == DavemlOp::kAdd2) {
+        // x + t or t + x with t = a·b read here only: x + a·b (the sum commutes exactly).
+        for (int side = 1; side >= 0; --side) {
+          const int t = new_args[ins.arg0 + side];
+          const int p = producer[t];
+          if (p < 0 || dead[p] || out[p].op != DavemlOp::kMul2 || reads[t] != 1 || pinned[t]) continue;
+          const int x = new_args[ins.arg0 + 1 - side];
+          const int first = static_cast<int>(new_args.size());
+          new_args.push_back(x);
+          new_args.push_back(new_args[out[p].arg0]);
+          new_args.push_back(new_args[out[p].arg0 + 1]);
+          ins.op = DavemlOp::kMulAdd;
+          ins.arg0 = first;
+          ins.nargs = 3;
+          dead[p] = 1;
+          ++s->specialization.products_fused;
+          break;
+        }
+      }
+    }
+    producer[ins.dst] = static_cast<int>(out.size());
+    out.push_back(ins);
+    dead.push_back(0);
+  }
+  prog.clear();
+  for (size_t p = 0; p < out.size(); ++p)
+    if (!dead[p]) prog.push_back(out[p]);
+  s->args = std::move(new_args);
 }
 
 }  // namespace sepsim::sim
