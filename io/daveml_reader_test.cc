@@ -159,8 +159,8 @@ TEST(DavemlReader, Hl20SpecializedEqualsTheFullModel) {
               "of %d functions (%d folded, %d sliced)\n", st.instructions_before, st.instructions_after,
               st.functions_before, st.functions_after, st.banks, st.banked_functions,
               st.folded_functions, st.sliced_functions);
-  std::printf("  %d copies read through, %d products fused into sums\n", st.copies_removed,
-              st.products_fused);
+  std::printf("  %d copies read through, %d products fused into sums, %d batches\n",
+              st.copies_removed, st.products_fused, st.batches);
   EXPECT_EQ(st.functions_before, 241);
   EXPECT_GT(st.sliced_functions, 0);  // the flap tables of (deflection, Mach)
   EXPECT_GT(st.banked_functions, 100);

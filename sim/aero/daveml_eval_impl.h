@@ -90,6 +90,16 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     if (!st.ok) return st;
   }
   const int m = static_cast<int>(bank.outputs.size());
+  std::vector<T>& s = ws->slots;
+  const int* out = bank.outputs.data();
+  if (f.table.dimension() == 1 && weights[0]->count == 2) {
+    // One linear cell (nearly every bank): one pass, the sum formed as in the loop below.
+    const T w0 = T(1.0) * weights[0]->w[0], w1 = T(1.0) * weights[0]->w[1];
+    const double* v0 = bank.values.data() + static_cast<std::ptrdiff_t>(weights[0]->first) * m;
+    const double* v1 = v0 + m;
+    for (int j = 0; j < m; ++j) s[out[j]] = T(0.0) + w0 * v0[j] + w1 * v1[j];
+    return {};
+  }
   T* sum = ws->bank_sums.data();
   for (int j = 0; j < m; ++j) sum[j] = T(0.0);
   const double* values = bank.values.data();
@@ -113,8 +123,7 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     while (k >= 0 && ++idx[k] == weights[k]->count) idx[k--] = 0;
     if (k < 0) break;
   }
-  std::vector<T>& s = ws->slots;
-  for (int j = 0; j < m; ++j) s[bank.outputs[j]] = sum[j];
+  for (int j = 0; j < m; ++j) s[out[j]] = sum[j];
   return {};
 }
 
@@ -277,6 +286,9 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
       case DavemlOp::kAdd2: out = s[a[0]] + s[a[1]]; break;
       case DavemlOp::kMul2: out = s[a[0]] * s[a[1]]; break;
       case DavemlOp::kMulAdd: out = s[a[0]] + s[a[1]] * s[a[2]]; break;
+      case DavemlOp::kMulAddBatch:
+        for (int i = 0; i < ins.nargs; i += 4) s[a[i]] = s[a[i + 1]] + s[a[i + 2]] * s[a[i + 3]];
+        break;
       case DavemlOp::kBank: {
         DavemlStatus st = EvaluateBank(banks[ins.function], ws);
         if (!st.ok) return st;

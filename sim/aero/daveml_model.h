@@ -49,7 +49,8 @@ enum class DavemlOp : unsigned char {
   kBank,  ///< several gridded functions on the same axis lookups at once (Specialized)
   // Specialized only: two-argument sum and product without the argument loop, and
   // a0 + a1·a2 (a product feeding one sum, rounded as the two instructions were).
-  kAdd2, kMul2, kMulAdd
+  kAdd2, kMul2, kMulAdd,
+  kMulAddBatch  ///< independent kMulAdds in one loop: args (dst, a0, a1, a2) per entry
 };
 
 /// One instruction: slots[dst] = op(slots[args[arg0 … arg0 + nargs)]).
@@ -122,6 +123,7 @@ struct DavemlSpecialization {
   int sliced_functions = 0;   ///< lost their constant axes (a lower-dimensional table)
   int banks = 0, banked_functions = 0;
   int copies_removed = 0, products_fused = 0;
+  int batches = 0;  ///< kMulAddBatch instructions (independent fused sums run as one)
 };
 
 /// One signal of a check case (checkInputs / checkOutputs / internalValues).
@@ -202,7 +204,8 @@ class DavemlModel {
   ///  * what `needed` does not depend on is dropped;
   ///  * gridded functions on the same axis lookups form banks (DavemlBank);
   ///  * copies are read through, a product read once by a sum is fused with it (kMulAdd),
-  ///    two-argument sums and products skip the argument loop.
+  ///    two-argument sums and products skip the argument loop; the program is ordered by
+  ///    dependency level and the independent kMulAdds of a level run as one batch.
   /// Evaluate on the copy gives the needed slots of Evaluate on the original to rounding
   /// (bit for bit where no table was sliced). The original is unchanged; when the model
   /// cannot be evaluated at its initial values the copy is not specialised.
@@ -227,6 +230,8 @@ class DavemlModel {
   void AssignAxisKeys();
   /// Specialized's last pass: copies read through, products fused into sums, binary ops.
   static void Peephole(DavemlModel* s, const std::vector<int>& needed);
+  /// Peephole's last step: the program ordered by dependency level, kMulAdd batches.
+  static void Schedule(DavemlModel* s);
 };
 
 extern template struct DavemlWorkspace<double>;

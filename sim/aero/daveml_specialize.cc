@@ -293,6 +293,66 @@ void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed) {
   for (size_t p = 0; p < out.size(); ++p)
     if (!dead[p]) prog.push_back(out[p]);
   s->args = std::move(new_args);
+  Schedule(s);
+}
+
+void DavemlModel::Schedule(DavemlModel* s) {
+  // Level of an instruction: 1 + the highest level of the instructions whose results it
+  // reads (a limit reads and rewrites its slot: its readers depend on it). Slots are
+  // assigned once (plus their limit), so any order that keeps these dependencies computes
+  // the same values; ordering by level puts independent instructions side by side.
+  std::vector<DavemlInstruction>& prog = s->program;
+  std::vector<int> slot_level(s->num_slots, 0), level(prog.size(), 0);
+  const auto reads_of = [&](const DavemlInstruction& ins, auto&& visit) {
+    if (ins.op == DavemlOp::kBank) {
+      for (const DavemlFunction::Input& in : s->functions[s->banks[ins.function].function].inputs)
+        visit(in.variable);
+    } else {
+      ForEachRead(*s, ins, visit);
+    }
+  };
+  for (size_t p = 0; p < prog.size(); ++p) {
+    int l = 0;
+    reads_of(prog[p], [&](int slot) { l = std::max(l, slot_level[slot]); });
+    level[p] = l + 1;
+    if (prog[p].op == DavemlOp::kBank) {
+      for (int out : s->banks[prog[p].function].outputs) slot_level[out] = level[p];
+    } else {
+      slot_level[prog[p].dst] = level[p];
+    }
+  }
+  std::vector<int> order(prog.size());
+  for (size_t p = 0; p < order.size(); ++p) order[p] = static_cast<int>(p);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return level[a] < level[b]; });
+  std::vector<DavemlInstruction> sorted;
+  for (size_t i = 0; i < order.size();) {
+    const DavemlInstruction& ins = prog[order[i]];
+    size_t j = i + 1;
+    if (ins.op == DavemlOp::kMulAdd) {
+      while (j < order.size() && level[order[j]] == level[order[i]] &&
+             prog[order[j]].op == DavemlOp::kMulAdd)
+        ++j;
+    }
+    if (j - i < 2) {
+      sorted.push_back(ins);
+      i = j;
+      continue;
+    }
+    DavemlInstruction batch;
+    batch.op = DavemlOp::kMulAddBatch;
+    batch.dst = ins.dst;
+    batch.arg0 = static_cast<int>(s->args.size());
+    for (size_t q = i; q < j; ++q) {
+      const DavemlInstruction& m = prog[order[q]];
+      const int entry[4] = {m.dst, s->args[m.arg0], s->args[m.arg0 + 1], s->args[m.arg0 + 2]};
+      s->args.insert(s->args.end(), entry, entry + 4);
+    }
+    batch.nargs = static_cast<int>(4 * (j - i));
+    sorted.push_back(batch);
+    ++s->specialization.batches;
+    i = j;
+  }
+  prog = std::move(sorted);
 }
 
 }  // namespace sepsim::sim
