@@ -19,3 +19,8 @@ target_compile_definitions(montecarlo_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT
 add_executable(calibrate_bench calibrate_bench.cc)
 target_link_libraries(calibrate_bench PRIVATE sepsim::optimize sepsim_options)
 target_compile_definitions(calibrate_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# [aero] one DAVE-ML evaluation of the HL-20: the model as read and a body's specialised copy.
+add_executable(aero_bench aero_bench.cc)
+target_link_libraries(aero_bench PRIVATE sepsim::io sepsim::sim benchmark::benchmark sepsim_options)
+target_compile_definitions(aero_bench PRIVATE SEPSIM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
