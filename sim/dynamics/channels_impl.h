@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sim/core/rotation.h"
+#include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/mechanics/joint_reactions.h"  // [mechanics]
 #include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
@@ -131,8 +132,17 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   int k = 0;
   out[k++] = t;
   const bool round = model.env.shape != EarthProblem::Shape::kFlat;
+  // [perf] With joints the loads need the whole right-hand side, which evaluates every
+  // body first: evaluate it once here and read the bodies from it (each body on its own
+  // only when the right-hand side stopped early at a body it could not evaluate).
+  const bool joints = !model.mechanism.joints.empty();
+  bool bodies_done = false;
+  if (joints) {
+    bodies_done = EvaluateAccelerations(model, t, x, data).ok;
+    UpdateJointKinematics(model, t, x, data);
+  }
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
-    EvaluateBody(model, b, t, x, data);
+    if (!bodies_done) EvaluateBody(model, b, t, x, data);
     const BodyData<T>& bd = data->bodies[b];
     const int o = model.BodyOffset(b);
     for (int i = 0; i < 6; ++i) out[k++] = x[o + i];
@@ -147,6 +157,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     const Vector3<T> euler = Euler321FromRotation(R_NB);
     for (int i = 0; i < 3; ++i) out[k++] = euler[i];
     for (int i = 0; i < 3; ++i) out[k++] = x[o + 10 + i];
+    AirAngles(&data->bodies[b].aero_in);  // (EvaluateBody skips them without aero)
     const AeroInputs<T>& in = bd.aero_in;
     out[k++] = in.alpha;
     out[k++] = in.beta;
@@ -195,9 +206,8 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     out[k++] = T(cd.active ? 1.0 : 0.0);
   }
   // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
-  if (model.mechanism.joints.empty())
-    return ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
-  EvaluateAccelerations(model, t, x, data);
+  if (!joints) return ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
+  if (!bodies_done) EvaluateAccelerations(model, t, x, data);
   for (const JointState<T>& js : data->mechanism.joints) {
     out[k++] = T(static_cast<double>(js.phase));
     out[k++] = js.theta;

@@ -13,6 +13,19 @@
 
 namespace sepsim::sim {
 
+/// α, β of the air-relative velocity in->v_air_B (speed in->airspeed); both are undefined
+/// at rest and set to zero there (q̄ = 0 too) so derivatives stay finite.
+template <typename T>
+void AirAngles(AeroInputs<T>* in) {
+  using std::asin;
+  using std::atan2;
+  const T uw2 = in->v_air_B[0] * in->v_air_B[0] + in->v_air_B[2] * in->v_air_B[2];
+  in->alpha = ValueOf(uw2) > 0.0 ? T(atan2(in->v_air_B[2], in->v_air_B[0])) : T(0.0);
+  in->beta = ValueOf(in->airspeed) > 0.0
+                 ? T(asin(Clamp(T(in->v_air_B[1] / in->airspeed), -1.0, 1.0)))
+                 : T(0.0);
+}
+
 template <typename T>
 void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<T>& p_W,
                          const Vector3<T>& v_W, BodyData<T>* bd) {

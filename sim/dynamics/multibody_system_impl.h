@@ -16,8 +16,6 @@ namespace sepsim::sim {
 template <typename T>
 RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
                        Data<T>* data) {
-  using std::atan2;
-  using std::asin;
   const BodyModel<T>& body = model.bodies[b];
   BodyData<T>& bd = data->bodies[b];
   const int o = model.BodyOffset(b);
@@ -39,11 +37,11 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   in.airspeed = SafeNorm(in.v_air_B);
   in.qbar = T(0.5) * bd.density * in.airspeed * in.airspeed;
   in.mach = in.airspeed / bd.speed_of_sound;
-  const T uw2 = in.v_air_B[0] * in.v_air_B[0] + in.v_air_B[2] * in.v_air_B[2];
-  // α, β are undefined at rest; zero them there (q̄ = 0 too) so derivatives stay finite.
-  in.alpha = ValueOf(uw2) > 0.0 ? T(atan2(in.v_air_B[2], in.v_air_B[0])) : T(0.0);
-  in.beta = ValueOf(in.airspeed) > 0.0 ? T(asin(Clamp(T(in.v_air_B[1] / in.airspeed), -1.0, 1.0)))
-                                       : T(0.0);
+  // [perf] α, β (an atan2 and an asin) only for the models that read them; the channels
+  // compute them otherwise (ComputeChannels).
+  bool air_angles = body.aero.enabled || body.aero_db.enabled || !body.interference.empty();
+  for (const ControllerModel<T>& cm : model.controllers) air_angles = air_angles || cm.body == b;
+  if (air_angles) AirAngles(&in);
 
   // 3b. [control] the body's controllers (sense, deflect; WIRING.md). Their deflections feed
   //     the aerodynamics (surfaces) and the propulsion (gimbal) of this evaluation.

@@ -52,7 +52,8 @@
 namespace sepsim::sim {
 
 /// Steps the equations of motion call: G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ.
-/// Fills data->mechanism (rows, λ, per-joint reactions, θ, L1, drift). Never allocates.
+/// Fills data->mechanism (body kinematics, rows, λ, per-joint reactions, drift); not the
+/// joints' θ, θ̇, L1, L̇1 (UpdateJointKinematics, for outputs). Never allocates.
 /// @pre data->bodies[b].a_W [m/s²] and alpha_B [rad/s²] hold the unconstrained
 ///      accelerations; x is the state (13 per body).
 /// @return !ok with a message naming the joint when G M⁻¹ Gᵀ is singular (redundant

@@ -317,7 +317,10 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
                               Data<T>* data) {
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
-  UpdateJointKinematics(model, t, x, data);
+  // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
+  // are outputs and event values, not needed here (UpdateJointKinematics).
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
+    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
   const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
 
   // 1. Rows of the joints in their current phases.
@@ -514,7 +517,7 @@ void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   if (mech.events.empty()) return;
-  if (!mech.has_load_conditions) UpdateJointKinematics(model, t, x, data);
+  UpdateJointKinematics(model, t, x, data);  // θ, L1 (ApplyJointReactions leaves them)
   for (int e = 0; e < static_cast<int>(mech.events.size()); ++e) {
     const JointEventRef& ref = mech.events[e];
     const JointState<T>& js = md.joints[ref.joint];

@@ -249,7 +249,7 @@ TEST(StaticLoads, LinkageLoadsMatchTheForceTriangle) {
   const sim::Model<double> m = sim::BuildModel(sc.problem, sim::Parameters<double>());
   testing::ThrustedCluster<double> sys(m, {Vector3<double>(sc.thrust, 0, 0)});
   sim::Data<double>& d = sys.data();
-  ASSERT_TRUE(sys.Accelerations(m.start_time, m.x0).ok);
+  ASSERT_TRUE(sys.Evaluate(m.start_time, m.x0).ok);
   const double M = 2.2e5 + 2 * 4.3e4;
   const double Fa = 4.3e4 * sc.thrust / M;
   // Unit vectors from P to Q1 and Q2 in aux axes.

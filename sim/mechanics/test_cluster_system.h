@@ -106,6 +106,12 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
     if (model_.mechanism.joints.empty()) return sim::RhsStatus{};
     return sim::ApplyJointReactions(model_, t, x, &data_);
   }
+  /// Accelerations plus the joints' θ, θ̇, L1, L̇1 (what the outputs read).
+  sim::RhsStatus Evaluate(const T& t, const VectorX<T>& x) {
+    sim::RhsStatus s = Accelerations(t, x);
+    if (!model_.mechanism.joints.empty()) sim::UpdateJointKinematics(model_, t, x, &data_);
+    return s;
+  }
 
   sim::RhsStatus Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) override {
     sim::RhsStatus s = Accelerations(t, x);
@@ -140,7 +146,7 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
     return sim::EventAction::kRestart;
   }
   void Output(const T& t, const VectorX<T>& x) override {
-    Accelerations(t, x);
+    Evaluate(t, x);
     times.push_back(t);
     states.push_back(x);
     joints.push_back(data_.mechanism.joints);
