@@ -7,6 +7,13 @@
 // reserved for the expected number of rows is one allocation, reused by the allocator from
 // run to run.
 //
+// [perf] The buffer of a destroyed table is kept as this thread's spare (the largest one, up
+// to kMaxSpareBytes) and taken by the next table that reserves no more than it holds: runs in
+// a loop (Monte Carlo, benchmarks, calibration) then reuse one buffer instead of handing
+// ~0.2–2 MB back to the allocator after every run. glibc trims its heap when such a free
+// leaves more than its trim threshold on top, and the next run page-faults the memory in
+// again: a third of a 1 ms cluster run (perf; BENCHMARKS.md, 2026-12-15 session 4).
+//
 // Reading looks like std::vector<std::vector<T>>: samples.size(), samples[k][c],
 // samples.back()[0], for (const auto& row : samples). A row converts to std::vector<T> when
 // a caller needs one (a copy).
@@ -79,6 +86,11 @@ class SampleTable {
   SampleTable() = default;
   /// Rows of `width` values (0: the width of the first row pushed).
   explicit SampleTable(size_t width) : width_(width) {}
+  SampleTable(const SampleTable&) = default;
+  SampleTable(SampleTable&&) noexcept = default;
+  SampleTable& operator=(const SampleTable&) = default;
+  SampleTable& operator=(SampleTable&&) noexcept = default;
+  ~SampleTable() { KeepAsSpare(&values_); }
 
   size_t size() const { return rows_; }
   bool empty() const { return rows_ == 0; }
@@ -95,7 +107,11 @@ class SampleTable {
   /// Room for `rows` rows of the current width (or of `width` if none is set yet).
   void reserve(size_t rows, size_t width = 0) {
     if (width_ == 0) width_ = width;
-    values_.reserve(rows * width_);
+    const size_t n = rows * width_;
+    if (values_.capacity() < n && values_.empty() && spare_ != nullptr && spare_->capacity() >= n) {
+      values_.swap(*spare_);  // this thread's spare (emptied when kept); it gets ours (empty)
+    }
+    values_.reserve(n);
   }
   /// Appends a row; every row has the width of the first.
   /// @throws std::invalid_argument on a row of another width
@@ -114,9 +130,45 @@ class SampleTable {
   }
 
  private:
+  /// Buffers above this are freed as usual (a long run's table is not held for good).
+  static constexpr size_t kMaxSpareBytes = size_t{16} << 20;
+  /// Keeps *v's storage as this thread's spare if it is larger than the current one (and
+  /// empties *v); does nothing once the thread's spare has been destroyed (thread exit).
+  static void KeepAsSpare(std::vector<T>* v) {
+    const size_t bytes = v->capacity() * sizeof(T);
+    if (bytes == 0 || bytes > kMaxSpareBytes || spare_dead_) return;
+    if (spare_ == nullptr) {
+      spare_owner_.live = true;  // first use in this thread: constructs the owner
+      spare_ = &spare_owner_.buffer;
+    }
+    if (v == spare_ || v->capacity() <= spare_->capacity()) return;
+    v->clear();
+    v->swap(*spare_);
+  }
+  struct SpareOwner {
+    std::vector<T> buffer;
+    bool live = false;
+    ~SpareOwner() {
+      spare_ = nullptr;
+      spare_dead_ = true;
+    }
+  };
+  // spare_ and spare_dead_ are trivially destructible, so tables destroyed after the
+  // thread's thread_local objects (statics at exit) still read them safely.
+  static thread_local SpareOwner spare_owner_;
+  static thread_local std::vector<T>* spare_;
+  static thread_local bool spare_dead_;
+
   std::vector<T> values_;  ///< row-major: values_[k * width_ + c]
   size_t width_ = 0;
   size_t rows_ = 0;
 };
+
+template <typename T>
+thread_local typename SampleTable<T>::SpareOwner SampleTable<T>::spare_owner_;
+template <typename T>
+thread_local std::vector<T>* SampleTable<T>::spare_ = nullptr;
+template <typename T>
+thread_local bool SampleTable<T>::spare_dead_ = false;
 
 }  // namespace sepsim::sim
