@@ -12,6 +12,7 @@
 // inertias are Table 3 scale (SI).
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstddef>
@@ -68,6 +69,34 @@ void BM_ClusterRun(benchmark::State& state) {
   state.counters["rhs"] = rhs;
 }
 BENCHMARK(BM_ClusterRun)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
+// What sets the step count (BENCHMARKS.md, session 4): the attached phase's steps are
+// limited by the Baumgarte terms, not by the motion. Arguments: N, ω_n [1/s]
+// (mechanism.stabilization; default 10). Counters: steps, right-hand sides, and the worst
+// position drift of any joint while attached [m].
+void BM_ClusterRunStabilization(benchmark::State& state) {
+  sim::Problem p = Cluster(static_cast<int>(state.range(0)));
+  p.mechanism.stabilization = static_cast<double>(state.range(1));
+  const sim::Model<double> model = sim::BuildModel(p, NoParameters<double>());
+  long steps = 0, rhs = 0;
+  for (auto _ : state) {
+    const auto r = sim::Simulate(model);
+    steps = r.integration.stats.steps;
+    rhs = r.integration.stats.evaluations;
+    benchmark::DoNotOptimize(r.integration.x_final.data());
+  }
+  const auto r = sim::Simulate(model);
+  double drift = 0.0;
+  for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
+    if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
+      for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
+  state.counters["steps"] = steps;
+  state.counters["rhs"] = rhs;
+  state.counters["drift_m"] = drift;
+}
+BENCHMARK(BM_ClusterRunStabilization)
+    ->ArgsProduct({{2}, {0, 1, 2, 5, 10}})
+    ->Unit(benchmark::kMillisecond);
 
 /// The cluster with all 8 Jet directions seeded (masses, inertias and THETARs).
 sim::Model<Jet8> JetCluster(int n_aux) {
