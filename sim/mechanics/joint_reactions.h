@@ -41,6 +41,9 @@
 // stiff (|h λ| = 10 h stays inside DOPRI5's stability region, |hλ| < 3.3, for every step
 // h < 0.3 s that the motion itself allows). The position error is monitored
 // (JointState::drift_position, drift_angle; channels <joint>.drift_*) and bounded by test.
+// Stable, but not free: the error estimate grows with ω_n, so where nothing else limits the
+// step (vacuum, no aero) two hinged auxiliaries take 588 steps for 10 s attached at
+// rtol 1e-8 (h ≈ 0.017 s), 161 at ω_n = 2 1/s, 88 at 1 1/s (BENCHMARKS.md, session 4).
 #pragma once
 
 #include <string>
