@@ -41,6 +41,9 @@
 // stiff (|h λ| = 10 h stays inside DOPRI5's stability region, |hλ| < 3.3, for every step
 // h < 0.3 s that the motion itself allows). The position error is monitored
 // (JointState::drift_position, drift_angle; channels <joint>.drift_*) and bounded by test.
+// Stable, but not free: the error estimate grows with ω_n, so where nothing else limits the
+// step (vacuum, no aero) two hinged auxiliaries take 588 steps for 10 s attached at
+// rtol 1e-8 (h ≈ 0.017 s), 161 at ω_n = 2 1/s, 88 at 1 1/s (BENCHMARKS.md, session 4).
 #pragma once
 
 #include <string>
@@ -52,7 +55,8 @@
 namespace sepsim::sim {
 
 /// Steps the equations of motion call: G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ.
-/// Fills data->mechanism (rows, λ, per-joint reactions, θ, L1, drift). Never allocates.
+/// Fills data->mechanism (body kinematics, rows, λ, per-joint reactions, drift); not the
+/// joints' θ, θ̇, L1, L̇1 (UpdateJointKinematics, for outputs). Never allocates.
 /// @pre data->bodies[b].a_W [m/s²] and alpha_B [rad/s²] hold the unconstrained
 ///      accelerations; x is the state (13 per body).
 /// @return !ok with a message naming the joint when G M⁻¹ Gᵀ is singular (redundant
