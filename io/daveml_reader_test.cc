@@ -159,8 +159,9 @@ TEST(DavemlReader, Hl20SpecializedEqualsTheFullModel) {
               "of %d functions (%d folded, %d sliced)\n", st.instructions_before, st.instructions_after,
               st.functions_before, st.functions_after, st.banks, st.banked_functions,
               st.folded_functions, st.sliced_functions);
-  std::printf("  %d copies read through, %d products fused into sums, %d batches\n",
-              st.copies_removed, st.products_fused, st.batches);
+  std::printf("  %d copies read through, %d products fused into sums, %d batches, %d "
+              "instructions collapsed into polynomials of bank outputs\n",
+              st.copies_removed, st.products_fused, st.batches, st.collapsed);
   EXPECT_EQ(st.functions_before, 241);
   EXPECT_GT(st.sliced_functions, 0);  // the flap tables of (deflection, Mach)
   EXPECT_GT(st.banked_functions, 100);
@@ -201,11 +202,12 @@ TEST(DavemlReader, Hl20SpecializedEqualsTheFullModel) {
   }
   std::printf("largest difference: value %.2e, derivative %.2e; Jet vs double value %.2e "
               "(full model %.2e)\n", worst, worst_d, worst_jet, worst_jet_full);
-  EXPECT_LT(worst_jet, 1e-14);
-  // Slicing reassociates the sums over the flap axis (two products of O(0.1) numbers per
-  // node), the rest is the same arithmetic: differences are a few ULPs of O(1) sums.
-  EXPECT_LT(worst, 1e-14);
-  EXPECT_LT(worst_d, 1e-13);
+  EXPECT_LT(worst_jet, 1e-13);
+  // Slicing reassociates the sums over the flap axis, collapsing the sums of polynomials
+  // forms each coefficient's node values as one sum of a few dozen O(0.1) table values
+  // (Collapse): differences are rounding of O(1) sums, ~1e-16 per term.
+  EXPECT_LT(worst, 1e-13);
+  EXPECT_LT(worst_d, 1e-12);
 
   // With every input varying nothing is folded or sliced; the banks alone must reproduce
   // the file's own check cases.

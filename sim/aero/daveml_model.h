@@ -124,6 +124,7 @@ struct DavemlSpecialization {
   int banks = 0, banked_functions = 0;
   int copies_removed = 0, products_fused = 0;
   int batches = 0;  ///< kMulAddBatch instructions (independent fused sums run as one)
+  int collapsed = 0;  ///< instructions absorbed into polynomials of bank outputs (Collapse)
 };
 
 /// One signal of a check case (checkInputs / checkOutputs / internalValues).
@@ -206,9 +207,12 @@ class DavemlModel {
   ///  * copies are read through, a product read once by a sum is fused with it (kMulAdd),
   ///    two-argument sums and products skip the argument loop; the program is ordered by
   ///    dependency level and the independent kMulAdds of a level run as one batch.
+  ///  * sums of polynomials in one variable whose coefficients are bank outputs become one
+  ///    polynomial whose coefficients are new bank outputs (Collapse).
   /// Evaluate on the copy gives the needed slots of Evaluate on the original to rounding
-  /// (bit for bit where no table was sliced). The original is unchanged; when the model
-  /// cannot be evaluated at its initial values the copy is not specialised.
+  /// (sums formed in another order: ≈ 1e-16 of the HL-20 coefficients). The original is
+  /// unchanged; when the model cannot be evaluated at its initial values the copy is not
+  /// specialised.
   DavemlModel Specialized(const std::vector<int>& varying,
                           const std::vector<std::pair<int, double>>& constants,
                           const std::vector<int>& needed) const;
@@ -229,7 +233,12 @@ class DavemlModel {
   DavemlStatus EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T>* ws) const;
   void AssignAxisKeys();
   /// Specialized's last pass: copies read through, products fused into sums, binary ops.
-  static void Peephole(DavemlModel* s, const std::vector<int>& needed);
+  static void Peephole(DavemlModel* s, const std::vector<int>& needed,
+                       const std::vector<char>& varying);
+  /// Peephole's step before Schedule: sums of polynomials in one variable whose
+  /// coefficients are bank outputs become one polynomial with new bank outputs.
+  static void Collapse(DavemlModel* s, const std::vector<int>& needed,
+                       const std::vector<char>& varying);
   /// Peephole's last step: the program ordered by dependency level, kMulAdd batches.
   static void Schedule(DavemlModel* s);
 };

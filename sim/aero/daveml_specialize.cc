@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <map>
+#include <optional>
 #include <utility>
 #include <vector>
 
@@ -212,13 +213,14 @@ DavemlModel DavemlModel::Specialized(const std::vector<int>& varying,
     s.program.push_back(used[p]);
     if (used[p].op == DavemlOp::kFunction) ++stats.functions_after;
   }
-  Peephole(&s, needed);
-  stats.instructions_after = static_cast<int>(s.program.size());
   s.initial_slots = ws.slots;
+  Peephole(&s, needed, var);
+  stats.instructions_after = static_cast<int>(s.program.size());
   return s;
 }
 
-void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed) {
+void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed,
+                           const std::vector<char>& varying) {
   std::vector<DavemlInstruction>& prog = s->program;
   const int n = s->num_slots;
   // Reads of every slot, and the slots a limit changes in place (never aliased or fused).
@@ -293,6 +295,7 @@ void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed) {
   for (size_t p = 0; p < out.size(); ++p)
     if (!dead[p]) prog.push_back(out[p]);
   s->args = std::move(new_args);
+  Collapse(s, needed, varying);
   Schedule(s);
 }
 
@@ -353,6 +356,305 @@ void DavemlModel::Schedule(DavemlModel* s) {
     i = j;
   }
   prog = std::move(sorted);
+}
+
+namespace {
+
+// A slot as Σ_k x^k L_k: x one slot (−1: none, only k = 0), L_k a constant plus a linear
+// combination of bank outputs, (bank, member) → coefficient.
+struct LinearForm {
+  int x = -1;
+  std::vector<std::map<std::pair<int, int>, double>> terms;
+  std::vector<double> constant;
+  void Resize(size_t k) {
+    if (terms.size() < k) {
+      terms.resize(k);
+      constant.resize(k, 0.0);
+    }
+  }
+  bool HasTerms() const {
+    for (const auto& t : terms)
+      if (!t.empty()) return true;
+    return false;
+  }
+  // this += c · x^shift · o; false if the two forms are in different x.
+  bool AddScaled(const LinearForm& o, double c, int shift, int x_of_shift) {
+    const int ox = shift > 0 ? x_of_shift : o.x;
+    if (shift > 0 && o.x >= 0 && o.x != x_of_shift) return false;
+    if (ox >= 0 && x >= 0 && ox != x) return false;
+    if (ox >= 0) x = ox;
+    Resize(o.terms.size() + shift);
+    for (size_t k = 0; k < o.terms.size(); ++k) {
+      for (const auto& [key, v] : o.terms[k]) terms[k + shift][key] += c * v;
+      constant[k + shift] += c * o.constant[k];
+    }
+    return true;
+  }
+};
+
+constexpr size_t kMaxFormDegree = 8;
+
+}  // namespace
+
+void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
+                           const std::vector<char>& varying_in) {
+  // Bank outputs enter linearly (y = Σ_nodes w_node v_node) and the weights of a node box
+  // sum to one, so constants times bank outputs plus a constant are one more bank output
+  // (its node values the same combination), and a polynomial Σ_k x^k L_k in one variable x
+  // with such L_k costs one new output per power (and bank) and a Horner evaluation. The
+  // HL-20 builds each coefficient as a sum of a few dozen cubics in α whose coefficients
+  // are tables of Mach: each becomes one cubic. Exact in arithmetic; the sums are formed
+  // in another order (rounding).
+  std::vector<DavemlInstruction>& prog = s->program;
+  std::vector<char> varying = varying_in;
+  std::vector<std::optional<LinearForm>> form(s->num_slots);
+  for (const DavemlInstruction& ins : prog) {
+    if (ins.op != DavemlOp::kBank) continue;
+    const DavemlBank& bank = s->banks[ins.function];
+    for (size_t j = 0; j < bank.outputs.size(); ++j) {
+      LinearForm f;
+      f.Resize(1);
+      f.terms[0][{ins.function, static_cast<int>(j)}] = 1.0;
+      form[bank.outputs[j]] = f;
+    }
+  }
+  std::vector<char> done(s->num_slots, 0);  // materialized (or a temporary of it)
+  const auto new_temp = [&]() {
+    s->initial_slots.push_back(0.0);
+    form.emplace_back();
+    varying.push_back(1);
+    done.push_back(1);
+    return s->num_slots++;
+  };
+  // An operand as a form: its form, a constant, or none (a varying slot of another kind).
+  const auto operand = [&](int slot) -> std::optional<LinearForm> {
+    if (form[slot]) return form[slot];
+    if (varying[slot]) return std::nullopt;
+    LinearForm c;
+    c.Resize(1);
+    c.constant[0] = s->initial_slots[slot];
+    return c;
+  };
+  const auto constant_of = [&](const LinearForm& f, double* c) {
+    if (f.HasTerms() || f.x >= 0) return false;
+    *c = f.constant.empty() ? 0.0 : f.constant[0];
+    return true;
+  };
+  // a · b as a form (one of them constant, or an x times a form).
+  const auto product = [&](int a, int b) -> std::optional<LinearForm> {
+    const std::optional<LinearForm> fa = operand(a), fb = operand(b);
+    LinearForm r;
+    double c = 0.0;
+    if (fa && fb) {
+      if (constant_of(*fa, &c)) return r.AddScaled(*fb, c, 0, -1) ? std::optional(r) : std::nullopt;
+      if (constant_of(*fb, &c)) return r.AddScaled(*fa, c, 0, -1) ? std::optional(r) : std::nullopt;
+      return std::nullopt;
+    }
+    if (fb && !fa) return r.AddScaled(*fb, 1.0, 1, a) ? std::optional(r) : std::nullopt;
+    if (fa && !fb) return r.AddScaled(*fa, 1.0, 1, b) ? std::optional(r) : std::nullopt;
+    return std::nullopt;
+  };
+  const auto try_form = [&](const DavemlInstruction& ins) -> std::optional<LinearForm> {
+    const int* a = s->args.data() + ins.arg0;
+    LinearForm r;
+    switch (ins.op) {
+      case DavemlOp::kCopy: return operand(a[0]);
+      case DavemlOp::kNeg: {
+        const auto f = operand(a[0]);
+        if (!f || !r.AddScaled(*f, -1.0, 0, -1)) return std::nullopt;
+        return r;
+      }
+      case DavemlOp::kPlus:
+      case DavemlOp::kAdd2:
+        for (int i = 0; i < ins.nargs; ++i) {
+          const auto f = operand(a[i]);
+          if (!f || !r.AddScaled(*f, 1.0, 0, -1)) return std::nullopt;
+        }
+        return r;
+      case DavemlOp::kMinus: {
+        const auto f = operand(a[0]), g = operand(a[1]);
+        if (!f || !g || !r.AddScaled(*f, 1.0, 0, -1) || !r.AddScaled(*g, -1.0, 0, -1)) return std::nullopt;
+        return r;
+      }
+      case DavemlOp::kMul2:
+      case DavemlOp::kTimes:
+        if (ins.nargs != 2) return std::nullopt;
+        return product(a[0], a[1]);
+      case DavemlOp::kMulAdd: {
+        const auto f = operand(a[0]);
+        const auto g = product(a[1], a[2]);
+        if (!f || !g || !r.AddScaled(*f, 1.0, 0, -1) || !r.AddScaled(*g, 1.0, 0, -1)) return std::nullopt;
+        return r;
+      }
+      default: return std::nullopt;
+    }
+  };
+
+  std::vector<DavemlInstruction> out;
+  struct NewOutput { int bank, slot; std::vector<double> column; };
+  std::vector<NewOutput> new_outputs;
+  const auto emit = [&](DavemlOp op, int dst, std::initializer_list<int> a, double k = 0.0) {
+    DavemlInstruction ins;
+    ins.op = op;
+    ins.dst = dst;
+    ins.k = k;
+    ins.arg0 = static_cast<int>(s->args.size());
+    ins.nargs = static_cast<int>(a.size());
+    s->args.insert(s->args.end(), a.begin(), a.end());
+    out.push_back(ins);
+  };
+  // Writes the value of a slot's form into the slot, here in the program.
+  const auto materialize = [&](int slot) {
+    if (!form[slot] || done[slot]) return;
+    done[slot] = 1;
+    const LinearForm f = *form[slot];
+    const auto& t0 = f.terms.empty() ? std::map<std::pair<int, int>, double>{} : f.terms[0];
+    if (f.terms.size() == 1 && t0.size() == 1 && f.constant[0] == 0.0 && t0.begin()->second == 1.0 &&
+        s->banks[t0.begin()->first.first].outputs[t0.begin()->first.second] == slot)
+      return;  // a bank output itself: the bank writes it
+    std::vector<int> level(f.terms.size(), -1);
+    const bool only_l0 = f.terms.size() == 1;
+    for (size_t k = 0; k < f.terms.size(); ++k) {
+      std::map<int, std::vector<double>> per_bank;
+      for (const auto& [key, c] : f.terms[k]) {
+        if (c == 0.0) continue;
+        const DavemlBank& bank = s->banks[key.first];
+        const size_t m = bank.outputs.size(), nodes = bank.values.size() / m;
+        std::vector<double>& col = per_bank[key.first];
+        col.resize(nodes, 0.0);
+        for (size_t node = 0; node < nodes; ++node) col[node] += c * bank.values[node * m + key.second];
+      }
+      if (per_bank.empty()) {  // a constant level: a constant slot, no instruction
+        if (f.constant[k] == 0.0) continue;
+        const int t = new_temp();
+        varying[t] = 0;
+        s->initial_slots[t] = f.constant[k];
+        level[k] = t;
+        continue;
+      }
+      for (double& v : per_bank.begin()->second) v += f.constant[k];  // weights sum to one
+      int sum = -1;
+      for (auto& [b, col] : per_bank) {
+        const bool direct = only_l0 && per_bank.size() == 1;
+        const int t = direct ? slot : new_temp();
+        new_outputs.push_back({b, t, std::move(col)});
+        if (sum < 0) {
+          sum = t;
+        } else {
+          const int u = new_temp();
+            emit(DavemlOp::kAdd2, u, {sum, t});
+          sum = u;
+        }
+      }
+      level[k] = sum;
+    }
+    int top = static_cast<int>(f.terms.size()) - 1;
+    while (top >= 0 && level[top] < 0) --top;
+    if (top < 0) {
+      emit(DavemlOp::kConst, slot, {}, 0.0);
+      return;
+    }
+    int r = level[top];
+    for (int k = top - 1; k >= 0; --k) {
+      const int dst = k == 0 ? slot : new_temp();
+      if (level[k] < 0) emit(DavemlOp::kMul2, dst, {f.x, r});
+      else emit(DavemlOp::kMulAdd, dst, {level[k], f.x, r});
+      r = dst;
+    }
+    if (r != slot) emit(DavemlOp::kCopy, slot, {r});
+  };
+
+  for (const DavemlInstruction& ins : prog) {
+    if (ins.op == DavemlOp::kBank) {
+      out.push_back(ins);
+      continue;
+    }
+    if (ins.op != DavemlOp::kLimit && ins.op != DavemlOp::kFunction) {
+      std::optional<LinearForm> f = try_form(ins);
+      // A polynomial of bank outputs, or a polynomial in x with constant coefficients (a
+      // plain constant was folded before).
+      if (f && (f->HasTerms() || f->x >= 0) && f->terms.size() <= kMaxFormDegree + 1) {
+        form[ins.dst] = std::move(f);
+        ++s->specialization.collapsed;
+        continue;  // computed where (and if) its value is read
+      }
+      if (ins.op == DavemlOp::kPlus && ins.nargs > 2) {
+        // A sum with terms of other kinds: its polynomials collapse into one term.
+        LinearForm sum;
+        std::vector<int> others;
+        int joined = 0;
+        bool ok = true;
+        for (int i = 0; i < ins.nargs && ok; ++i) {
+          const int a = s->args[ins.arg0 + i];
+          const std::optional<LinearForm> g = form[a] ? form[a] : std::nullopt;
+          if (g && !done[a] && sum.AddScaled(*g, 1.0, 0, -1)) ++joined;
+          else others.push_back(a);
+        }
+        if (joined >= 2) {
+          const int t = new_temp();
+          done[t] = 0;
+          form[t] = sum;
+          materialize(t);
+          for (int a : others) materialize(a);
+          DavemlInstruction plus = ins;
+          plus.arg0 = static_cast<int>(s->args.size());
+          plus.nargs = static_cast<int>(others.size()) + 1;
+          s->args.push_back(t);
+          s->args.insert(s->args.end(), others.begin(), others.end());
+          form[ins.dst].reset();
+          out.push_back(plus);
+          s->specialization.collapsed += joined;
+          continue;
+        }
+      }
+    }
+    ForEachRead(*s, ins, [&](int slot) { materialize(slot); });
+    if (ins.op != DavemlOp::kLimit) form[ins.dst].reset();
+    out.push_back(ins);
+  }
+  for (int v : needed)
+    if (v >= 0 && v < static_cast<int>(form.size())) materialize(v);
+
+  // The banks: new outputs appended, outputs nothing reads any more dropped.
+  std::vector<char> read(s->num_slots, 0);
+  for (int v : needed)
+    if (v >= 0 && v < s->num_slots) read[v] = 1;
+  for (const DavemlInstruction& ins : out) {
+    if (ins.op == DavemlOp::kBank) {
+      for (const DavemlFunction::Input& in : s->functions[s->banks[ins.function].function].inputs)
+        read[in.variable] = 1;
+      continue;
+    }
+    ForEachRead(*s, ins, [&](int slot) { read[slot] = 1; });
+  }
+  s->max_bank_size = 0;
+  for (size_t b = 0; b < s->banks.size(); ++b) {
+    DavemlBank& bank = s->banks[b];
+    const size_t m = bank.outputs.size(), nodes = m > 0 ? bank.values.size() / m : 0;
+    std::vector<int> outputs;
+    std::vector<std::vector<double>> cols;
+    for (size_t j = 0; j < m; ++j) {
+      if (!read[bank.outputs[j]]) continue;
+      outputs.push_back(bank.outputs[j]);
+      std::vector<double> col(nodes);
+      for (size_t node = 0; node < nodes; ++node) col[node] = bank.values[node * m + j];
+      cols.push_back(std::move(col));
+    }
+    for (NewOutput& o : new_outputs) {
+      if (o.bank != static_cast<int>(b)) continue;
+      outputs.push_back(o.slot);
+      cols.push_back(std::move(o.column));
+    }
+    const size_t mm = outputs.size();
+    bank.values.assign(nodes * mm, 0.0);
+    for (size_t j = 0; j < mm; ++j)
+      for (size_t node = 0; node < nodes; ++node) bank.values[node * mm + j] = cols[j][node];
+    bank.outputs = std::move(outputs);
+    s->max_bank_size = std::max(s->max_bank_size, static_cast<int>(mm));
+  }
+  prog.clear();
+  for (const DavemlInstruction& ins : out)
+    if (ins.op != DavemlOp::kBank || !s->banks[ins.function].outputs.empty()) prog.push_back(ins);
 }
 
 }  // namespace sepsim::sim
