@@ -13,7 +13,9 @@ samples="${2:-200}"
 sepsim="${SEPSIM:-build/release/cli/sepsim}"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-mpi=(mpirun --oversubscribe)
+# --bind-to none: OpenMPI pins ≤ 2 ranks to cores by default, and a pinned rank ran 30–50 %
+# slower on the 2-vCPU machines (1,000 samples: 5.6 s user pinned, 3.8 s not, 4.4 s plain).
+mpi=(mpirun --oversubscribe --bind-to none)
 [ "$(id -u)" = 0 ] && mpi+=(--allow-run-as-root)
 
 wall() {  # wall time [s] of a command, its output discarded
@@ -28,8 +30,9 @@ echo "study $study, $samples samples, $(nproc) cores, load $(cut -d' ' -f1-3 /pr
 t1=$(wall "$sepsim" montecarlo "$study" --samples "$samples" --threads 1 --out "$out/t1")
 t2=$(wall "$sepsim" montecarlo "$study" --samples "$samples" --threads 2 --out "$out/t2")
 if command -v mpirun > /dev/null; then
-  r1=$(wall "${mpi[@]}" -np 1 "$sepsim" montecarlo "$study" --samples "$samples" --out "$out/r1")
-  r2=$(wall "${mpi[@]}" -np 2 "$sepsim" montecarlo "$study" --samples "$samples" --out "$out/r2")
+  # --threads 1: one rank alone would otherwise take every core (the default of -np 1).
+  r1=$(wall "${mpi[@]}" -np 1 "$sepsim" montecarlo "$study" --samples "$samples" --threads 1 --out "$out/r1")
+  r2=$(wall "${mpi[@]}" -np 2 "$sepsim" montecarlo "$study" --samples "$samples" --threads 1 --out "$out/r2")
 else
   r1=nan r2=nan
   echo "mpirun not found: ranks skipped"

@@ -27,7 +27,7 @@ CLI::App* AddMonteCarloCommand(CLI::App* app, MonteCarloOptions* opt) {
       "--seed", [opt](const uint64_t& s) { opt->seed = s; },
       "Master seed (replaces the study's 'seed'; sample i depends only on seed and i)");
   cmd->add_option("-j,--threads", opt->threads,
-                  "Worker threads (default: all cores; 1 per rank under mpirun)");
+                  "Worker threads (default: all cores; 1 per rank when mpirun starts several ranks)");
   cmd->add_flag("--resume", opt->resume,
                 "Continue the study in DIR: finished samples are kept, the rest are run");
   cmd->add_option("-s,--set", opt->overrides,

@@ -20,7 +20,7 @@ struct MonteCarloOptions {
   std::string out_dir;
   std::optional<uint64_t> samples;
   std::optional<uint64_t> seed;
-  int threads = -1;  ///< -1: all cores, or 1 per rank under MPI
+  int threads = -1;  ///< -1: all cores, or 1 per rank when there are several ranks
   bool resume = false;
   std::vector<std::string> overrides;
 };
