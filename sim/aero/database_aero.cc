@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <stdexcept>
 #include <utility>
 #include <vector>
@@ -204,9 +205,18 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
     m.inputs.push_back(b);
   }
   if (!unbound.empty()) {
+    // Once per body and file in a process (a Monte Carlo study builds a model per sample).
     std::string list;
     for (const std::string& u : unbound) list += (list.empty() ? "" : ", ") + u;
-    LOG(INFO) << "bodies." << body << ".aero: unbound inputs keep their initial values: " << list;
+    static std::mutex logged_mutex;
+    static std::set<std::string> logged;
+    const std::string key = body + "\n" + a.database_file + "\n" + list;
+    bool first = false;
+    {
+      std::lock_guard<std::mutex> lock(logged_mutex);
+      first = logged.insert(key).second;
+    }
+    if (first) LOG(INFO) << "bodies." << body << ".aero: unbound inputs keep their initial values: " << list;
   }
   // Outputs.
   for (const auto& [key, value] : a.output_map) {
