@@ -3,6 +3,7 @@
 // drag resolved into body axes by hand), the HL-20 trims where its Cm vanishes, and bad
 // database entries are reported at the scenario's line.
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -119,6 +120,54 @@ TEST(AeroDatabase, DavemlLoadsEqualIndependentEvaluation) {
   EXPECT_NEAR(s.Get("hl20.aero_fy"), 0.0, 1e-12 * F);
   EXPECT_NEAR(s.Get("hl20.aero_m"), F * c * Cm, 1e-12 * F * c);
   EXPECT_GT(CL, 0.2);  // a lifting body at 8°: the evaluation is not trivially zero
+}
+
+// An input bound to a number outside its minValue/maxValue is limited by the model, also
+// in the body's specialised copy, where the constant is folded together with its limit:
+// the HL-20's trueAirspeed bound to 0.1 f/s (minValue 0.5) with a pitch rate gives the
+// damping of V = 0.5 f/s, as the full model evaluated by hand with 0.1 written into it.
+// (Every use of VRW in the HL-20 folds; EvaluateDatabaseAero also stops re-writing
+// constant inputs into a specialised model, for models where one is read at run time.)
+TEST(AeroDatabase, ConstantInputBelowItsMinValueIsLimited) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  std::string yaml = Hl20Scenario(6.0);
+  const std::string at = "      reference:";
+  yaml.replace(yaml.find(at), 0, "      inputs: {VRW: 0.1}\n");
+  yaml += "      rates: {q: 5 deg/s}\n";
+  sim::Problem p = io::LoadScenarioFromString(yaml, "hl20_vrw.yaml");
+  const sim::Model<double> model = sim::BuildModel(p, sim::Parameters<double>());
+  sim::MultibodySystem<double> system(model);
+  Eigen::VectorXd xdot(model.StateSize());
+  ASSERT_TRUE(system.Derivative(model.start_time, model.x0, &xdot).ok);
+  const std::vector<sim::Channel> channels = sim::ModelChannels(model);
+  std::vector<double> values(channels.size());
+  sim::ComputeChannels(model, model.start_time, model.x0, &system.data(), values.data());
+  const auto get = [&](const std::string& name) -> double {
+    for (size_t c = 0; c < channels.size(); ++c)
+      if (channels[c].name == name) return values[c];
+    ADD_FAILURE() << "no channel " << name;
+    return NAN;
+  };
+  const sim::DavemlModel m = io::ReadDavemlFile(Hl20Path());
+  sim::DavemlWorkspace<double> ws(m);
+  ws.slots[m.FindVariable("angleOfAttack")] = get("hl20.alpha") / kDeg;
+  ws.slots[m.FindVariable("angleOfSideslip")] = get("hl20.beta") / kDeg;
+  ws.slots[m.FindVariable("mach")] = get("hl20.mach");
+  ws.slots[m.FindVariable("trueAirspeed")] = 0.1;
+  ws.slots[m.FindVariable("heightOfCgWrtRwy")] = get("hl20.altitude") / kFt;
+  ws.slots[m.FindVariable("bodyAngularRate_Pitch")] = 5.0 * kDeg;
+  ASSERT_TRUE(m.Evaluate(&ws).ok);
+  const double Cm = ws.slots[m.FindVariable("aeroBodyMomentCoefficient_Pitch")];
+  const double S = 286.45 * kFt * kFt, c = 28.24 * kFt, F = get("hl20.qbar") * S;
+  // Same arithmetic to the order of the sums: 1e-10 relative.
+  EXPECT_NEAR(get("hl20.aero_m"), F * c * Cm, 1e-10 * std::abs(F * c * Cm));
+  // The damping term Cmq·q·c̄/(2V) is a large part of Cm at V = 0.5 f/s (c̄/2V = 28 s); an
+  // unlimited VRW of 0.1 would make it five times larger, far outside the tolerance.
+  ws.slots[m.FindVariable("bodyAngularRate_Pitch")] = 0.0;
+  ASSERT_TRUE(m.Evaluate(&ws).ok);
+  const double damping = Cm - ws.slots[m.FindVariable("aeroBodyMomentCoefficient_Pitch")];
+  std::printf("Cm %.6f, of which damping %.6f\n", Cm, damping);
+  EXPECT_GT(std::abs(damping), 0.1);
 }
 
 // Trim: the α where the model's Cm about the CG vanishes (bisection on the model alone)

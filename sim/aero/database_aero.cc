@@ -291,7 +291,11 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
   if (m.daveml) {
     std::vector<T>& s = ws->daveml.slots;
     if (s.size() != static_cast<size_t>(m.daveml->num_slots)) ws->Init(m);
-    for (const AeroInputBinding& b : m.inputs) s[b.target] = quantity(b);
+    // A specialised model has its constant inputs (limited) in its initial slots already;
+    // writing them again would undo their minValue/maxValue (the limit was folded away).
+    const bool baked = !m.daveml->initial_slots.empty();
+    for (const AeroInputBinding& b : m.inputs)
+      if (!(baked && b.quantity == AeroQuantity::kConstant)) s[b.target] = quantity(b);
     const DavemlStatus st = m.daveml->Evaluate(&ws->daveml);
     if (!st.ok) return {false, st.message};
     for (int o = 0; o < kNumAeroOutputs; ++o)
