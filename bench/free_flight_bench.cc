@@ -11,19 +11,9 @@
 #include <benchmark/benchmark.h>
 
 #include "io/scenario.h"
+#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 #include "sim/dynamics/simulate.h"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 namespace {
 
@@ -106,22 +96,26 @@ void BM_Case9Method(benchmark::State& state, const std::string& method) {
 BENCHMARK_CAPTURE(BM_Case9Method, dopri5, std::string("dopri5"))->DenseRange(6, 12, 2)->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Case9Method, cvode, std::string("cvode"))->DenseRange(6, 12, 2)->Unit(benchmark::kMillisecond);
 
-// Heap allocations per right-hand-side evaluation (after the system is built).
+#ifdef SEPSIM_COUNT_MALLOC
+// Heap allocations per right-hand-side evaluation (after the system is built): malloc,
+// calloc and realloc counted (the shared counter; operator new and Eigen both end there).
 void BM_RhsAllocations(benchmark::State& state) {
   const sim::Model<double> model = sim::BuildModel(Case9(), sim::Parameters<double>());
   sim::MultibodySystem<double> system(model);
   VectorX<double> xdot(model.StateSize());
   system.Derivative(model.start_time, model.x0, &xdot);
-  long before = g_allocations.load();
+  const long before = g_mallocs.load(std::memory_order_relaxed);
   long calls = 0;
   for (auto _ : state) {
     system.Derivative(model.start_time, model.x0, &xdot);
     benchmark::DoNotOptimize(xdot.data());
     ++calls;
   }
-  state.counters["allocs_per_rhs"] = double(g_allocations.load() - before) / std::max(1L, calls);
+  state.counters["allocs_per_rhs"] =
+      double(g_mallocs.load(std::memory_order_relaxed) - before) / std::max(1L, calls);
 }
 BENCHMARK(BM_RhsAllocations);
+#endif
 
 }  // namespace
 
