@@ -241,7 +241,9 @@ TEST(PaperCases, AbortWithoutAerodynamicsStillRotatesOffTheHinge) {
   double theta_at_release = 0.0, rate_at_release = 0.0;
   for (const auto& row : r.trajectory.samples) {
     const double t = row[i_time];
-    if (t > 0.05 && t <= t_release) EXPECT_GT(row[i_rate], 0.0) << "t = " << t;
+    if (t > 0.05 && t <= t_release) {
+      EXPECT_GT(row[i_rate], 0.0) << "t = " << t;
+    }
     if (t <= t_release) {
       theta_at_release = row[i_theta];
       rate_at_release = row[i_rate];

@@ -92,9 +92,10 @@ std::set<std::string> CheckReportFolder(const fs::path& dir, const std::string& 
     EXPECT_GT(BigEndian32(bytes, 20), 0u) << png << ": height";
   }
   for (const auto& entry : fs::directory_iterator(dir)) {
-    if (entry.path().extension() == ".png")
+    if (entry.path().extension() == ".png") {
       EXPECT_TRUE(referenced.count(entry.path().filename().string()))
           << entry.path() << " is in the folder but not referenced by report.html";
+    }
   }
   return referenced;
 }
