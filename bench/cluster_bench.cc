@@ -56,8 +56,8 @@ sim::Parameters<T> NoParameters() {
   return sim::Parameters<T>();
 }
 
-void BM_ClusterRun(benchmark::State& state) {
-  const sim::Model<double> model = sim::BuildModel(Cluster(state.range(0)), NoParameters<double>());
+// Runs `model` in the benchmark loop; counters steps and rhs of the (identical) runs.
+void RunLoop(benchmark::State& state, const sim::Model<double>& model) {
   long steps = 0, rhs = 0;
   for (auto _ : state) {
     const auto r = sim::Simulate(model);
@@ -67,6 +67,10 @@ void BM_ClusterRun(benchmark::State& state) {
   }
   state.counters["steps"] = steps;
   state.counters["rhs"] = rhs;
+}
+
+void BM_ClusterRun(benchmark::State& state) {
+  RunLoop(state, sim::BuildModel(Cluster(state.range(0)), NoParameters<double>()));
 }
 BENCHMARK(BM_ClusterRun)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
@@ -78,20 +82,12 @@ void BM_ClusterRunStabilization(benchmark::State& state) {
   sim::Problem p = Cluster(static_cast<int>(state.range(0)));
   p.mechanism.stabilization = static_cast<double>(state.range(1));
   const sim::Model<double> model = sim::BuildModel(p, NoParameters<double>());
-  long steps = 0, rhs = 0;
-  for (auto _ : state) {
-    const auto r = sim::Simulate(model);
-    steps = r.integration.stats.steps;
-    rhs = r.integration.stats.evaluations;
-    benchmark::DoNotOptimize(r.integration.x_final.data());
-  }
+  RunLoop(state, model);
   const auto r = sim::Simulate(model);
   double drift = 0.0;
   for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
     if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
       for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
-  state.counters["steps"] = steps;
-  state.counters["rhs"] = rhs;
   state.counters["drift_m"] = drift;
 }
 BENCHMARK(BM_ClusterRunStabilization)

@@ -69,9 +69,8 @@ const sim::Problem& Hl20Problem() {
   return p;
 }
 
-Hl20State Evaluate(double alpha_deg) {
-  sim::Problem p = Hl20Problem();
-  p.bodies[0].initial.euler[1] = alpha_deg * kDeg;
+// The right-hand side and every channel of a problem's model at its start.
+Hl20State EvaluateProblem(const sim::Problem& p) {
   Hl20State s{sim::BuildModel(p, sim::Parameters<double>()), {}, {}, {}};
   sim::MultibodySystem<double> system(s.model);
   s.xdot.resize(s.model.StateSize());
@@ -81,6 +80,12 @@ Hl20State Evaluate(double alpha_deg) {
   s.values.resize(s.channels.size());
   sim::ComputeChannels(s.model, s.model.start_time, s.model.x0, &system.data(), s.values.data());
   return s;
+}
+
+Hl20State Evaluate(double alpha_deg) {
+  sim::Problem p = Hl20Problem();
+  p.bodies[0].initial.euler[1] = alpha_deg * kDeg;
+  return EvaluateProblem(p);
 }
 
 double Eval(const sim::DavemlModel& m, const Hl20State& s, const std::string& out) {
@@ -134,20 +139,8 @@ TEST(AeroDatabase, ConstantInputBelowItsMinValueIsLimited) {
   const std::string at = "      reference:";
   yaml.replace(yaml.find(at), 0, "      inputs: {VRW: 0.1}\n");
   yaml += "      rates: {q: 5 deg/s}\n";
-  sim::Problem p = io::LoadScenarioFromString(yaml, "hl20_vrw.yaml");
-  const sim::Model<double> model = sim::BuildModel(p, sim::Parameters<double>());
-  sim::MultibodySystem<double> system(model);
-  Eigen::VectorXd xdot(model.StateSize());
-  ASSERT_TRUE(system.Derivative(model.start_time, model.x0, &xdot).ok);
-  const std::vector<sim::Channel> channels = sim::ModelChannels(model);
-  std::vector<double> values(channels.size());
-  sim::ComputeChannels(model, model.start_time, model.x0, &system.data(), values.data());
-  const auto get = [&](const std::string& name) -> double {
-    for (size_t c = 0; c < channels.size(); ++c)
-      if (channels[c].name == name) return values[c];
-    ADD_FAILURE() << "no channel " << name;
-    return NAN;
-  };
+  const Hl20State st = EvaluateProblem(io::LoadScenarioFromString(yaml, "hl20_vrw.yaml"));
+  const auto get = [&](const std::string& name) { return st.Get(name); };
   const sim::DavemlModel m = io::ReadDavemlFile(Hl20Path());
   sim::DavemlWorkspace<double> ws(m);
   ws.slots[m.FindVariable("angleOfAttack")] = get("hl20.alpha") / kDeg;
