@@ -48,9 +48,12 @@ TEST(DavemlReader, Hl20AllCheckCasesPassAtTheFileTolerance) {
     // The file's <tol> (1e-6 absolute on every output) is the criterion.
     EXPECT_TRUE(r.pass) << r.name << ": " << r.error;
     EXPECT_GE(r.lines.size(), 10u) << r.name;  // CL, CD, CY, Cl, Cm, Cn and the references
-    for (const auto& l : r.lines)
-      if (!l.internal) EXPECT_TRUE(l.pass) << r.name << " " << l.signal << " expected " << l.expected
-                                           << " got " << l.actual << " tol " << l.tolerance;
+    for (const auto& l : r.lines) {
+      if (!l.internal) {
+        EXPECT_TRUE(l.pass) << r.name << " " << l.signal << " expected " << l.expected << " got "
+                            << l.actual << " tol " << l.tolerance;
+      }
+    }
     passed += r.pass;
   }
   EXPECT_EQ(passed, 25);
@@ -263,8 +266,11 @@ TEST(DavemlReader, NescModelsReadAndEvaluate) {
     const sim::DavemlModel m = ReadDavemlFile((dir / f).string());
     sim::DavemlWorkspace<double> ws(m);
     EXPECT_TRUE(m.Evaluate(&ws).ok) << f;
-    for (size_t v = 0; v < m.variables.size(); ++v)
-      if (m.variables[v].is_output) EXPECT_TRUE(std::isfinite(ws.slots[v])) << f << " " << m.variables[v].var_id;
+    for (size_t v = 0; v < m.variables.size(); ++v) {
+      if (m.variables[v].is_output) {
+        EXPECT_TRUE(std::isfinite(ws.slots[v])) << f << " " << m.variables[v].var_id;
+      }
+    }
   }
 }
 

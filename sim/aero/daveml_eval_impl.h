@@ -97,7 +97,12 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     const T w0 = T(1.0) * weights[0]->w[0], w1 = T(1.0) * weights[0]->w[1];
     const double* v0 = bank.values.data() + static_cast<std::ptrdiff_t>(weights[0]->first) * m;
     const double* v1 = v0 + m;
-    for (int j = 0; j < m; ++j) s[out[j]] = T(0.0) + w0 * v0[j] + w1 * v1[j];
+    if (bank.addends.empty()) {
+      for (int j = 0; j < m; ++j) s[out[j]] = T(0.0) + w0 * v0[j] + w1 * v1[j];
+    } else {
+      const int* add = bank.addends.data();
+      for (int j = 0; j < m; ++j) s[out[j]] = s[add[j]] + (T(0.0) + w0 * v0[j] + w1 * v1[j]);
+    }
     return {};
   }
   T* sum = ws->bank_sums.data();
@@ -123,7 +128,11 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     while (k >= 0 && ++idx[k] == weights[k]->count) idx[k--] = 0;
     if (k < 0) break;
   }
-  for (int j = 0; j < m; ++j) s[out[j]] = sum[j];
+  if (bank.addends.empty()) {
+    for (int j = 0; j < m; ++j) s[out[j]] = sum[j];
+  } else {
+    for (int j = 0; j < m; ++j) s[out[j]] = s[bank.addends[j]] + sum[j];
+  }
   return {};
 }
 

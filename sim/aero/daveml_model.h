@@ -113,6 +113,11 @@ struct DavemlBank {
   int function = -1;          ///< a member, whose inputs and axes the lookups use
   std::vector<int> outputs;   ///< output slot of each member
   std::vector<double> values; ///< node-major, member-minor
+  /// Empty, or per member a slot its sum is added to (s[out] = s[addend] + Σ, a slot that
+  /// holds 0 for members without one): Collapse chains the banks of a sum this way, so a
+  /// sum over several banks needs no separate additions (the same result to the bit as
+  /// adding the banks' outputs afterwards, in chain order).
+  std::vector<int> addends;
 };
 
 /// What DavemlModel::Specialized did (counts before → after).

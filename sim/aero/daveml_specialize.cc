@@ -308,8 +308,9 @@ void DavemlModel::Schedule(DavemlModel* s) {
   std::vector<int> slot_level(s->num_slots, 0), level(prog.size(), 0);
   const auto reads_of = [&](const DavemlInstruction& ins, auto&& visit) {
     if (ins.op == DavemlOp::kBank) {
-      for (const DavemlFunction::Input& in : s->functions[s->banks[ins.function].function].inputs)
-        visit(in.variable);
+      const DavemlBank& bank = s->banks[ins.function];
+      for (const DavemlFunction::Input& in : s->functions[bank.function].inputs) visit(in.variable);
+      for (int a : bank.addends) visit(a);  // the chain of a sum over banks (Collapse)
     } else {
       ForEachRead(*s, ins, visit);
     }
@@ -491,8 +492,9 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
   };
 
   std::vector<DavemlInstruction> out;
-  struct NewOutput { int bank, slot; std::vector<double> column; };
+  struct NewOutput { int bank, slot; std::vector<double> column; int addend; };
   std::vector<NewOutput> new_outputs;
+  std::map<int, int> bank_position;  // bank → its instruction's position in out
   const auto emit = [&](DavemlOp op, int dst, std::initializer_list<int> a, double k = 0.0) {
     DavemlInstruction ins;
     ins.op = op;
@@ -533,18 +535,18 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
         continue;
       }
       for (double& v : per_bank.begin()->second) v += f.constant[k];  // weights sum to one
+      // The banks' shares chained in program order of the banks: each adds its share to
+      // the previous bank's (its addend), the last writes the level. Every bank of a form
+      // is already in out (a form only reads outputs of banks before the reader).
+      std::vector<std::pair<int, int>> chain;  // (position in out, bank)
+      for (const auto& entry : per_bank) chain.push_back({bank_position.at(entry.first), entry.first});
+      std::sort(chain.begin(), chain.end());
       int sum = -1;
-      for (auto& [b, col] : per_bank) {
-        const bool direct = only_l0 && per_bank.size() == 1;
-        const int t = direct ? slot : new_temp();
-        new_outputs.push_back({b, t, std::move(col)});
-        if (sum < 0) {
-          sum = t;
-        } else {
-          const int u = new_temp();
-            emit(DavemlOp::kAdd2, u, {sum, t});
-          sum = u;
-        }
+      for (size_t c = 0; c < chain.size(); ++c) {
+        const int b = chain[c].second;
+        const int t = only_l0 && c + 1 == chain.size() ? slot : new_temp();
+        new_outputs.push_back({b, t, std::move(per_bank[b]), sum});
+        sum = t;
       }
       level[k] = sum;
     }
@@ -566,6 +568,7 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
 
   for (const DavemlInstruction& ins : prog) {
     if (ins.op == DavemlOp::kBank) {
+      bank_position[ins.function] = static_cast<int>(out.size());
       out.push_back(ins);
       continue;
     }
@@ -619,6 +622,9 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
   std::vector<char> read(s->num_slots, 0);
   for (int v : needed)
     if (v >= 0 && v < s->num_slots) read[v] = 1;
+  for (const NewOutput& o : new_outputs)
+    if (o.addend >= 0) read[o.addend] = 1;
+  int zero = -1;  // the addend of members without one, in banks that have some
   for (const DavemlInstruction& ins : out) {
     if (ins.op == DavemlOp::kBank) {
       for (const DavemlFunction::Input& in : s->functions[s->banks[ins.function].function].inputs)
@@ -631,11 +637,12 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
   for (size_t b = 0; b < s->banks.size(); ++b) {
     DavemlBank& bank = s->banks[b];
     const size_t m = bank.outputs.size(), nodes = m > 0 ? bank.values.size() / m : 0;
-    std::vector<int> outputs;
+    std::vector<int> outputs, addends;
     std::vector<std::vector<double>> cols;
     for (size_t j = 0; j < m; ++j) {
       if (!read[bank.outputs[j]]) continue;
       outputs.push_back(bank.outputs[j]);
+      addends.push_back(-1);
       std::vector<double> col(nodes);
       for (size_t node = 0; node < nodes; ++node) col[node] = bank.values[node * m + j];
       cols.push_back(std::move(col));
@@ -643,7 +650,16 @@ void DavemlModel::Collapse(DavemlModel* s, const std::vector<int>& needed,
     for (NewOutput& o : new_outputs) {
       if (o.bank != static_cast<int>(b)) continue;
       outputs.push_back(o.slot);
+      addends.push_back(o.addend);
       cols.push_back(std::move(o.column));
+    }
+    if (std::any_of(addends.begin(), addends.end(), [](int a) { return a >= 0; })) {
+      if (zero < 0) zero = new_temp();  // initial value 0, never written
+      for (int& a : addends)
+        if (a < 0) a = zero;
+      bank.addends = std::move(addends);
+    } else {
+      bank.addends.clear();
     }
     const size_t mm = outputs.size();
     bank.values.assign(nodes * mm, 0.0);

@@ -125,7 +125,9 @@ TEST(Interference, BlendIsC1AndZeroBeyondTheDomain) {
     }
     EXPECT_NEAR(slope[0][0].v[0], slope[1][0].v[0], 1e-6) << edge;
     EXPECT_NEAR(slope[0][1].v[0], slope[1][1].v[0], 1e-6) << edge;
-    if (edge == 2.1) EXPECT_NEAR(slope[0][0].v[0], 0.0, 1e-6);  // the weight's slope is 0 there
+    if (edge == 2.1) {  // the weight's slope is 0 there
+      EXPECT_NEAR(slope[0][0].v[0], 0.0, 1e-6);
+    }
   }
   for (double d : {2.1, 2.1 + 1e-12, 2.5, 10.0}) {
     const auto r = Eval(m, Vector3<double>(10.0 * d * u), 5.0 * kDeg);

@@ -122,7 +122,9 @@ TEST(ThreeAxisLaw, FlowAndPositionLimitsAreRespected) {
     const double expected = std::max(-rate * t, -limit);
     // Before the limit the ramp is exact; the step that reaches the limit overshoots by at
     // most h·rate before the hold takes over, and the output is clamped.
-    if (t < limit / rate - h) EXPECT_NEAR(s[1], expected, 1e-12) << t;
+    if (t < limit / rate - h) {
+      EXPECT_NEAR(s[1], expected, 1e-12) << t;
+    }
     EXPECT_GE(law.Output(in, s)[1], -limit - 1e-15);
     EXPECT_LE(law.Output(in, s)[1], limit);
   }
