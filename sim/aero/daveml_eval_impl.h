@@ -105,9 +105,34 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     }
     return {};
   }
+  const double* values = bank.values.data();
+  if (f.table.dimension() == 2 && weights[0]->count == 2 && weights[1]->count == 2) {
+    // One bilinear cell (the flap tables): each member's sum over the 4 nodes in one pass,
+    // nodes, weights and order as in the loop below.
+    const int stride0 = static_cast<int>(f.table.axes()[1].breakpoints.size());
+    const auto node = [&](int a, int b, T* w) {
+      T weight(1.0);
+      weight *= weights[0]->w[a];
+      weight *= weights[1]->w[b];
+      *w = weight;
+      const int flat = (weights[0]->first + a) * stride0 + weights[1]->first + b;
+      return values + static_cast<std::ptrdiff_t>(flat) * m;
+    };
+    T w00, w01, w10, w11;
+    const double *v00 = node(0, 0, &w00), *v01 = node(0, 1, &w01);
+    const double *v10 = node(1, 0, &w10), *v11 = node(1, 1, &w11);
+    for (int j = 0; j < m; ++j) {
+      T sum(0.0);
+      sum += w00 * v00[j];
+      sum += w01 * v01[j];
+      sum += w10 * v10[j];
+      sum += w11 * v11[j];
+      s[out[j]] = bank.addends.empty() ? sum : s[bank.addends[j]] + sum;
+    }
+    return {};
+  }
   T* sum = ws->bank_sums.data();
   for (int j = 0; j < m; ++j) sum[j] = T(0.0);
-  const double* values = bank.values.data();
   // The node box in GriddedTable::Combine's order (last axis fastest), each node's weight
   // formed as there (1 · w_0 · w_1 …), then added to every member's sum.
   const std::vector<TableAxis>& axes = f.table.axes();
