@@ -34,11 +34,12 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
 
 /// Steps 1–6 of the equations of motion at (t, x): every body's loads and the
 /// accelerations data->bodies[b].a_W, alpha_B including the joint reactions (which are
-/// left in data->mechanism). Used by Derivative and by the joint-load channels and events.
+/// left in data->mechanism, with their per-joint loads when `joint_loads`). Used by
+/// Derivative (without the loads) and by the joint-load channels and events.
 /// [mechanics] wiring.
 template <typename T>
 RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
-                                Data<T>* data);
+                                Data<T>* data, bool joint_loads = true);
 
 /// [propulsion] Loads of every spring at state x into data->springs (needs every body's
 /// R_WB in data->bodies, i.e. EvaluateBody for all bodies first). Allocates nothing.

@@ -147,7 +147,7 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
 
 template <typename T>
 RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
-                                Data<T>* data) {
+                                Data<T>* data, bool joint_loads) {
   const int n = static_cast<int>(model.bodies.size());
   for (int b = 0; b < n; ++b) {
     RhsStatus s = EvaluateBody(model, b, t, x, data);
@@ -177,7 +177,7 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
   // 6. Joint reactions: the constraint multipliers λ that make the accelerations satisfy
   //    the joint rows G a = γ are added (a += M⁻¹ Gᵀ λ); λ are kept as the joint loads.
   if (!model.mechanism.joints.empty()) {
-    RhsStatus s = ApplyJointReactions(model, t, x, data);
+    RhsStatus s = ApplyJointReactions(model, t, x, data, joint_loads);
     if (!s.ok) return s;
   }
   return RhsStatus{};
@@ -315,8 +315,9 @@ template <typename T>
 RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) {
   const int n = static_cast<int>(model_.bodies.size());
   // 1–6 ([mechanics]: moved into EvaluateAccelerations, shared with the load channels).
+  // [perf] Without the per-joint loads: the channels and load conditions evaluate their own.
   {
-    RhsStatus s = EvaluateAccelerations(model_, t, x, &data_);
+    RhsStatus s = EvaluateAccelerations(model_, t, x, &data_, /*joint_loads=*/false);
     if (!s.ok) return s;
   }
   // 7. State derivative.

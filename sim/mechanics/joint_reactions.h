@@ -55,15 +55,22 @@
 namespace sepsim::sim {
 
 /// Steps the equations of motion call: G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ.
-/// Fills data->mechanism (body kinematics, rows, λ, per-joint reactions, drift); not the
-/// joints' θ, θ̇, L1, L̇1 (UpdateJointKinematics, for outputs). Never allocates.
+/// Fills data->mechanism (body kinematics, rows, λ, and with `loads` the per-joint
+/// reactions and drift, JointLoadsFromMultipliers); not the joints' θ, θ̇, L1, L̇1
+/// (UpdateJointKinematics, for outputs). Never allocates. The equations of motion pass
+/// loads = false: only outputs and load conditions read the reactions.
 /// @pre data->bodies[b].a_W [m/s²] and alpha_B [rad/s²] hold the unconstrained
 ///      accelerations; x is the state (13 per body).
 /// @return !ok with a message naming the joint when G M⁻¹ Gᵀ is singular (redundant
 ///      joints, a linkage at a dead point) or the kinematics is not finite.
 template <typename T>
 RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
-                              Data<T>* data);
+                              Data<T>* data, bool loads = true);
+
+/// Per joint: the resultant reaction (JointState F_*, M_*), link loads t1, t2 and drift,
+/// from the rows and λ the last ApplyJointReactions left in data->mechanism.
+template <typename T>
+void JointLoadsFromMultipliers(const Model<T>& model, Data<T>* data);
 
 /// Kinematic outputs only (θ, θ̇, L1, L̇1 per joint) from the state; no loads.
 template <typename T>
@@ -151,7 +158,8 @@ void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<
 
 #define SEPSIM_DECLARE_JOINT_REACTIONS(T)                                                    \
   extern template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&, \
-                                                Data<T>*);                                    \
+                                                Data<T>*, bool);                              \
+  extern template void JointLoadsFromMultipliers(const Model<T>&, Data<T>*);                  \
   extern template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&,    \
                                              Data<T>*);                                       \
   extern template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,  \

@@ -314,7 +314,7 @@ void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& 
 
 template <typename T>
 RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
-                              Data<T>* data) {
+                              Data<T>* data, bool loads) {
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
@@ -355,15 +355,36 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   }
 
   // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle): rows couple through shared bodies.
-  for (int i = 0; i < n; ++i) {
-    const ConstraintRow<T>& ri = md.rows[i];
-    for (int k = 0; k <= i; ++k) {
-      const ConstraintRow<T>& rk = md.rows[k];
-      T s(0.0);
+  //    All rows of a joint touch the same two bodies, so the shared sides are found once
+  //    per pair of joints (a block of S); blocks of joints with no body in common are 0.
+  const int num_joints = static_cast<int>(mech.joints.size());
+  for (int ji = 0; ji < num_joints; ++ji) {
+    const JointState<T>& bi = md.joints[ji];
+    if (bi.row_count == 0) continue;
+    const JointModel<T>& mi = mech.joints[ji];
+    for (int jk = 0; jk <= ji; ++jk) {
+      const JointState<T>& bk = md.joints[jk];
+      if (bk.row_count == 0) continue;
+      const JointModel<T>& mk = mech.joints[jk];
+      const int side_i[2] = {mi.parent, mi.child}, side_k[2] = {mk.parent, mk.child};
+      int pairs[4][2], num_pairs = 0;
       for (int a = 0; a < 2; ++a)
         for (int b = 0; b < 2; ++b)
-          if (ri.body[a] == rk.body[b]) s += ri.G[a].dot(rk.MinvGt[b]);
-      md.S(i, k) = s;
+          if (side_i[a] == side_k[b]) {
+            pairs[num_pairs][0] = a;
+            pairs[num_pairs][1] = b;
+            ++num_pairs;
+          }
+      for (int i = bi.row_begin; i < bi.row_begin + bi.row_count; ++i) {
+        const ConstraintRow<T>& ri = md.rows[i];
+        const int k_end = ji == jk ? i + 1 : bk.row_begin + bk.row_count;
+        for (int k = bk.row_begin; k < k_end; ++k) {
+          const ConstraintRow<T>& rk = md.rows[k];
+          T sum(0.0);
+          for (int p = 0; p < num_pairs; ++p) sum += ri.G[pairs[p][0]].dot(rk.MinvGt[pairs[p][1]]);
+          md.S(i, k) = sum;
+        }
+      }
     }
   }
 
@@ -451,7 +472,23 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
     }
   }
 
-  // 6. Per-joint reactions, link loads and drift.
+  if (loads) JointLoadsFromMultipliers(model, data);
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+    const BodyData<T>& bd = data->bodies[b];
+    for (int i = 0; i < 3; ++i)
+      if (!IsFiniteScalar(bd.a_W[i]) || !IsFiniteScalar(bd.alpha_B[i]))
+        return RhsStatus{false, "non-finite acceleration of body '" + model.bodies[b].name +
+                                    "' after the joint reactions at t = " +
+                                    std::to_string(ValueOf(t)) + " s"};
+  }
+  return RhsStatus{};
+}
+
+template <typename T>
+void JointLoadsFromMultipliers(const Model<T>& model, Data<T>* data) {
+  // 6. Per-joint reactions, link loads and drift, from the rows and λ.
+  const MechanismModel<T>& mech = model.mechanism;
+  MechanismData<T>& md = data->mechanism;
   for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
     const JointModel<T>& jm = mech.joints[j];
     JointState<T>& js = md.joints[j];
@@ -484,15 +521,6 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
     js.drift_position = SafeSqrt(e_pos);
     js.drift_angle = SafeSqrt(e_ang);
   }
-  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
-    const BodyData<T>& bd = data->bodies[b];
-    for (int i = 0; i < 3; ++i)
-      if (!IsFiniteScalar(bd.a_W[i]) || !IsFiniteScalar(bd.alpha_B[i]))
-        return RhsStatus{false, "non-finite acceleration of body '" + model.bodies[b].name +
-                                    "' after the joint reactions at t = " +
-                                    std::to_string(ValueOf(t)) + " s"};
-  }
-  return RhsStatus{};
 }
 
 template <typename T>
@@ -637,7 +665,8 @@ void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
 
 #define SEPSIM_DEFINE_JOINT_REACTIONS(T)                                                      \
   template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&,         \
-                                         Data<T>*);                                            \
+                                         Data<T>*, bool);                                      \
+  template void JointLoadsFromMultipliers(const Model<T>&, Data<T>*);                         \
   template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&, Data<T>*); \
   template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,         \
                                         Data<T>*);                                             \
