@@ -97,7 +97,15 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     const T w0 = T(1.0) * weights[0]->w[0], w1 = T(1.0) * weights[0]->w[1];
     const double* v0 = bank.values.data() + static_cast<std::ptrdiff_t>(weights[0]->first) * m;
     const double* v1 = v0 + m;
-    if (bank.addends.empty()) {
+    if (bank.first_output >= 0) {
+      T* dst = s.data() + bank.first_output;
+      if (bank.addends.empty()) {
+        for (int j = 0; j < m; ++j) dst[j] = T(0.0) + w0 * v0[j] + w1 * v1[j];
+      } else {
+        const int* add = bank.addends.data();
+        for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + (T(0.0) + w0 * v0[j] + w1 * v1[j]);
+      }
+    } else if (bank.addends.empty()) {
       for (int j = 0; j < m; ++j) s[out[j]] = T(0.0) + w0 * v0[j] + w1 * v1[j];
     } else {
       const int* add = bank.addends.data();
@@ -121,13 +129,23 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     T w00, w01, w10, w11;
     const double *v00 = node(0, 0, &w00), *v01 = node(0, 1, &w01);
     const double *v10 = node(1, 0, &w10), *v11 = node(1, 1, &w11);
-    for (int j = 0; j < m; ++j) {
+    const auto cell = [&](int j) {
       T sum(0.0);
       sum += w00 * v00[j];
       sum += w01 * v01[j];
       sum += w10 * v10[j];
       sum += w11 * v11[j];
-      s[out[j]] = bank.addends.empty() ? sum : s[bank.addends[j]] + sum;
+      return sum;
+    };
+    if (bank.first_output >= 0 && bank.addends.empty()) {
+      T* dst = s.data() + bank.first_output;
+      for (int j = 0; j < m; ++j) dst[j] = cell(j);
+    } else if (bank.first_output >= 0) {
+      T* dst = s.data() + bank.first_output;
+      const int* add = bank.addends.data();
+      for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + cell(j);
+    } else {
+      for (int j = 0; j < m; ++j) s[out[j]] = bank.addends.empty() ? cell(j) : s[bank.addends[j]] + cell(j);
     }
     return {};
   }

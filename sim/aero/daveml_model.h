@@ -118,6 +118,9 @@ struct DavemlBank {
   /// sum over several banks needs no separate additions (the same result to the bit as
   /// adding the banks' outputs afterwards, in chain order).
   std::vector<int> addends;
+  /// ≥ 0: the outputs are the consecutive slots first_output … first_output + m − 1
+  /// (Specialized places them so; EvaluateBank then stores them in one sweep).
+  int first_output = -1;
 };
 
 /// What DavemlModel::Specialized did (counts before → after).
@@ -244,8 +247,11 @@ class DavemlModel {
   /// coefficients are bank outputs become one polynomial with new bank outputs.
   static void Collapse(DavemlModel* s, const std::vector<int>& needed,
                        const std::vector<char>& varying);
-  /// Peephole's last step: the program ordered by dependency level, kMulAdd batches.
+  /// Peephole's step after Collapse: the program ordered by dependency level, kMulAdd
+  /// batches.
   static void Schedule(DavemlModel* s);
+  /// Peephole's last step: each bank's outputs in consecutive slots (first_output).
+  static void PlaceBankOutputs(DavemlModel* s);
 };
 
 extern template struct DavemlWorkspace<double>;

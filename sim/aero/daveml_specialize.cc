@@ -297,6 +297,52 @@ void DavemlModel::Peephole(DavemlModel* s, const std::vector<int>& needed,
   s->args = std::move(new_args);
   Collapse(s, needed, varying);
   Schedule(s);
+  PlaceBankOutputs(s);
+}
+
+void DavemlModel::PlaceBankOutputs(DavemlModel* s) {
+  // A bank's outputs are scattered over the slots (Collapse made most of them one by one),
+  // so storing them costs an index per member. Each bank gets a block of new consecutive
+  // slots instead: temporaries among its outputs are renamed into the block everywhere
+  // they are read; a variable keeps its slot (it is the model's interface) and is copied
+  // from the block right after the bank. Values are unchanged.
+  const int num_variables = static_cast<int>(s->variables.size());
+  std::vector<int> rename(s->num_slots);
+  for (int v = 0; v < s->num_slots; ++v) rename[v] = v;
+  std::vector<std::vector<std::pair<int, int>>> copies(s->banks.size());  // (block, variable)
+  for (size_t b = 0; b < s->banks.size(); ++b) {
+    DavemlBank& bank = s->banks[b];
+    if (bank.outputs.empty()) continue;
+    bank.first_output = s->num_slots;
+    for (int& out : bank.outputs) {
+      const int slot = s->num_slots++;
+      s->initial_slots.push_back(0.0);
+      if (out >= num_variables) rename[out] = slot;
+      else copies[b].push_back({slot, out});
+      out = slot;
+    }
+  }
+  for (int& a : s->args) a = rename[a];
+  for (DavemlFunction& f : s->functions)
+    for (DavemlFunction::Input& in : f.inputs) in.variable = rename[in.variable];
+  for (DavemlBank& bank : s->banks)
+    for (int& a : bank.addends) a = rename[a];
+  std::vector<DavemlInstruction> placed;
+  for (DavemlInstruction ins : s->program) {
+    if (ins.op != DavemlOp::kBank) ins.dst = rename[ins.dst];
+    placed.push_back(ins);
+    if (ins.op != DavemlOp::kBank) continue;
+    for (const auto& [from, to] : copies[ins.function]) {
+      DavemlInstruction copy;
+      copy.op = DavemlOp::kCopy;
+      copy.dst = to;
+      copy.arg0 = static_cast<int>(s->args.size());
+      copy.nargs = 1;
+      s->args.push_back(from);
+      placed.push_back(copy);
+    }
+  }
+  s->program = std::move(placed);
 }
 
 void DavemlModel::Schedule(DavemlModel* s) {
