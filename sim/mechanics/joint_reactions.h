@@ -60,7 +60,8 @@ namespace sepsim::sim {
 /// (UpdateJointKinematics, for outputs). Never allocates. The equations of motion pass
 /// loads = false: only outputs and load conditions read the reactions.
 /// @pre data->bodies[b].a_W [m/s²] and alpha_B [rad/s²] hold the unconstrained
-///      accelerations; x is the state (13 per body).
+///      accelerations and R_WB the attitude of x (EvaluateBody); x is the state (13 per
+///      body).
 /// @return !ok with a message naming the joint when G M⁻¹ Gᵀ is singular (redundant
 ///      joints, a linkage at a dead point) or the kinematics is not finite.
 template <typename T>

@@ -123,11 +123,16 @@ template <typename T>
 using Kin = MechanismBodyKinematics<T>;
 
 template <typename T>
-void BodyKinematicsFromState(const VectorX<T>& x, int o, Kin<T>* k) {
-  k->R_WB = RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6)));
+void BodyKinematicsFromState(const VectorX<T>& x, int o, const Matrix3<T>& R_WB, Kin<T>* k) {
+  k->R_WB = R_WB;
   k->p_W = x.template segment<3>(o);
   k->v_W = x.template segment<3>(o + 3);
   k->w_W = k->R_WB * Vector3<T>(x.template segment<3>(o + 10));
+}
+
+template <typename T>
+void BodyKinematicsFromState(const VectorX<T>& x, int o, Kin<T>* k) {
+  BodyKinematicsFromState(x, o, RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6))), k);
 }
 
 /// A parent point P and a child point Q and their relative motion (header of
@@ -318,9 +323,10 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
-  // are outputs and event values, not needed here (UpdateJointKinematics).
+  // are outputs and event values, not needed here (UpdateJointKinematics). R_WB as the
+  // bodies' evaluation computed it from x (the same expression).
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
-    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
   const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
 
   // 1. Rows of the joints in their current phases.

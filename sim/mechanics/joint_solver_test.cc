@@ -102,6 +102,7 @@ TEST_P(RowTest, SolvedAccelerationsObeyTheStabilisedConstraint) {
     for (int b = 0; b < nb; ++b) {
       data.bodies[b].a_W = af.segment<3>(6 * b);
       data.bodies[b].alpha_B = af.segment<3>(6 * b + 3);
+      data.bodies[b].R_WB = RotationFromQuaternion(Vector4<double>(xs.segment<4>(13 * b + 6)));
     }
     const sim::RhsStatus s = sim::ApplyJointReactions(m, t, xs, &data);
     EXPECT_TRUE(s.ok) << s.message;
@@ -167,7 +168,7 @@ TEST(Rows, RedundantJointsAreReportedByName) {
   sim::Data<double> data(m);
   VectorX<double> x = VectorX<double>::Zero(26);
   x[6] = x[19] = 1.0;
-  for (auto& bd : data.bodies) bd.a_W.setZero(), bd.alpha_B.setZero();
+  for (auto& bd : data.bodies) bd.a_W.setZero(), bd.alpha_B.setZero(), bd.R_WB.setIdentity();
   const sim::RhsStatus s = sim::ApplyJointReactions(m, 0.0, x, &data);
   EXPECT_FALSE(s.ok);
   EXPECT_NE(s.message.find("'again'"), std::string::npos) << s.message;
