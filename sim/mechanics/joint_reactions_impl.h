@@ -360,9 +360,12 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
     md.rhs[r] = row.gamma - ga;
   }
 
-  // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle): rows couple through shared bodies.
-  //    All rows of a joint touch the same two bodies, so the shared sides are found once
-  //    per pair of joints (a block of S); blocks of joints with no body in common are 0.
+  // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle), its value only, into the factor's
+  //    storage: rows couple through shared bodies. All rows of a joint touch the same two
+  //    bodies, so the shared sides are found once per pair of joints (a block of S); blocks
+  //    of joints with no body in common are 0. A Jet's derivative parts of S are never
+  //    formed: step 4 needs only Sₖ λ₀, which it gets as G (M⁻¹ Gᵀ λ₀).
+  Eigen::MatrixXd& F = md.factor;
   const int num_joints = static_cast<int>(mech.joints.size());
   for (int ji = 0; ji < num_joints; ++ji) {
     const JointState<T>& bi = md.joints[ji];
@@ -386,9 +389,21 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
         const int k_end = ji == jk ? i + 1 : bk.row_begin + bk.row_count;
         for (int k = bk.row_begin; k < k_end; ++k) {
           const ConstraintRow<T>& rk = md.rows[k];
-          T sum(0.0);
-          for (int p = 0; p < num_pairs; ++p) sum += ri.G[pairs[p][0]].dot(rk.MinvGt[pairs[p][1]]);
-          md.S(i, k) = sum;
+          if constexpr (IsJet<T>::value) {
+            double sum = 0.0;
+            for (int p = 0; p < num_pairs; ++p) {
+              const Vector6<T>& g = ri.G[pairs[p][0]];
+              const Vector6<T>& w = rk.MinvGt[pairs[p][1]];
+              double dot = 0.0;
+              for (int e = 0; e < 6; ++e) dot += g[e].a * w[e].a;
+              sum += dot;
+            }
+            F(i, k) = sum;
+          } else {
+            T sum(0.0);
+            for (int p = 0; p < num_pairs; ++p) sum += ri.G[pairs[p][0]].dot(rk.MinvGt[pairs[p][1]]);
+            F(i, k) = sum;
+          }
         }
       }
     }
@@ -406,10 +421,7 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   //    (numerically) a combination of earlier rows: rounding alone leaves pivots ~1e-16
   //    relative, and a genuine mechanism near a dead point reaches 1e-10 only within
   //    ~1e-5 rad of it.
-  Eigen::MatrixXd& F = md.factor;
   Eigen::VectorXd& x0 = md.lambda_value;
-  for (int k = 0; k < n; ++k)
-    for (int i = k; i < n; ++i) F(i, k) = ValueOf(md.S(i, k));
   for (int i = 0; i < n; ++i) md.diagonal[i] = F(i, i);
   for (int j = 0; j < n; ++j) {
     double d = F(j, j);
@@ -447,16 +459,20 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   }
   if constexpr (IsJet<T>::value) {
     // λₖ for all k at once, in the derivative parts of md.lambda (N-wide vector operations):
-    // bₖ − Sₖ λ₀ from the lower triangle of S (one pass, each entry used for (i, k) and
-    // (k, i)), then the same substitutions as λ₀.
-    for (int i = 0; i < n; ++i) md.lambda[i].v = md.rhs[i].v;
-    for (int k = 0; k < n; ++k) {
-      md.lambda[k].v -= md.S(k, k).v * x0[k];
-      for (int i = k + 1; i < n; ++i) {
-        const auto& sv = md.S(i, k).v;
-        md.lambda[i].v -= sv * x0[k];
-        md.lambda[k].v -= sv * x0[i];
-      }
+    // bₖ − Sₖ λ₀, where Sₖ λ₀ is the derivative part of G (M⁻¹ Gᵀ λ₀) with λ₀ held
+    // constant — per body M⁻¹ Gᵀ λ₀ = Σ_rows (M⁻¹ Gᵀ)_row λ₀_row, then per row G · that:
+    // 2 n six-vector products instead of the n²/2 entries of S in Jet arithmetic; then the
+    // same substitutions as λ₀.
+    for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
+    for (int r = 0; r < n; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * x0[r];
+    }
+    for (int r = 0; r < n; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      const T s_lambda0 = row.G[0].dot(md.minv_gt_lambda[row.body[0]]) +
+                          row.G[1].dot(md.minv_gt_lambda[row.body[1]]);
+      md.lambda[r].v = md.rhs[r].v - s_lambda0.v;
     }
     for (int i = 0; i < n; ++i)
       for (int k = 0; k < i; ++k) md.lambda[i].v -= F(i, k) * md.lambda[k].v;

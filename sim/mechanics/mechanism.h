@@ -195,12 +195,12 @@ struct MechanismData {
       : joints(model.joints.size()),
         bodies(num_bodies),
         rows(static_cast<std::size_t>(model.max_rows)),
-        S(model.max_rows, model.max_rows),
         rhs(model.max_rows),
         lambda(model.max_rows),
         factor(model.max_rows, model.max_rows),
         diagonal(model.max_rows),
         lambda_value(model.max_rows),
+        minv_gt_lambda(num_bodies),
         event_values(model.events.size()) {
     Reset(model);
   }
@@ -218,7 +218,6 @@ struct MechanismData {
   std::vector<MechanismBodyKinematics<T>> bodies;
   std::vector<ConstraintRow<T>> rows;  ///< the first num_rows are active
   int num_rows = 0;
-  MatrixX<T> S;       ///< Schur complement G M⁻¹ Gᵀ (lower triangle)
   VectorX<T> rhs;     ///< γ − G a_free
   VectorX<T> lambda;  ///< multipliers (joint reactions in row coordinates)
   // [perf] LDLᵀ of the value part of S (joint_reactions_impl.h, step 4): L below the
@@ -226,6 +225,8 @@ struct MechanismData {
   Eigen::MatrixXd factor;
   Eigen::VectorXd diagonal;
   Eigen::VectorXd lambda_value;
+  /// Jet only: per body M⁻¹ Gᵀ λ₀ (the derivatives of S λ₀ with λ₀ held constant).
+  std::vector<Vector6<T>> minv_gt_lambda;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
 };
 
