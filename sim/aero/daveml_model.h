@@ -216,7 +216,9 @@ class DavemlModel {
   ///    two-argument sums and products skip the argument loop; the program is ordered by
   ///    dependency level and the independent kMulAdds of a level run as one batch.
   ///  * sums of polynomials in one variable whose coefficients are bank outputs become one
-  ///    polynomial whose coefficients are new bank outputs (Collapse).
+  ///    polynomial whose coefficients are new bank outputs (Collapse); a coefficient that
+  ///    is a sum over several banks is formed inside them (DavemlBank::addends);
+  ///  * each bank's outputs sit in consecutive slots (PlaceBankOutputs).
   /// Evaluate on the copy gives the needed slots of Evaluate on the original to rounding
   /// (sums formed in another order: ≈ 1e-16 of the HL-20 coefficients). The original is
   /// unchanged; when the model cannot be evaluated at its initial values the copy is not
