@@ -3,7 +3,11 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <sstream>
+#include <system_error>
 
 #include <yaml-cpp/yaml.h>
 
@@ -172,6 +176,37 @@ void WriteAeroTableFile(const sim::TableSet& set, const std::string& path) {
   if (!out) throw AeroTableError(path + ": write failed");
 }
 
+namespace {
+
+// [perf] One read per database file and process: bodies that name the same file (the
+// three-element case: three bodies on the HL-20, 25–45 ms to read each) share the
+// immutable model, and so do the specialisations cached per model. The key includes the
+// file's size and modification time, so a file rewritten during the process is read again.
+template <typename Model, typename Read>
+std::shared_ptr<const Model> SharedDatabase(const std::string& path, Read&& read) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path, ec);
+  const auto time = std::filesystem::last_write_time(path, ec);
+  if (ec) return std::make_shared<const Model>(read(path));  // the reader reports the error
+  const std::string key = path + "\n" + std::to_string(size) + "\n" +
+                          std::to_string(time.time_since_epoch().count());
+  static std::mutex mutex;
+  static std::map<std::string, std::weak_ptr<const Model>> cache;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (auto it = cache.find(key); it != cache.end())
+      if (std::shared_ptr<const Model> model = it->second.lock()) return model;
+  }
+  auto model = std::make_shared<const Model>(read(path));  // outside the lock (slow)
+  std::lock_guard<std::mutex> lock(mutex);
+  std::weak_ptr<const Model>& slot = cache[key];
+  if (std::shared_ptr<const Model> other = slot.lock()) return other;  // another thread won
+  slot = model;
+  return model;
+}
+
+}  // namespace
+
 void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir) {
   using Model = sim::AeroProblem::Model;
   if (a->model != Model::kTable && a->model != Model::kDaveml) return;
@@ -179,9 +214,9 @@ void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir) {
   if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
   a->database_file = std::filesystem::absolute(p).lexically_normal().string();
   if (a->model == Model::kTable)
-    a->table = std::make_shared<const sim::TableSet>(ReadAeroTableFile(a->database_file));
+    a->table = SharedDatabase<sim::TableSet>(a->database_file, [](const std::string& f) { return ReadAeroTableFile(f); });
   else
-    a->daveml = std::make_shared<const sim::DavemlModel>(ReadDavemlFile(a->database_file));
+    a->daveml = SharedDatabase<sim::DavemlModel>(a->database_file, [](const std::string& f) { return ReadDavemlFile(f); });
 }
 
 }  // namespace sepsim::io

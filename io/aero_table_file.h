@@ -34,6 +34,8 @@ void WriteAeroTableFile(const sim::TableSet& set, const std::string& path);
 
 /// Load a.database_file into a.table (model kTable) or a.daveml (model kDaveml); a relative
 /// path is taken relative to `base_dir` (the scenario's folder). No-op for other models.
+/// A file is read once per process and the model shared (immutable) by every body that
+/// names it, until the file's size or modification time changes.
 /// @throws AeroTableError or DavemlError naming the file
 void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir);
 

@@ -2,12 +2,17 @@
 // simulator applies equal an independent evaluation of the model (stability-axis lift and
 // drag resolved into body axes by hand), the HL-20 trims where its Cm vanishes, and bad
 // database entries are reported at the scenario's line.
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "io/aero_table_file.h"
 #include "io/daveml_reader.h"
 #include "io/scenario.h"
 #include "sim/dynamics/multibody_system.h"
@@ -222,6 +227,36 @@ namespace {
 // grid by `sepsim aero export`): the simulator's loads equal the table interpolated
 // independently at the simulator's α and Mach (the table-model wiring, 1e-12), and agree
 // with the DAVE-ML model to the table's interpolation error (a few percent of CL).
+// Bodies naming the same database file share one read of it (the three-element case reads
+// the HL-20 once, not three times); a file rewritten in the meantime is read again.
+TEST(AeroDatabase, SameFileIsReadOnceAndAgainAfterARewrite) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sepsim_shared_db_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / "table.yaml";
+  std::filesystem::copy_file(std::filesystem::path(SEPSIM_SOURCE_DIR) / "data/aero/hl20_table.yaml", file,
+                             std::filesystem::copy_options::overwrite_existing);
+  const auto load = [&]() {
+    sim::AeroProblem a;
+    a.model = sim::AeroProblem::Model::kTable;
+    a.database_file = "table.yaml";  // relative to the scenario's folder
+    io::LoadAeroDatabase(&a, dir.string());
+    return a.table;
+  };
+  const std::shared_ptr<const sim::TableSet> first = load(), second = load();
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first.get(), second.get()) << "the same unchanged file was read twice";
+  const std::string name = first->name;
+  {
+    std::ofstream out(file, std::ios::app);
+    out << "# appended: the file changed\n";
+  }
+  const std::shared_ptr<const sim::TableSet> third = load();
+  EXPECT_NE(third.get(), first.get()) << "a rewritten file must be read again";
+  EXPECT_EQ(third->name, name);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(AeroDatabase, TableModelEqualsItsTableAndApproximatesTheModel) {
   SEPSIM_REQUIRE_SHARED_DATA();
   std::string text = Hl20Scenario(8.0);
