@@ -91,25 +91,18 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
   }
   const int m = static_cast<int>(bank.outputs.size());
   std::vector<T>& s = ws->slots;
-  const int* out = bank.outputs.data();
+  // The outputs are consecutive slots (Specialized places every bank: PlaceBankOutputs).
+  T* dst = s.data() + bank.first_output;
+  const int* add = bank.addends.data();  // empty, or one per member
   if (f.table.dimension() == 1 && weights[0]->count == 2) {
     // One linear cell (nearly every bank): one pass, the sum formed as in the loop below.
     const T w0 = T(1.0) * weights[0]->w[0], w1 = T(1.0) * weights[0]->w[1];
     const double* v0 = bank.values.data() + static_cast<std::ptrdiff_t>(weights[0]->first) * m;
     const double* v1 = v0 + m;
-    if (bank.first_output >= 0) {
-      T* dst = s.data() + bank.first_output;
-      if (bank.addends.empty()) {
-        for (int j = 0; j < m; ++j) dst[j] = T(0.0) + w0 * v0[j] + w1 * v1[j];
-      } else {
-        const int* add = bank.addends.data();
-        for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + (T(0.0) + w0 * v0[j] + w1 * v1[j]);
-      }
-    } else if (bank.addends.empty()) {
-      for (int j = 0; j < m; ++j) s[out[j]] = T(0.0) + w0 * v0[j] + w1 * v1[j];
+    if (bank.addends.empty()) {
+      for (int j = 0; j < m; ++j) dst[j] = T(0.0) + w0 * v0[j] + w1 * v1[j];
     } else {
-      const int* add = bank.addends.data();
-      for (int j = 0; j < m; ++j) s[out[j]] = s[add[j]] + (T(0.0) + w0 * v0[j] + w1 * v1[j]);
+      for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + (T(0.0) + w0 * v0[j] + w1 * v1[j]);
     }
     return {};
   }
@@ -137,15 +130,10 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
       sum += w11 * v11[j];
       return sum;
     };
-    if (bank.first_output >= 0 && bank.addends.empty()) {
-      T* dst = s.data() + bank.first_output;
+    if (bank.addends.empty()) {
       for (int j = 0; j < m; ++j) dst[j] = cell(j);
-    } else if (bank.first_output >= 0) {
-      T* dst = s.data() + bank.first_output;
-      const int* add = bank.addends.data();
-      for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + cell(j);
     } else {
-      for (int j = 0; j < m; ++j) s[out[j]] = bank.addends.empty() ? cell(j) : s[bank.addends[j]] + cell(j);
+      for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + cell(j);
     }
     return {};
   }
@@ -172,9 +160,9 @@ DavemlStatus DavemlModel::EvaluateBank(const DavemlBank& bank, DavemlWorkspace<T
     if (k < 0) break;
   }
   if (bank.addends.empty()) {
-    for (int j = 0; j < m; ++j) s[out[j]] = sum[j];
+    for (int j = 0; j < m; ++j) dst[j] = sum[j];
   } else {
-    for (int j = 0; j < m; ++j) s[out[j]] = s[bank.addends[j]] + sum[j];
+    for (int j = 0; j < m; ++j) dst[j] = s[add[j]] + sum[j];
   }
   return {};
 }

@@ -118,8 +118,8 @@ struct DavemlBank {
   /// sum over several banks needs no separate additions (the same result to the bit as
   /// adding the banks' outputs afterwards, in chain order).
   std::vector<int> addends;
-  /// ≥ 0: the outputs are the consecutive slots first_output … first_output + m − 1
-  /// (Specialized places them so; EvaluateBank then stores them in one sweep).
+  /// The outputs are the consecutive slots first_output … first_output + m − 1
+  /// (Specialized's last step places every bank so; EvaluateBank stores them in one sweep).
   int first_output = -1;
 };
 
