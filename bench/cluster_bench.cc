@@ -94,9 +94,32 @@ BENCHMARK(BM_ClusterRunStabilization)
     ->ArgsProduct({{2}, {0, 1, 2, 5, 10}})
     ->Unit(benchmark::kMillisecond);
 
+// The same run with drift control by projection (mechanism.drift: projection): no
+// Baumgarte terms, the attached joints' state put back on the constraints after every
+// step (one extra right-hand side per attached step). Counters as BM_ClusterRun, plus the
+// worst drift at the output samples while attached [m].
+sim::Problem ProjectedCluster(int n_aux) {
+  sim::Problem p = Cluster(n_aux);
+  p.mechanism.drift = sim::DriftControl::kProjection;
+  return p;
+}
+
+void BM_ClusterRunProjection(benchmark::State& state) {
+  const sim::Model<double> model =
+      sim::BuildModel(ProjectedCluster(static_cast<int>(state.range(0))), NoParameters<double>());
+  RunLoop(state, model);
+  const auto r = sim::Simulate(model);
+  double drift = 0.0;
+  for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
+    if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
+      for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
+  state.counters["drift_m"] = drift;
+}
+BENCHMARK(BM_ClusterRunProjection)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
 /// The cluster with all 8 Jet directions seeded (masses, inertias and THETARs).
-sim::Model<Jet8> JetCluster(int n_aux) {
-  const sim::Problem p = Cluster(n_aux);
+sim::Model<Jet8> JetCluster(int n_aux, bool projection = false) {
+  const sim::Problem p = projection ? ProjectedCluster(n_aux) : Cluster(n_aux);
   sim::Parameters<double> known;
   sim::BuildModel(p, known);  // records every parameter path with its nominal value
   sim::Parameters<Jet8> jp;
@@ -122,6 +145,18 @@ void BM_ClusterRunJet8(benchmark::State& state) {
   state.counters["steps"] = steps;
 }
 BENCHMARK(BM_ClusterRunJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
+void BM_ClusterRunProjectionJet8(benchmark::State& state) {
+  const sim::Model<Jet8> model = JetCluster(state.range(0), true);
+  long steps = 0;
+  for (auto _ : state) {
+    const auto r = sim::Simulate(model);
+    steps = r.integration.stats.steps;
+    benchmark::DoNotOptimize(r.integration.x_final.data());
+  }
+  state.counters["steps"] = steps;
+}
+BENCHMARK(BM_ClusterRunProjectionJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
 // One right-hand side of the attached cluster (joint rows, Schur complement, solve).
 template <typename T>

@@ -613,11 +613,20 @@ void CheckAssembly(ReadContext* c, const std::vector<JointProblem>& joints,
 }
 
 void ReadMechanism(MapReader m, sim::MechanismProblem* mech) {
+  using sim::DriftControl;
+  mech->drift = m.Enum<DriftControl>(
+      "drift", {{"baumgarte", DriftControl::kBaumgarte}, {"projection", DriftControl::kProjection}},
+      mech->drift);
+  const bool has_rate = m.Has("stabilization");
   mech->stabilization = m.Quantity("stabilization", dim::kInverseTime, mech->stabilization);
   m.CheckUnknownKeys();
   if (mech->stabilization < 0.0)
     m.Error("stabilization", ChildPath(m.path(), "stabilization") +
                                  ": must not be negative (0: no Baumgarte stabilisation)");
+  if (has_rate && mech->drift == DriftControl::kProjection)
+    m.Error("stabilization", ChildPath(m.path(), "stabilization") +
+                                 ": is the Baumgarte rate, not used with drift: projection "
+                                 "(remove one of the two)");
 }
 
 }  // namespace
@@ -728,10 +737,15 @@ void PrepareJointOverrides(YAML::Node& root, const std::vector<std::string>& ove
 
 void WriteJointsJson(const sim::Problem& p, nlohmann::ordered_json* json) {
   using nlohmann::ordered_json;
-  if (p.joints.empty() && p.mechanism.stabilization == sim::MechanismProblem().stabilization)
+  const bool projection = p.mechanism.drift == sim::DriftControl::kProjection;
+  if (p.joints.empty() && !projection &&
+      p.mechanism.stabilization == sim::MechanismProblem().stabilization)
     return;
   auto vec = [](const std::array<double, 3>& v) { return ordered_json::array({v[0], v[1], v[2]}); };
-  (*json)["mechanism"] = {{"stabilization", p.mechanism.stabilization}};
+  if (projection)
+    (*json)["mechanism"] = {{"drift", "projection"}};
+  else
+    (*json)["mechanism"] = {{"drift", "baumgarte"}, {"stabilization", p.mechanism.stabilization}};
   ordered_json joints = ordered_json::array();
   for (const JointProblem& j : p.joints) {
     ordered_json o;

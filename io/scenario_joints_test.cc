@@ -544,6 +544,35 @@ TEST(ScenarioJointsErrors, L1ddAndMechanism) {
                                              "no Baumgarte stabilisation)");
 }
 
+TEST(ScenarioJoints, DriftControlByProjection) {
+  const sim::Problem b = Load(kBase);
+  EXPECT_EQ(b.mechanism.drift, sim::DriftControl::kBaumgarte);
+  const std::string t = Replace(kBase, "stabilization: 12 1/s", "drift: projection");
+  const sim::Problem p = Load(t);
+  EXPECT_EQ(p.mechanism.drift, sim::DriftControl::kProjection);
+  const std::string json = ResolvedScenarioJson(p);
+  EXPECT_NE(json.find("\"drift\": \"projection\""), std::string::npos) << json;
+  EXPECT_EQ(json.find("stabilization"), std::string::npos) << json;
+  const sim::Problem q = LoadScenarioFromString(json, "test.yaml");
+  EXPECT_EQ(q.mechanism.drift, sim::DriftControl::kProjection);
+  EXPECT_EQ(ResolvedScenarioJson(q), json);
+  // --set reaches it too.
+  EXPECT_EQ(Load(kBase.substr(0, kBase.find("mechanism:")) + kBase.substr(kBase.find("joints:")),
+                 {"mechanism.drift=projection"})
+                .mechanism.drift,
+            sim::DriftControl::kProjection);
+}
+
+TEST(ScenarioJointsErrors, DriftControl) {
+  std::string t = Replace(kBase, "stabilization: 12 1/s", "drift: projektion");
+  EXPECT_NE(OnlyError(t).find("mechanism.drift"), std::string::npos) << OnlyError(t);
+  EXPECT_NE(OnlyError(t).find("projection"), std::string::npos) << OnlyError(t);
+  t = Replace(kBase, "stabilization: 12 1/s", "drift: projection\n  stabilization: 12 1/s");
+  EXPECT_EQ(OnlyError(t), Loc(t, "12 1/s") + ": mechanism.stabilization: is the Baumgarte rate, "
+                                             "not used with drift: projection (remove one of "
+                                             "the two)");
+}
+
 TEST(ScenarioJointsErrors, EventsOnJointChannels) {
   std::string t = Replace(kBase, "channel: link2.theta, threshold: 40 deg",
                           "channel: link2.theta, threshold: 40 s");

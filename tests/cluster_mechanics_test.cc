@@ -25,7 +25,7 @@ struct PairCase {
   double theta_r = 10.0 * kDeg;
 };
 
-TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+void CheckSimpleHinge(sim::DriftControl drift) {
   const PairCase pc;
   // Reference: free core, vacuum, thrust along core x through its CG.
   reference::PinnedPairModel ref;
@@ -48,6 +48,7 @@ TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
                                     testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
                                     testing::RefFromBody(pc.a[0], 0.0, pc.a[1]), pc.theta_r));
   p.stop_time = 3.0;
+  p.mechanism.drift = drift;
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   testing::ThrustedCluster<double> sys(m, {Vector3<double>(pc.F, 0, 0)});
   const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
@@ -94,10 +95,17 @@ TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
   EXPECT_LT(worst_force, 1e-7 * f_scale);
 }
 
+TEST(SimpleHinge, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+  CheckSimpleHinge(sim::DriftControl::kBaumgarte);
+}
+// Drift control by projection (no Baumgarte terms, the state put back on the hinge after
+// every step): the same solution to the same bounds.
+TEST(SimpleHinge, MatchesTheReferenceWithProjection) { CheckSimpleHinge(sim::DriftControl::kProjection); }
+
 // The actuated linkage (LC = 0: both links from one core pivot P, L1 driven by a constant
 // L1DD) against the reference's rheonomic Lagrange model: θ(t), θ̇(t), L1(t) and the link
 // loads T1, T2 through release at θR.
-TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+void CheckActuatedLinkage(sim::DriftControl drift) {
   const PairCase pc;
   reference::ActuatedLinkage lk;
   lk.l1_0 = 2.4;      // [m] ≈ 8 ft, the proportions of Figure A-1 (L1 8, L2 18, LA 20 ft)
@@ -135,6 +143,7 @@ TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
   j.lc = 0.0;
   p.joints.push_back(j);
   p.stop_time = 3.0;
+  p.mechanism.drift = drift;
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   testing::ThrustedCluster<double> sys(m, {Vector3<double>(pc.F, 0, 0)});
   const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
@@ -174,6 +183,13 @@ TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
   EXPECT_LT(worst_t, 1e-7 * t_scale);
 }
 
+TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
+  CheckActuatedLinkage(sim::DriftControl::kBaumgarte);
+}
+TEST(ActuatedLinkage, MatchesTheReferenceWithProjection) {
+  CheckActuatedLinkage(sim::DriftControl::kProjection);
+}
+
 // Gradients through the release event: the release time and the relative state 2 s after
 // release (auxiliary CG from the core CG in core axes, relative pitch) of the actuated
 // linkage, with respect to THETAR, the L1DD knot, L1(0), both masses, the pitch inertias and
@@ -183,9 +199,10 @@ TEST(ActuatedLinkage, MatchesTheMinimalCoordinateReferenceThroughRelease) {
 // the Jet run's final state is the state at t_release(p) + (T − t_release(p0)), i.e. a fixed
 // 2 s after release. The central differences reproduce exactly that: each perturbed run is
 // integrated to its own release time plus the same 2 s.
-sim::Problem LinkageGradientProblem() {
+sim::Problem LinkageGradientProblem(sim::DriftControl drift) {
   const PairCase pc;
   sim::Problem p = testing::VacuumProblem();
+  p.mechanism.drift = drift;
   p.integrator.rtol = 1e-12;
   p.integrator.atol = 1e-12;
   p.integrator.event_tolerance = 1e-13;
@@ -225,8 +242,8 @@ std::array<T, 4> ReleaseFigures(const sim::Problem& p, const sim::Parameters<T>&
   return {sys.event_times.empty() ? T(NAN) : sys.event_times[0], d[0], d[2], dtheta};
 }
 
-TEST(ActuatedLinkage, ReleaseTimeAndStateAfterReleaseGradientsMatchCentralDifferences) {
-  const sim::Problem p = LinkageGradientProblem();
+void CheckLinkageGradients(sim::DriftControl drift) {
+  const sim::Problem p = LinkageGradientProblem(drift);
   sim::Parameters<double> known;
   sim::BuildModel(p, known);
   const std::vector<std::string> paths = {
@@ -268,6 +285,14 @@ TEST(ActuatedLinkage, ReleaseTimeAndStateAfterReleaseGradientsMatchCentralDiffer
       EXPECT_NEAR(ad, fd, 1e-6 * scale) << names[k] << " w.r.t. " << paths[i];
     }
   }
+}
+
+TEST(ActuatedLinkage, ReleaseTimeAndStateAfterReleaseGradientsMatchCentralDifferences) {
+  CheckLinkageGradients(sim::DriftControl::kBaumgarte);
+}
+// The same derivatives through a projection after every step (ProjectOntoJoints in Jet).
+TEST(ActuatedLinkage, GradientsThroughTheProjectionMatchCentralDifferences) {
+  CheckLinkageGradients(sim::DriftControl::kProjection);
 }
 
 }  // namespace

@@ -382,6 +382,13 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
 }
 
 template <typename T>
+RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) {
+  *changed = false;
+  if (!model_.mechanism.project) return RhsStatus{};
+  return ProjectOntoJoints(model_, t, x, &data_, changed);
+}
+
+template <typename T>
 EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
   const int nm = static_cast<int>(model_.events.size());
   const int ne = static_cast<int>(model_.mechanism.events.size());

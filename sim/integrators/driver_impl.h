@@ -14,6 +14,11 @@
 // −(∂g/∂p)/ġ. After the event the fired function is disarmed until it is seen nonzero at
 // a step end, so the root just handled is not found again.
 //
+// Projection. After every accepted step (and after a handled event) the system may move
+// the state onto its invariant manifold (OdeSystem::Project: the joint constraints with
+// mechanism.drift: projection); outputs and event location before it use the step's own
+// dense output, and a projected state gets f and the event functions anew.
+//
 // Known discontinuities. Before each step of an adaptive method the system is asked for
 // the next time at which f jumps or kinks (OdeSystem::NextDiscontinuity: table knots of
 // time schedules); the step lands on it exactly and the stepper resumes with f from the
@@ -241,9 +246,16 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
         Output(stepper_.t_new(), stepper_.x_new());
       stepper_.Commit();
       g_old_.swap(g_new_);  // swaps storage, no allocation
+      bool projected = false;
+      const RhsStatus ps = system_.Project(stepper_.t(), stepper_.mutable_x(), &projected);
+      if (!ps.ok) return Fail(ps.message);
       if (t_stop < t_end_ && tb == t_stop) {  // landed on a discontinuity: f from the right
         if (!stepper_.Resume(&msg)) return Fail(msg);
+      } else if (projected) {
+        if (!stepper_.StateChanged(&msg)) return Fail(msg);
       }
+      if (projected && !EvalEvents(stepper_.t(), stepper_.x(), &g_old_, &msg))
+        return Fail(msg);  // the event functions at the projected state
       continue;
     }
 
@@ -289,6 +301,11 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
 
     Output(t_e, xd_);
     const EventAction action = system_.HandleEvent(k_fired, t_e, &xd_);
+    if (action != EventAction::kStop) {  // the joints still attached, onto their constraints
+      bool projected = false;
+      const RhsStatus ps = system_.Project(t_e, &xd_, &projected);
+      if (!ps.ok) return Fail(ps.message);
+    }
     Output(t_e, xd_);
     if (action == EventAction::kStop) {
       IntegrationResult<T> r;

@@ -41,6 +41,7 @@ class ExplicitRkStepper final : public Stepper<T> {
     SetValue(&t_right, std::nextafter(ValueOf(t_), std::numeric_limits<double>::infinity()));
     return Eval(t_right, x_, &f_, message);
   }
+  bool StateChanged(std::string* message) override { return Eval(t_, x_, &f_, message); }
   bool Step(double t_end, std::string* message) override;
   void Dense(double tau, VectorX<T>* x) override;
   void Commit() override {

@@ -446,5 +446,66 @@ TEST(ExplicitRk, FixedStepRunsIgnoreKnownDiscontinuities) {
   EXPECT_EQ(r.stats.steps, 5);
 }
 
+// The projection hook (OdeSystem::Project): a rotation x' = (−y, x) whose state is put back
+// on its circle of radius 1 after every accepted step. Each call is followed by one
+// evaluation of f at the projected state (FSAL restarts from it), the step size is kept,
+// and the run ends on the circle; a failing projection fails the run with its message.
+template <typename T>
+class ProjectedRotation : public OdeSystem<T> {
+ public:
+  int StateSize() const override { return 2; }
+  RhsStatus Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) override {
+    (*xdot)[0] = -x[1];
+    (*xdot)[1] = x[0];
+    return {};
+  }
+  RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override {
+    *changed = project;
+    if (!project) return {};
+    ++calls;
+    if (fail_at >= 0.0 && ValueOf(t) >= fail_at) return {false, "projection failed on purpose"};
+    *x /= x->norm();
+    return {};
+  }
+  bool project = true;
+  double fail_at = -1.0;
+  long calls = 0;
+};
+
+TEST(ExplicitRk, ProjectionAfterEveryStepCostsOneEvaluationAndEndsOnTheManifold) {
+  IntegratorOptions o;
+  o.rtol = o.atol = 1e-6;
+  o.output_interval = 0.0;
+  VectorX<double> x0(2);
+  x0 << 1.0, 0.0;
+  ProjectedRotation<double> plain, projected;
+  plain.project = false;
+  const IntegrationResult<double> a = Integrate<double>(plain, 0.0, x0, 20.0, o);
+  const IntegrationResult<double> b = Integrate<double>(projected, 0.0, x0, 20.0, o);
+  ASSERT_EQ(a.status, IntegrationStatus::kReachedEnd) << a.message;
+  ASSERT_EQ(b.status, IntegrationStatus::kReachedEnd) << b.message;
+  std::printf("  plain: %ld steps, |x| − 1 = %.2e; projected: %ld steps, %ld evaluations\n",
+              a.stats.steps, a.x_final.norm() - 1.0, b.stats.steps, b.stats.evaluations);
+  EXPECT_EQ(projected.calls, b.stats.steps);
+  // DOPRI5 with FSAL: 6 evaluations per step tried, plus the start's (f and the first
+  // step's choice), the same in both runs; the projection adds exactly one per step.
+  EXPECT_EQ(b.stats.evaluations - 7 * b.stats.steps - 6 * b.stats.rejected,
+            a.stats.evaluations - 6 * a.stats.steps - 6 * a.stats.rejected);
+  // Without it the radius drifts by the accumulated error (~1e-6 over 20 s at rtol 1e-6);
+  // with it the end state is on the circle to rounding.
+  EXPECT_GT(std::abs(a.x_final.norm() - 1.0), 1e-9);
+  EXPECT_LT(std::abs(b.x_final.norm() - 1.0), 4e-16);
+  // The phase is the integration's, not the projection's: both runs agree with cos/sin(20)
+  // to their tolerance.
+  EXPECT_NEAR(b.x_final[0], std::cos(20.0), 1e-4);
+  EXPECT_NEAR(b.x_final[1], std::sin(20.0), 1e-4);
+
+  ProjectedRotation<double> failing;
+  failing.fail_at = 3.0;
+  const IntegrationResult<double> c = Integrate<double>(failing, 0.0, x0, 20.0, o);
+  EXPECT_EQ(c.status, IntegrationStatus::kFailed);
+  EXPECT_EQ(c.message, "projection failed on purpose");
+}
+
 }  // namespace
 }  // namespace sepsim::sim

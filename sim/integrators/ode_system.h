@@ -61,6 +61,16 @@ class OdeSystem {
   /// (release a joint). Returns what to do next.
   virtual EventAction HandleEvent(int k, const T& t, VectorX<T>* x) { return EventAction::kStop; }
 
+  /// Projection onto an invariant manifold of the system (joint constraints), called by
+  /// the integrators after every accepted step and after every handled event: the system
+  /// may move x to the nearest consistent state and sets *changed when it did (the
+  /// stepper then re-evaluates f at the new x and keeps its step size). Outputs and event
+  /// location before the call use the step's own dense output. Default: nothing.
+  virtual RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) {
+    *changed = false;
+    return RhsStatus{};
+  }
+
   /// Observer: called at t0, at every output time, at every event (before and after
   /// handling), and at the end, in increasing time.
   virtual void Output(const T& t, const VectorX<T>& x) {}

@@ -48,6 +48,10 @@ class Stepper {
   /// size. False with *message on failure.
   virtual bool Resume(std::string* message) { return Restart(t_, x_, message); }
 
+  /// The current state was changed in place (OdeSystem::Project, through mutable_x()):
+  /// f is re-evaluated at (t, x). Explicit RK keep their step size; the default restarts.
+  virtual bool StateChanged(std::string* message) { return Restart(t_, x_, message); }
+
   /// Takes one accepted step from t() towards, never past, t_end (landing on it exactly).
   /// False with *message on failure; t(), x() then still hold the last good point.
   virtual bool Step(double t_end, std::string* message) = 0;
@@ -64,6 +68,8 @@ class Stepper {
 
   const T& t() const { return t_; }
   const VectorX<T>& x() const { return x_; }
+  /// The current state, for OdeSystem::Project; call StateChanged() after changing it.
+  VectorX<T>* mutable_x() { return &x_; }
   const T& t_new() const { return t_new_; }
   const VectorX<T>& x_new() const { return x_new_; }
 

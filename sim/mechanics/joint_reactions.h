@@ -44,6 +44,14 @@
 // Stable, but not free: the error estimate grows with ω_n, so where nothing else limits the
 // step (vacuum, no aero) two hinged auxiliaries take 588 steps for 10 s attached at
 // rtol 1e-8 (h ≈ 0.017 s), 161 at ω_n = 2 1/s, 88 at 1 1/s (BENCHMARKS.md, session 4).
+//
+// PROJECTION (mechanism.drift: projection). The alternative DESIGN.md §3 names: no
+// feedback terms (α = β = 0), and after every accepted step the integrator lets the system
+// put the state back on the constraints (ProjectOntoJoints, through OdeSystem::Project):
+// the drift never accumulates beyond one step's error, and the error estimate sees only
+// the motion, so a vacuum or captive phase takes the steps its motion needs. The cost is
+// one right-hand side per attached step (f at the projected state) and two factorizations
+// of G M⁻¹ Gᵀ. Explicit integrators only.
 #pragma once
 
 #include <string>
@@ -72,6 +80,22 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
 /// from the rows and λ the last ApplyJointReactions left in data->mechanism.
 template <typename T>
 void JointLoadsFromMultipliers(const Model<T>& model, Data<T>* data);
+
+/// Drift control by projection (mechanism.drift: projection; DESIGN.md §3): moves the
+/// state x onto the constraints of the joints in their current phases — first positions
+/// and attitudes (c = 0, one Gauss–Newton step), then, at the corrected positions,
+/// velocities and rates (ċ = 0, exact: ċ is linear in them). Each correction is the
+/// smallest in the bodies' kinetic-energy metric, δ = −M⁻¹ Gᵀ (G M⁻¹ Gᵀ)⁻¹ c, i.e. made of
+/// the joints' own reaction pairs (equal and opposite at a common point, or couples): the
+/// velocity step keeps linear and angular momentum exactly, the position step keeps the
+/// centre of mass (it moves the angular momentum by O(|δp| |v|), δp ~ the drift).
+/// Differentiable: a Jet state gets the derivatives of the projection. The
+/// integrators call it after every accepted step (OdeSystem::Project). *changed is false
+/// when no joint has rows (x untouched). Allocates nothing; uses data->mechanism.
+/// @return !ok naming the joint when G M⁻¹ Gᵀ is singular.
+template <typename T>
+RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Data<T>* data,
+                            bool* changed);
 
 /// Kinematic outputs only (θ, θ̇, L1, L̇1 per joint) from the state; no loads.
 template <typename T>
@@ -161,6 +185,8 @@ void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<
   extern template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&, \
                                                 Data<T>*, bool);                              \
   extern template void JointLoadsFromMultipliers(const Model<T>&, Data<T>*);                  \
+  extern template RhsStatus ProjectOntoJoints(const Model<T>&, const T&, VectorX<T>*,          \
+                                              Data<T>*, bool*);                                \
   extern template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&,    \
                                              Data<T>*);                                       \
   extern template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,  \

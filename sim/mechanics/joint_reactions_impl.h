@@ -317,49 +317,43 @@ void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& 
   }
 }
 
-template <typename T>
-RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
-                              Data<T>* data, bool loads) {
-  const MechanismModel<T>& mech = model.mechanism;
-  MechanismData<T>& md = data->mechanism;
-  // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
-  // are outputs and event values, not needed here (UpdateJointKinematics). R_WB as the
-  // bodies' evaluation computed it from x (the same expression).
-  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
-    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
-  const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
+namespace mech_detail {
 
-  // 1. Rows of the joints in their current phases.
+/// Step 1: the rows of every joint in its current phase, from the kinematics in
+/// md->bodies, with the Baumgarte rates `st`; sets each joint's row_begin / row_count and
+/// md->num_rows.
+template <typename T>
+void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
+                  MechanismData<T>* md) {
   int n = 0;
   for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
     const JointModel<T>& jm = mech.joints[j];
-    JointState<T>& js = md.joints[j];
+    JointState<T>& js = md->joints[j];
     js.row_begin = n;
     js.row_count = RowCount(js.type);
-    mech_detail::JointRows(jm, js.type, md.bodies[jm.parent], md.bodies[jm.child], t, st,
-                           &md.rows[n]);
+    JointRows(jm, js.type, md->bodies[jm.parent], md->bodies[jm.child], t, st, &md->rows[n]);
     for (int r = n; r < n + js.row_count; ++r) {
-      md.rows[r].body[0] = jm.parent;
-      md.rows[r].body[1] = jm.child;
+      md->rows[r].body[0] = jm.parent;
+      md->rows[r].body[1] = jm.child;
     }
     n += js.row_count;
   }
-  md.num_rows = n;
+  md->num_rows = n;
+}
 
-  // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
-  for (int r = 0; r < n; ++r) {
-    ConstraintRow<T>& row = md.rows[r];
-    T ga(0.0);
-    for (int s = 0; s < 2; ++s) {
-      const BodyModel<T>& body = model.bodies[row.body[s]];
-      const BodyData<T>& bd = data->bodies[row.body[s]];
-      row.MinvGt[s].template head<3>() = row.G[s].template head<3>() / body.mass;
-      row.MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row.G[s].template tail<3>());
-      ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
-    }
-    md.rhs[r] = row.gamma - ga;
-  }
+/// M⁻¹ Gᵀ of one side of a row (M_b = diag(m I₃, I_B)).
+template <typename T>
+void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* row, int s) {
+  row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / body.mass;
+  row->MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row->G[s].template tail<3>());
+}
 
+/// Steps 3 and 4a: S = G M⁻¹ Gᵀ of the md->num_rows rows (their G and M⁻¹Gᵀ) and its
+/// LDLᵀ, value part, in md->factor. !ok naming the joint when S is singular.
+template <typename T>
+RhsStatus FactorSchur(const MechanismModel<T>& mech, const T& t, MechanismData<T>* mdp) {
+  MechanismData<T>& md = *mdp;
+  const int n = md.num_rows;
   // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle), its value only, into the factor's
   //    storage: rows couple through shared bodies. All rows of a joint touch the same two
   //    bodies, so the shared sides are found once per pair of joints (a block of S); blocks
@@ -421,7 +415,6 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   //    (numerically) a combination of earlier rows: rounding alone leaves pivots ~1e-16
   //    relative, and a genuine mechanism near a dead point reaches 1e-10 only within
   //    ~1e-5 rad of it.
-  Eigen::VectorXd& x0 = md.lambda_value;
   for (int i = 0; i < n; ++i) md.diagonal[i] = F(i, i);
   for (int j = 0; j < n; ++j) {
     double d = F(j, j);
@@ -445,6 +438,18 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
       F(i, j) = s / d;
     }
   }
+  return RhsStatus{};
+}
+
+/// Step 4b: md->lambda from S λ = md->rhs through the factor of FactorSchur (for a Jet,
+/// value and derivatives as explained at step 4). Uses md->lambda_value and, for a Jet,
+/// md->minv_gt_lambda.
+template <typename T>
+void SolveSchur(MechanismData<T>* mdp) {
+  MechanismData<T>& md = *mdp;
+  const int n = md.num_rows;
+  const Eigen::MatrixXd& F = md.factor;
+  Eigen::VectorXd& x0 = md.lambda_value;
   // λ₀: L y = b₀, then D, then Lᵀ λ₀ = D⁻¹ y.
   for (int i = 0; i < n; ++i) {
     double s = ValueOf(md.rhs[i]);
@@ -483,6 +488,42 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   } else {
     for (int i = 0; i < n; ++i) md.lambda[i] = x0[i];
   }
+}
+
+}  // namespace mech_detail
+
+template <typename T>
+RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T>& x,
+                              Data<T>* data, bool loads) {
+  const MechanismModel<T>& mech = model.mechanism;
+  MechanismData<T>& md = data->mechanism;
+  // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
+  // are outputs and event values, not needed here (UpdateJointKinematics). R_WB as the
+  // bodies' evaluation computed it from x (the same expression).
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
+    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
+  const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
+
+  // 1. Rows of the joints in their current phases.
+  mech_detail::AllJointRows(mech, t, st, &md);
+  const int n = md.num_rows;
+
+  // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
+  for (int r = 0; r < n; ++r) {
+    ConstraintRow<T>& row = md.rows[r];
+    T ga(0.0);
+    for (int s = 0; s < 2; ++s) {
+      const BodyData<T>& bd = data->bodies[row.body[s]];
+      mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
+      ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
+    }
+    md.rhs[r] = row.gamma - ga;
+  }
+
+  // 3.–4. S λ = rhs (mech_detail::FactorSchur, SolveSchur).
+  const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
+  if (!factored.ok) return factored;
+  mech_detail::SolveSchur(&md);
 
   // 5. a += M⁻¹ Gᵀ λ.
   for (int r = 0; r < n; ++r) {
@@ -503,6 +544,59 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
                                     "' after the joint reactions at t = " +
                                     std::to_string(ValueOf(t)) + " s"};
   }
+  return RhsStatus{};
+}
+
+template <typename T>
+RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Data<T>* data,
+                            bool* changed) {
+  const MechanismModel<T>& mech = model.mechanism;
+  MechanismData<T>& md = data->mechanism;
+  *changed = false;
+  bool attached = false;
+  for (const JointState<T>& js : md.joints) attached = attached || RowCount(js.type) > 0;
+  if (!attached) return RhsStatus{};
+  const int num_bodies = static_cast<int>(model.bodies.size());
+  const mech_detail::Stabilisation<T> none{0.0, 0.0};
+  // Level 0: positions and attitudes (right-hand side −c); level 1, at the corrected
+  // positions: velocities and rates (−ċ; for a driven link ċ = n·ḋ − L̇, so the correction
+  // restores the prescribed rate).
+  for (int level = 0; level < 2; ++level) {
+    for (int b = 0; b < num_bodies; ++b)
+      mech_detail::BodyKinematicsFromState(*x, model.BodyOffset(b), &md.bodies[b]);
+    mech_detail::AllJointRows(mech, t, none, &md);
+    const int n = md.num_rows;
+    for (int r = 0; r < n; ++r) {
+      ConstraintRow<T>& row = md.rows[r];
+      for (int s = 0; s < 2; ++s) mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
+      md.rhs[r] = level == 0 ? T(-row.c) : T(-row.cdot);
+    }
+    const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
+    if (!factored.ok) return factored;
+    mech_detail::SolveSchur(&md);
+    // δ_b = Σ_rows (M⁻¹ Gᵀ)_b λ: [δp_W or δv_W (3), δθ_B or δω_B (3)]. minv_gt_lambda is
+    // free again once SolveSchur has returned.
+    for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
+    for (int r = 0; r < n; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * md.lambda[r];
+    }
+    for (int b = 0; b < num_bodies; ++b) {
+      const Vector6<T>& d = md.minv_gt_lambda[b];
+      const int o = model.BodyOffset(b);
+      if (level == 0) {
+        // A small rotation δθ_B in body axes: q ← q + ½ q ⊗ (0, δθ_B), first order like
+        // the Gauss–Newton step itself (|q| changes by O(|δθ|²)).
+        const Vector4<T> q = x->template segment<4>(o + 6);
+        x->template segment<3>(o) += d.template head<3>();
+        x->template segment<4>(o + 6) += QuaternionRate(q, Vector3<T>(d.template tail<3>()));
+      } else {
+        x->template segment<3>(o + 3) += d.template head<3>();
+        x->template segment<3>(o + 10) += d.template tail<3>();
+      }
+    }
+  }
+  *changed = true;
   return RhsStatus{};
 }
 
@@ -689,6 +783,8 @@ void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
   template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&,         \
                                          Data<T>*, bool);                                      \
   template void JointLoadsFromMultipliers(const Model<T>&, Data<T>*);                         \
+  template RhsStatus ProjectOntoJoints(const Model<T>&, const T&, VectorX<T>*, Data<T>*,       \
+                                       bool*);                                                 \
   template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&, Data<T>*); \
   template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,         \
                                         Data<T>*);                                             \

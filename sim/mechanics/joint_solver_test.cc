@@ -316,8 +316,9 @@ void Momentum(const sim::Model<double>& m, const VectorX<double>& x, Vector3<dou
   }
 }
 
-TEST(Conservation, MomentumThroughReleases) {
-  const sim::Problem p = FreeCluster(2, 1e-10);
+void CheckMomentumThroughReleases(sim::DriftControl drift) {
+  sim::Problem p = FreeCluster(2, 1e-10);
+  p.mechanism.drift = drift;
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   const sim::SimulationResult<double> r = sim::Simulate(m);
   ASSERT_TRUE(r.ok()) << r.integration.message;
@@ -353,6 +354,14 @@ TEST(Conservation, MomentumThroughReleases) {
   const Vector3<double> hc0 = hcg(m.x0), hc1 = hcg(r.integration.x_final);
   // Relative to the CG the state errors are not diluted by |p| ~ 5e4 m: 1e-6 relative.
   EXPECT_LT((hc1 - hc0).norm() / hc0.norm(), 1e-6) << hc0.transpose() << " / " << hc1.transpose();
+}
+
+TEST(Conservation, MomentumThroughReleases) { CheckMomentumThroughReleases(sim::DriftControl::kBaumgarte); }
+
+// The projection's corrections are joint impulse pairs (linear and angular momentum kept
+// by the velocity step, the centre of mass by the position step): the same bounds hold.
+TEST(Conservation, MomentumThroughReleasesWithProjection) {
+  CheckMomentumThroughReleases(sim::DriftControl::kProjection);
 }
 
 TEST(Events, EachAuxiliaryReleasesOnItsOwnAngleAndChannelsReportIt) {
@@ -426,6 +435,44 @@ TEST(Drift, PositionErrorStaysBoundedOver20sAttached) {
   // an order of magnitude under the per-step tolerance of the positions themselves.
   EXPECT_LT(worst_pos, 1e-5);
   EXPECT_LT(worst_ang, 1e-8);
+}
+
+// The same run with drift control by projection: no Baumgarte terms; the state is put back
+// on the joints after every step, so the drift seen at the output samples (dense output
+// inside a step, before its projection) is one step's error, not an accumulation.
+TEST(Drift, ProjectionHoldsTheJointsOver20sAttached) {
+  sim::Problem p = FreeCluster(2, 1e-9);
+  for (sim::JointProblem& j : p.joints) {
+    j.phases[0].until[0].threshold = 1e3;  // never
+    j.theta_rate = 2.0 * kDeg;
+  }
+  p.stop_time = 20.0;
+  p.mechanism.drift = sim::DriftControl::kProjection;
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  EXPECT_EQ(m.mechanism.baumgarte_alpha, 0.0);
+  const sim::SimulationResult<double> r = sim::Simulate(m);
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  const auto& ch = r.trajectory.channels;
+  double worst_pos = 0, worst_ang = 0;
+  for (size_t c = 0; c < ch.size(); ++c) {
+    for (const auto& s : r.trajectory.samples) {
+      if (ch[c].name.find("drift_position") != std::string::npos) worst_pos = std::max(worst_pos, s[c]);
+      if (ch[c].name.find("drift_angle") != std::string::npos) worst_ang = std::max(worst_ang, s[c]);
+    }
+  }
+  std::printf("drift over 20 s with projection: %.3g m, %.3g rad (%ld steps, %ld rhs)\n",
+              worst_pos, worst_ang, r.integration.stats.steps, r.integration.stats.evaluations);
+  EXPECT_LT(worst_pos, 1e-5);
+  EXPECT_LT(worst_ang, 1e-8);
+  // At the end (a step end, projected) the joints hold to the projection's own residual.
+  sim::MultibodySystem<double> system(m);
+  VectorX<double> xdot(m.StateSize());
+  ASSERT_TRUE(system.Derivative(r.integration.t_final, r.integration.x_final, &xdot).ok);
+  const sim::MechanismData<double>& md = system.data().mechanism;
+  for (int i = 0; i < md.num_rows; ++i) {
+    EXPECT_LT(std::abs(md.rows[i].c), 1e-10) << "row " << i;
+    EXPECT_LT(std::abs(md.rows[i].cdot), 1e-9) << "row " << i;
+  }
 }
 
 }  // namespace

@@ -139,6 +139,9 @@ struct MechanismModel {
   /// joint_reactions.h for the choice α = β = 10 1/s).
   double baumgarte_alpha = 10.0;  ///< [1/s]
   double baumgarte_beta = 10.0;   ///< [1/s]
+  /// Drift control by projection after every step instead (mechanism.drift: projection;
+  /// the Baumgarte rates are then 0): ProjectOntoJoints.
+  bool project = false;
   std::vector<JointEventRef> events;  ///< Finalize: one per non-kOnEvent condition
   int max_rows = 0;                   ///< Σ joints' max_rows (Finalize)
   bool has_load_conditions = false;   ///< some condition needs the joint loads (Finalize)

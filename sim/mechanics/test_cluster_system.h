@@ -145,6 +145,11 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
     event_joints.push_back(ref.joint);
     return sim::EventAction::kRestart;
   }
+  sim::RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override {
+    *changed = false;
+    if (!model_.mechanism.project) return sim::RhsStatus{};
+    return sim::ProjectOntoJoints(model_, t, x, &data_, changed);
+  }
   void Output(const T& t, const VectorX<T>& x) override {
     Evaluate(t, x);
     times.push_back(t);

@@ -52,9 +52,17 @@ struct JointProblem {
   std::vector<JointPhaseProblem> phases;
 };
 
+/// How the position- and velocity-level constraint errors (drift) are held down
+/// (mechanism.drift; DESIGN.md §3).
+enum class DriftControl {
+  kBaumgarte,   ///< feedback in the accelerations, rate mechanism.stabilization
+  kProjection,  ///< the state moved onto the constraints after every integrator step
+};
+
 /// Settings of the constraint solver.
 struct MechanismProblem {
-  /// [1/s] Baumgarte rate ω_n (α = β = ω_n): mechanism.stabilization
+  DriftControl drift = DriftControl::kBaumgarte;  ///< mechanism.drift
+  /// [1/s] Baumgarte rate ω_n (α = β = ω_n): mechanism.stabilization (kBaumgarte only)
   double stabilization = 10.0;
 };
 
