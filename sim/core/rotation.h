@@ -17,7 +17,7 @@ namespace sepsim {
 /// Time derivative of the quaternion (w, x, y, z) for body rate w_B. Adds the
 /// norm-restoring term k(1 − |q|²)q, which leaves the unit-norm solution unchanged.
 template <typename T>
-Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3<T>& w_B, double k_norm = 0.0) {
+SEPSIM_FLATTEN Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3<T>& w_B, double k_norm = 0.0) {
   const T& w = q_wxyz[0];
   const T& x = q_wxyz[1];
   const T& y = q_wxyz[2];
@@ -34,7 +34,7 @@ Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3<T>& w_B, doubl
 /// Rotation matrix R_WB of the quaternion (w, x, y, z); the quaternion need not be unit
 /// (it is normalised here, so small drift does not scale vectors).
 template <typename T>
-Matrix3<T> RotationFromQuaternion(const Vector4<T>& q_wxyz) {
+SEPSIM_FLATTEN Matrix3<T> RotationFromQuaternion(const Vector4<T>& q_wxyz) {
   const Quaternion<T> q(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]);
   return q.normalized().toRotationMatrix();
 }

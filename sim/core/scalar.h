@@ -14,6 +14,18 @@
 
 #include "sim/core/eigen_types.h"
 
+// [perf] Inlining of Jet arithmetic. GCC keeps ceres' Jet operators (plain `inline`) out of
+// line in functions past its growth limits: a call per Jet multiply, ≈ 1/6 of a Jet8
+// cluster run (issue 3). SEPSIM_FLATTEN on a small function of pure arithmetic inlines
+// everything it calls; SEPSIM_ALWAYS_INLINE forces one helper into its callers.
+#if defined(__GNUC__)
+#define SEPSIM_FLATTEN __attribute__((flatten))
+#define SEPSIM_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define SEPSIM_FLATTEN
+#define SEPSIM_ALWAYS_INLINE inline
+#endif
+
 namespace sepsim {
 
 /// The Jet sizes the library is instantiated for. Gradient drivers run ceil(P/N) passes.

@@ -117,6 +117,11 @@ void MechanismModel<T>::Finalize() {
 // ---------------------------------------------------------------------------------------
 // Rows.
 
+// [perf] The row helpers are pure Jet arithmetic and flattened (SEPSIM_FLATTEN,
+// sim/core/scalar.h: −5 % of a Jet8 cluster run). The solver's steps (AllJointRows …
+// SolveSchur) are shared by ApplyJointReactions and ProjectOntoJoints and forced inline
+// into both: out of line they cost ≈ 2 % of a double cluster run (a call per row).
+
 namespace mech_detail {
 
 template <typename T>
@@ -143,7 +148,7 @@ struct PointPair {
 };
 
 template <typename T>
-PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
+SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
                            const Vector3<T>& p_BoQ_B) {
   PointPair<T> pp;
   pp.rP = A.R_WB * p_AoP_A;
@@ -164,7 +169,7 @@ struct Stabilisation {
 };
 
 template <typename T>
-void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const Vector3<T>& u,
+SEPSIM_FLATTEN void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const Vector3<T>& u,
           const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kTranslation;
   r->G[0].template head<3>() = -u;
@@ -179,7 +184,7 @@ void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const Vector
 }
 
 template <typename T>
-void ORow(const Kin<T>& A, const Kin<T>& B, const Vector3<T>& u, const Vector3<T>& w,
+SEPSIM_FLATTEN void ORow(const Kin<T>& A, const Kin<T>& B, const Vector3<T>& u, const Vector3<T>& w,
           const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kRotation;
   const Vector3<T> uw = u.cross(w);
@@ -195,7 +200,7 @@ void ORow(const Kin<T>& A, const Kin<T>& B, const Vector3<T>& u, const Vector3<T
 }
 
 template <typename T>
-void DRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const T& l, const T& ld,
+SEPSIM_FLATTEN void DRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const T& l, const T& ld,
           const T& ldd, const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kLink;
   const T len = SafeNorm(pp.d);
@@ -323,7 +328,7 @@ namespace mech_detail {
 /// md->bodies, with the Baumgarte rates `st`; sets each joint's row_begin / row_count and
 /// md->num_rows.
 template <typename T>
-void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
+SEPSIM_ALWAYS_INLINE void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
                   MechanismData<T>* md) {
   int n = 0;
   for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
@@ -343,7 +348,7 @@ void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation
 
 /// M⁻¹ Gᵀ of one side of a row (M_b = diag(m I₃, I_B)).
 template <typename T>
-void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* row, int s) {
+SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* row, int s) {
   row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / body.mass;
   row->MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row->G[s].template tail<3>());
 }
@@ -351,7 +356,7 @@ void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* row, int s) {
 /// Steps 3 and 4a: S = G M⁻¹ Gᵀ of the md->num_rows rows (their G and M⁻¹Gᵀ) and its
 /// LDLᵀ, value part, in md->factor. !ok naming the joint when S is singular.
 template <typename T>
-RhsStatus FactorSchur(const MechanismModel<T>& mech, const T& t, MechanismData<T>* mdp) {
+SEPSIM_ALWAYS_INLINE RhsStatus FactorSchur(const MechanismModel<T>& mech, const T& t, MechanismData<T>* mdp) {
   MechanismData<T>& md = *mdp;
   const int n = md.num_rows;
   // 3. Schur complement S = G M⁻¹ Gᵀ (lower triangle), its value only, into the factor's
@@ -445,7 +450,7 @@ RhsStatus FactorSchur(const MechanismModel<T>& mech, const T& t, MechanismData<T
 /// value and derivatives as explained at step 4). Uses md->lambda_value and, for a Jet,
 /// md->minv_gt_lambda.
 template <typename T>
-void SolveSchur(MechanismData<T>* mdp) {
+SEPSIM_ALWAYS_INLINE void SolveSchur(MechanismData<T>* mdp) {
   MechanismData<T>& md = *mdp;
   const int n = md.num_rows;
   const Eigen::MatrixXd& F = md.factor;
