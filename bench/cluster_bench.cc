@@ -117,9 +117,28 @@ void BM_ClusterRunProjection(benchmark::State& state) {
 }
 BENCHMARK(BM_ClusterRunProjection)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
+// The dynamics alone, as the prototype was measured: projection, and output
+// samples only at the start and the end (a run records ≈ 175 channels every 0.1 s
+// otherwise, a quarter of its cost).
+sim::Problem DynamicsOnlyCluster(int n_aux) {
+  sim::Problem p = ProjectedCluster(n_aux);
+  p.output.interval = p.stop_time;
+  return p;
+}
+
+void BM_ClusterDynamicsOnly(benchmark::State& state) {
+  RunLoop(state, sim::BuildModel(DynamicsOnlyCluster(static_cast<int>(state.range(0))),
+                                 NoParameters<double>()));
+}
+BENCHMARK(BM_ClusterDynamicsOnly)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
 /// The cluster with all 8 Jet directions seeded (masses, inertias and THETARs).
-sim::Model<Jet8> JetCluster(int n_aux, bool projection = false) {
-  const sim::Problem p = projection ? ProjectedCluster(n_aux) : Cluster(n_aux);
+enum class Variant { kBaumgarte, kProjection, kDynamicsOnly };
+
+sim::Model<Jet8> JetCluster(int n_aux, Variant variant = Variant::kBaumgarte) {
+  const sim::Problem p = variant == Variant::kBaumgarte    ? Cluster(n_aux)
+                         : variant == Variant::kProjection ? ProjectedCluster(n_aux)
+                                                           : DynamicsOnlyCluster(n_aux);
   sim::Parameters<double> known;
   sim::BuildModel(p, known);  // records every parameter path with its nominal value
   sim::Parameters<Jet8> jp;
@@ -134,8 +153,7 @@ sim::Model<Jet8> JetCluster(int n_aux, bool projection = false) {
 }
 
 // The same run in Jet8.
-void BM_ClusterRunJet8(benchmark::State& state) {
-  const sim::Model<Jet8> model = JetCluster(state.range(0));
+void JetRunLoop(benchmark::State& state, const sim::Model<Jet8>& model) {
   long steps = 0;
   for (auto _ : state) {
     const auto r = sim::Simulate(model);
@@ -144,19 +162,19 @@ void BM_ClusterRunJet8(benchmark::State& state) {
   }
   state.counters["steps"] = steps;
 }
+
+void BM_ClusterRunJet8(benchmark::State& state) { JetRunLoop(state, JetCluster(state.range(0))); }
 BENCHMARK(BM_ClusterRunJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
 void BM_ClusterRunProjectionJet8(benchmark::State& state) {
-  const sim::Model<Jet8> model = JetCluster(state.range(0), true);
-  long steps = 0;
-  for (auto _ : state) {
-    const auto r = sim::Simulate(model);
-    steps = r.integration.stats.steps;
-    benchmark::DoNotOptimize(r.integration.x_final.data());
-  }
-  state.counters["steps"] = steps;
+  JetRunLoop(state, JetCluster(state.range(0), Variant::kProjection));
 }
 BENCHMARK(BM_ClusterRunProjectionJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
+
+void BM_ClusterDynamicsOnlyJet8(benchmark::State& state) {
+  JetRunLoop(state, JetCluster(state.range(0), Variant::kDynamicsOnly));
+}
+BENCHMARK(BM_ClusterDynamicsOnlyJet8)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
 // One right-hand side of the attached cluster (joint rows, Schur complement, solve).
 template <typename T>
