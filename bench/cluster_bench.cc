@@ -36,6 +36,7 @@ sim::Problem Cluster(int n_aux) {
   p.integrator.event_tolerance = 1e-10;
   p.output.interval = 0.1;
   p.stop_time = 10.0;
+  p.mechanism.drift = sim::DriftControl::kBaumgarte;  // sessions 3–5; projection: below
   p.bodies.push_back(testing::PlainBody("core", 2.2e5, 5.8e5, 1.36e7, 1.36e7));
   for (int k = 0; k < n_aux; ++k) {
     const std::string name = "aux" + std::to_string(k + 1);

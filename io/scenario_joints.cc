@@ -614,10 +614,14 @@ void CheckAssembly(ReadContext* c, const std::vector<JointProblem>& joints,
 
 void ReadMechanism(MapReader m, sim::MechanismProblem* mech) {
   using sim::DriftControl;
-  mech->drift = m.Enum<DriftControl>(
-      "drift", {{"baumgarte", DriftControl::kBaumgarte}, {"projection", DriftControl::kProjection}},
-      mech->drift);
+  mech->drift = m.Enum<DriftControl>("drift",
+                                     {{"auto", DriftControl::kAuto},
+                                      {"baumgarte", DriftControl::kBaumgarte},
+                                      {"projection", DriftControl::kProjection}},
+                                     mech->drift);
   const bool has_rate = m.Has("stabilization");
+  // A Baumgarte rate asks for Baumgarte (unless projection is named: an error below).
+  if (has_rate && mech->drift == DriftControl::kAuto) mech->drift = DriftControl::kBaumgarte;
   mech->stabilization = m.Quantity("stabilization", dim::kInverseTime, mech->stabilization);
   m.CheckUnknownKeys();
   if (mech->stabilization < 0.0)
@@ -737,15 +741,22 @@ void PrepareJointOverrides(YAML::Node& root, const std::vector<std::string>& ove
 
 void WriteJointsJson(const sim::Problem& p, nlohmann::ordered_json* json) {
   using nlohmann::ordered_json;
-  const bool projection = p.mechanism.drift == sim::DriftControl::kProjection;
-  if (p.joints.empty() && !projection &&
-      p.mechanism.stabilization == sim::MechanismProblem().stabilization)
+  const sim::MechanismProblem defaults;
+  if (p.joints.empty() && p.mechanism.drift == defaults.drift &&
+      p.mechanism.stabilization == defaults.stabilization)
     return;
   auto vec = [](const std::array<double, 3>& v) { return ordered_json::array({v[0], v[1], v[2]}); };
-  if (projection)
-    (*json)["mechanism"] = {{"drift", "projection"}};
-  else
-    (*json)["mechanism"] = {{"drift", "baumgarte"}, {"stabilization", p.mechanism.stabilization}};
+  switch (p.mechanism.drift) {
+    case sim::DriftControl::kAuto:
+      (*json)["mechanism"] = {{"drift", "auto"}};
+      break;
+    case sim::DriftControl::kProjection:
+      (*json)["mechanism"] = {{"drift", "projection"}};
+      break;
+    case sim::DriftControl::kBaumgarte:
+      (*json)["mechanism"] = {{"drift", "baumgarte"}, {"stabilization", p.mechanism.stabilization}};
+      break;
+  }
   ordered_json joints = ordered_json::array();
   for (const JointProblem& j : p.joints) {
     ordered_json o;

@@ -545,8 +545,17 @@ TEST(ScenarioJointsErrors, L1ddAndMechanism) {
 }
 
 TEST(ScenarioJoints, DriftControlByProjection) {
-  const sim::Problem b = Load(kBase);
+  const sim::Problem b = Load(kBase);  // a Baumgarte rate without `drift:` asks for Baumgarte
   EXPECT_EQ(b.mechanism.drift, sim::DriftControl::kBaumgarte);
+  // No mechanism section: auto (projection with an explicit integrator, BuildModel).
+  const std::string no_mech = Replace(kBase, "mechanism:\n  stabilization: 12 1/s\n", "");
+  const sim::Problem a = Load(no_mech);
+  EXPECT_EQ(a.mechanism.drift, sim::DriftControl::kAuto);
+  const std::string json_auto = ResolvedScenarioJson(a);
+  EXPECT_NE(json_auto.find("\"drift\": \"auto\""), std::string::npos) << json_auto;
+  EXPECT_EQ(LoadScenarioFromString(json_auto, "test.yaml").mechanism.drift, sim::DriftControl::kAuto);
+  EXPECT_EQ(Load(Replace(kBase, "stabilization: 12 1/s", "drift: baumgarte")).mechanism.drift,
+            sim::DriftControl::kBaumgarte);
   const std::string t = Replace(kBase, "stabilization: 12 1/s", "drift: projection");
   const sim::Problem p = Load(t);
   EXPECT_EQ(p.mechanism.drift, sim::DriftControl::kProjection);

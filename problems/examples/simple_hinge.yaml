@@ -47,7 +47,7 @@ bodies:
     # no initial: the hinge places the auxiliary (assemble: true)
 
 mechanism:
-  stabilization: 10 1/s          # Baumgarte rate (the default; sim/mechanics/joint_reactions.h)
+  drift: auto                    # the default: projection after every step (dopri5); see io/SCENARIO.md
 
 joints:
   - name: aux_hinge

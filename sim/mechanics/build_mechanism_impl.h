@@ -53,10 +53,13 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
   using Kind = typename JointCondition<T>::Kind;
   MechanismModel<T>& mech = m->mechanism;
   mech.joints.clear();
-  mech.project = problem.mechanism.drift == DriftControl::kProjection;
+  // auto: projection wherever it can run (explicit methods), Baumgarte for CVODE.
+  const bool cvode = problem.integrator.method == "cvode";
+  mech.project = problem.mechanism.drift == DriftControl::kProjection ||
+                 (problem.mechanism.drift == DriftControl::kAuto && !cvode);
   const double wn = mech.project ? 0.0 : problem.mechanism.stabilization;
   if (!(wn >= 0.0)) throw std::invalid_argument("mechanism.stabilization must be >= 0");
-  if (mech.project && problem.integrator.method == "cvode")
+  if (mech.project && cvode)
     throw std::invalid_argument(
         "mechanism.drift: projection needs an explicit integrator (dopri5, merson or rk4): "
         "CVODE would restart its multistep history after every projected step");

@@ -218,6 +218,25 @@ TEST(Projection, ReleasedJointsAreLeftAlone) {
   EXPECT_EQ(x, x_off);
 }
 
+// The default (auto): projection with the explicit methods, Baumgarte with CVODE.
+TEST(Projection, IsTheDefaultWithExplicitIntegrators) {
+  sim::Problem p = TypedCluster("revolute");
+  EXPECT_EQ(p.mechanism.drift, sim::DriftControl::kAuto);
+  for (const char* method : {"dopri5", "merson", "rk4"}) {
+    p.integrator.method = method;
+    const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+    EXPECT_TRUE(m.mechanism.project) << method;
+    EXPECT_EQ(m.mechanism.baumgarte_alpha, 0.0) << method;
+  }
+  p.integrator.method = "cvode";
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  EXPECT_FALSE(m.mechanism.project);
+  EXPECT_EQ(m.mechanism.baumgarte_alpha, p.mechanism.stabilization);
+  p.mechanism.drift = sim::DriftControl::kBaumgarte;
+  p.integrator.method = "dopri5";
+  EXPECT_FALSE(sim::BuildModel(p, sim::Parameters<double>()).mechanism.project);
+}
+
 TEST(Projection, NeedsAnExplicitIntegrator) {
   sim::Problem p = TypedCluster("revolute");
   p.mechanism.drift = sim::DriftControl::kProjection;

@@ -45,8 +45,9 @@
 // step (vacuum, no aero) two hinged auxiliaries take 588 steps for 10 s attached at
 // rtol 1e-8 (h ≈ 0.017 s), 161 at ω_n = 2 1/s, 88 at 1 1/s (BENCHMARKS.md, session 4).
 //
-// PROJECTION (mechanism.drift: projection). The alternative DESIGN.md §3 names: no
-// feedback terms (α = β = 0), and after every accepted step the integrator lets the system
+// PROJECTION (mechanism.drift: projection; what the default `auto` means with the explicit
+// integrators — Baumgarte is then used with CVODE only, or on request). The alternative
+// DESIGN.md §3 names: no feedback terms (α = β = 0), and after every accepted step the integrator lets the system
 // put the state back on the constraints (ProjectOntoJoints, through OdeSystem::Project):
 // the drift never accumulates beyond one step's error, and the error estimate sees only
 // the motion, so a vacuum or captive phase takes the steps its motion needs. The cost is

@@ -411,6 +411,7 @@ TEST(Events, EachAuxiliaryReleasesOnItsOwnAngleAndChannelsReportIt) {
 
 TEST(Drift, PositionErrorStaysBoundedOver20sAttached) {
   sim::Problem p = FreeCluster(2, 1e-9);
+  p.mechanism.drift = sim::DriftControl::kBaumgarte;
   for (sim::JointProblem& j : p.joints) {
     j.phases[0].until[0].threshold = 1e3;  // never
     j.theta_rate = 2.0 * kDeg;

@@ -55,13 +55,14 @@ struct JointProblem {
 /// How the position- and velocity-level constraint errors (drift) are held down
 /// (mechanism.drift; DESIGN.md §3).
 enum class DriftControl {
+  kAuto,        ///< projection with an explicit integrator, Baumgarte with CVODE
   kBaumgarte,   ///< feedback in the accelerations, rate mechanism.stabilization
   kProjection,  ///< the state moved onto the constraints after every integrator step
 };
 
 /// Settings of the constraint solver.
 struct MechanismProblem {
-  DriftControl drift = DriftControl::kBaumgarte;  ///< mechanism.drift
+  DriftControl drift = DriftControl::kAuto;  ///< mechanism.drift
   /// [1/s] Baumgarte rate ω_n (α = β = ω_n): mechanism.stabilization (kBaumgarte only)
   double stabilization = 10.0;
 };
