@@ -17,7 +17,8 @@
 // Projection. After every accepted step (and after a handled event) the system may move
 // the state onto its invariant manifold (OdeSystem::Project: the joint constraints with
 // mechanism.drift: projection); outputs and event location before it use the step's own
-// dense output, and a projected state gets f and the event functions anew.
+// dense output, and a projected state gets f anew (the event functions keep the step
+// end's values, so no crossing is lost to the projection).
 //
 // Known discontinuities. Before each step of an adaptive method the system is asked for
 // the next time at which f jumps or kinks (OdeSystem::NextDiscontinuity: table knots of
@@ -254,8 +255,10 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
       } else if (projected) {
         if (!stepper_.StateChanged(&msg)) return Fail(msg);
       }
-      if (projected && !EvalEvents(stepper_.t(), stepper_.x(), &g_old_, &msg))
-        return Fail(msg);  // the event functions at the projected state
+      // g_old_ keeps the event values of the step's own end: were they taken at the
+      // projected state, a threshold the projection steps across (by ~1e-11) would show
+      // no sign change in the next step and its event would be lost; this way the next
+      // step sees the crossing and locates it at its start.
       continue;
     }
 

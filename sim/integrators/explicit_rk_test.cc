@@ -507,5 +507,50 @@ TEST(ExplicitRk, ProjectionAfterEveryStepCostsOneEvaluationAndEndsOnTheManifold)
   EXPECT_EQ(c.message, "projection failed on purpose");
 }
 
+// A projection that steps across an event threshold must not hide the event: x' = 1 with
+// the event x = 1 (rising); the projection moves x from 0.99 to 1.001 at a step end. The
+// next step still sees the crossing (the event values are the step end's, before the
+// projection) and locates it at its start.
+class JumpAcrossThreshold : public OdeSystem<double> {
+ public:
+  JumpAcrossThreshold() { specs_.push_back({"x_reaches_1", EventDirection::kRising}); }
+  int StateSize() const override { return 1; }
+  RhsStatus Derivative(const double& t, const VectorX<double>& x, VectorX<double>* xdot) override {
+    (*xdot)[0] = 1.0;
+    return {};
+  }
+  const std::vector<EventSpec>& Events() const override { return specs_; }
+  void EventFunctions(const double& t, const VectorX<double>& x, VectorX<double>* g) override {
+    (*g)[0] = x[0] - 1.0;
+  }
+  EventAction HandleEvent(int k, const double& t, VectorX<double>* x) override {
+    event_times.push_back(t);
+    return EventAction::kContinue;
+  }
+  RhsStatus Project(const double& t, VectorX<double>* x, bool* changed) override {
+    *changed = (*x)[0] > 0.98 && (*x)[0] < 1.0;
+    if (*changed) (*x)[0] = 1.001;
+    return {};
+  }
+  std::vector<double> event_times;
+
+ private:
+  std::vector<EventSpec> specs_;
+};
+
+TEST(ExplicitRk, AnEventTheProjectionStepsAcrossIsStillFound) {
+  JumpAcrossThreshold sys;
+  IntegratorOptions o;
+  o.method = IntegratorMethod::kRk4;
+  o.fixed_step = 0.33;  // step ends 0.33, 0.66, 0.99 (→ 1.001), 1.32, …
+  o.output_interval = 0.0;
+  VectorX<double> x0(1);
+  x0 << 0.0;
+  const IntegrationResult<double> r = Integrate<double>(sys, 0.0, x0, 2.0, o);
+  ASSERT_EQ(r.status, IntegrationStatus::kReachedEnd) << r.message;
+  ASSERT_EQ(sys.event_times.size(), 1u);
+  EXPECT_NEAR(sys.event_times[0], 0.99, 1e-9);  // the start of the step after the jump
+}
+
 }  // namespace
 }  // namespace sepsim::sim

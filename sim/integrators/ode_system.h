@@ -64,8 +64,9 @@ class OdeSystem {
   /// Projection onto an invariant manifold of the system (joint constraints), called by
   /// the integrators after every accepted step and after every handled event: the system
   /// may move x to the nearest consistent state and sets *changed when it did (the
-  /// stepper then re-evaluates f at the new x and keeps its step size). Outputs and event
-  /// location before the call use the step's own dense output. Default: nothing.
+  /// stepper then re-evaluates f at the new x and keeps its step size). Outputs, event
+  /// location and the event values the next step compares with are the step's own (dense
+  /// output, step end). Default: nothing.
   virtual RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) {
     *changed = false;
     return RhsStatus{};
