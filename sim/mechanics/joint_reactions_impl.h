@@ -328,14 +328,15 @@ namespace mech_detail {
 /// md->bodies, with the Baumgarte rates `st`; sets each joint's row_begin / row_count and
 /// md->num_rows.
 template <typename T>
-SEPSIM_ALWAYS_INLINE void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
-                  MechanismData<T>* md) {
+SEPSIM_ALWAYS_INLINE void AllJointRows(const MechanismModel<T>& mech, const T& t,
+                                       const Stabilisation<T>& st, MechanismData<T>* md) {
   int n = 0;
   for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
     const JointModel<T>& jm = mech.joints[j];
     JointState<T>& js = md->joints[j];
     js.row_begin = n;
     js.row_count = RowCount(js.type);
+    if (js.row_count == 0) continue;  // free: no rows (rows may be empty: no &rows[n])
     JointRows(jm, js.type, md->bodies[jm.parent], md->bodies[jm.child], t, st, &md->rows[n]);
     for (int r = n; r < n + js.row_count; ++r) {
       md->rows[r].body[0] = jm.parent;
