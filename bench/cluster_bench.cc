@@ -70,6 +70,16 @@ void RunLoop(benchmark::State& state, const sim::Model<double>& model) {
   state.counters["rhs"] = rhs;
 }
 
+// Worst position drift of any joint [m] over the output samples of one run.
+double WorstDrift(const sim::Model<double>& model) {
+  const auto r = sim::Simulate(model);
+  double drift = 0.0;
+  for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
+    if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
+      for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
+  return drift;
+}
+
 void BM_ClusterRun(benchmark::State& state) {
   RunLoop(state, sim::BuildModel(Cluster(state.range(0)), NoParameters<double>()));
 }
@@ -84,12 +94,7 @@ void BM_ClusterRunStabilization(benchmark::State& state) {
   p.mechanism.stabilization = static_cast<double>(state.range(1));
   const sim::Model<double> model = sim::BuildModel(p, NoParameters<double>());
   RunLoop(state, model);
-  const auto r = sim::Simulate(model);
-  double drift = 0.0;
-  for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
-    if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
-      for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
-  state.counters["drift_m"] = drift;
+  state.counters["drift_m"] = WorstDrift(model);
 }
 BENCHMARK(BM_ClusterRunStabilization)
     ->ArgsProduct({{2}, {0, 1, 2, 5, 10}})
@@ -109,12 +114,7 @@ void BM_ClusterRunProjection(benchmark::State& state) {
   const sim::Model<double> model =
       sim::BuildModel(ProjectedCluster(static_cast<int>(state.range(0))), NoParameters<double>());
   RunLoop(state, model);
-  const auto r = sim::Simulate(model);
-  double drift = 0.0;
-  for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
-    if (r.trajectory.channels[c].name.find("drift_position") != std::string::npos)
-      for (const auto& row : r.trajectory.samples) drift = std::max(drift, row[c]);
-  state.counters["drift_m"] = drift;
+  state.counters["drift_m"] = WorstDrift(model);
 }
 BENCHMARK(BM_ClusterRunProjection)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 

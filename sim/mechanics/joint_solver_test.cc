@@ -409,6 +409,17 @@ TEST(Events, EachAuxiliaryReleasesOnItsOwnAngleAndChannelsReportIt) {
 // Drift: Table 3 staging masses (SI), two auxiliaries at 50 km and 2 km/s on revolute hinges
 // turning at 20 deg/s, never released, 20 s, at the default-ish tolerance rtol 1e-9.
 
+// Worst position [m] and angle [rad] drift of any joint over a run's output samples.
+void WorstDrift(const sim::SimulationResult<double>& r, double* worst_pos, double* worst_ang) {
+  const auto& ch = r.trajectory.channels;
+  for (size_t c = 0; c < ch.size(); ++c) {
+    for (const auto& s : r.trajectory.samples) {
+      if (ch[c].name.find("drift_position") != std::string::npos) *worst_pos = std::max(*worst_pos, s[c]);
+      if (ch[c].name.find("drift_angle") != std::string::npos) *worst_ang = std::max(*worst_ang, s[c]);
+    }
+  }
+}
+
 TEST(Drift, PositionErrorStaysBoundedOver20sAttached) {
   sim::Problem p = FreeCluster(2, 1e-9);
   p.mechanism.drift = sim::DriftControl::kBaumgarte;
@@ -420,14 +431,8 @@ TEST(Drift, PositionErrorStaysBoundedOver20sAttached) {
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   const sim::SimulationResult<double> r = sim::Simulate(m);
   ASSERT_TRUE(r.ok()) << r.integration.message;
-  const auto& ch = r.trajectory.channels;
   double worst_pos = 0, worst_ang = 0;
-  for (size_t c = 0; c < ch.size(); ++c) {
-    for (const auto& s : r.trajectory.samples) {
-      if (ch[c].name.find("drift_position") != std::string::npos) worst_pos = std::max(worst_pos, s[c]);
-      if (ch[c].name.find("drift_angle") != std::string::npos) worst_ang = std::max(worst_ang, s[c]);
-    }
-  }
+  WorstDrift(r, &worst_pos, &worst_ang);
   std::printf("drift over 20 s: %.3g m, %.3g rad (%ld steps)\n", worst_pos, worst_ang,
               r.integration.stats.steps);
   // Local error per step ≤ rtol·|p| = 1e-9 · 5e4 m = 5e-5 m for each body's position (the
@@ -453,14 +458,8 @@ TEST(Drift, ProjectionHoldsTheJointsOver20sAttached) {
   EXPECT_EQ(m.mechanism.baumgarte_alpha, 0.0);
   const sim::SimulationResult<double> r = sim::Simulate(m);
   ASSERT_TRUE(r.ok()) << r.integration.message;
-  const auto& ch = r.trajectory.channels;
   double worst_pos = 0, worst_ang = 0;
-  for (size_t c = 0; c < ch.size(); ++c) {
-    for (const auto& s : r.trajectory.samples) {
-      if (ch[c].name.find("drift_position") != std::string::npos) worst_pos = std::max(worst_pos, s[c]);
-      if (ch[c].name.find("drift_angle") != std::string::npos) worst_ang = std::max(worst_ang, s[c]);
-    }
-  }
+  WorstDrift(r, &worst_pos, &worst_ang);
   std::printf("drift over 20 s with projection: %.3g m, %.3g rad (%ld steps, %ld rhs)\n",
               worst_pos, worst_ang, r.integration.stats.steps, r.integration.stats.evaluations);
   EXPECT_LT(worst_pos, 1e-5);
