@@ -348,7 +348,7 @@ TEST(MonteCarlo, AFailingSampleIsRecordedWithItsReasonAndTheRestComplete) {
 TEST(MonteCarlo, AnIntegrationFailureIsRecordedAsTheSamplesOutcome) {
   const fs::path dir = TempDir("integration_failure");
   StudyOptions o;
-  o.extra_overrides = {"integrator.max_steps=20"};  // a 50 s flight needs about 100 steps
+  o.extra_overrides = {"integrator.max_steps=5"};  // a 50 s flight needs more steps
   const Study s = LoadStudy(WriteStudy(dir, StudyText(6)).string(), o);
   const MonteCarloResult r = RunStudy(s, dir / "out", 2);
   ASSERT_TRUE(r.complete);

@@ -1,7 +1,9 @@
 // Free-flight physics that needs no reference data: conservation laws of a torque-free
 // body, and exact derivatives (Jet runs) against central differences.
+#include <algorithm>
 #include <cmath>
 #include <functional>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -61,8 +63,9 @@ TEST(TorqueFree, KeepsAngularMomentumEnergyAndUnitQuaternion) {
   // rtol 1e-11 per step over ~1e4 steps: drift a few 1e-9 relative; 1e-8 leaves margin.
   EXPECT_LT((h1 - h0).norm() / h0.norm(), 1e-8);
   EXPECT_LT(std::abs(e1 - e0) / e0, 1e-8);
-  // The quaternion rate carries a norm-restoring term; the norm stays 1 to roundoff-level.
-  EXPECT_NEAR(n1, 1.0, 1e-10);
+  // No norm-restoring term (rotation.h); at rtol 1e-11 the norm drifts by ~1e-11 per
+  // step and MultibodySystem::Project rescales beyond kQuaternionNormTolerance.
+  EXPECT_NEAR(n1, 1.0, sepsim::kQuaternionNormTolerance);
   // It did tumble: spinning near the intermediate axis, the body flips over, so the pitch
   // rate q (initially +2 rad/s) changes sign during the run.
   const auto& tr = system.trajectory();
@@ -73,6 +76,83 @@ TEST(TorqueFree, KeepsAngularMomentumEnergyAndUnitQuaternion) {
   double q_min = 1e9;
   for (const auto& row : tr.samples) q_min = std::min(q_min, row[q_channel]);
   EXPECT_LT(q_min, -1.0);
+}
+
+// A body turning steadily about a principal axis at 20 deg/s (an auxiliary after release,
+// Table 3's rate) for 10 s, DOPRI5 at rtol = atol = 1e-8 (the cluster benchmark's setting).
+// The exact attitude is a rotation by ωt about y. With the norm-restoring term the
+// quaternion rate used to carry (k(1 − |q|²)q, k = 1 s⁻¹) the error estimate was ~1000
+// times the one of the rotation itself and the run took 61 steps; without it, 18. The
+// bound of 30 steps fails if such a term, or anything else that is not the motion, sets
+// the step size again.
+TEST(TorqueFree, SteadyTurnStepsAreSetByTheMotion) {
+  Problem p = TorqueFreeTumbler();
+  p.bodies[0].Ixz = 0.0;
+  p.bodies[0].Izz = p.bodies[0].Iyy;
+  constexpr double kRate = 20.0 * M_PI / 180.0;  // [rad/s]
+  p.bodies[0].initial.rate_B = {0.0, kRate, 0.0};
+  p.stop_time = 10.0;
+  p.integrator.rtol = 1e-8;
+  p.integrator.atol = 1e-8;
+  p.output.interval = 10.0;
+  const sim::Model<double> model = sim::BuildModel(p, Parameters<double>());
+  sim::MultibodySystem<double> system(model);
+  const auto r = sim::Integrate(system, model.start_time, model.x0, model.stop_time, model.integrator);
+  ASSERT_EQ(r.status, sim::IntegrationStatus::kReachedEnd) << r.message;
+  EXPECT_LE(r.stats.steps, 30);
+  // Attitude error: ~1e-8 local error per step over ~20 steps; 1e-6 rad leaves margin and
+  // still catches a wrong rate (0.1 % of ωt is 3.5e-3 rad).
+  const Matrix3<double> R = RotationFromQuaternion(Vector4<double>(r.x_final.segment<4>(6)));
+  const Matrix3<double> R_exact = RotationFromQuaternion(Vector4<double>(model.x0.segment<4>(6))) *
+                                  RotY(kRate * p.stop_time);
+  const Eigen::AngleAxisd error(R_exact.transpose() * R);
+  EXPECT_LT(std::abs(error.angle()), 1e-6);
+}
+
+// A system that records, around MultibodySystem::Project, how far the attitude quaternion
+// is off the unit sphere (before and after) and how often Project rescaled it.
+class QuaternionNormProbe final : public sim::OdeSystem<double> {
+ public:
+  explicit QuaternionNormProbe(const sim::Model<double>& model) : system_(model) {}
+  int StateSize() const override { return system_.StateSize(); }
+  sim::RhsStatus Derivative(const double& t, const VectorX<double>& x, VectorX<double>* xdot) override {
+    return system_.Derivative(t, x, xdot);
+  }
+  sim::RhsStatus Project(const double& t, VectorX<double>* x, bool* changed) override {
+    const double before = std::abs(x->segment<4>(6).norm() - 1.0);
+    const sim::RhsStatus s = system_.Project(t, x, changed);
+    const double after = std::abs(x->segment<4>(6).norm() - 1.0);
+    max_before = std::max(max_before, before);
+    max_after = std::max(max_after, after);
+    if (*changed) ++rescaled;
+    return s;
+  }
+  double ErrorWeight(int i) const override { return system_.ErrorWeight(i); }
+  std::string StateName(int i) const override { return system_.StateName(i); }
+
+  double max_before = 0.0, max_after = 0.0;
+  int rescaled = 0;
+
+ private:
+  sim::MultibodySystem<double> system_;
+};
+
+// The drift of |q| at a loose tolerance over a long tumble: without Project it would grow
+// past kQuaternionNormTolerance (max_before shows it does); with it |q| stays within the
+// tolerance at every step end, and the motion's invariants are those of the run's rtol.
+TEST(TorqueFree, DriftedQuaternionIsPutBackOnTheUnitSphere) {
+  Problem p = TorqueFreeTumbler();
+  p.stop_time = 300.0;
+  p.integrator.rtol = 1e-6;
+  p.integrator.atol = 1e-6;
+  p.integrator.method = "merson";
+  const sim::Model<double> model = sim::BuildModel(p, Parameters<double>());
+  QuaternionNormProbe probe(model);
+  const auto r = sim::Integrate(probe, model.start_time, model.x0, model.stop_time, model.integrator);
+  ASSERT_EQ(r.status, sim::IntegrationStatus::kReachedEnd) << r.message;
+  EXPECT_GT(probe.max_before, sepsim::kQuaternionNormTolerance);
+  EXPECT_GE(probe.rescaled, 1);
+  EXPECT_LE(probe.max_after, sepsim::kQuaternionNormTolerance);
 }
 
 // A draggy, damped tumbling brick over a flat Earth in an exponential atmosphere, with a

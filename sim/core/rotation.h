@@ -14,10 +14,16 @@
 
 namespace sepsim {
 
-/// Time derivative of the quaternion (w, x, y, z) for body rate w_B. Adds the
-/// norm-restoring term k(1 − |q|²)q, which leaves the unit-norm solution unchanged.
+/// Time derivative of the quaternion (w, x, y, z) for body rate w_B: q̇ = ½ q ⊗ (0, w_B).
+///
+/// [perf] No norm-restoring term k(1 − |q|²)q. It leaves the unit-norm solution alone, but
+/// an explicit Runge–Kutta method's stages leave the unit sphere by O(h²) and the term's
+/// pull on them dominated DOPRI5's error estimate: ×1000 for a body turning at 20 deg/s
+/// (h = 0.17 s), three times the steps of the cluster benchmark's free flight. The
+/// attitude is read as q/|q| (RotationFromQuaternion), and NormalizeDriftedQuaternion
+/// bounds the slow drift of |q| the integration error leaves.
 template <typename T>
-SEPSIM_FLATTEN Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3<T>& w_B, double k_norm = 0.0) {
+SEPSIM_FLATTEN Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3<T>& w_B) {
   const T& w = q_wxyz[0];
   const T& x = q_wxyz[1];
   const T& y = q_wxyz[2];
@@ -27,8 +33,23 @@ SEPSIM_FLATTEN Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3
   qd[1] = 0.5 * (w * w_B[0] + y * w_B[2] - z * w_B[1]);
   qd[2] = 0.5 * (w * w_B[1] + z * w_B[0] - x * w_B[2]);
   qd[3] = 0.5 * (w * w_B[2] + x * w_B[1] - y * w_B[0]);
-  if (k_norm != 0.0) qd += (k_norm * (T(1.0) - q_wxyz.squaredNorm())) * q_wxyz;
   return qd;
+}
+
+/// |1 − |q|| beyond which NormalizeDriftedQuaternion rescales: far above the drift of a
+/// run (≈ 1e-9 per second of tumbling at rtol 1e-8), so it acts rarely (each time it does,
+/// an explicit method re-evaluates f), and far below anything a reader of q would notice.
+constexpr double kQuaternionNormTolerance = 1e-6;
+
+/// Rescales *q_wxyz to unit norm when |1 − |q|| > tolerance (always when tolerance is 0);
+/// returns whether it did. The attitude q/|q| is unchanged; for a Jet the derivatives
+/// become those of q/|q| (their radial part, which no attitude reads, is removed).
+template <typename T>
+bool NormalizeDriftedQuaternion(Vector4<T>* q_wxyz, double tolerance = kQuaternionNormTolerance) {
+  const T norm = q_wxyz->norm();
+  if (tolerance > 0.0 && std::abs(ValueOf(norm) - 1.0) <= tolerance) return false;
+  *q_wxyz /= norm;
+  return true;
 }
 
 /// Rotation matrix R_WB of the quaternion (w, x, y, z); the quaternion need not be unit

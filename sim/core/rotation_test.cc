@@ -26,6 +26,40 @@ TEST(Rotation, QuaternionRateIsHalfQuaternionProduct) {
   EXPECT_NEAR(qd[3], 0.5 * p.z(), 1e-15);
 }
 
+TEST(Rotation, DriftedQuaternionIsRescaledOnlyBeyondTheTolerance) {
+  const Vector4<double> unit = Vector4<double>(0.9, 0.1, -0.3, 0.2).normalized();
+  Vector4<double> q = unit * (1.0 + 0.5 * kQuaternionNormTolerance);
+  EXPECT_FALSE(NormalizeDriftedQuaternion(&q));
+  EXPECT_EQ(q, unit * (1.0 + 0.5 * kQuaternionNormTolerance));  // untouched
+  q = unit * (1.0 + 2.0 * kQuaternionNormTolerance);
+  EXPECT_TRUE(NormalizeDriftedQuaternion(&q));
+  EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+  EXPECT_LT((q - unit).norm(), 1e-15);  // the same attitude
+  q = unit * (1.0 + 1e-12);
+  EXPECT_TRUE(NormalizeDriftedQuaternion(&q, 0.0));  // tolerance 0: always
+  EXPECT_NEAR(q.norm(), 1.0, 1e-15);
+}
+
+TEST(Rotation, RescaledQuaternionDerivativesMatchCentralDifferences) {
+  // d(q/|q|)/dq against central differences of the double function; the Jet seeds the
+  // four components. h = 1e-6 on O(1) values: truncation ~h² ≈ 1e-12, rounding
+  // ~1e-16/h ≈ 1e-10, so 1e-8 is a safe bound that still sees a wrong derivative (O(1)).
+  const Vector4<double> q0(0.9, 0.1, -0.3, 0.25);  // |q| = 0.99 (drifted)
+  Vector4<Jet8> qj;
+  for (int i = 0; i < 4; ++i) qj[i] = Jet8(q0[i], i);
+  ASSERT_TRUE(NormalizeDriftedQuaternion(&qj));
+  const double h = 1e-6;
+  for (int i = 0; i < 4; ++i) {
+    Vector4<double> qp = q0, qm = q0;
+    qp[i] += h;
+    qm[i] -= h;
+    ASSERT_TRUE(NormalizeDriftedQuaternion(&qp));
+    ASSERT_TRUE(NormalizeDriftedQuaternion(&qm));
+    const Vector4<double> cd = (qp - qm) / (2.0 * h);
+    for (int k = 0; k < 4; ++k) EXPECT_NEAR(qj[k].v[i], cd[k], 1e-8) << "d q" << k << "/d q" << i;
+  }
+}
+
 TEST(Scalar, SafeNormHasFiniteDerivativeAtZero) {
   Vector3<Jet8> v(Jet8(0.0, 0), Jet8(0.0, 1), Jet8(0.0, 2));
   const Jet8 n = SafeNorm(v);

@@ -91,8 +91,9 @@ class MultibodySystem final : public OdeSystem<T> {
   void EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) override;
   EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
   void Output(const T& t, const VectorX<T>& x) override;
-  /// [mechanics] mechanism.drift: projection — the attached joints' constraints
-  /// (ProjectOntoJoints); otherwise nothing.
+  /// Attitude quaternions back to unit norm once they drift beyond
+  /// kQuaternionNormTolerance (any drift mode; rare); and [mechanics] with
+  /// mechanism.drift: projection, the attached joints' constraints (ProjectOntoJoints).
   RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override;
   std::string StateName(int i) const override;
   /// [mechanics/propulsion] The next knot after t of a time schedule: L1DD(t) profiles,

@@ -328,7 +328,7 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
     xdot->template segment<3>(o) = x.template segment<3>(o + 3);
     xdot->template segment<3>(o + 3) = bd.a_W;
     xdot->template segment<4>(o + 6) =
-        QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
+        QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B);
     xdot->template segment<3>(o + 10) = bd.alpha_B;
     // 7b. [propulsion] throttle level τ̇ (rate-limited follower of the schedule, started
     //     at its trigger's time if it has one).
@@ -383,9 +383,20 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
 
 template <typename T>
 RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) {
+  // Attitude quaternions that drifted off the unit sphere (rotation.h: the equations of
+  // motion carry no norm-restoring term), in every drift mode; then the joints.
+  bool normalized = false;
+  for (int b = 0; b < static_cast<int>(model_.bodies.size()); ++b) {
+    Vector4<T> q = x->template segment<4>(model_.BodyOffset(b) + 6);
+    if (!NormalizeDriftedQuaternion(&q)) continue;
+    x->template segment<4>(model_.BodyOffset(b) + 6) = q;
+    normalized = true;
+  }
   *changed = false;
-  if (!model_.mechanism.project) return RhsStatus{};
-  return ProjectOntoJoints(model_, t, x, &data_, changed);
+  RhsStatus status;
+  if (model_.mechanism.project) status = ProjectOntoJoints(model_, t, x, &data_, changed);
+  *changed = *changed || normalized;
+  return status;
 }
 
 template <typename T>

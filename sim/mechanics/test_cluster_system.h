@@ -121,7 +121,7 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
       const Vector3<T> w_B = x.template segment<3>(o + 10);
       xdot->template segment<3>(o) = x.template segment<3>(o + 3);
       xdot->template segment<3>(o + 3) = data_.bodies[b].a_W;
-      xdot->template segment<4>(o + 6) = QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B, 1.0);
+      xdot->template segment<4>(o + 6) = QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B);
       xdot->template segment<3>(o + 10) = data_.bodies[b].alpha_B;
     }
     return s;
