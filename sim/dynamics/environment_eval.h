@@ -49,12 +49,17 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
     bd->R_WN = R_WE * RotationEcefFromNed(geo.latitude, geo.longitude);
     bd->v_rel_W = v_W - w_E_W.cross(p_W);
   }
-  // Wind (air velocity, NED) → W.
-  bd->wind_W = bd->R_WN * WindVelocityNed(bd->altitude, env.wind);
+  // Wind (air velocity, NED) → W. [perf] Calm air (no steady wind, no shear: most runs)
+  // is zero without the Jet arithmetic of a rotation (a 3×3 Jet product per body and
+  // right-hand side, ≈ 5 % of a Jet8 cluster run).
+  if (env.wind.steady_N.isZero(0.0) && env.wind.shear_N.isZero(0.0))
+    bd->wind_W.setZero();
+  else
+    bd->wind_W = bd->R_WN * WindVelocityNed(bd->altitude, env.wind);
   // Gravitation.
   switch (env.gravity) {
     case GravityProblem::Model::kConstant:
-      bd->g_W = bd->R_WN * Vector3<T>(T(0.0), T(0.0), T(env.g0));
+      bd->g_W = bd->R_WN.col(2) * T(env.g0);  // g0 along local down
       break;
     case GravityProblem::Model::kInverseSquare:
       bd->g_W = InverseSquareGravity(env.shape == EarthProblem::Shape::kFlat

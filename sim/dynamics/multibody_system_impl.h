@@ -15,6 +15,36 @@
 
 namespace sepsim::sim {
 
+namespace multibody_detail {
+
+// [perf] The Jet arithmetic of EvaluateBody's own steps, in flattened helpers: in
+// EvaluateBody (large, it calls the models) GCC left ceres' Jet operator* out of line, a
+// call per multiply (≈ 5 % of a Jet8 cluster run).
+
+/// Step 3: air-relative velocity and rates in body axes, airspeed, dynamic pressure, Mach
+/// number. The atmosphere turns with the Earth at earth_rate [rad/s] about W's z axis.
+template <typename T>
+SEPSIM_FLATTEN void AirData(const Matrix3<T>& R_WB, const Vector3<T>& v_air_W, const Vector3<T>& w_B,
+                            double earth_rate, const T& density, const T& speed_of_sound,
+                            AeroInputs<T>* in) {
+  in->v_air_B = R_WB.transpose() * v_air_W;
+  if (earth_rate == 0.0)
+    in->w_air_B = w_B;
+  else
+    in->w_air_B = w_B - R_WB.row(2).transpose() * T(earth_rate);  // R_BW (0, 0, ω_E)
+  in->airspeed = SafeNorm(in->v_air_B);
+  in->qbar = T(0.5) * density * in->airspeed * in->airspeed;
+  in->mach = in->airspeed / speed_of_sound;
+}
+
+/// Step 4c: the body-axis force in W.
+template <typename T>
+SEPSIM_FLATTEN Vector3<T> ForceToWorld(const Matrix3<T>& R_WB, const Vector3<T>& F_B) {
+  return R_WB * F_B;
+}
+
+}  // namespace multibody_detail
+
 template <typename T>
 RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
                        Data<T>* data) {
@@ -31,14 +61,9 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   EvaluateEnvironment(model.env, t, p_W, v_W, &bd);
 
   // 3. Air data. Rates relative to the air mass: the atmosphere turns with the Earth.
-  const Vector3<T> v_air_W = bd.v_rel_W - bd.wind_W;
   AeroInputs<T>& in = bd.aero_in;
-  in.v_air_B = bd.R_WB.transpose() * v_air_W;
-  const Vector3<T> w_E_W(T(0.0), T(0.0), T(model.env.earth.rotation_rate));
-  in.w_air_B = w_B - bd.R_WB.transpose() * w_E_W;
-  in.airspeed = SafeNorm(in.v_air_B);
-  in.qbar = T(0.5) * bd.density * in.airspeed * in.airspeed;
-  in.mach = in.airspeed / bd.speed_of_sound;
+  multibody_detail::AirData(bd.R_WB, Vector3<T>(bd.v_rel_W - bd.wind_W), w_B,
+                            model.env.earth.rotation_rate, bd.density, bd.speed_of_sound, &in);
   // [perf] α, β (an atan2 and an asin) only for the models that read them; the channels
   // compute them otherwise (ComputeChannels).
   bool air_angles = body.aero.enabled || body.aero_db.enabled || !body.interference.empty();
@@ -92,7 +117,8 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
     const T level = prop.throttle_state >= 0 ? T(x[prop.throttle_state]) : T(1.0);
     EvaluateBodyPropulsion(prop, t, level, bd.pressure, &bd.propulsion, commands);
   }
-  bd.F_total_W = bd.R_WB * (prop.empty() ? bd.F_aero_B : Vector3<T>(bd.F_aero_B + bd.propulsion.F_B));
+  bd.F_total_W = multibody_detail::ForceToWorld(
+      bd.R_WB, prop.empty() ? bd.F_aero_B : Vector3<T>(bd.F_aero_B + bd.propulsion.F_B));
   bd.M_total_B = prop.empty() ? bd.M_aero_B : Vector3<T>(bd.M_aero_B + bd.propulsion.M_B);
   return RhsStatus{};
 }
