@@ -1,6 +1,7 @@
 // Definitions of the joint solver (joint_reactions.h); included by one .cc per scalar type.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -667,15 +668,30 @@ void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   if (mech.events.empty()) return;
-  UpdateJointKinematics(model, t, x, data);  // θ, L1 (ApplyJointReactions leaves them)
+  // θ and L1 (ApplyJointReactions leaves them) of the joints whose armed conditions read
+  // them, from their two bodies' kinematics, each body once. [perf] Not all joints: event
+  // functions are evaluated at every step end, and once the joints have released nothing
+  // is armed (for a Jet run that was ≈ 9 % of a cluster run).
+  std::fill(md.body_fresh.begin(), md.body_fresh.end(), 0);
+  auto body_kinematics = [&](int b) {
+    if (md.body_fresh[b]) return;
+    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+    md.body_fresh[b] = 1;
+  };
   for (int e = 0; e < static_cast<int>(mech.events.size()); ++e) {
     const JointEventRef& ref = mech.events[e];
-    const JointState<T>& js = md.joints[ref.joint];
+    JointState<T>& js = md.joints[ref.joint];
     if (js.phase != ref.phase) {
       md.event_values[e] = T(-1.0);  // not armed: constant, never crosses
       continue;
     }
     const JointCondition<T>& c = mech.joints[ref.joint].phases[ref.phase].until[ref.condition];
+    if (c.kind == Kind::kAngle || c.kind == Kind::kLinkLength) {
+      const JointModel<T>& jm = mech.joints[ref.joint];
+      body_kinematics(jm.parent);
+      body_kinematics(jm.child);
+      mech_detail::JointKinematics(jm, md.bodies[jm.parent], md.bodies[jm.child], &js);
+    }
     switch (c.kind) {
       case Kind::kAngle: md.event_values[e] = js.theta - c.threshold; break;
       case Kind::kTime: md.event_values[e] = t - c.threshold; break;

@@ -204,7 +204,8 @@ struct MechanismData {
         diagonal(model.max_rows),
         lambda_value(model.max_rows),
         minv_gt_lambda(num_bodies),
-        event_values(model.events.size()) {
+        event_values(model.events.size()),
+        body_fresh(num_bodies, 0) {
     Reset(model);
   }
   /// Every joint back to phase 0.
@@ -231,6 +232,8 @@ struct MechanismData {
   /// Jet only: per body M⁻¹ Gᵀ λ₀ (the derivatives of S λ₀ with λ₀ held constant).
   std::vector<Vector6<T>> minv_gt_lambda;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
+  /// MechanismEventFunctions: which bodies' kinematics it has computed in this call.
+  std::vector<unsigned char> body_fresh;
 };
 
 }  // namespace sepsim::sim
