@@ -348,11 +348,46 @@ SEPSIM_ALWAYS_INLINE void AllJointRows(const MechanismModel<T>& mech, const T& t
   md->num_rows = n;
 }
 
-/// M⁻¹ Gᵀ of one side of a row (M_b = diag(m I₃, I_B)).
+/// M⁻¹ Gᵀ of one side of a row (M_b = diag(m I₃, I_B)), value only (ConstraintRow).
+/// [perf] For a Jet the derivatives of M⁻¹ Gᵀ per row and side were ≈ 1/5 of a Jet8
+/// right-hand side while attached; M⁻¹ is applied per body instead (MinvGtLambdaPerBody).
 template <typename T>
 SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* row, int s) {
-  row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / body.mass;
-  row->MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row->G[s].template tail<3>());
+  if constexpr (IsJet<T>::value) {
+    const double mass = body.mass.a;
+    for (int i = 0; i < 3; ++i) row->MinvGt[s][i] = row->G[s][i].a / mass;
+    for (int i = 0; i < 3; ++i)
+      row->MinvGt[s][3 + i] = body.I_inv_B(i, 0).a * row->G[s][3].a +
+                              body.I_inv_B(i, 1).a * row->G[s][4].a +
+                              body.I_inv_B(i, 2).a * row->G[s][5].a;
+  } else {
+    row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / body.mass;
+    row->MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row->G[s].template tail<3>());
+  }
+}
+
+/// Jet: md->minv_gt_lambda[b] = M_b⁻¹ Σ_{rows r on b} G_r,bᵀ λ_r, in Jet arithmetic
+/// throughout (the derivatives of G, of M⁻¹ and of λ), for the multipliers lambda(r) (a
+/// Jet or a double). Per body: M⁻¹ once per body rather than once per row and side.
+template <typename T, typename Lambda>
+SEPSIM_ALWAYS_INLINE void MinvGtLambdaPerBody(const std::vector<BodyModel<T>>& bodies,
+                                              MechanismData<T>* md, Lambda&& lambda) {
+  for (Vector6<T>& w : md->minv_gt_lambda) w.setZero();
+  std::fill(md->body_in_rows.begin(), md->body_in_rows.end(), 0);
+  for (int r = 0; r < md->num_rows; ++r) {
+    const ConstraintRow<T>& row = md->rows[r];
+    const auto l = lambda(r);
+    for (int s = 0; s < 2; ++s) {
+      md->minv_gt_lambda[row.body[s]] += row.G[s] * l;
+      md->body_in_rows[row.body[s]] = 1;
+    }
+  }
+  for (size_t b = 0; b < bodies.size(); ++b) {
+    if (!md->body_in_rows[b]) continue;  // released from every joint: zero
+    Vector6<T>& w = md->minv_gt_lambda[b];
+    w.template head<3>() /= bodies[b].mass;
+    w.template tail<3>() = bodies[b].I_inv_B * Vector3<T>(w.template tail<3>());
+  }
 }
 
 /// Steps 3 and 4a: S = G M⁻¹ Gᵀ of the md->num_rows rows (their G and M⁻¹Gᵀ) and its
@@ -394,9 +429,9 @@ SEPSIM_ALWAYS_INLINE RhsStatus FactorSchur(const MechanismModel<T>& mech, const 
             double sum = 0.0;
             for (int p = 0; p < num_pairs; ++p) {
               const Vector6<T>& g = ri.G[pairs[p][0]];
-              const Vector6<T>& w = rk.MinvGt[pairs[p][1]];
+              const Eigen::Matrix<double, 6, 1>& w = rk.MinvGt[pairs[p][1]];
               double dot = 0.0;
-              for (int e = 0; e < 6; ++e) dot += g[e].a * w[e].a;
+              for (int e = 0; e < 6; ++e) dot += g[e].a * w[e];
               sum += dot;
             }
             F(i, k) = sum;
@@ -452,7 +487,7 @@ SEPSIM_ALWAYS_INLINE RhsStatus FactorSchur(const MechanismModel<T>& mech, const 
 /// value and derivatives as explained at step 4). Uses md->lambda_value and, for a Jet,
 /// md->minv_gt_lambda.
 template <typename T>
-SEPSIM_ALWAYS_INLINE void SolveSchur(MechanismData<T>* mdp) {
+SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, MechanismData<T>* mdp) {
   MechanismData<T>& md = *mdp;
   const int n = md.num_rows;
   const Eigen::MatrixXd& F = md.factor;
@@ -475,11 +510,7 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(MechanismData<T>* mdp) {
     // constant — per body M⁻¹ Gᵀ λ₀ = Σ_rows (M⁻¹ Gᵀ)_row λ₀_row, then per row G · that:
     // 2 n six-vector products instead of the n²/2 entries of S in Jet arithmetic; then the
     // same substitutions as λ₀.
-    for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
-    for (int r = 0; r < n; ++r) {
-      const ConstraintRow<T>& row = md.rows[r];
-      for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * x0[r];
-    }
+    MinvGtLambdaPerBody(bodies, &md, [&](int r) { return x0[r]; });
     for (int r = 0; r < n; ++r) {
       const ConstraintRow<T>& row = md.rows[r];
       const T s_lambda0 = row.G[0].dot(md.minv_gt_lambda[row.body[0]]) +
@@ -514,6 +545,10 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   // 1. Rows of the joints in their current phases.
   mech_detail::AllJointRows(mech, t, st, &md);
   const int n = md.num_rows;
+  if (n == 0) {  // every joint released: no reactions
+    if (loads) JointLoadsFromMultipliers(model, data);
+    return RhsStatus{};
+  }
 
   // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
   for (int r = 0; r < n; ++r) {
@@ -530,15 +565,23 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   // 3.–4. S λ = rhs (mech_detail::FactorSchur, SolveSchur).
   const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
   if (!factored.ok) return factored;
-  mech_detail::SolveSchur(&md);
+  mech_detail::SolveSchur(model.bodies, &md);
 
-  // 5. a += M⁻¹ Gᵀ λ.
-  for (int r = 0; r < n; ++r) {
-    const ConstraintRow<T>& row = md.rows[r];
-    for (int s = 0; s < 2; ++s) {
-      BodyData<T>& bd = data->bodies[row.body[s]];
-      bd.a_W += row.MinvGt[s].template head<3>() * md.lambda[r];
-      bd.alpha_B += row.MinvGt[s].template tail<3>() * md.lambda[r];
+  // 5. a += M⁻¹ Gᵀ λ (a Jet: per body, MinvGtLambdaPerBody).
+  if constexpr (IsJet<T>::value) {
+    mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
+    for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+      data->bodies[b].a_W += md.minv_gt_lambda[b].template head<3>();
+      data->bodies[b].alpha_B += md.minv_gt_lambda[b].template tail<3>();
+    }
+  } else {
+    for (int r = 0; r < n; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      for (int s = 0; s < 2; ++s) {
+        BodyData<T>& bd = data->bodies[row.body[s]];
+        bd.a_W += row.MinvGt[s].template head<3>() * md.lambda[r];
+        bd.alpha_B += row.MinvGt[s].template tail<3>() * md.lambda[r];
+      }
     }
   }
 
@@ -580,13 +623,17 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
     }
     const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
     if (!factored.ok) return factored;
-    mech_detail::SolveSchur(&md);
+    mech_detail::SolveSchur(model.bodies, &md);
     // δ_b = Σ_rows (M⁻¹ Gᵀ)_b λ: [δp_W or δv_W (3), δθ_B or δω_B (3)]. minv_gt_lambda is
     // free again once SolveSchur has returned.
-    for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
-    for (int r = 0; r < n; ++r) {
-      const ConstraintRow<T>& row = md.rows[r];
-      for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * md.lambda[r];
+    if constexpr (IsJet<T>::value) {
+      mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
+    } else {
+      for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
+      for (int r = 0; r < n; ++r) {
+        const ConstraintRow<T>& row = md.rows[r];
+        for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * md.lambda[r];
+      }
     }
     for (int b = 0; b < num_bodies; ++b) {
       const Vector6<T>& d = md.minv_gt_lambda[b];

@@ -158,7 +158,10 @@ struct ConstraintRow {
   enum class Kind { kTranslation, kRotation, kLink } kind = Kind::kTranslation;
   int body[2] = {-1, -1};
   Vector6<T> G[2];       ///< [a_W (3), alpha_B (3)] coefficients of each body
-  Vector6<T> MinvGt[2];  ///< M⁻¹ Gᵀ of each body
+  /// M⁻¹ Gᵀ of each body, value only: it forms S = G M⁻¹ Gᵀ (whose value alone is
+  /// factored) and, for double, M⁻¹ Gᵀ λ; a Jet forms M⁻¹ Gᵀ λ per body instead
+  /// (mech_detail::MinvGtLambdaPerBody), with the derivatives of M⁻¹ and G.
+  Eigen::Matrix<double, 6, 1> MinvGt[2];
   T c{0.0};              ///< position-level error [m or -]
   T cdot{0.0};           ///< velocity-level error [m/s or 1/s]
   T gamma{0.0};          ///< right-hand side with the Baumgarte terms
@@ -205,7 +208,8 @@ struct MechanismData {
         lambda_value(model.max_rows),
         minv_gt_lambda(num_bodies),
         event_values(model.events.size()),
-        body_fresh(num_bodies, 0) {
+        body_fresh(num_bodies, 0),
+        body_in_rows(num_bodies, 0) {
     Reset(model);
   }
   /// Every joint back to phase 0.
@@ -234,6 +238,8 @@ struct MechanismData {
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
   /// MechanismEventFunctions: which bodies' kinematics it has computed in this call.
   std::vector<unsigned char> body_fresh;
+  /// MinvGtLambdaPerBody: which bodies the active rows touch.
+  std::vector<unsigned char> body_in_rows;
 };
 
 }  // namespace sepsim::sim
