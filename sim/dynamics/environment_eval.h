@@ -59,7 +59,7 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
   // Gravitation.
   switch (env.gravity) {
     case GravityProblem::Model::kConstant:
-      bd->g_W = bd->R_WN.col(2) * T(env.g0);  // g0 along local down
+      bd->g_W = bd->R_WN.col(2) * env.g0;  // g0 along local down
       break;
     case GravityProblem::Model::kInverseSquare:
       bd->g_W = InverseSquareGravity(env.shape == EarthProblem::Shape::kFlat

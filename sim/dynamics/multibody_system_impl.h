@@ -33,7 +33,7 @@ SEPSIM_FLATTEN void AirData(const Matrix3<T>& R_WB, const Vector3<T>& v_air_W, c
   else
     in->w_air_B = w_B - R_WB.row(2).transpose() * T(earth_rate);  // R_BW (0, 0, ω_E)
   in->airspeed = SafeNorm(in->v_air_B);
-  in->qbar = T(0.5) * density * in->airspeed * in->airspeed;
+  in->qbar = 0.5 * density * in->airspeed * in->airspeed;
   in->mach = in->airspeed / speed_of_sound;
 }
 

@@ -165,6 +165,7 @@ template <typename T>
 struct Stabilisation {
   double alpha, beta;
   T Gamma(const T& bias, const T& c, const T& cdot) const {
+    if (alpha == 0.0 && beta == 0.0) return -bias;  // projection: no feedback terms
     return -bias - (2.0 * alpha) * cdot - (beta * beta) * c;
   }
 };
@@ -180,7 +181,7 @@ SEPSIM_FLATTEN void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& p
   const Vector3<T> wu = A.w_W.cross(u);
   r->c = u.dot(pp.d);
   r->cdot = u.dot(pp.dd) + wu.dot(pp.d);
-  const T bias = u.dot(pp.kappa) + T(2.0) * wu.dot(pp.dd) + A.w_W.cross(wu).dot(pp.d);
+  const T bias = u.dot(pp.kappa) + 2.0 * wu.dot(pp.dd) + A.w_W.cross(wu).dot(pp.d);
   r->gamma = st.Gamma(bias, r->c, r->cdot);
 }
 
