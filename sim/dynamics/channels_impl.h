@@ -139,7 +139,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   bool bodies_done = false;
   if (joints) {
     bodies_done = EvaluateAccelerations(model, t, x, data).ok;
-    UpdateJointKinematics(model, t, x, data);
+    UpdateJointKinematics(model, t, x, data, bodies_done);
   }
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
     if (!bodies_done) EvaluateBody(model, b, t, x, data);
@@ -224,8 +224,10 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   const int nb = static_cast<int>(model.bodies.size());
   for (int i = 0; i < nb; ++i)
     for (int j = i + 1; j < nb; ++j) {
-      Vector3<T> p, e;
-      RelativePlacement(x, model.BodyOffset(i), model.BodyOffset(j), &p, &e);
+      Vector3<T> p, e;  // the bodies' R_WB are those of x: EvaluateBody ran for each above
+      RelativePlacement(Vector3<T>(x.template segment<3>(model.BodyOffset(i))), data->bodies[i].R_WB,
+                        Vector3<T>(x.template segment<3>(model.BodyOffset(j))), data->bodies[j].R_WB,
+                        &p, &e);
       for (int a = 0; a < 3; ++a) out[k++] = p[a];
       for (int a = 0; a < 3; ++a) out[k++] = e[a];
     }

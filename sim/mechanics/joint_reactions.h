@@ -99,12 +99,15 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
                             bool* changed);
 
 /// Kinematic outputs only (θ, θ̇, L1, L̇1 per joint) from the state; no loads.
+/// bodies_evaluated: data->bodies[b].R_WB are those of x (EvaluateBody ran for every body
+/// at x), so the attitudes are not formed from the quaternions again.
 template <typename T>
 void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& x,
-                           Data<T>* data);
+                           Data<T>* data, bool bodies_evaluated);
 
 /// Mechanism event functions into data->mechanism.event_values (one per
-/// model.mechanism.events entry; −1 while not armed). Calls UpdateJointKinematics.
+/// model.mechanism.events entry; −1 while not armed). Updates θ, L1 of the joints whose
+/// armed conditions read them (not of the others).
 /// @pre when model.mechanism.has_load_conditions, ApplyJointReactions ran at (t, x).
 template <typename T>
 void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>& x,
@@ -176,11 +179,12 @@ template <typename T>
 std::string AssembleJointChild(const Model<T>& model, int j, const T& theta0,
                                const T& theta_dot0, VectorX<T>* x);
 
-/// Relative placement of body j seen from body i: p = R_iᵀ (p_j − p_i) [m] in body-i
-/// axes, and the 3-2-1 Euler angles (roll, pitch, yaw) [rad] of R_iᵀ R_j.
+/// Relative placement of body j seen from body i, from their positions p_W [m] and
+/// attitudes R_WB: p = R_iᵀ (p_j − p_i) [m] in body-i axes, and the 3-2-1 Euler angles
+/// (roll, pitch, yaw) [rad] of R_iᵀ R_j.
 template <typename T>
-void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<T>* p_IJ_I,
-                       Vector3<T>* euler_IJ);
+void RelativePlacement(const Vector3<T>& p_i_W, const Matrix3<T>& R_WI, const Vector3<T>& p_j_W,
+                       const Matrix3<T>& R_WJ, Vector3<T>* p_IJ_I, Vector3<T>* euler_IJ);
 
 #define SEPSIM_DECLARE_JOINT_REACTIONS(T)                                                    \
   extern template RhsStatus ApplyJointReactions(const Model<T>&, const T&, const VectorX<T>&, \
@@ -189,7 +193,7 @@ void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<
   extern template RhsStatus ProjectOntoJoints(const Model<T>&, const T&, VectorX<T>*,          \
                                               Data<T>*, bool*);                                \
   extern template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&,    \
-                                             Data<T>*);                                       \
+                                             Data<T>*, bool);                                 \
   extern template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,  \
                                                Data<T>*);                                     \
   extern template T JointLoadComponent(const JointState<T>&, JointLoad);                      \
@@ -197,7 +201,8 @@ void RelativePlacement(const VectorX<T>& x, int offset_i, int offset_j, Vector3<
                                          std::vector<std::string>*);                          \
   extern template std::string AssembleJointChild(const Model<T>&, int, const T&, const T&,    \
                                                  VectorX<T>*);                                \
-  extern template void RelativePlacement(const VectorX<T>&, int, int, Vector3<T>*,            \
+  extern template void RelativePlacement(const Vector3<T>&, const Matrix3<T>&,                \
+                                         const Vector3<T>&, const Matrix3<T>&, Vector3<T>*,   \
                                          Vector3<T>*);                                        \
   extern template struct MechanismModel<T>;                                                   \
   extern template struct LengthProfile<T>;

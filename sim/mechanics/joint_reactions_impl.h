@@ -314,10 +314,14 @@ void JointKinematics(const JointModel<T>& jm, const Kin<T>& A, const Kin<T>& B,
 
 template <typename T>
 void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& x,
-                           Data<T>* data) {
+                           Data<T>* data, bool bodies_evaluated) {
   MechanismData<T>& md = data->mechanism;
-  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
-    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+    if (bodies_evaluated)
+      mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
+    else
+      mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+  }
   for (int j = 0; j < static_cast<int>(model.mechanism.joints.size()); ++j) {
     const JointModel<T>& jm = model.mechanism.joints[j];
     mech_detail::JointKinematics(jm, md.bodies[jm.parent], md.bodies[jm.child], &md.joints[j]);
@@ -841,12 +845,10 @@ std::string AssembleJointChild(const Model<T>& model, int j, const T& theta0,
 }
 
 template <typename T>
-void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
-                       Vector3<T>* euler_IJ) {
-  const Matrix3<T> R_i = RotationFromQuaternion(Vector4<T>(x.template segment<4>(oi + 6)));
-  const Matrix3<T> R_j = RotationFromQuaternion(Vector4<T>(x.template segment<4>(oj + 6)));
-  *p_IJ_I = R_i.transpose() * Vector3<T>(x.template segment<3>(oj) - x.template segment<3>(oi));
-  *euler_IJ = Euler321FromRotation(Matrix3<T>(R_i.transpose() * R_j));
+void RelativePlacement(const Vector3<T>& p_i_W, const Matrix3<T>& R_WI, const Vector3<T>& p_j_W,
+                       const Matrix3<T>& R_WJ, Vector3<T>* p_IJ_I, Vector3<T>* euler_IJ) {
+  *p_IJ_I = R_WI.transpose() * Vector3<T>(p_j_W - p_i_W);
+  *euler_IJ = Euler321FromRotation(Matrix3<T>(R_WI.transpose() * R_WJ));
 }
 
 #define SEPSIM_DEFINE_JOINT_REACTIONS(T)                                                      \
@@ -855,7 +857,8 @@ void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
   template void JointLoadsFromMultipliers(const Model<T>&, Data<T>*);                         \
   template RhsStatus ProjectOntoJoints(const Model<T>&, const T&, VectorX<T>*, Data<T>*,       \
                                        bool*);                                                 \
-  template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&, Data<T>*); \
+  template void UpdateJointKinematics(const Model<T>&, const T&, const VectorX<T>&, Data<T>*,  \
+                                      bool);                                                   \
   template void MechanismEventFunctions(const Model<T>&, const T&, const VectorX<T>&,         \
                                         Data<T>*);                                             \
   template T JointLoadComponent(const JointState<T>&, JointLoad);                              \
@@ -863,7 +866,8 @@ void RelativePlacement(const VectorX<T>& x, int oi, int oj, Vector3<T>* p_IJ_I,
                                   std::vector<std::string>*);                                  \
   template std::string AssembleJointChild(const Model<T>&, int, const T&, const T&,           \
                                           VectorX<T>*);                                        \
-  template void RelativePlacement(const VectorX<T>&, int, int, Vector3<T>*, Vector3<T>*);     \
+  template void RelativePlacement(const Vector3<T>&, const Matrix3<T>&, const Vector3<T>&,     \
+                                  const Matrix3<T>&, Vector3<T>*, Vector3<T>*);                \
   template struct MechanismModel<T>;                                                           \
   template struct LengthProfile<T>;
 

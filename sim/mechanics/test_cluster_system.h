@@ -109,7 +109,7 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
   /// Accelerations plus the joints' θ, θ̇, L1, L̇1 (what the outputs read).
   sim::RhsStatus Evaluate(const T& t, const VectorX<T>& x) {
     sim::RhsStatus s = Accelerations(t, x);
-    if (!model_.mechanism.joints.empty()) sim::UpdateJointKinematics(model_, t, x, &data_);
+    if (!model_.mechanism.joints.empty()) sim::UpdateJointKinematics(model_, t, x, &data_, false);
     return s;
   }
 
