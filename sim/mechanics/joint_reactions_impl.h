@@ -512,9 +512,9 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, Me
   if constexpr (IsJet<T>::value) {
     // λₖ for all k at once, in the derivative parts of md.lambda (N-wide vector operations):
     // bₖ − Sₖ λ₀, where Sₖ λ₀ is the derivative part of G (M⁻¹ Gᵀ λ₀) with λ₀ held
-    // constant — per body M⁻¹ Gᵀ λ₀ = Σ_rows (M⁻¹ Gᵀ)_row λ₀_row, then per row G · that:
-    // 2 n six-vector products instead of the n²/2 entries of S in Jet arithmetic; then the
-    // same substitutions as λ₀.
+    // constant — per body M⁻¹ (Σ_rows Gᵀ_row λ₀_row) (MinvGtLambdaPerBody), then per row
+    // G · that: 2 n six-vector products and one M⁻¹ per body instead of the n²/2 entries
+    // of S in Jet arithmetic; then the same substitutions as λ₀.
     MinvGtLambdaPerBody(bodies, &md, [&](int r) { return x0[r]; });
     for (int r = 0; r < n; ++r) {
       const ConstraintRow<T>& row = md.rows[r];
