@@ -137,22 +137,37 @@ class QuaternionNormProbe final : public sim::OdeSystem<double> {
   sim::MultibodySystem<double> system_;
 };
 
-// The drift of |q| at a loose tolerance over a long tumble: without Project it would grow
-// past kQuaternionNormTolerance (max_before shows it does); with it |q| stays within the
-// tolerance at every step end, and the motion's invariants are those of the run's rtol.
+// A quaternion off the unit sphere by 1e-4 (far more drift than a run accumulates: at
+// rtol 1e-9 a 2000 s tumble drifts by ~1e-8, so Project's rescaling is rare by design):
+// the first step's Project rescales it, the integration continues from there (explicit RK
+// re-evaluate f), |q| stays within the tolerance at every step end, and the motion is the
+// one from the unit quaternion — the rescaling changes no attitude.
 TEST(TorqueFree, DriftedQuaternionIsPutBackOnTheUnitSphere) {
   Problem p = TorqueFreeTumbler();
-  p.stop_time = 300.0;
-  p.integrator.rtol = 1e-6;
-  p.integrator.atol = 1e-6;
-  p.integrator.method = "merson";
+  p.stop_time = 20.0;
+  p.integrator.rtol = 1e-10;
+  p.integrator.atol = 1e-10;
   const sim::Model<double> model = sim::BuildModel(p, Parameters<double>());
+  const double tolerance = QuaternionNormTolerance(p.integrator.rtol);
+  ASSERT_EQ(tolerance, kQuaternionNormTolerance);
+  VectorX<double> x0 = model.x0;
+  x0.segment<4>(6) *= 1.0 + 1e-4;
   QuaternionNormProbe probe(model);
-  const auto r = sim::Integrate(probe, model.start_time, model.x0, model.stop_time, model.integrator);
+  const auto r = sim::Integrate(probe, model.start_time, x0, model.stop_time, model.integrator);
   ASSERT_EQ(r.status, sim::IntegrationStatus::kReachedEnd) << r.message;
-  EXPECT_GT(probe.max_before, sepsim::kQuaternionNormTolerance);
+  EXPECT_GT(probe.max_before, 0.9e-4);
   EXPECT_GE(probe.rescaled, 1);
-  EXPECT_LE(probe.max_after, sepsim::kQuaternionNormTolerance);
+  EXPECT_LE(probe.max_after, tolerance);
+  QuaternionNormProbe reference(model);  // from the unit quaternion
+  const auto r0 = sim::Integrate(reference, model.start_time, model.x0, model.stop_time,
+                                 model.integrator);
+  ASSERT_EQ(r0.status, sim::IntegrationStatus::kReachedEnd) << r0.message;
+  // The same motion: the two runs differ by their own integration errors (rtol 1e-10 over
+  // a 20 s tumble, ~1e-8); 1e-6 catches a rescaling that moved the attitude or the rates.
+  const Matrix3<double> R = RotationFromQuaternion(Vector4<double>(r.x_final.segment<4>(6)));
+  const Matrix3<double> R0 = RotationFromQuaternion(Vector4<double>(r0.x_final.segment<4>(6)));
+  EXPECT_LT((R - R0).norm(), 1e-6);
+  EXPECT_LT((r.x_final.segment<3>(10) - r0.x_final.segment<3>(10)).norm(), 1e-6);
 }
 
 // A draggy, damped tumbling brick over a flat Earth in an exponential atmosphere, with a

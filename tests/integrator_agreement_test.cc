@@ -34,8 +34,10 @@ TEST_P(IntegratorAgreement, FinalStateMatchesTightDopri5) {
   const VectorX<double>& xt = truth.integration.x_final;
   EXPECT_LT((x.head<3>() - xt.head<3>()).norm(), a.position_tol) << a.method;
   EXPECT_LT((x.segment<3>(10) - xt.segment<3>(10)).norm(), a.rate_tol) << a.method;
-  // Quaternions may differ in sign only.
-  const double qdot = std::abs(x.segment<4>(6).dot(xt.segment<4>(6)));
+  // Quaternions may differ in sign, and in norm by the drift Project allows (the attitude
+  // is q/|q|): compare the unit quaternions.
+  const double qdot =
+      std::abs(x.segment<4>(6).normalized().dot(xt.segment<4>(6).normalized()));
   EXPECT_NEAR(qdot, 1.0, 1e-8) << a.method;
 }
 

@@ -7,6 +7,7 @@
 // to a local frame L: R_LB = Rz(ψ) Ry(θ) Rx(φ).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/core/eigen_types.h"
@@ -38,8 +39,13 @@ SEPSIM_FLATTEN Vector4<T> QuaternionRate(const Vector4<T>& q_wxyz, const Vector3
 
 /// |1 − |q|| beyond which NormalizeDriftedQuaternion rescales: far above the drift of a
 /// run (≈ 1e-9 per second of tumbling at rtol 1e-8), so it acts rarely (each time it does,
-/// an explicit method re-evaluates f), and far below anything a reader of q would notice.
+/// an explicit method re-evaluates f and CVODE restarts), and far below anything a reader
+/// of q would notice. QuaternionNormTolerance(rtol) keeps it ~1000 steps' drift away at
+/// loose tolerances.
 constexpr double kQuaternionNormTolerance = 1e-6;
+inline double QuaternionNormTolerance(double rtol) {
+  return std::max(kQuaternionNormTolerance, 1e3 * rtol);
+}
 
 /// Rescales *q_wxyz to unit norm when |1 − |q|| > tolerance (always when tolerance is 0);
 /// returns whether it did. The attitude q/|q| is unchanged; for a Jet the derivatives

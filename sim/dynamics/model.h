@@ -26,6 +26,7 @@
 #include "sim/environment/gravity.h"
 #include "sim/environment/wind.h"
 #include "sim/core/eigen_types.h"
+#include "sim/core/rotation.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/integrator.h"
 #include "sim/mechanics/mechanism.h"
@@ -123,6 +124,22 @@ struct Model {
   int BodyOffset(int body) const { return kBodyStateSize * body; }
   int FindBody(const std::string& body_name) const;
 };
+
+/// Rescales the bodies' attitude quaternions in x that drifted beyond
+/// QuaternionNormTolerance(integrator.rtol) (sim/core/rotation.h: the equations of motion
+/// carry no norm-restoring term); returns whether any was. For OdeSystem::Project.
+template <typename T>
+bool NormalizeDriftedAttitudes(const Model<T>& model, VectorX<T>* x) {
+  const double tolerance = QuaternionNormTolerance(model.integrator.rtol);
+  bool normalized = false;
+  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+    Vector4<T> q = x->template segment<4>(model.BodyOffset(b) + 6);
+    if (!NormalizeDriftedQuaternion(&q, tolerance)) continue;
+    x->template segment<4>(model.BodyOffset(b) + 6) = q;
+    normalized = true;
+  }
+  return normalized;
+}
 
 /// Per-body quantities computed by the right-hand side (and by the output functions).
 template <typename T>

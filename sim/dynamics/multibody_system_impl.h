@@ -411,13 +411,7 @@ template <typename T>
 RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) {
   // Attitude quaternions that drifted off the unit sphere (rotation.h: the equations of
   // motion carry no norm-restoring term), in every drift mode; then the joints.
-  bool normalized = false;
-  for (int b = 0; b < static_cast<int>(model_.bodies.size()); ++b) {
-    Vector4<T> q = x->template segment<4>(model_.BodyOffset(b) + 6);
-    if (!NormalizeDriftedQuaternion(&q)) continue;
-    x->template segment<4>(model_.BodyOffset(b) + 6) = q;
-    normalized = true;
-  }
+  const bool normalized = NormalizeDriftedAttitudes(model_, x);
   *changed = false;
   RhsStatus status;
   if (model_.mechanism.project) status = ProjectOntoJoints(model_, t, x, &data_, changed);

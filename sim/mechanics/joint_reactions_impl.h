@@ -550,9 +550,21 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   // 1. Rows of the joints in their current phases.
   mech_detail::AllJointRows(mech, t, st, &md);
   const int n = md.num_rows;
+  // Accelerations finite, derivatives included (the integrators check values only).
+  auto finite = [&]() -> RhsStatus {
+    for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
+      const BodyData<T>& bd = data->bodies[b];
+      for (int i = 0; i < 3; ++i)
+        if (!IsFiniteScalar(bd.a_W[i]) || !IsFiniteScalar(bd.alpha_B[i]))
+          return RhsStatus{false, "non-finite acceleration of body '" + model.bodies[b].name +
+                                      "' after the joint reactions at t = " +
+                                      std::to_string(ValueOf(t)) + " s"};
+    }
+    return RhsStatus{};
+  };
   if (n == 0) {  // every joint released: no reactions
     if (loads) JointLoadsFromMultipliers(model, data);
-    return RhsStatus{};
+    return finite();
   }
 
   // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
@@ -591,15 +603,7 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   }
 
   if (loads) JointLoadsFromMultipliers(model, data);
-  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
-    const BodyData<T>& bd = data->bodies[b];
-    for (int i = 0; i < 3; ++i)
-      if (!IsFiniteScalar(bd.a_W[i]) || !IsFiniteScalar(bd.alpha_B[i]))
-        return RhsStatus{false, "non-finite acceleration of body '" + model.bodies[b].name +
-                                    "' after the joint reactions at t = " +
-                                    std::to_string(ValueOf(t)) + " s"};
-  }
-  return RhsStatus{};
+  return finite();
 }
 
 template <typename T>

@@ -146,9 +146,12 @@ class ThrustedCluster final : public sim::OdeSystem<T> {
     return sim::EventAction::kRestart;
   }
   sim::RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override {
+    const bool normalized = sim::NormalizeDriftedAttitudes(model_, x);  // as MultibodySystem
     *changed = false;
-    if (!model_.mechanism.project) return sim::RhsStatus{};
-    return sim::ProjectOntoJoints(model_, t, x, &data_, changed);
+    sim::RhsStatus status;
+    if (model_.mechanism.project) status = sim::ProjectOntoJoints(model_, t, x, &data_, changed);
+    *changed = *changed || normalized;
+    return status;
   }
   void Output(const T& t, const VectorX<T>& x) override {
     Evaluate(t, x);
