@@ -92,7 +92,7 @@ class MultibodySystem final : public OdeSystem<T> {
   EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
   void Output(const T& t, const VectorX<T>& x) override;
   /// Attitude quaternions back to unit norm once they drift beyond
-  /// kQuaternionNormTolerance (any drift mode; rare); and [mechanics] with
+  /// QuaternionNormTolerance(rtol) (any drift mode; rare); and [mechanics] with
   /// mechanism.drift: projection, the attached joints' constraints (ProjectOntoJoints).
   RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override;
   std::string StateName(int i) const override;

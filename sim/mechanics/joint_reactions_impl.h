@@ -371,27 +371,35 @@ SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* 
   }
 }
 
-/// Jet: md->minv_gt_lambda[b] = M_b⁻¹ Σ_{rows r on b} G_r,bᵀ λ_r, in Jet arithmetic
-/// throughout (the derivatives of G, of M⁻¹ and of λ), for the multipliers lambda(r) (a
-/// Jet or a double). Per body: M⁻¹ once per body rather than once per row and side.
+/// md->minv_gt_lambda[b] = M_b⁻¹ Σ_{rows r on b} G_r,bᵀ λ_r for the multipliers lambda(r)
+/// (a T or a double). double: from the rows' M⁻¹Gᵀ. Jet: in Jet arithmetic throughout (the
+/// derivatives of G, of M⁻¹ and of λ), M⁻¹ applied once per body rather than per row and
+/// side (the rows' M⁻¹Gᵀ are values only).
 template <typename T, typename Lambda>
 SEPSIM_ALWAYS_INLINE void MinvGtLambdaPerBody(const std::vector<BodyModel<T>>& bodies,
                                               MechanismData<T>* md, Lambda&& lambda) {
   for (Vector6<T>& w : md->minv_gt_lambda) w.setZero();
-  std::fill(md->body_in_rows.begin(), md->body_in_rows.end(), 0);
-  for (int r = 0; r < md->num_rows; ++r) {
-    const ConstraintRow<T>& row = md->rows[r];
-    const auto l = lambda(r);
-    for (int s = 0; s < 2; ++s) {
-      md->minv_gt_lambda[row.body[s]] += row.G[s] * l;
-      md->body_in_rows[row.body[s]] = 1;
+  if constexpr (!IsJet<T>::value) {
+    for (int r = 0; r < md->num_rows; ++r) {
+      const ConstraintRow<T>& row = md->rows[r];
+      for (int s = 0; s < 2; ++s) md->minv_gt_lambda[row.body[s]] += row.MinvGt[s] * lambda(r);
     }
-  }
-  for (size_t b = 0; b < bodies.size(); ++b) {
-    if (!md->body_in_rows[b]) continue;  // released from every joint: zero
-    Vector6<T>& w = md->minv_gt_lambda[b];
-    w.template head<3>() /= bodies[b].mass;
-    w.template tail<3>() = bodies[b].I_inv_B * Vector3<T>(w.template tail<3>());
+  } else {
+    std::fill(md->body_in_rows.begin(), md->body_in_rows.end(), 0);
+    for (int r = 0; r < md->num_rows; ++r) {
+      const ConstraintRow<T>& row = md->rows[r];
+      const auto l = lambda(r);
+      for (int s = 0; s < 2; ++s) {
+        md->minv_gt_lambda[row.body[s]] += row.G[s] * l;
+        md->body_in_rows[row.body[s]] = 1;
+      }
+    }
+    for (size_t b = 0; b < bodies.size(); ++b) {
+      if (!md->body_in_rows[b]) continue;  // released from every joint: zero
+      Vector6<T>& w = md->minv_gt_lambda[b];
+      w.template head<3>() /= bodies[b].mass;
+      w.template tail<3>() = bodies[b].I_inv_B * Vector3<T>(w.template tail<3>());
+    }
   }
 }
 
@@ -635,15 +643,7 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
     mech_detail::SolveSchur(model.bodies, &md);
     // δ_b = Σ_rows (M⁻¹ Gᵀ)_b λ: [δp_W or δv_W (3), δθ_B or δω_B (3)]. minv_gt_lambda is
     // free again once SolveSchur has returned.
-    if constexpr (IsJet<T>::value) {
-      mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
-    } else {
-      for (Vector6<T>& w : md.minv_gt_lambda) w.setZero();
-      for (int r = 0; r < n; ++r) {
-        const ConstraintRow<T>& row = md.rows[r];
-        for (int s = 0; s < 2; ++s) md.minv_gt_lambda[row.body[s]] += row.MinvGt[s] * md.lambda[r];
-      }
-    }
+    mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
     for (int b = 0; b < num_bodies; ++b) {
       const Vector6<T>& d = md.minv_gt_lambda[b];
       const int o = model.BodyOffset(b);

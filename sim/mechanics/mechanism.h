@@ -233,7 +233,8 @@ struct MechanismData {
   Eigen::MatrixXd factor;
   Eigen::VectorXd diagonal;
   Eigen::VectorXd lambda_value;
-  /// Jet only: per body M⁻¹ Gᵀ λ₀ (the derivatives of S λ₀ with λ₀ held constant).
+  /// Per body M⁻¹ Gᵀ λ (mech_detail::MinvGtLambdaPerBody): scratch of the Jet solve (S λ₀
+  /// with λ₀ held constant), the Jet accelerations and the projection's corrections.
   std::vector<Vector6<T>> minv_gt_lambda;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
   /// MechanismEventFunctions: which bodies' kinematics it has computed in this call.
