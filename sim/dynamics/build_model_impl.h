@@ -304,6 +304,7 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
     m.env.exponential.reference_density = 1.0;
     Data<T> data(m);
     EvaluateBody(m, 0, m.start_time, m.x0, &data);
+    EvaluateAirData(m, 0, m.x0, &data.bodies[0]);
     const double V = ValueOf(data.bodies[0].aero_in.airspeed);
     if (V <= 0.0)
       throw std::invalid_argument("atmosphere.match_dynamic_pressure needs a moving first body");

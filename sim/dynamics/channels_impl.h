@@ -157,7 +157,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     const Vector3<T> euler = Euler321FromRotation(R_NB);
     for (int i = 0; i < 3; ++i) out[k++] = euler[i];
     for (int i = 0; i < 3; ++i) out[k++] = x[o + 10 + i];
-    AirAngles(&data->bodies[b].aero_in);  // (EvaluateBody skips them without aero)
+    EvaluateAirData(model, b, x, &data->bodies[b]);  // (EvaluateBody skips them without aero)
     const AeroInputs<T>& in = bd.aero_in;
     out[k++] = in.alpha;
     out[k++] = in.beta;

@@ -28,9 +28,17 @@
 namespace sepsim::sim {
 
 /// Steps 1–4 for one body: fills data->bodies[b]. Returns !ok for a non-finite input.
+/// The air data (bd.aero_in: airspeed, q̄, Mach, α, β, air-relative rates) only when the
+/// body's models read them (aerodynamics, interference, a controller); EvaluateAirData
+/// completes them for readers such as the output channels.
 template <typename T>
 RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
                        Data<T>* data);
+
+/// Step 3 of EvaluateBody for body b: bd->aero_in's airspeed, q̄, Mach, α, β and
+/// air-relative rates, from what EvaluateBody left in *bd at the same x.
+template <typename T>
+void EvaluateAirData(const Model<T>& model, int b, const VectorX<T>& x, BodyData<T>* bd);
 
 /// Steps 1–6 of the equations of motion at (t, x): every body's loads and the
 /// accelerations data->bodies[b].a_W, alpha_B including the joint reactions (which are

@@ -46,6 +46,16 @@ SEPSIM_FLATTEN Vector3<T> ForceToWorld(const Matrix3<T>& R_WB, const Vector3<T>&
 }  // namespace multibody_detail
 
 template <typename T>
+void EvaluateAirData(const Model<T>& model, int b, const VectorX<T>& x, BodyData<T>* bd) {
+  // Rates relative to the air mass: the atmosphere turns with the Earth.
+  const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(b) + 10);
+  multibody_detail::AirData(bd->R_WB, Vector3<T>(bd->v_rel_W - bd->wind_W), w_B,
+                            model.env.earth.rotation_rate, bd->density, bd->speed_of_sound,
+                            &bd->aero_in);
+  AirAngles(&bd->aero_in);
+}
+
+template <typename T>
 RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T>& x,
                        Data<T>* data) {
   const BodyModel<T>& body = model.bodies[b];
@@ -60,15 +70,13 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   bd.R_WB = RotationFromQuaternion(q_WB);
   EvaluateEnvironment(model.env, t, p_W, v_W, &bd);
 
-  // 3. Air data. Rates relative to the air mass: the atmosphere turns with the Earth.
+  // 3. Air data (EvaluateAirData). [perf] Only for the models that read them: without
+  //    aerodynamics (a vacuum run) they were ≈ 4 % of a Jet8 cluster run; the channels
+  //    complete them (ComputeChannels).
   AeroInputs<T>& in = bd.aero_in;
-  multibody_detail::AirData(bd.R_WB, Vector3<T>(bd.v_rel_W - bd.wind_W), w_B,
-                            model.env.earth.rotation_rate, bd.density, bd.speed_of_sound, &in);
-  // [perf] α, β (an atan2 and an asin) only for the models that read them; the channels
-  // compute them otherwise (ComputeChannels).
-  bool air_angles = body.aero.enabled || body.aero_db.enabled || !body.interference.empty();
-  for (const ControllerModel<T>& cm : model.controllers) air_angles = air_angles || cm.body == b;
-  if (air_angles) AirAngles(&in);
+  bool air_data = body.aero.enabled || body.aero_db.enabled || !body.interference.empty();
+  for (const ControllerModel<T>& cm : model.controllers) air_data = air_data || cm.body == b;
+  if (air_data) EvaluateAirData(model, b, x, &bd);
 
   // 3b. [control] the body's controllers (sense, deflect; WIRING.md). Their deflections feed
   //     the aerodynamics (surfaces) and the propulsion (gimbal) of this evaluation.

@@ -497,8 +497,8 @@ SEPSIM_ALWAYS_INLINE RhsStatus FactorSchur(const MechanismModel<T>& mech, const 
 }
 
 /// Step 4b: md->lambda from S λ = md->rhs through the factor of FactorSchur (for a Jet,
-/// value and derivatives as explained at step 4). Uses md->lambda_value and, for a Jet,
-/// md->minv_gt_lambda.
+/// value and derivatives as explained at step 4). Uses md->lambda_value; for a Jet it
+/// leaves M⁻¹ Gᵀ λ per body in md->minv_gt_lambda (double: MinvGtLambdaPerBody forms it).
 template <typename T>
 SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, MechanismData<T>* mdp) {
   MechanismData<T>& md = *mdp;
@@ -536,6 +536,17 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, Me
     for (int i = n - 1; i >= 0; --i)
       for (int k = i + 1; k < n; ++k) md.lambda[i].v -= F(k, i) * md.lambda[k].v;
     for (int i = 0; i < n; ++i) md.lambda[i].a = x0[i];
+    // M⁻¹ Gᵀ λ per body, from the M⁻¹ Gᵀ λ₀ just formed: λ = λ₀ + λ_ε with λ_ε a pure
+    // derivative (value 0), and to first order in ε, M⁻¹ Gᵀ λ_ε = (M⁻¹ Gᵀ)₀ λ_ε — the
+    // rows' value M⁻¹Gᵀ times the derivative parts of λ (8-wide axpys, no Jet products).
+    // The value part is that of M⁻¹ Gᵀ λ₀, bit for bit.
+    for (int r = 0; r < n; ++r) {
+      const ConstraintRow<T>& row = md.rows[r];
+      for (int s = 0; s < 2; ++s) {
+        Vector6<T>& w = md.minv_gt_lambda[row.body[s]];
+        for (int e = 0; e < 6; ++e) w[e].v += row.MinvGt[s][e] * md.lambda[r].v;
+      }
+    }
   } else {
     for (int i = 0; i < n; ++i) md.lambda[i] = x0[i];
   }
@@ -592,9 +603,8 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   if (!factored.ok) return factored;
   mech_detail::SolveSchur(model.bodies, &md);
 
-  // 5. a += M⁻¹ Gᵀ λ (a Jet: per body, MinvGtLambdaPerBody).
+  // 5. a += M⁻¹ Gᵀ λ (a Jet: per body, as SolveSchur left it).
   if constexpr (IsJet<T>::value) {
-    mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
     for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
       data->bodies[b].a_W += md.minv_gt_lambda[b].template head<3>();
       data->bodies[b].alpha_B += md.minv_gt_lambda[b].template tail<3>();
@@ -641,9 +651,10 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
     const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
     if (!factored.ok) return factored;
     mech_detail::SolveSchur(model.bodies, &md);
-    // δ_b = Σ_rows (M⁻¹ Gᵀ)_b λ: [δp_W or δv_W (3), δθ_B or δω_B (3)]. minv_gt_lambda is
-    // free again once SolveSchur has returned.
-    mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
+    // δ_b = Σ_rows (M⁻¹ Gᵀ)_b λ: [δp_W or δv_W (3), δθ_B or δω_B (3)] (a Jet: as SolveSchur
+    // left it).
+    if constexpr (!IsJet<T>::value)
+      mech_detail::MinvGtLambdaPerBody(model.bodies, &md, [&](int r) { return md.lambda[r]; });
     for (int b = 0; b < num_bodies; ++b) {
       const Vector6<T>& d = md.minv_gt_lambda[b];
       const int o = model.BodyOffset(b);
