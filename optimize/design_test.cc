@@ -308,7 +308,15 @@ TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
   const DesignEvaluation jet = e.Evaluate(x, true);
   ASSERT_TRUE(jet.ok) << jet.message;
   EXPECT_EQ(jet.jet_passes, 1);  // 3 variables: one Jet8 pass
-  const DesignEvaluation cd = e.EvaluateCentral(x, 1e-4);
+  // Reference: central differences at h = 2e-3 and 1e-3 (of |x_j|), Richardson-extrapolated
+  // (4 D(h/2) − D(h)) / 3 — truncation O(h⁴) ~ 1e-11 relative, and the integration noise
+  // rtol·|f|/h ten times below that of a plain difference at h = 1e-4 (which, at 1e-8·|f|
+  // in scaled units, was of the order of the tolerance for the mass entry below).
+  const DesignEvaluation cd_h = e.EvaluateCentral(x, 2e-3);
+  DesignEvaluation cd = e.EvaluateCentral(x, 1e-3);
+  ASSERT_TRUE(cd_h.ok && cd.ok) << cd_h.message << cd.message;
+  cd.objective_gradient = (4.0 * cd.objective_gradient - cd_h.objective_gradient) / 3.0;
+  cd.constraint_jacobian = (4.0 * cd.constraint_jacobian - cd_h.constraint_jacobian) / 3.0;
   for (int j = 0; j < 3; ++j) {  // printed for the record
     std::printf("var %d: objective jet %.10g cd %.10g\n", j, jet.objective_gradient[j], cd.objective_gradient[j]);
     for (int r = 0; r < 3; ++r) std::printf("   c%d jet %.10g cd %.10g (value %.10g)\n", r, jet.constraint_jacobian(r, j), cd.constraint_jacobian(r, j), jet.constraint_figures[r]);
@@ -316,9 +324,9 @@ TEST(HingeDesign, JetGradientsOfSimulatedFiguresMatchCentralDifferences) {
   ASSERT_TRUE(cd.ok) << cd.message;
   const DesignEvaluation plain = e.Evaluate(x, false);
   EXPECT_NEAR(jet.objective, plain.objective, 1e-12 * std::abs(plain.objective));
-  // Tolerance 1e-6 of max(|df/dx_j|·|x_j|, 1e-3·|f|) per entry. Central differences with
-  // h = 1e-4·|x_j| at rtol 1e-12: truncation h²·f'''/6 ~ 1e-9 relative, integration noise
-  // rtol·|f|/h ~ 1e-8·|f|/|x_j| — both far below 1e-6. The Jet derivative of the sampled
+  // Tolerance 1e-6 of max(|df/dx_j|·|x_j|, 1e-3·|f|) per entry. The extrapolated
+  // differences at rtol 1e-12: truncation ~ 1e-11 relative, integration noise
+  // rtol·|f|/h ~ 1e-9·|f|/|x_j| — both below 1e-6 of the floor. The Jet derivative of the sampled
   // figure is exact except for the slope used to move post-event samples to fixed times
   // (cubic Lagrange, O(Δ³)). Measured: ≤ 1e-8 relative on the objective, ≤ 1e-6 on the
   // smallest entries (mass derivatives of 1e-10 rad/kg).

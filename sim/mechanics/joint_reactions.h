@@ -18,6 +18,10 @@
 //   P(u)   c = u·d          ċ = u·ḋ + (ω_A×u)·d
 //          G_A = [−uᵀ, −(r_AQ × u)ᵀ R_A],  G_B = [uᵀ, (r_Q × u)ᵀ R_B]
 //          c̈ − G a = u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d
+//   P_W    the three P rows of coincident points (fixed, revolute, spherical), along the
+//          axes e_i of W (fixed: no ω_A × u terms; the same constraint d = 0 in any basis)
+//          c = d_i   ċ = ḋ_i   G_A = [−e_iᵀ, −(r_P × e_i)ᵀ R_A],  G_B = [e_iᵀ, (r_Q × e_i)ᵀ R_B]
+//          c̈ − G a = κ_i
 //   O(u,w) c = u·w          ċ = (u×w)·(ω_A − ω_B)
 //          G_A = [0, (u×w)ᵀ R_A],  G_B = [0, −(u×w)ᵀ R_B]
 //          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·(ω_A − ω_B)

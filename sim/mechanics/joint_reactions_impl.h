@@ -225,50 +225,79 @@ void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_
   *p_CoQ2_C = jm.p_CoJc_C + jm.R_CJc.col(0) * jm.la;
 }
 
+/// The three point rows of a joint whose points P and Q coincide (fixed, revolute,
+/// spherical), along the axes e_i of W (header of joint_reactions.h, P_W rows). [perf]
+/// Any basis spans the same constraint d = 0, and a fixed one has no ω_A × u terms: the
+/// rows cost a sixth of three P(u) rows along the parent joint axes.
+template <typename T>
+SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
+                               const Vector3<T>& p_BoQ_B, const PointPair<T>& pp,
+                               const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+  for (int i = 0; i < 3; ++i) {
+    ConstraintRow<T>& r = rows[i];
+    r.kind = ConstraintRow<T>::Kind::kTranslation;
+    r.G[0].template head<3>().setZero();
+    r.G[0][i] = T(-1.0);
+    r.G[1].template head<3>().setZero();
+    r.G[1][i] = T(1.0);
+    // R_Aᵀ (r_P × e_i) = p_AoP_A × (R_Aᵀ e_i), and R_Aᵀ e_i is row i of R_A.
+    r.G[0].template tail<3>() = -p_AoP_A.cross(Vector3<T>(A.R_WB.row(i).transpose()));
+    r.G[1].template tail<3>() = p_BoQ_B.cross(Vector3<T>(B.R_WB.row(i).transpose()));
+    r.c = pp.d[i];
+    r.cdot = pp.dd[i];
+    r.gamma = st.Gamma(pp.kappa[i], r.c, r.cdot);
+  }
+}
+
 /// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)).
 template <typename T>
 void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
                const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
-  const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
-  const Matrix3<T> R_WJc = B.R_WB * jm.R_CJc;
-  const Vector3<T> xp = R_WJp.col(0), yp = R_WJp.col(1), zp = R_WJp.col(2);
-  const Vector3<T> yc = R_WJc.col(1), zc = R_WJc.col(2);  // the child x axis is never needed
+  if (type == JointType::kFree) return;
   const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
+  // The joint axes in W, only those the type's rows use (the child's x axis never is).
+  const auto parent_axis = [&](int k) { return Vector3<T>(A.R_WB * jm.R_PJp.col(k)); };
+  const auto child_axis = [&](int k) { return Vector3<T>(B.R_WB * jm.R_CJc.col(k)); };
   switch (type) {
     case JointType::kFree:
       return;
-    case JointType::kFixed:
-      PRow(A, B, pp, xp, st, &rows[0]);
-      PRow(A, B, pp, yp, st, &rows[1]);
-      PRow(A, B, pp, zp, st, &rows[2]);
+    case JointType::kFixed: {
+      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
+      const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
+      const Vector3<T> yc = child_axis(1), zc = child_axis(2);
       ORow(A, B, xp, yc, st, &rows[3]);
       ORow(A, B, zp, yc, st, &rows[4]);
       ORow(A, B, xp, zc, st, &rows[5]);
       return;
-    case JointType::kRevolute:
-      PRow(A, B, pp, xp, st, &rows[0]);
-      PRow(A, B, pp, yp, st, &rows[1]);
-      PRow(A, B, pp, zp, st, &rows[2]);
+    }
+    case JointType::kRevolute: {
+      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
+      const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
       ORow(A, B, xp, yc, st, &rows[3]);
       ORow(A, B, zp, yc, st, &rows[4]);
       return;
+    }
     case JointType::kSpherical:
-      PRow(A, B, pp, xp, st, &rows[0]);
-      PRow(A, B, pp, yp, st, &rows[1]);
-      PRow(A, B, pp, zp, st, &rows[2]);
+      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
       return;
-    case JointType::kPrismatic:
+    case JointType::kPrismatic: {
+      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
+      const Vector3<T> yc = child_axis(1), zc = child_axis(2);
       PRow(A, B, pp, yp, st, &rows[0]);
       PRow(A, B, pp, zp, st, &rows[1]);
       ORow(A, B, xp, yc, st, &rows[2]);
       ORow(A, B, zp, yc, st, &rows[3]);
       ORow(A, B, xp, zc, st, &rows[4]);
       return;
-    case JointType::kPlanar:
+    }
+    case JointType::kPlanar: {
+      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
+      const Vector3<T> yc = child_axis(1);
       PRow(A, B, pp, yp, st, &rows[0]);
       ORow(A, B, xp, yc, st, &rows[1]);
       ORow(A, B, zp, yc, st, &rows[2]);
       return;
+    }
     case JointType::kDistance: {
       T l, ld, ldd;
       jm.l1.Evaluate(t, &l, &ld, &ldd);
@@ -276,6 +305,8 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
       return;
     }
     case JointType::kLinkage: {
+      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
+      const Vector3<T> yc = child_axis(1);
       PRow(A, B, pp, yp, st, &rows[0]);
       ORow(A, B, xp, yc, st, &rows[1]);
       ORow(A, B, zp, yc, st, &rows[2]);
