@@ -322,17 +322,32 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
   }
 }
 
+/// θ of a joint, the pitch of Jc relative to Jp about y_Jp, from the bodies' attitudes.
+/// RotY(θ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]]: both sine and both cosine entries of
+/// R_JpJc = R_WJpᵀ R_WJc, so small out-of-plane errors do not bias θ. [perf] Only those
+/// four entries (x and z axes of Jp and Jc in W): the event functions evaluate θ at every
+/// step end.
+template <typename T>
+T JointAngle(const JointModel<T>& jm, const Matrix3<T>& R_WA, const Matrix3<T>& R_WB) {
+  using std::atan2;
+  const Vector3<T> xp = R_WA * jm.R_PJp.col(0), zp = R_WA * jm.R_PJp.col(2);
+  const Vector3<T> xc = R_WB * jm.R_CJc.col(0), zc = R_WB * jm.R_CJc.col(2);
+  return atan2(xp.dot(zc) - zp.dot(xc), xp.dot(xc) + zp.dot(zc));
+}
+
+/// d = Q1 − P1 in W (the joint's own points; L1 = |d|), as MakePointPair forms it.
+template <typename T>
+Vector3<T> JointPointOffset(const JointModel<T>& jm, const Kin<T>& A, const Kin<T>& B) {
+  const Vector3<T> rP = A.R_WB * jm.p_PoJp_P, rQ = B.R_WB * jm.p_CoJc_C;
+  return B.p_W + rQ - A.p_W - rP;
+}
+
 /// θ, θ̇, L1, L̇1 of a joint from the bodies' kinematics.
 template <typename T>
 void JointKinematics(const JointModel<T>& jm, const Kin<T>& A, const Kin<T>& B,
                      JointState<T>* js) {
-  using std::atan2;
-  const Matrix3<T> R_WJp = A.R_WB * jm.R_PJp;
-  const Matrix3<T> R_JpJc = R_WJp.transpose() * (B.R_WB * jm.R_CJc);
-  // RotY(θ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]]: both sine and both cosine entries, so
-  // small out-of-plane errors do not bias θ.
-  js->theta = atan2(R_JpJc(0, 2) - R_JpJc(2, 0), R_JpJc(0, 0) + R_JpJc(2, 2));
-  js->theta_dot = R_WJp.col(1).dot(B.w_W - A.w_W);
+  js->theta = JointAngle(jm, A.R_WB, B.R_WB);
+  js->theta_dot = Vector3<T>(A.R_WB * jm.R_PJp.col(1)).dot(B.w_W - A.w_W);
   const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
   js->l1 = SafeNorm(pp.d);
   js->l1_dot = ValueOf(js->l1) > 0.0 ? T(pp.d.dot(pp.dd) / js->l1) : T(0.0);
@@ -590,11 +605,15 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
                               Data<T>* data, bool loads) {
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
-  // [perf] the bodies' kinematics only: θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint)
-  // are outputs and event values, not needed here (UpdateJointKinematics). R_WB as the
-  // bodies' evaluation computed it from x (the same expression).
-  for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
-    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
+  bool attached = false;
+  for (const JointState<T>& js : md.joints) attached = attached || RowCount(js.type) > 0;
+  // [perf] the bodies' kinematics only (and none once every joint has released: ≈ 4 % of
+  // a Jet8 cluster run): θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint) are outputs
+  // and event values, not needed here (UpdateJointKinematics). R_WB as the bodies'
+  // evaluation computed it from x (the same expression).
+  if (attached)
+    for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b)
+      mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), data->bodies[b].R_WB, &md.bodies[b]);
   const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
 
   // 1. Rows of the joints in their current phases.
@@ -713,6 +732,12 @@ void JointLoadsFromMultipliers(const Model<T>& model, Data<T>* data) {
   for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
     const JointModel<T>& jm = mech.joints[j];
     JointState<T>& js = md.joints[j];
+    if (js.row_count == 0) {  // free: no reaction (and md.bodies need not be current)
+      for (Vector3<T>* v : {&js.F_W, &js.M_W, &js.F_P, &js.M_P, &js.F_C, &js.M_C, &js.F_Jp, &js.M_Jp})
+        v->setZero();
+      js.t1 = js.t2 = js.drift_position = js.drift_angle = T(0.0);
+      continue;
+    }
     const mech_detail::Kin<T>& A = md.bodies[jm.parent];
     const mech_detail::Kin<T>& B = md.bodies[jm.child];
     Vector3<T> F_W = Vector3<T>::Zero(), M_B = Vector3<T>::Zero();
@@ -766,10 +791,10 @@ void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   if (mech.events.empty()) return;
-  // θ and L1 (ApplyJointReactions leaves them) of the joints whose armed conditions read
-  // them, from their two bodies' kinematics, each body once. [perf] Not all joints: event
-  // functions are evaluated at every step end, and once the joints have released nothing
-  // is armed (for a Jet run that was ≈ 9 % of a cluster run).
+  // θ or L1 of the joints whose armed conditions read them (that alone, not the whole
+  // JointKinematics), from their two bodies' kinematics, each body once. [perf] Not all
+  // joints: event functions are evaluated at every step end, and once the joints have
+  // released nothing is armed (for a Jet run that was ≈ 9 % of a cluster run).
   std::fill(md.body_fresh.begin(), md.body_fresh.end(), 0);
   auto body_kinematics = [&](int b) {
     if (md.body_fresh[b]) return;
@@ -784,16 +809,23 @@ void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>
       continue;
     }
     const JointCondition<T>& c = mech.joints[ref.joint].phases[ref.phase].until[ref.condition];
+    const JointModel<T>& jm = mech.joints[ref.joint];
     if (c.kind == Kind::kAngle || c.kind == Kind::kLinkLength) {
-      const JointModel<T>& jm = mech.joints[ref.joint];
       body_kinematics(jm.parent);
       body_kinematics(jm.child);
-      mech_detail::JointKinematics(jm, md.bodies[jm.parent], md.bodies[jm.child], &js);
     }
+    const mech_detail::Kin<T>& A = md.bodies[jm.parent];
+    const mech_detail::Kin<T>& B = md.bodies[jm.child];
     switch (c.kind) {
-      case Kind::kAngle: md.event_values[e] = js.theta - c.threshold; break;
+      case Kind::kAngle:  // θ alone (the same expression as JointKinematics')
+        js.theta = mech_detail::JointAngle(jm, A.R_WB, B.R_WB);
+        md.event_values[e] = js.theta - c.threshold;
+        break;
       case Kind::kTime: md.event_values[e] = t - c.threshold; break;
-      case Kind::kLinkLength: md.event_values[e] = js.l1 - c.threshold; break;
+      case Kind::kLinkLength:
+        js.l1 = SafeNorm(mech_detail::JointPointOffset(jm, A, B));
+        md.event_values[e] = js.l1 - c.threshold;
+        break;
       case Kind::kLoad: md.event_values[e] = -c.sign * JointLoadComponent(js, c.load); break;
       case Kind::kOnEvent: md.event_values[e] = T(-1.0); break;
     }
