@@ -26,6 +26,37 @@ TEST(Rotation, QuaternionRateIsHalfQuaternionProduct) {
   EXPECT_NEAR(qd[3], 0.5 * p.z(), 1e-15);
 }
 
+TEST(Rotation, MatrixOfADriftedQuaternionIsThatOfTheUnitQuaternion) {
+  // Independent reference: Eigen's rotation of the normalised quaternion. The entries are
+  // O(1) sums of a few products: agreement to a few ulps (1e-15), and R orthonormal.
+  for (const double scale : {1.0, 1.0 + 1e-6, 0.97, 1.3}) {
+    const Quaternion<double> unit = Quaternion<double>(0.9, 0.1, -0.3, 0.25).normalized();
+    const Vector4<double> q = scale * Vector4<double>(unit.w(), unit.x(), unit.y(), unit.z());
+    const Matrix3<double> R = RotationFromQuaternion(q);
+    EXPECT_LT((R - unit.toRotationMatrix()).cwiseAbs().maxCoeff(), 1e-15) << "|q| = " << scale;
+    EXPECT_LT((R.transpose() * R - Matrix3<double>::Identity()).cwiseAbs().maxCoeff(), 1e-15);
+  }
+}
+
+TEST(Rotation, MatrixDerivativesMatchCentralDifferences) {
+  // dR/dq of a drifted quaternion against central differences (h = 1e-6 on O(1) values:
+  // truncation ~h² ≈ 1e-12, rounding ~1e-16/h ≈ 1e-10; a wrong derivative is O(1)).
+  const Vector4<double> q0(0.9, 0.1, -0.3, 0.25);
+  Vector4<Jet8> qj;
+  for (int i = 0; i < 4; ++i) qj[i] = Jet8(q0[i], i);
+  const Matrix3<Jet8> Rj = RotationFromQuaternion(qj);
+  const double h = 1e-6;
+  for (int i = 0; i < 4; ++i) {
+    Vector4<double> qp = q0, qm = q0;
+    qp[i] += h;
+    qm[i] -= h;
+    const Matrix3<double> cd = (RotationFromQuaternion(qp) - RotationFromQuaternion(qm)) / (2.0 * h);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        EXPECT_NEAR(Rj(r, c).v[i], cd(r, c), 1e-8) << "dR(" << r << "," << c << ")/dq" << i;
+  }
+}
+
 TEST(Rotation, DriftedQuaternionIsRescaledOnlyBeyondTheTolerance) {
   const Vector4<double> unit = Vector4<double>(0.9, 0.1, -0.3, 0.2).normalized();
   Vector4<double> q = unit * (1.0 + 0.5 * kQuaternionNormTolerance);

@@ -62,6 +62,13 @@ inline bool IsFiniteScalar(const ceres::Jet<double, N>& x) {
   return true;
 }
 
+/// True when the value and every derivative are exactly zero (a structural zero).
+inline bool IsExactlyZero(double x) { return x == 0.0; }
+template <int N>
+inline bool IsExactlyZero(const ceres::Jet<double, N>& x) {
+  return x.a == 0.0 && x.v.isZero(0.0);
+}
+
 /// Euclidean norm whose derivative at v = 0 is zero instead of NaN: sqrt(|v|² + ε²) − ε
 /// would bias small norms, so we branch on the value and return the exact norm elsewhere.
 template <typename T, int N>

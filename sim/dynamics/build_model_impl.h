@@ -73,6 +73,7 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
           Ixz = P.Get(in + ".xz", bp.Ixz), Iyz = P.Get(in + ".yz", bp.Iyz);
   m.I_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
   m.I_inv_B = m.I_B.inverse();
+  m.inertia_diagonal = IsExactlyZero(Ixy) && IsExactlyZero(Ixz) && IsExactlyZero(Iyz);
   m.p_RefCg_Ref = Vec3(P, b + ".cg", bp.cg_reference);
   const AeroProblem& a = bp.aero;
   const std::string ap = b + ".aero";

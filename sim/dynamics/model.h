@@ -66,6 +66,9 @@ struct BodyModel {
   T mass{1.0};                  ///< [kg]
   Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
   Matrix3<T> I_inv_B;           ///< [1/(kg m^2)]
+  /// [perf] No products of inertia (values and derivatives exactly 0; BuildBody): I_B v and
+  /// I_B⁻¹ v per axis (InertiaTimes, InverseInertiaTimes).
+  bool inertia_diagonal = false;
   Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
   BodyPropulsionModel<T> propulsion;  ///< [propulsion] engines, throttle, thrusters
   AeroReference<T> aero_ref;
@@ -73,6 +76,21 @@ struct BodyModel {
   DatabaseAeroModel aero_db;  ///< [aero database] table / DAVE-ML model (enabled instead of aero)
   std::vector<InterferenceModel<T>> interference;  ///< [interference] proximity increments
 };
+
+/// I_B v and I_B⁻¹ v of a body (body axes). A diagonal inertia takes one product per
+/// axis: the same values, bit for bit (the general product only adds exact zeros).
+template <typename T>
+Vector3<T> InertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
+  if (body.inertia_diagonal)
+    return Vector3<T>(body.I_B(0, 0) * v[0], body.I_B(1, 1) * v[1], body.I_B(2, 2) * v[2]);
+  return body.I_B * v;
+}
+template <typename T>
+Vector3<T> InverseInertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
+  if (body.inertia_diagonal)
+    return Vector3<T>(body.I_inv_B(0, 0) * v[0], body.I_inv_B(1, 1) * v[1], body.I_inv_B(2, 2) * v[2]);
+  return body.I_inv_B * v;
+}
 
 /// A continuous event on an output channel.
 struct EventModel {

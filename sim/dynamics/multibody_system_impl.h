@@ -205,8 +205,8 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
     BodyData<T>& bd = data->bodies[b];
     const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(b) + 10);
     bd.a_W = bd.F_total_W / body.mass + bd.g_W;
-    const Vector3<T> h_B = body.I_B * w_B;
-    bd.alpha_B = body.I_inv_B * (bd.M_total_B - w_B.cross(h_B));
+    const Vector3<T> h_B = InertiaTimes(body, w_B);
+    bd.alpha_B = InverseInertiaTimes(body, Vector3<T>(bd.M_total_B - w_B.cross(h_B)));
   }
   // 6. Joint reactions: the constraint multipliers λ that make the accelerations satisfy
   //    the joint rows G a = γ are added (a += M⁻¹ Gᵀ λ); λ are kept as the joint loads.

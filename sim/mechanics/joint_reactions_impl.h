@@ -155,8 +155,9 @@ SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_A
   pp.rP = A.R_WB * p_AoP_A;
   pp.rQ = B.R_WB * p_BoQ_B;
   pp.d = B.p_W + pp.rQ - A.p_W - pp.rP;
-  pp.dd = B.v_W + B.w_W.cross(pp.rQ) - A.v_W - A.w_W.cross(pp.rP);
-  pp.kappa = B.w_W.cross(B.w_W.cross(pp.rQ)) - A.w_W.cross(A.w_W.cross(pp.rP));
+  const Vector3<T> wQ = B.w_W.cross(pp.rQ), wP = A.w_W.cross(pp.rP);  // once, for ḋ and κ
+  pp.dd = B.v_W + wQ - A.v_W - wP;
+  pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
   pp.rAQ = pp.d + pp.rP;
   return pp;
 }
@@ -413,7 +414,7 @@ SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* 
                               body.I_inv_B(i, 2).a * row->G[s][5].a;
   } else {
     row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / body.mass;
-    row->MinvGt[s].template tail<3>() = body.I_inv_B * Vector3<T>(row->G[s].template tail<3>());
+    row->MinvGt[s].template tail<3>() = InverseInertiaTimes(body, Vector3<T>(row->G[s].template tail<3>()));
   }
 }
 
@@ -444,7 +445,7 @@ SEPSIM_ALWAYS_INLINE void MinvGtLambdaPerBody(const std::vector<BodyModel<T>>& b
       if (!md->body_in_rows[b]) continue;  // released from every joint: zero
       Vector6<T>& w = md->minv_gt_lambda[b];
       w.template head<3>() /= bodies[b].mass;
-      w.template tail<3>() = bodies[b].I_inv_B * Vector3<T>(w.template tail<3>());
+      w.template tail<3>() = InverseInertiaTimes(bodies[b], Vector3<T>(w.template tail<3>()));
     }
   }
 }
@@ -545,8 +546,12 @@ SEPSIM_ALWAYS_INLINE RhsStatus FactorSchur(const MechanismModel<T>& mech, const 
 /// Step 4b: md->lambda from S λ = md->rhs through the factor of FactorSchur (for a Jet,
 /// value and derivatives as explained at step 4). Uses md->lambda_value; for a Jet it
 /// leaves M⁻¹ Gᵀ λ per body in md->minv_gt_lambda (double: MinvGtLambdaPerBody forms it).
+/// With `free` (the bodies' unconstrained accelerations, a Jet only), the derivative parts
+/// of md->rhs are those of γ alone: the −G a_free part is formed here, in the same pass
+/// as Sₖ λ₀ (G (a_free + M⁻¹ Gᵀ λ₀), one six-vector product per row and side).
 template <typename T>
-SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, MechanismData<T>* mdp) {
+SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, MechanismData<T>* mdp,
+                                     const std::vector<BodyData<T>>* free = nullptr) {
   MechanismData<T>& md = *mdp;
   const int n = md.num_rows;
   const Eigen::MatrixXd& F = md.factor;
@@ -570,10 +575,19 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, Me
     // G · that: 2 n six-vector products and one M⁻¹ per body instead of the n²/2 entries
     // of S in Jet arithmetic; then the same substitutions as λ₀.
     MinvGtLambdaPerBody(bodies, &md, [&](int r) { return x0[r]; });
+    const std::vector<Vector6<T>>* y = &md.minv_gt_lambda;
+    if (free) {
+      for (size_t b = 0; b < bodies.size(); ++b) {
+        const BodyData<T>& bd = (*free)[b];
+        Vector6<T>& yb = md.y_lambda0[b];
+        yb.template head<3>() = md.minv_gt_lambda[b].template head<3>() + bd.a_W;
+        yb.template tail<3>() = md.minv_gt_lambda[b].template tail<3>() + bd.alpha_B;
+      }
+      y = &md.y_lambda0;
+    }
     for (int r = 0; r < n; ++r) {
       const ConstraintRow<T>& row = md.rows[r];
-      const T s_lambda0 = row.G[0].dot(md.minv_gt_lambda[row.body[0]]) +
-                          row.G[1].dot(md.minv_gt_lambda[row.body[1]]);
+      const T s_lambda0 = row.G[0].dot((*y)[row.body[0]]) + row.G[1].dot((*y)[row.body[1]]);
       md.lambda[r].v = md.rhs[r].v - s_lambda0.v;
     }
     for (int i = 0; i < n; ++i)
@@ -636,22 +650,34 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
     return finite();
   }
 
-  // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free.
+  // 2. M⁻¹ Gᵀ per row and side; right-hand side γ − G a_free (a Jet: its value here, the
+  //    derivatives of G a_free in SolveSchur's pass over the rows).
   for (int r = 0; r < n; ++r) {
     ConstraintRow<T>& row = md.rows[r];
-    T ga(0.0);
-    for (int s = 0; s < 2; ++s) {
-      const BodyData<T>& bd = data->bodies[row.body[s]];
-      mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
-      ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
+    if constexpr (IsJet<T>::value) {
+      double ga = 0.0;
+      for (int s = 0; s < 2; ++s) {
+        const BodyData<T>& bd = data->bodies[row.body[s]];
+        mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
+        for (int i = 0; i < 3; ++i) ga += row.G[s][i].a * bd.a_W[i].a + row.G[s][3 + i].a * bd.alpha_B[i].a;
+      }
+      md.rhs[r] = row.gamma;
+      md.rhs[r].a -= ga;
+    } else {
+      T ga(0.0);
+      for (int s = 0; s < 2; ++s) {
+        const BodyData<T>& bd = data->bodies[row.body[s]];
+        mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
+        ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
+      }
+      md.rhs[r] = row.gamma - ga;
     }
-    md.rhs[r] = row.gamma - ga;
   }
 
   // 3.–4. S λ = rhs (mech_detail::FactorSchur, SolveSchur).
   const RhsStatus factored = mech_detail::FactorSchur(mech, t, &md);
   if (!factored.ok) return factored;
-  mech_detail::SolveSchur(model.bodies, &md);
+  mech_detail::SolveSchur(model.bodies, &md, &data->bodies);
 
   // 5. a += M⁻¹ Gᵀ λ (a Jet: per body, as SolveSchur left it).
   if constexpr (IsJet<T>::value) {

@@ -207,6 +207,7 @@ struct MechanismData {
         diagonal(model.max_rows),
         lambda_value(model.max_rows),
         minv_gt_lambda(num_bodies),
+        y_lambda0(num_bodies),
         event_values(model.events.size()),
         body_fresh(num_bodies, 0),
         body_in_rows(num_bodies, 0) {
@@ -226,7 +227,7 @@ struct MechanismData {
   std::vector<MechanismBodyKinematics<T>> bodies;
   std::vector<ConstraintRow<T>> rows;  ///< the first num_rows are active
   int num_rows = 0;
-  VectorX<T> rhs;     ///< γ − G a_free
+  VectorX<T> rhs;     ///< γ − G a_free (a Jet's derivative parts: γ's; those of −G a_free are formed in SolveSchur)
   VectorX<T> lambda;  ///< multipliers (joint reactions in row coordinates)
   // [perf] LDLᵀ of the value part of S (joint_reactions_impl.h, step 4): L below the
   // diagonal, D on it; the value of S's diagonal (pivot test); the value part of λ.
@@ -236,6 +237,8 @@ struct MechanismData {
   /// Per body M⁻¹ Gᵀ λ (mech_detail::MinvGtLambdaPerBody): scratch of the Jet solve (S λ₀
   /// with λ₀ held constant), the Jet accelerations and the projection's corrections.
   std::vector<Vector6<T>> minv_gt_lambda;
+  /// Jet solve scratch: per body a_free + M⁻¹ Gᵀ λ₀ (SolveSchur).
+  std::vector<Vector6<T>> y_lambda0;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
   /// MechanismEventFunctions: which bodies' kinematics it has computed in this call.
   std::vector<unsigned char> body_fresh;
