@@ -56,10 +56,7 @@ inline T Constant(double x) { return T(x); }
 inline bool IsFiniteScalar(double x) { return std::isfinite(x); }
 template <int N>
 inline bool IsFiniteScalar(const ceres::Jet<double, N>& x) {
-  if (!std::isfinite(x.a)) return false;
-  for (int i = 0; i < N; ++i)
-    if (!std::isfinite(x.v[i])) return false;
-  return true;
+  return std::isfinite(x.a) && x.v.allFinite();  // (vectorised: ≈ 2 % of a Jet8 cluster run before)
 }
 
 /// True when the value and every derivative are exactly zero (a structural zero).

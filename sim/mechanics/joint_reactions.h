@@ -24,7 +24,9 @@
 //          c̈ − G a = κ_i
 //   O(u,w) c = u·w          ċ = (u×w)·(ω_A − ω_B)
 //          G_A = [0, (u×w)ᵀ R_A],  G_B = [0, −(u×w)ᵀ R_B]
-//          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·(ω_A − ω_B)
+//          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·δω,  δω = ω_A − ω_B
+//                  = (u×w)·(δω×ω_A) − |δω|² c + (u·δω)(w·δω)   (what is computed: the
+//                    Jacobi identity and (a×b)×c = b(a·c) − a(b·c); δω shared per joint)
 //   D      n = d/|d|, c = |d| − L(t)     ċ = n·ḋ − L̇
 //          G_A = [−nᵀ, −(r_P × n)ᵀ R_A],  G_B = [nᵀ, (r_Q × n)ᵀ R_B]
 //          c̈ − G a = n·κ + (|ḋ|² − (n·ḋ)²)/|d| − L̈     (rheonomic: the L̈ = L1DD term)

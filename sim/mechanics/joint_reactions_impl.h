@@ -150,14 +150,14 @@ struct PointPair {
 
 template <typename T>
 SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
-                           const Vector3<T>& p_BoQ_B) {
+                           const Vector3<T>& p_BoQ_B, bool with_kappa = true) {
   PointPair<T> pp;
   pp.rP = A.R_WB * p_AoP_A;
   pp.rQ = B.R_WB * p_BoQ_B;
   pp.d = B.p_W + pp.rQ - A.p_W - pp.rP;
   const Vector3<T> wQ = B.w_W.cross(pp.rQ), wP = A.w_W.cross(pp.rP);  // once, for ḋ and κ
   pp.dd = B.v_W + wQ - A.v_W - wP;
-  pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
+  if (with_kappa) pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
   pp.rAQ = pp.d + pp.rP;
   return pp;
 }
@@ -165,6 +165,8 @@ SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_A
 template <typename T>
 struct Stabilisation {
   double alpha, beta;
+  /// false: rows for the projection, G, c and ċ only (γ and its bias terms are not formed).
+  bool acceleration = true;
   T Gamma(const T& bias, const T& c, const T& cdot) const {
     if (alpha == 0.0 && beta == 0.0) return -bias;  // projection: no feedback terms
     return -bias - (2.0 * alpha) * cdot - (beta * beta) * c;
@@ -175,6 +177,7 @@ template <typename T>
 SEPSIM_FLATTEN void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const Vector3<T>& u,
           const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kTranslation;
+  r->head = ConstraintRow<T>::Head::kGeneral;
   r->G[0].template head<3>() = -u;
   r->G[0].template tail<3>() = A.R_WB.transpose() * Vector3<T>(-pp.rAQ.cross(u));
   r->G[1].template head<3>() = u;
@@ -182,30 +185,59 @@ SEPSIM_FLATTEN void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& p
   const Vector3<T> wu = A.w_W.cross(u);
   r->c = u.dot(pp.d);
   r->cdot = u.dot(pp.dd) + wu.dot(pp.d);
+  if (!st.acceleration) {
+    r->gamma = T(0.0);
+    return;
+  }
   const T bias = u.dot(pp.kappa) + 2.0 * wu.dot(pp.dd) + A.w_W.cross(wu).dot(pp.d);
   r->gamma = st.Gamma(bias, r->c, r->cdot);
 }
 
+/// What the O rows of a joint share: the relative rate δω = ω_A − ω_B, δω × ω_A, |δω|².
 template <typename T>
-SEPSIM_FLATTEN void ORow(const Kin<T>& A, const Kin<T>& B, const Vector3<T>& u, const Vector3<T>& w,
-          const Stabilisation<T>& st, ConstraintRow<T>* r) {
+struct RateTerms {
+  Vector3<T> dw, dw_x_wA;
+  T dw2;
+};
+
+template <typename T>
+RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Stabilisation<T>& st) {
+  RateTerms<T> rt;
+  rt.dw = A.w_W - B.w_W;
+  if (st.acceleration) {  // (the bias terms only)
+    rt.dw_x_wA = rt.dw.cross(A.w_W);
+    rt.dw2 = rt.dw.squaredNorm();
+  }
+  return rt;
+}
+
+template <typename T>
+SEPSIM_FLATTEN void ORow(const Kin<T>& A, const Kin<T>& B, const RateTerms<T>& rt, const Vector3<T>& u,
+          const Vector3<T>& w, const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kRotation;
+  r->head = ConstraintRow<T>::Head::kZero;
   const Vector3<T> uw = u.cross(w);
   r->G[0].template head<3>().setZero();
   r->G[0].template tail<3>() = A.R_WB.transpose() * uw;
   r->G[1].template head<3>().setZero();
   r->G[1].template tail<3>() = -(B.R_WB.transpose() * uw);
-  const Vector3<T> dw = A.w_W - B.w_W;
   r->c = u.dot(w);
-  r->cdot = uw.dot(dw);
-  const Vector3<T> duw = A.w_W.cross(u).cross(w) + u.cross(B.w_W.cross(w));
-  r->gamma = st.Gamma(T(duw.dot(dw)), r->c, r->cdot);
+  r->cdot = uw.dot(rt.dw);
+  if (!st.acceleration) {
+    r->gamma = T(0.0);
+    return;
+  }
+  // c̈ − G a = d(u×w)/dt · δω = (u×w)·(δω×ω_A) − |δω|² c + (u·δω)(w·δω) (header of
+  // joint_reactions.h): the same value as ((ω_A×u)×w + u×(ω_B×w))·δω, fewer products.
+  r->gamma = st.Gamma(T(uw.dot(rt.dw_x_wA) - rt.dw2 * r->c + u.dot(rt.dw) * w.dot(rt.dw)),
+                      r->c, r->cdot);
 }
 
 template <typename T>
 SEPSIM_FLATTEN void DRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& pp, const T& l, const T& ld,
           const T& ldd, const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kLink;
+  r->head = ConstraintRow<T>::Head::kGeneral;
   const T len = SafeNorm(pp.d);
   const Vector3<T> n = pp.d / len;
   r->G[0].template head<3>() = -n;
@@ -215,6 +247,10 @@ SEPSIM_FLATTEN void DRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& p
   const T nd = n.dot(pp.dd);
   r->c = len - l;
   r->cdot = nd - ld;
+  if (!st.acceleration) {
+    r->gamma = T(0.0);
+    return;
+  }
   const T bias = n.dot(pp.kappa) + (pp.dd.squaredNorm() - nd * nd) / len - ldd;
   r->gamma = st.Gamma(bias, r->c, r->cdot);
 }
@@ -237,6 +273,8 @@ SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<T>& p_AoP_A, const
   for (int i = 0; i < 3; ++i) {
     ConstraintRow<T>& r = rows[i];
     r.kind = ConstraintRow<T>::Kind::kTranslation;
+    r.head = ConstraintRow<T>::Head::kAxis;
+    r.axis = i;
     r.G[0].template head<3>().setZero();
     r.G[0][i] = T(-1.0);
     r.G[1].template head<3>().setZero();
@@ -246,7 +284,7 @@ SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<T>& p_AoP_A, const
     r.G[1].template tail<3>() = p_BoQ_B.cross(Vector3<T>(B.R_WB.row(i).transpose()));
     r.c = pp.d[i];
     r.cdot = pp.dd[i];
-    r.gamma = st.Gamma(pp.kappa[i], r.c, r.cdot);
+    r.gamma = st.acceleration ? st.Gamma(pp.kappa[i], r.c, r.cdot) : T(0.0);
   }
 }
 
@@ -255,7 +293,7 @@ template <typename T>
 void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
                const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
   if (type == JointType::kFree) return;
-  const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C);
+  const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C, st.acceleration);
   // The joint axes in W, only those the type's rows use (the child's x axis never is).
   const auto parent_axis = [&](int k) { return Vector3<T>(A.R_WB * jm.R_PJp.col(k)); };
   const auto child_axis = [&](int k) { return Vector3<T>(B.R_WB * jm.R_CJc.col(k)); };
@@ -266,16 +304,18 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
       PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1), zc = child_axis(2);
-      ORow(A, B, xp, yc, st, &rows[3]);
-      ORow(A, B, zp, yc, st, &rows[4]);
-      ORow(A, B, xp, zc, st, &rows[5]);
+      const RateTerms<T> rt = MakeRateTerms(A, B, st);
+      ORow(A, B, rt, xp, yc, st, &rows[3]);
+      ORow(A, B, rt, zp, yc, st, &rows[4]);
+      ORow(A, B, rt, xp, zc, st, &rows[5]);
       return;
     }
     case JointType::kRevolute: {
       PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
-      ORow(A, B, xp, yc, st, &rows[3]);
-      ORow(A, B, zp, yc, st, &rows[4]);
+      const RateTerms<T> rt = MakeRateTerms(A, B, st);
+      ORow(A, B, rt, xp, yc, st, &rows[3]);
+      ORow(A, B, rt, zp, yc, st, &rows[4]);
       return;
     }
     case JointType::kSpherical:
@@ -284,19 +324,21 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
     case JointType::kPrismatic: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1), zc = child_axis(2);
+      const RateTerms<T> rt = MakeRateTerms(A, B, st);
       PRow(A, B, pp, yp, st, &rows[0]);
       PRow(A, B, pp, zp, st, &rows[1]);
-      ORow(A, B, xp, yc, st, &rows[2]);
-      ORow(A, B, zp, yc, st, &rows[3]);
-      ORow(A, B, xp, zc, st, &rows[4]);
+      ORow(A, B, rt, xp, yc, st, &rows[2]);
+      ORow(A, B, rt, zp, yc, st, &rows[3]);
+      ORow(A, B, rt, xp, zc, st, &rows[4]);
       return;
     }
     case JointType::kPlanar: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1);
+      const RateTerms<T> rt = MakeRateTerms(A, B, st);
       PRow(A, B, pp, yp, st, &rows[0]);
-      ORow(A, B, xp, yc, st, &rows[1]);
-      ORow(A, B, zp, yc, st, &rows[2]);
+      ORow(A, B, rt, xp, yc, st, &rows[1]);
+      ORow(A, B, rt, zp, yc, st, &rows[2]);
       return;
     }
     case JointType::kDistance: {
@@ -308,15 +350,16 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
     case JointType::kLinkage: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1);
+      const RateTerms<T> rt = MakeRateTerms(A, B, st);
       PRow(A, B, pp, yp, st, &rows[0]);
-      ORow(A, B, xp, yc, st, &rows[1]);
-      ORow(A, B, zp, yc, st, &rows[2]);
+      ORow(A, B, rt, xp, yc, st, &rows[1]);
+      ORow(A, B, rt, zp, yc, st, &rows[2]);
       T l, ld, ldd;
       jm.l1.Evaluate(t, &l, &ld, &ldd);
       DRow(A, B, pp, l, ld, ldd, st, &rows[3]);
       Vector3<T> p2, q2;
       LinkagePoints(jm, &p2, &q2);
-      const PointPair<T> pp2 = MakePointPair(A, p2, B, q2);
+      const PointPair<T> pp2 = MakePointPair(A, p2, B, q2, st.acceleration);
       DRow(A, B, pp2, jm.l2, T(0.0), T(0.0), st, &rows[4]);
       return;
     }
@@ -418,6 +461,34 @@ SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* 
   }
 }
 
+/// G_s · y (side s of a row, y a body's six-vector), and *w += G_sᵀ l (l a T or a double),
+/// for a Jet: [perf] the zero and unit translational parts of O and P_W rows (most rows)
+/// take no Jet products. The same values as the general products (which would add exact
+/// zeros and multiply by ±1).
+template <typename T>
+SEPSIM_ALWAYS_INLINE T RowSideDot(const ConstraintRow<T>& row, int s, const Vector6<T>& y) {
+  using Head = typename ConstraintRow<T>::Head;
+  const T tail = row.G[s].template tail<3>().dot(y.template tail<3>());
+  if (row.head == Head::kZero) return tail;
+  if (row.head == Head::kAxis) return s == 0 ? T(tail - y[row.axis]) : T(tail + y[row.axis]);
+  return tail + row.G[s].template head<3>().dot(y.template head<3>());
+}
+
+template <typename T, typename L>
+SEPSIM_ALWAYS_INLINE void AddRowSide(const ConstraintRow<T>& row, int s, const L& l, Vector6<T>* w) {
+  using Head = typename ConstraintRow<T>::Head;
+  w->template tail<3>() += row.G[s].template tail<3>() * l;
+  if (row.head == Head::kZero) return;
+  if (row.head == Head::kAxis) {
+    if (s == 0)
+      (*w)[row.axis] -= l;
+    else
+      (*w)[row.axis] += l;
+    return;
+  }
+  w->template head<3>() += row.G[s].template head<3>() * l;
+}
+
 /// md->minv_gt_lambda[b] = M_b⁻¹ Σ_{rows r on b} G_r,bᵀ λ_r for the multipliers lambda(r)
 /// (a T or a double). double: from the rows' M⁻¹Gᵀ. Jet: in Jet arithmetic throughout (the
 /// derivatives of G, of M⁻¹ and of λ), M⁻¹ applied once per body rather than per row and
@@ -437,7 +508,7 @@ SEPSIM_ALWAYS_INLINE void MinvGtLambdaPerBody(const std::vector<BodyModel<T>>& b
       const ConstraintRow<T>& row = md->rows[r];
       const auto l = lambda(r);
       for (int s = 0; s < 2; ++s) {
-        md->minv_gt_lambda[row.body[s]] += row.G[s] * l;
+        AddRowSide(row, s, l, &md->minv_gt_lambda[row.body[s]]);
         md->body_in_rows[row.body[s]] = 1;
       }
     }
@@ -587,7 +658,7 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(const std::vector<BodyModel<T>>& bodies, Me
     }
     for (int r = 0; r < n; ++r) {
       const ConstraintRow<T>& row = md.rows[r];
-      const T s_lambda0 = row.G[0].dot((*y)[row.body[0]]) + row.G[1].dot((*y)[row.body[1]]);
+      const T s_lambda0 = RowSideDot(row, 0, (*y)[row.body[0]]) + RowSideDot(row, 1, (*y)[row.body[1]]);
       md.lambda[r].v = md.rhs[r].v - s_lambda0.v;
     }
     for (int i = 0; i < n; ++i)
@@ -710,7 +781,7 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
   for (const JointState<T>& js : md.joints) attached = attached || RowCount(js.type) > 0;
   if (!attached) return RhsStatus{};
   const int num_bodies = static_cast<int>(model.bodies.size());
-  const mech_detail::Stabilisation<T> none{0.0, 0.0};
+  const mech_detail::Stabilisation<T> none{0.0, 0.0, /*acceleration=*/false};
   // Level 0: positions and attitudes (right-hand side −c); level 1, at the corrected
   // positions: velocities and rates (−ċ; for a driven link ċ = n·ḋ − L̇, so the correction
   // restores the prescribed rate).

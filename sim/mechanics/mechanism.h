@@ -158,6 +158,11 @@ struct ConstraintRow {
   enum class Kind { kTranslation, kRotation, kLink } kind = Kind::kTranslation;
   int body[2] = {-1, -1};
   Vector6<T> G[2];       ///< [a_W (3), alpha_B (3)] coefficients of each body
+  /// [perf] Structure of the translational parts G[s].head<3>() that the Jet solver uses
+  /// (joint_reactions_impl.h, RowSideDot, AddRowSide): general (P, D rows); zero (O rows);
+  /// axis (P_W rows: G[0].head = −e_axis, G[1].head = +e_axis).
+  enum class Head { kGeneral, kZero, kAxis } head = Head::kGeneral;
+  int axis = 0;
   /// M⁻¹ Gᵀ of each body, value only: it forms S = G M⁻¹ Gᵀ (whose value alone is
   /// factored) and, for double, M⁻¹ Gᵀ λ; a Jet forms M⁻¹ Gᵀ λ per body instead
   /// (mech_detail::MinvGtLambdaPerBody), with the derivatives of M⁻¹ and G.
