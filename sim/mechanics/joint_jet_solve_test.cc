@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,54 @@ TEST(JointJetSolve, MultiplierDerivativesMatchCentralDifferences) {
   }
   // The check has teeth: most seeded parameters move the reactions.
   EXPECT_GE(nonzero_directions, 4);
+}
+
+// The row code takes a joint's points and axes as doubles when they carry no derivatives
+// (JointModel::geometry_is_value, Jet × double products). Both paths are the same
+// arithmetic up to the exact zeros the Jet path multiplies: the state derivative, values
+// and all eight derivative directions, agrees to rounding (1e-13 of each entry's scale).
+TEST(JointJetSolve, ValueGeometryPathEqualsJetGeometryPath) {
+  const sim::Problem p = SpinningTwoAuxCluster();
+  sim::Parameters<double> known;
+  sim::BuildModel(p, known);
+  const std::map<std::string, double>& nominal = known.Known();
+  sim::Parameters<Jet8> jp;
+  const char* seeds[] = {"bodies.core.mass", "bodies.aux1.mass", "bodies.aux2.inertia.yy",
+                         "bodies.core.inertia.xz"};
+  for (int k = 0; k < 4; ++k) {
+    Jet8 j(nominal.at(seeds[k]));
+    j.v[k] = 1.0;
+    jp.Set(seeds[k], j);
+  }
+  const sim::Model<Jet8> as_values = sim::BuildModel(p, jp);
+  for (const auto& j : as_values.mechanism.joints) ASSERT_TRUE(j.geometry_is_value) << j.name;
+  sim::Model<Jet8> as_jets = as_values;
+  for (auto& j : as_jets.mechanism.joints) j.geometry_is_value = false;
+  sim::MultibodySystem<Jet8> sv(as_values), sj(as_jets);
+  VectorX<Jet8> xv(as_values.StateSize()), xj(as_jets.StateSize());
+  ASSERT_TRUE(sv.Derivative(as_values.start_time, as_values.x0, &xv).ok);
+  ASSERT_TRUE(sj.Derivative(as_jets.start_time, as_jets.x0, &xj).ok);
+  ASSERT_EQ(sv.data().mechanism.num_rows, 10);
+  for (int i = 0; i < xv.size(); ++i) {
+    const double scale = std::abs(xj[i].a) + xj[i].v.lpNorm<Eigen::Infinity>() + 1e-12;
+    EXPECT_NEAR(xv[i].a, xj[i].a, 1e-13 * scale) << "xdot " << i;
+    for (int k = 0; k < kJetSize; ++k) EXPECT_NEAR(xv[i].v[k], xj[i].v[k], 1e-13 * scale) << "xdot " << i << ", direction " << k;
+  }
+  // A seeded joint point is geometry with derivatives: the Jet path.
+  sim::Parameters<Jet8> jq = jp;
+  {
+    std::string point;
+    for (const auto& [path, value] : nominal)
+      if (path.rfind("joints.aux1_hinge.", 0) == 0 && path.find("point") != std::string::npos && point.empty())
+        point = path;
+    ASSERT_FALSE(point.empty()) << "no joint point among the parameters";
+    Jet8 j(nominal.at(point));
+    j.v[5] = 1.0;
+    jq.Set(point, j);
+  }
+  const sim::Model<Jet8> seeded = sim::BuildModel(p, jq);
+  EXPECT_FALSE(seeded.mechanism.joints[0].geometry_is_value);
+  EXPECT_TRUE(seeded.mechanism.joints[1].geometry_is_value);
 }
 
 }  // namespace

@@ -112,6 +112,23 @@ void MechanismModel<T>::Finalize() {
     }
     jm.l1.Finalize();
     max_rows += jm.max_rows;
+    if constexpr (IsJet<T>::value) {
+      bool value = true;
+      for (int i = 0; i < 3; ++i) {
+        value = value && jm.p_PoJp_P[i].v.isZero(0.0) && jm.p_CoJc_C[i].v.isZero(0.0);
+        for (int k = 0; k < 3; ++k)
+          value = value && jm.R_PJp(i, k).v.isZero(0.0) && jm.R_CJc(i, k).v.isZero(0.0);
+      }
+      jm.geometry_is_value = value;
+      for (int i = 0; i < 3; ++i) {
+        jm.p_PoJp_P_value[i] = jm.p_PoJp_P[i].a;
+        jm.p_CoJc_C_value[i] = jm.p_CoJc_C[i].a;
+        for (int k = 0; k < 3; ++k) {
+          jm.R_PJp_value(i, k) = jm.R_PJp(i, k).a;
+          jm.R_CJc_value(i, k) = jm.R_CJc(i, k).a;
+        }
+      }
+    }
   }
 }
 
@@ -141,6 +158,12 @@ void BodyKinematicsFromState(const VectorX<T>& x, int o, Kin<T>* k) {
   BodyKinematicsFromState(x, o, RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6))), k);
 }
 
+/// a × b for a of the model's geometry (a T, or its double value) and b a T.
+template <typename P, typename T>
+SEPSIM_ALWAYS_INLINE Vector3<T> Cross(const Vector3<P>& a, const Vector3<T>& b) {
+  return Vector3<T>(a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]);
+}
+
 /// A parent point P and a child point Q and their relative motion (header of
 /// joint_reactions.h).
 template <typename T>
@@ -148,9 +171,9 @@ struct PointPair {
   Vector3<T> rP, rQ, rAQ, d, dd, kappa;
 };
 
-template <typename T>
-SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
-                           const Vector3<T>& p_BoQ_B, bool with_kappa = true) {
+template <typename T, typename P>
+SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<P>& p_AoP_A, const Kin<T>& B,
+                           const Vector3<P>& p_BoQ_B, bool with_kappa = true) {
   PointPair<T> pp;
   pp.rP = A.R_WB * p_AoP_A;
   pp.rQ = B.R_WB * p_BoQ_B;
@@ -266,9 +289,9 @@ void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_
 /// spherical), along the axes e_i of W (header of joint_reactions.h, P_W rows). [perf]
 /// Any basis spans the same constraint d = 0, and a fixed one has no ω_A × u terms: the
 /// rows cost a sixth of three P(u) rows along the parent joint axes.
-template <typename T>
-SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<T>& p_AoP_A, const Kin<T>& B,
-                               const Vector3<T>& p_BoQ_B, const PointPair<T>& pp,
+template <typename T, typename P>
+SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<P>& p_AoP_A, const Kin<T>& B,
+                               const Vector3<P>& p_BoQ_B, const PointPair<T>& pp,
                                const Stabilisation<T>& st, ConstraintRow<T>* rows) {
   for (int i = 0; i < 3; ++i) {
     ConstraintRow<T>& r = rows[i];
@@ -280,28 +303,30 @@ SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<T>& p_AoP_A, const
     r.G[1].template head<3>().setZero();
     r.G[1][i] = T(1.0);
     // R_Aᵀ (r_P × e_i) = p_AoP_A × (R_Aᵀ e_i), and R_Aᵀ e_i is row i of R_A.
-    r.G[0].template tail<3>() = -p_AoP_A.cross(Vector3<T>(A.R_WB.row(i).transpose()));
-    r.G[1].template tail<3>() = p_BoQ_B.cross(Vector3<T>(B.R_WB.row(i).transpose()));
+    r.G[0].template tail<3>() = -Cross(p_AoP_A, Vector3<T>(A.R_WB.row(i).transpose()));
+    r.G[1].template tail<3>() = Cross(p_BoQ_B, Vector3<T>(B.R_WB.row(i).transpose()));
     r.c = pp.d[i];
     r.cdot = pp.dd[i];
     r.gamma = st.acceleration ? st.Gamma(pp.kappa[i], r.c, r.cdot) : T(0.0);
   }
 }
 
-/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)).
-template <typename T>
-void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
-               const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
-  if (type == JointType::kFree) return;
-  const PointPair<T> pp = MakePointPair(A, jm.p_PoJp_P, B, jm.p_CoJc_C, st.acceleration);
+/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)), with the
+/// joint's points and axes p_P, p_C, R_PJp, R_CJc (jm's, or their double values).
+template <typename T, typename P>
+void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
+                   const T& t, const Stabilisation<T>& st, const Vector3<P>& p_P,
+                   const Vector3<P>& p_C, const Matrix3<P>& R_PJp, const Matrix3<P>& R_CJc,
+                   ConstraintRow<T>* rows) {
+  const PointPair<T> pp = MakePointPair(A, p_P, B, p_C, st.acceleration);
   // The joint axes in W, only those the type's rows use (the child's x axis never is).
-  const auto parent_axis = [&](int k) { return Vector3<T>(A.R_WB * jm.R_PJp.col(k)); };
-  const auto child_axis = [&](int k) { return Vector3<T>(B.R_WB * jm.R_CJc.col(k)); };
+  const auto parent_axis = [&](int k) { return Vector3<T>(A.R_WB * R_PJp.col(k)); };
+  const auto child_axis = [&](int k) { return Vector3<T>(B.R_WB * R_CJc.col(k)); };
   switch (type) {
     case JointType::kFree:
       return;
     case JointType::kFixed: {
-      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
+      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1), zc = child_axis(2);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
@@ -311,7 +336,7 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
       return;
     }
     case JointType::kRevolute: {
-      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
+      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
       ORow(A, B, rt, xp, yc, st, &rows[3]);
@@ -319,7 +344,7 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
       return;
     }
     case JointType::kSpherical:
-      PointRowsW(A, jm.p_PoJp_P, B, jm.p_CoJc_C, pp, st, &rows[0]);
+      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
       return;
     case JointType::kPrismatic: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
@@ -366,17 +391,42 @@ void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const K
   }
 }
 
+/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)). [perf] A
+/// Jet joint whose geometry carries no derivatives takes its double values (Jet × double
+/// products: ≈ 3 % of a Jet8 cluster run).
+template <typename T>
+void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
+               const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+  if (type == JointType::kFree) return;
+  if constexpr (IsJet<T>::value) {
+    if (jm.geometry_is_value) {
+      JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P_value, jm.p_CoJc_C_value, jm.R_PJp_value,
+                    jm.R_CJc_value, rows);
+      return;
+    }
+  }
+  JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P, jm.p_CoJc_C, jm.R_PJp, jm.R_CJc, rows);
+}
+
 /// θ of a joint, the pitch of Jc relative to Jp about y_Jp, from the bodies' attitudes.
 /// RotY(θ) = [[c, 0, s], [0, 1, 0], [−s, 0, c]]: both sine and both cosine entries of
 /// R_JpJc = R_WJpᵀ R_WJc, so small out-of-plane errors do not bias θ. [perf] Only those
 /// four entries (x and z axes of Jp and Jc in W): the event functions evaluate θ at every
 /// step end.
+template <typename T, typename P>
+T JointAngleWith(const Matrix3<T>& R_WA, const Matrix3<T>& R_WB, const Matrix3<P>& R_PJp,
+                 const Matrix3<P>& R_CJc) {
+  using std::atan2;
+  const Vector3<T> xp = R_WA * R_PJp.col(0), zp = R_WA * R_PJp.col(2);
+  const Vector3<T> xc = R_WB * R_CJc.col(0), zc = R_WB * R_CJc.col(2);
+  return atan2(xp.dot(zc) - zp.dot(xc), xp.dot(xc) + zp.dot(zc));
+}
+
 template <typename T>
 T JointAngle(const JointModel<T>& jm, const Matrix3<T>& R_WA, const Matrix3<T>& R_WB) {
-  using std::atan2;
-  const Vector3<T> xp = R_WA * jm.R_PJp.col(0), zp = R_WA * jm.R_PJp.col(2);
-  const Vector3<T> xc = R_WB * jm.R_CJc.col(0), zc = R_WB * jm.R_CJc.col(2);
-  return atan2(xp.dot(zc) - zp.dot(xc), xp.dot(xc) + zp.dot(zc));
+  if constexpr (IsJet<T>::value)
+    if (jm.geometry_is_value) return JointAngleWith(R_WA, R_WB, jm.R_PJp_value, jm.R_CJc_value);
+  return JointAngleWith(R_WA, R_WB, jm.R_PJp, jm.R_CJc);
 }
 
 /// d = Q1 − P1 in W (the joint's own points; L1 = |d|), as MakePointPair forms it.

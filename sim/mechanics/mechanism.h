@@ -123,6 +123,12 @@ struct JointModel {
   T lc{0.0};            ///< [m] P1 → P2 along x_Jp (0: simple hinge / actuated linkage)
   std::vector<JointPhase<T>> phases;  ///< phase 0 at the start; the last has no conditions
   int max_rows = 0;     ///< max over phases of RowCount (Finalize)
+  /// [perf] (Finalize) For a Jet: true when the points and axes above carry no derivatives
+  /// (the usual case: no joint geometry among the seeded parameters); the row code then
+  /// uses their values (Jet × double products). Always false for double.
+  bool geometry_is_value = false;
+  Vector3<double> p_PoJp_P_value = Vector3<double>::Zero(), p_CoJc_C_value = Vector3<double>::Zero();
+  Matrix3<double> R_PJp_value = Matrix3<double>::Identity(), R_CJc_value = Matrix3<double>::Identity();
 };
 
 /// One continuous event function of the mechanism: condition `condition` of phase
