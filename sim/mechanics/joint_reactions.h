@@ -18,10 +18,12 @@
 //   P(u)   c = u·d          ċ = u·ḋ + (ω_A×u)·d
 //          G_A = [−uᵀ, −(r_AQ × u)ᵀ R_A],  G_B = [uᵀ, (r_Q × u)ᵀ R_B]
 //          c̈ − G a = u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d
-//   P_W    the three P rows of coincident points (fixed, revolute, spherical), along the
-//          axes e_i of W (fixed: no ω_A × u terms; the same constraint d = 0 in any basis)
-//          c = d_i   ċ = ḋ_i   G_A = [−e_iᵀ, −(r_P × e_i)ᵀ R_A],  G_B = [e_iᵀ, (r_Q × e_i)ᵀ R_B]
-//          c̈ − G a = κ_i
+//   P_A    the three P rows of coincident points (fixed, revolute, spherical): P(u_i) for
+//          the parent's body axes u_i = R_A e_i (the same constraint d = 0 as along the
+//          joint axes, and the same Baumgarte dynamics), formed together in A's axes:
+//          c = R_Aᵀ d,  ċ = R_Aᵀ (ḋ + d × ω_A),  G_A tail_i = −(R_Aᵀ r_AQ) × e_i,
+//          G_B tail_i = p_BoQ_B × (R_Bᵀ u_i),  c̈ − G a = R_Aᵀ (κ + 2 ḋ × ω_A − |ω_A|² d)
+//          + (R_Aᵀ ω_A)(ω_A·d)
 //   O(u,w) c = u·w          ċ = (u×w)·(ω_A − ω_B)
 //          G_A = [0, (u×w)ᵀ R_A],  G_B = [0, −(u×w)ᵀ R_B]
 //          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·δω,  δω = ω_A − ω_B
@@ -70,7 +72,8 @@
 namespace sepsim::sim {
 
 /// Steps the equations of motion call: G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ.
-/// Fills data->mechanism (body kinematics, rows, λ, and with `loads` the per-joint
+/// Fills data->mechanism (body kinematics — none once every joint is free —, rows, λ,
+/// and with `loads` the per-joint
 /// reactions and drift, JointLoadsFromMultipliers); not the joints' θ, θ̇, L1, L̇1
 /// (UpdateJointKinematics, for outputs). Never allocates. The equations of motion pass
 /// loads = false: only outputs and load conditions read the reactions.

@@ -180,7 +180,10 @@ SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<P>& p_A
   pp.d = B.p_W + pp.rQ - A.p_W - pp.rP;
   const Vector3<T> wQ = B.w_W.cross(pp.rQ), wP = A.w_W.cross(pp.rP);  // once, for ḋ and κ
   pp.dd = B.v_W + wQ - A.v_W - wP;
-  if (with_kappa) pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
+  if (with_kappa)
+    pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
+  else
+    pp.kappa.setZero();  // (not read: projection rows)
   pp.rAQ = pp.d + pp.rP;
   return pp;
 }
@@ -230,6 +233,9 @@ RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Stabilisation
   if (st.acceleration) {  // (the bias terms only)
     rt.dw_x_wA = rt.dw.cross(A.w_W);
     rt.dw2 = rt.dw.squaredNorm();
+  } else {
+    rt.dw_x_wA.setZero();
+    rt.dw2 = T(0.0);
   }
   return rt;
 }
@@ -286,28 +292,42 @@ void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_
 }
 
 /// The three point rows of a joint whose points P and Q coincide (fixed, revolute,
-/// spherical), along the axes e_i of W (header of joint_reactions.h, P_W rows). [perf]
-/// Any basis spans the same constraint d = 0, and a fixed one has no ω_A × u terms: the
-/// rows cost a sixth of three P(u) rows along the parent joint axes.
+/// spherical), along the parent's body axes u_i = R_A e_i (header of joint_reactions.h,
+/// P_A rows). Any basis fixed in the parent spans the same constraint d = 0 with the same
+/// Baumgarte dynamics as the parent joint axes, and the reaction pair acts at Q on both
+/// bodies (collinear: momentum conserved exactly). [perf] Formed together, in the parent's
+/// axes: R_Aᵀ r_AQ, R_Aᵀ d, R_Aᵀ (ḋ + d × ω_A) and one bias vector instead of three rows'
+/// cross products and dot products (≈ 60 % of three P(u) rows' Jet work).
 template <typename T, typename P>
-SEPSIM_FLATTEN void PointRowsW(const Kin<T>& A, const Vector3<P>& p_AoP_A, const Kin<T>& B,
-                               const Vector3<P>& p_BoQ_B, const PointPair<T>& pp,
-                               const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Kin<T>& B, const Vector3<P>& p_BoQ_B,
+                               const PointPair<T>& pp, const Stabilisation<T>& st,
+                               ConstraintRow<T>* rows) {
+  const Matrix3<T>& R_A = A.R_WB;
+  const Vector3<T> r_AQ_A = R_A.transpose() * pp.rAQ;  // Q from A's CG, A's axes
+  const Matrix3<T> R_BA = B.R_WB.transpose() * R_A;    // column i: u_i in B's axes
+  const Vector3<T> c = R_A.transpose() * pp.d;
+  const Vector3<T> cdot = R_A.transpose() * Vector3<T>(pp.dd + pp.d.cross(A.w_W));
+  Vector3<T> bias = Vector3<T>::Zero();
+  if (st.acceleration) {
+    // u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d = u·(κ + 2 ḋ×ω_A − |ω_A|² d) + (ω_A·u)(ω_A·d).
+    const Vector3<T> K = pp.kappa + 2.0 * pp.dd.cross(A.w_W) - A.w_W.squaredNorm() * pp.d;
+    bias = R_A.transpose() * K + (R_A.transpose() * A.w_W) * T(A.w_W.dot(pp.d));
+  }
   for (int i = 0; i < 3; ++i) {
     ConstraintRow<T>& r = rows[i];
     r.kind = ConstraintRow<T>::Kind::kTranslation;
-    r.head = ConstraintRow<T>::Head::kAxis;
-    r.axis = i;
-    r.G[0].template head<3>().setZero();
-    r.G[0][i] = T(-1.0);
-    r.G[1].template head<3>().setZero();
-    r.G[1][i] = T(1.0);
-    // R_Aᵀ (r_P × e_i) = p_AoP_A × (R_Aᵀ e_i), and R_Aᵀ e_i is row i of R_A.
-    r.G[0].template tail<3>() = -Cross(p_AoP_A, Vector3<T>(A.R_WB.row(i).transpose()));
-    r.G[1].template tail<3>() = Cross(p_BoQ_B, Vector3<T>(B.R_WB.row(i).transpose()));
-    r.c = pp.d[i];
-    r.cdot = pp.dd[i];
-    r.gamma = st.acceleration ? st.Gamma(pp.kappa[i], r.c, r.cdot) : T(0.0);
+    r.head = ConstraintRow<T>::Head::kGeneral;
+    r.G[0].template head<3>() = -R_A.col(i);
+    r.G[1].template head<3>() = R_A.col(i);
+    // −R_Aᵀ (r_AQ × u_i) = −(R_Aᵀ r_AQ) × e_i; R_Bᵀ (r_Q × u_i) = p_BoQ_B × (R_Bᵀ u_i).
+    const int j = (i + 1) % 3, k = (i + 2) % 3;  // (a × e_i)_j = a_k, (a × e_i)_k = −a_j
+    r.G[0][3 + i] = T(0.0);
+    r.G[0][3 + j] = -r_AQ_A[k];
+    r.G[0][3 + k] = r_AQ_A[j];
+    r.G[1].template tail<3>() = Cross(p_BoQ_B, Vector3<T>(R_BA.col(i)));
+    r.c = c[i];
+    r.cdot = cdot[i];
+    r.gamma = st.acceleration ? st.Gamma(bias[i], r.c, r.cdot) : T(0.0);
   }
 }
 
@@ -326,7 +346,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
     case JointType::kFree:
       return;
     case JointType::kFixed: {
-      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1), zc = child_axis(2);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
@@ -336,7 +356,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kRevolute: {
-      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
       ORow(A, B, rt, xp, yc, st, &rows[3]);
@@ -344,7 +364,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kSpherical:
-      PointRowsW(A, p_P, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, B, p_C, pp, st, &rows[0]);
       return;
     case JointType::kPrismatic: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
@@ -512,15 +532,13 @@ SEPSIM_ALWAYS_INLINE void RowMinvGt(const BodyModel<T>& body, ConstraintRow<T>* 
 }
 
 /// G_s · y (side s of a row, y a body's six-vector), and *w += G_sᵀ l (l a T or a double),
-/// for a Jet: [perf] the zero and unit translational parts of O and P_W rows (most rows)
-/// take no Jet products. The same values as the general products (which would add exact
-/// zeros and multiply by ±1).
+/// for a Jet: [perf] the zero translational parts of O rows take no Jet products (the same
+/// values as the general products, which would add exact zeros).
 template <typename T>
 SEPSIM_ALWAYS_INLINE T RowSideDot(const ConstraintRow<T>& row, int s, const Vector6<T>& y) {
   using Head = typename ConstraintRow<T>::Head;
   const T tail = row.G[s].template tail<3>().dot(y.template tail<3>());
   if (row.head == Head::kZero) return tail;
-  if (row.head == Head::kAxis) return s == 0 ? T(tail - y[row.axis]) : T(tail + y[row.axis]);
   return tail + row.G[s].template head<3>().dot(y.template head<3>());
 }
 
@@ -529,13 +547,6 @@ SEPSIM_ALWAYS_INLINE void AddRowSide(const ConstraintRow<T>& row, int s, const L
   using Head = typename ConstraintRow<T>::Head;
   w->template tail<3>() += row.G[s].template tail<3>() * l;
   if (row.head == Head::kZero) return;
-  if (row.head == Head::kAxis) {
-    if (s == 0)
-      (*w)[row.axis] -= l;
-    else
-      (*w)[row.axis] += l;
-    return;
-  }
   w->template head<3>() += row.G[s].template head<3>() * l;
 }
 

@@ -17,9 +17,11 @@
 //   O(u, w): u_Jp · w_Jc = 0      (perpendicular axes: relative rotation)
 //   D: |d| − L(t) = 0             (massless link between a parent and a child point)
 // with d = p(child point) − p(parent point). Joint types are compositions (RowCount):
-//   fixed      P(x) P(y) P(z) O(x,y) O(z,y) O(x,z)          6 rows
-//   revolute   P(x) P(y) P(z) O(x,y) O(z,y)                  5  (axis y_Jp)
-//   spherical  P(x) P(y) P(z)                                3
+//   fixed      P_A O(x,y) O(z,y) O(x,z)                      6 rows
+//   revolute   P_A O(x,y) O(z,y)                             5  (axis y_Jp)
+//   spherical  P_A                                           3
+// (P_A: the three P rows along the parent's body axes instead of its joint axes — the same
+// constraint d = 0, formed together; joint_reactions.h)
 //   prismatic  P(y) P(z) O(x,y) O(z,y) O(x,z)                5  (rail along x_Jp)
 //   planar     P(y) O(x,y) O(z,y)                            3  (child in the Jp x–z plane)
 //   distance   D(P1→Q1, L1(t))                               1
@@ -165,13 +167,12 @@ struct ConstraintRow {
   int body[2] = {-1, -1};
   Vector6<T> G[2];       ///< [a_W (3), alpha_B (3)] coefficients of each body
   /// [perf] Structure of the translational parts G[s].head<3>() that the Jet solver uses
-  /// (joint_reactions_impl.h, RowSideDot, AddRowSide): general (P, D rows); zero (O rows);
-  /// axis (P_W rows: G[0].head = −e_axis, G[1].head = +e_axis).
-  enum class Head { kGeneral, kZero, kAxis } head = Head::kGeneral;
-  int axis = 0;
+  /// (joint_reactions_impl.h, RowSideDot, AddRowSide): general (P, D rows) or zero (O rows).
+  enum class Head { kGeneral, kZero } head = Head::kGeneral;
   /// M⁻¹ Gᵀ of each body, value only: it forms S = G M⁻¹ Gᵀ (whose value alone is
-  /// factored) and, for double, M⁻¹ Gᵀ λ; a Jet forms M⁻¹ Gᵀ λ per body instead
-  /// (mech_detail::MinvGtLambdaPerBody), with the derivatives of M⁻¹ and G.
+  /// factored) and, for double, M⁻¹ Gᵀ λ; a Jet forms M⁻¹ Gᵀ λ₀ per body in Jet arithmetic
+  /// (mech_detail::MinvGtLambdaPerBody: the derivatives of M⁻¹ and G) and adds this value
+  /// times the derivative parts of λ (SolveSchur).
   Eigen::Matrix<double, 6, 1> MinvGt[2];
   T c{0.0};              ///< position-level error [m or -]
   T cdot{0.0};           ///< velocity-level error [m/s or 1/s]
