@@ -21,9 +21,9 @@
 //   P_A    the three P rows of coincident points (fixed, revolute, spherical): P(u_i) for
 //          the parent's body axes u_i = R_A e_i (the same constraint d = 0 as along the
 //          joint axes, and the same Baumgarte dynamics), formed together in A's axes:
-//          c = R_Aᵀ d,  ċ = R_Aᵀ (ḋ + d × ω_A),  G_A tail_i = −(R_Aᵀ r_AQ) × e_i,
-//          G_B tail_i = p_BoQ_B × (R_Bᵀ u_i),  c̈ − G a = R_Aᵀ (κ + 2 ḋ × ω_A − |ω_A|² d)
-//          + (R_Aᵀ ω_A)(ω_A·d)
+//          c = R_Aᵀ d,  ċ = R_Aᵀ ḋ + c × ω_A,  G_A tail_i = −(c + p_AoP_A) × e_i,
+//          G_B tail_i = p_BoQ_B × (R_Bᵀ u_i),  c̈ − G a = R_Aᵀ κ + 2 (R_Aᵀ ḋ) × ω_A
+//          − |ω_A|² c + ω_A (ω_A·c)   (ω_A in A's axes; R_Aᵀ(a × b) = R_Aᵀa × R_Aᵀb)
 //   O(u,w) c = u·w          ċ = (u×w)·(ω_A − ω_B)
 //          G_A = [0, (u×w)ᵀ R_A],  G_B = [0, −(u×w)ᵀ R_B]
 //          c̈ − G a = ((ω_A×u)×w + u×(ω_B×w))·δω,  δω = ω_A − ω_B

@@ -150,7 +150,8 @@ void BodyKinematicsFromState(const VectorX<T>& x, int o, const Matrix3<T>& R_WB,
   k->R_WB = R_WB;
   k->p_W = x.template segment<3>(o);
   k->v_W = x.template segment<3>(o + 3);
-  k->w_W = k->R_WB * Vector3<T>(x.template segment<3>(o + 10));
+  k->w_B = x.template segment<3>(o + 10);
+  k->w_W = k->R_WB * k->w_B;
 }
 
 template <typename T>
@@ -299,20 +300,24 @@ void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_
 /// axes: R_Aᵀ r_AQ, R_Aᵀ d, R_Aᵀ (ḋ + d × ω_A) and one bias vector instead of three rows'
 /// cross products and dot products (≈ 60 % of three P(u) rows' Jet work).
 template <typename T, typename P>
-SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Kin<T>& B, const Vector3<P>& p_BoQ_B,
-                               const PointPair<T>& pp, const Stabilisation<T>& st,
-                               ConstraintRow<T>* rows) {
+SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Vector3<P>& p_AoP_A, const Kin<T>& B,
+                               const Vector3<P>& p_BoQ_B, const PointPair<T>& pp,
+                               const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+  // In A's axes (subscript A; ω_A there is the state's body rate w_B):
+  //   c = R_Aᵀ d,  r_AQ = c + p_AoP_A,  ċ = R_Aᵀ ḋ + c × ω_A,
+  //   c̈ − G a = u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d for each u_i
+  //           = R_Aᵀ κ + 2 (R_Aᵀ ḋ) × ω_A − |ω_A|² c + ω_A (ω_A·c).
   const Matrix3<T>& R_A = A.R_WB;
-  const Vector3<T> r_AQ_A = R_A.transpose() * pp.rAQ;  // Q from A's CG, A's axes
-  const Matrix3<T> R_BA = B.R_WB.transpose() * R_A;    // column i: u_i in B's axes
+  const Vector3<T>& w_A = A.w_B;
+  const Matrix3<T> R_BA = B.R_WB.transpose() * R_A;  // column i: u_i in B's axes
   const Vector3<T> c = R_A.transpose() * pp.d;
-  const Vector3<T> cdot = R_A.transpose() * Vector3<T>(pp.dd + pp.d.cross(A.w_W));
+  const Vector3<T> r_AQ_A = c + p_AoP_A;  // Q from A's CG
+  const Vector3<T> dd_A = R_A.transpose() * pp.dd;
+  const Vector3<T> cdot = dd_A + c.cross(w_A);
   Vector3<T> bias = Vector3<T>::Zero();
-  if (st.acceleration) {
-    // u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d = u·(κ + 2 ḋ×ω_A − |ω_A|² d) + (ω_A·u)(ω_A·d).
-    const Vector3<T> K = pp.kappa + 2.0 * pp.dd.cross(A.w_W) - A.w_W.squaredNorm() * pp.d;
-    bias = R_A.transpose() * K + (R_A.transpose() * A.w_W) * T(A.w_W.dot(pp.d));
-  }
+  if (st.acceleration)
+    bias = R_A.transpose() * pp.kappa + 2.0 * dd_A.cross(w_A) - w_A.squaredNorm() * c +
+           w_A * T(w_A.dot(c));
   for (int i = 0; i < 3; ++i) {
     ConstraintRow<T>& r = rows[i];
     r.kind = ConstraintRow<T>::Kind::kTranslation;
@@ -346,7 +351,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
     case JointType::kFree:
       return;
     case JointType::kFixed: {
-      PointRowsA(A, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
       const Vector3<T> yc = child_axis(1), zc = child_axis(2);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
@@ -356,7 +361,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kRevolute: {
-      PointRowsA(A, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
       const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
       const RateTerms<T> rt = MakeRateTerms(A, B, st);
       ORow(A, B, rt, xp, yc, st, &rows[3]);
@@ -364,7 +369,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kSpherical:
-      PointRowsA(A, B, p_C, pp, st, &rows[0]);
+      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
       return;
     case JointType::kPrismatic: {
       const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);

@@ -204,6 +204,7 @@ struct MechanismBodyKinematics {
   Matrix3<T> R_WB = Matrix3<T>::Identity();
   Vector3<T> p_W = Vector3<T>::Zero(), v_W = Vector3<T>::Zero();
   Vector3<T> w_W = Vector3<T>::Zero();  ///< [rad/s] angular velocity in W
+  Vector3<T> w_B = Vector3<T>::Zero();  ///< [rad/s] the same in body axes (the state's)
 };
 
 template <typename T>
