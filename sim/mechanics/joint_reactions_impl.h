@@ -112,20 +112,18 @@ void MechanismModel<T>::Finalize() {
     }
     jm.l1.Finalize();
     max_rows += jm.max_rows;
-    if constexpr (IsJet<T>::value) {
-      bool value = true;
+    if constexpr (IsJet<T>::value) {  // the geometry's values, and whether that is all it has
+      jm.geometry_is_value = true;
+      const auto take = [&](const T& x, double* value) {
+        *value = x.a;
+        jm.geometry_is_value = jm.geometry_is_value && x.v.isZero(0.0);
+      };
       for (int i = 0; i < 3; ++i) {
-        value = value && jm.p_PoJp_P[i].v.isZero(0.0) && jm.p_CoJc_C[i].v.isZero(0.0);
-        for (int k = 0; k < 3; ++k)
-          value = value && jm.R_PJp(i, k).v.isZero(0.0) && jm.R_CJc(i, k).v.isZero(0.0);
-      }
-      jm.geometry_is_value = value;
-      for (int i = 0; i < 3; ++i) {
-        jm.p_PoJp_P_value[i] = jm.p_PoJp_P[i].a;
-        jm.p_CoJc_C_value[i] = jm.p_CoJc_C[i].a;
+        take(jm.p_PoJp_P[i], &jm.p_PoJp_P_value[i]);
+        take(jm.p_CoJc_C[i], &jm.p_CoJc_C_value[i]);
         for (int k = 0; k < 3; ++k) {
-          jm.R_PJp_value(i, k) = jm.R_PJp(i, k).a;
-          jm.R_CJc_value(i, k) = jm.R_CJc(i, k).a;
+          take(jm.R_PJp(i, k), &jm.R_PJp_value(i, k));
+          take(jm.R_CJc(i, k), &jm.R_CJc_value(i, k));
         }
       }
     }
@@ -495,6 +493,14 @@ void UpdateJointKinematics(const Model<T>& model, const T& t, const VectorX<T>& 
 
 namespace mech_detail {
 
+/// Whether any joint is in a phase with rows (not free).
+template <typename T>
+bool AnyJointAttached(const MechanismData<T>& md) {
+  for (const JointState<T>& js : md.joints)
+    if (RowCount(js.type) > 0) return true;
+  return false;
+}
+
 /// Step 1: the rows of every joint in its current phase, from the kinematics in
 /// md->bodies, with the Baumgarte rates `st`; sets each joint's row_begin / row_count and
 /// md->num_rows.
@@ -756,8 +762,7 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
                               Data<T>* data, bool loads) {
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
-  bool attached = false;
-  for (const JointState<T>& js : md.joints) attached = attached || RowCount(js.type) > 0;
+  const bool attached = mech_detail::AnyJointAttached(md);
   // [perf] the bodies' kinematics only (and none once every joint has released: ≈ 4 % of
   // a Jet8 cluster run): θ, θ̇, L1, L̇1 (an atan2 and a point pair per joint) are outputs
   // and event values, not needed here (UpdateJointKinematics). R_WB as the bodies'
@@ -791,11 +796,11 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
   //    derivatives of G a_free in SolveSchur's pass over the rows).
   for (int r = 0; r < n; ++r) {
     ConstraintRow<T>& row = md.rows[r];
+    for (int s = 0; s < 2; ++s) mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
     if constexpr (IsJet<T>::value) {
       double ga = 0.0;
       for (int s = 0; s < 2; ++s) {
         const BodyData<T>& bd = data->bodies[row.body[s]];
-        mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
         for (int i = 0; i < 3; ++i) ga += row.G[s][i].a * bd.a_W[i].a + row.G[s][3 + i].a * bd.alpha_B[i].a;
       }
       md.rhs[r] = row.gamma;
@@ -804,7 +809,6 @@ RhsStatus ApplyJointReactions(const Model<T>& model, const T& t, const VectorX<T
       T ga(0.0);
       for (int s = 0; s < 2; ++s) {
         const BodyData<T>& bd = data->bodies[row.body[s]];
-        mech_detail::RowMinvGt(model.bodies[row.body[s]], &row, s);
         ga += row.G[s].template head<3>().dot(bd.a_W) + row.G[s].template tail<3>().dot(bd.alpha_B);
       }
       md.rhs[r] = row.gamma - ga;
@@ -843,9 +847,7 @@ RhsStatus ProjectOntoJoints(const Model<T>& model, const T& t, VectorX<T>* x, Da
   const MechanismModel<T>& mech = model.mechanism;
   MechanismData<T>& md = data->mechanism;
   *changed = false;
-  bool attached = false;
-  for (const JointState<T>& js : md.joints) attached = attached || RowCount(js.type) > 0;
-  if (!attached) return RhsStatus{};
+  if (!mech_detail::AnyJointAttached(md)) return RhsStatus{};
   const int num_bodies = static_cast<int>(model.bodies.size());
   const mech_detail::Stabilisation<T> none{0.0, 0.0, /*acceleration=*/false};
   // Level 0: positions and attitudes (right-hand side −c); level 1, at the corrected
