@@ -60,10 +60,49 @@ bool NormalizeDriftedQuaternion(Vector4<T>* q_wxyz, double tolerance = kQuaterni
 
 /// Rotation matrix R_WB of the quaternion (w, x, y, z); the quaternion need not be unit
 /// (it is normalised here, so small drift does not scale vectors).
+///
+/// [perf] For a Jet the value is the double function's (bit for bit) and the derivative
+/// parts are the linear map dR = (∂R/∂q̂) dq̂ applied to all N directions at once, with
+/// dq̂ = (dq − q̂ (q̂·dq)) / |q| the tangent of the normalisation. With D = 2 dq̂:
+///   dR00 = −2(y D_y + z D_z),  dR01 = (y D_x + x D_y) − (z D_w + w D_z),  dR10 = … + …,
+/// and likewise for the other pairs (R of q̂ = (w, x, y, z) below). The same derivatives
+/// as Jet arithmetic through normalized().toRotationMatrix() (to rounding), in ≈ 60 % of its
+/// instructions: Jet products (value, two N-wide scalings, a sum) become N-wide axpys with
+/// double coefficients, and the normalisation's sqrt and four Jet divisions become one
+/// projection (Rotation tests; ≈ 7 % of a Jet8 cluster run before).
 template <typename T>
 SEPSIM_FLATTEN Matrix3<T> RotationFromQuaternion(const Vector4<T>& q_wxyz) {
-  const Quaternion<T> q(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]);
-  return q.normalized().toRotationMatrix();
+  if constexpr (IsJet<T>::value) {
+    using Tangent = decltype(T().v);
+    const Vector4<double> q0(q_wxyz[0].a, q_wxyz[1].a, q_wxyz[2].a, q_wxyz[3].a);
+    const Matrix3<double> R0 = RotationFromQuaternion<double>(q0);
+    const double inv_norm = 1.0 / q0.norm();
+    const Vector4<double> u = q0 * inv_norm;  // q̂
+    const Tangent radial = u[0] * q_wxyz[0].v + u[1] * q_wxyz[1].v + u[2] * q_wxyz[2].v +
+                           u[3] * q_wxyz[3].v;  // q̂ · dq
+    Tangent D[4];
+    for (int i = 0; i < 4; ++i) D[i] = (2.0 * inv_norm) * (q_wxyz[i].v - u[i] * radial);
+    const double w = u[0], x = u[1], y = u[2], z = u[3];
+    const Tangent s01 = y * D[1] + x * D[2], t01 = z * D[0] + w * D[3];
+    const Tangent s02 = z * D[1] + x * D[3], t02 = y * D[0] + w * D[2];
+    const Tangent s12 = z * D[2] + y * D[3], t12 = x * D[0] + w * D[1];
+    Matrix3<T> R;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) R(r, c).a = R0(r, c);
+    R(0, 0).v = -2.0 * (y * D[2] + z * D[3]);
+    R(1, 1).v = -2.0 * (x * D[1] + z * D[3]);
+    R(2, 2).v = -2.0 * (x * D[1] + y * D[2]);
+    R(0, 1).v = s01 - t01;
+    R(1, 0).v = s01 + t01;
+    R(0, 2).v = s02 + t02;
+    R(2, 0).v = s02 - t02;
+    R(1, 2).v = s12 - t12;
+    R(2, 1).v = s12 + t12;
+    return R;
+  } else {
+    const Quaternion<T> q(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]);
+    return q.normalized().toRotationMatrix();
+  }
 }
 
 template <typename T>

@@ -1,5 +1,7 @@
 #include "sim/core/rotation.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace sepsim {
@@ -54,6 +56,32 @@ TEST(Rotation, MatrixDerivativesMatchCentralDifferences) {
     for (int r = 0; r < 3; ++r)
       for (int c = 0; c < 3; ++c)
         EXPECT_NEAR(Rj(r, c).v[i], cd(r, c), 1e-8) << "dR(" << r << "," << c << ")/dq" << i;
+  }
+}
+
+TEST(Rotation, JetMatrixEqualsJetArithmeticThroughTheUnitQuaternion) {
+  // The Jet specialisation (value from the double function, derivatives by the linear map
+  // of the normalisation and of R) against plain Jet arithmetic through Eigen's
+  // normalized().toRotationMatrix(), with eight arbitrary directions mixing radial and
+  // tangential parts. Both are a few dozen O(1) operations: agreement to 1e-14 absolute
+  // (a sign or index slip is O(1)). Values: bit for bit those of the double function.
+  for (const double scale : {1.0, 1.0 + 1e-6, 0.97, 1.3}) {
+    const Vector4<double> q0 = scale * Vector4<double>(0.9, 0.1, -0.3, 0.25).normalized();
+    Vector4<Jet8> qj;
+    for (int i = 0; i < 4; ++i) {
+      qj[i] = Jet8(q0[i]);
+      for (int k = 0; k < 8; ++k) qj[i].v[k] = std::sin(1.0 + 3.0 * i + 7.0 * k);
+    }
+    const Matrix3<Jet8> R = RotationFromQuaternion(qj);
+    const Matrix3<Jet8> ref =
+        Quaternion<Jet8>(qj[0], qj[1], qj[2], qj[3]).normalized().toRotationMatrix();
+    const Matrix3<double> R0 = RotationFromQuaternion(q0);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) {
+        EXPECT_EQ(R(r, c).a, R0(r, c));
+        EXPECT_LT((R(r, c).v - ref(r, c).v).cwiseAbs().maxCoeff(), 1e-14)
+            << "R(" << r << "," << c << "), |q| = " << scale;
+      }
   }
 }
 
