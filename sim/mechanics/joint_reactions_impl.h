@@ -218,19 +218,24 @@ SEPSIM_FLATTEN void PRow(const Kin<T>& A, const Kin<T>& B, const PointPair<T>& p
   r->gamma = st.Gamma(bias, r->c, r->cdot);
 }
 
-/// What the O rows of a joint share: the relative rate δω = ω_A − ω_B, δω × ω_A, |δω|².
+/// What the O rows of a joint share, in the parent's axes (subscript A): R_BA = R_Bᵀ R_A
+/// (column i: the parent's axis e_i in B's axes), the relative rate δω_A = ω_A − R_BAᵀ ω_B,
+/// δω_A × ω_A and |δω|² (ω_A, ω_B the states' body rates).
 template <typename T>
 struct RateTerms {
+  const Matrix3<T>* R_BA;
   Vector3<T> dw, dw_x_wA;
   T dw2;
 };
 
 template <typename T>
-RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Stabilisation<T>& st) {
+RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Matrix3<T>& R_BA,
+                           const Stabilisation<T>& st) {
   RateTerms<T> rt;
-  rt.dw = A.w_W - B.w_W;
+  rt.R_BA = &R_BA;
+  rt.dw = A.w_B - R_BA.transpose() * B.w_B;
   if (st.acceleration) {  // (the bias terms only)
-    rt.dw_x_wA = rt.dw.cross(A.w_W);
+    rt.dw_x_wA = rt.dw.cross(A.w_B);
     rt.dw2 = rt.dw.squaredNorm();
   } else {
     rt.dw_x_wA.setZero();
@@ -239,17 +244,22 @@ RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Stabilisation
   return rt;
 }
 
-template <typename T>
-SEPSIM_FLATTEN void ORow(const Kin<T>& A, const Kin<T>& B, const RateTerms<T>& rt, const Vector3<T>& u,
-          const Vector3<T>& w, const Stabilisation<T>& st, ConstraintRow<T>* r) {
+/// The O row of u fixed in A and w fixed in B, both given in A's axes: u_A constant (the
+/// joint geometry, a T or its double value), w_A = R_BAᵀ w_B. [perf] In A's axes the
+/// parent's side is u_A × w_A itself and every dot product is basis-free, so only the
+/// child's side takes a rotation (R_BA (u_A × w_A)); along W's axes each row took
+/// R_Aᵀ(u×w), R_Bᵀ(u×w) and W-axis products of Jets (≈ 40 % more of its Jet work).
+template <typename T, typename P>
+SEPSIM_FLATTEN void ORow(const RateTerms<T>& rt, const Vector3<P>& u_A, const Vector3<T>& w_A,
+                         const Stabilisation<T>& st, ConstraintRow<T>* r) {
   r->kind = ConstraintRow<T>::Kind::kRotation;
   r->head = ConstraintRow<T>::Head::kZero;
-  const Vector3<T> uw = u.cross(w);
+  const Vector3<T> uw = Cross(u_A, w_A);
   r->G[0].template head<3>().setZero();
-  r->G[0].template tail<3>() = A.R_WB.transpose() * uw;
+  r->G[0].template tail<3>() = uw;
   r->G[1].template head<3>().setZero();
-  r->G[1].template tail<3>() = -(B.R_WB.transpose() * uw);
-  r->c = u.dot(w);
+  r->G[1].template tail<3>() = -(*rt.R_BA * uw);
+  r->c = u_A.dot(w_A);
   r->cdot = uw.dot(rt.dw);
   if (!st.acceleration) {
     r->gamma = T(0.0);
@@ -257,7 +267,7 @@ SEPSIM_FLATTEN void ORow(const Kin<T>& A, const Kin<T>& B, const RateTerms<T>& r
   }
   // c̈ − G a = d(u×w)/dt · δω = (u×w)·(δω×ω_A) − |δω|² c + (u·δω)(w·δω) (header of
   // joint_reactions.h): the same value as ((ω_A×u)×w + u×(ω_B×w))·δω, fewer products.
-  r->gamma = st.Gamma(T(uw.dot(rt.dw_x_wA) - rt.dw2 * r->c + u.dot(rt.dw) * w.dot(rt.dw)),
+  r->gamma = st.Gamma(T(uw.dot(rt.dw_x_wA) - rt.dw2 * r->c + u_A.dot(rt.dw) * w_A.dot(rt.dw)),
                       r->c, r->cdot);
 }
 
@@ -296,18 +306,19 @@ void LinkagePoints(const JointModel<T>& jm, Vector3<T>* p_PoP2_P, Vector3<T>* p_
 /// Baumgarte dynamics as the parent joint axes, and the reaction pair acts at Q on both
 /// bodies (collinear: momentum conserved exactly). [perf] Formed together, in the parent's
 /// axes: R_Aᵀ r_AQ, R_Aᵀ d, R_Aᵀ (ḋ + d × ω_A) and one bias vector instead of three rows'
-/// cross products and dot products (≈ 60 % of three P(u) rows' Jet work).
+/// cross products and dot products (≈ 60 % of three P(u) rows' Jet work). R_BA = R_Bᵀ R_A
+/// (column i: u_i in B's axes) is the joint's, shared with its O rows (RateTerms).
 template <typename T, typename P>
 SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Vector3<P>& p_AoP_A, const Kin<T>& B,
                                const Vector3<P>& p_BoQ_B, const PointPair<T>& pp,
-                               const Stabilisation<T>& st, ConstraintRow<T>* rows) {
+                               const Matrix3<T>& R_BA, const Stabilisation<T>& st,
+                               ConstraintRow<T>* rows) {
   // In A's axes (subscript A; ω_A there is the state's body rate w_B):
   //   c = R_Aᵀ d,  r_AQ = c + p_AoP_A,  ċ = R_Aᵀ ḋ + c × ω_A,
   //   c̈ − G a = u·κ + 2 (ω_A×u)·ḋ + (ω_A×(ω_A×u))·d for each u_i
   //           = R_Aᵀ κ + 2 (R_Aᵀ ḋ) × ω_A − |ω_A|² c + ω_A (ω_A·c).
   const Matrix3<T>& R_A = A.R_WB;
   const Vector3<T>& w_A = A.w_B;
-  const Matrix3<T> R_BA = B.R_WB.transpose() * R_A;  // column i: u_i in B's axes
   const Vector3<T> c = R_A.transpose() * pp.d;
   const Vector3<T> r_AQ_A = c + p_AoP_A;  // Q from A's CG
   const Vector3<T> dd_A = R_A.transpose() * pp.dd;
@@ -342,51 +353,58 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
                    const Vector3<P>& p_C, const Matrix3<P>& R_PJp, const Matrix3<P>& R_CJc,
                    ConstraintRow<T>* rows) {
   const PointPair<T> pp = MakePointPair(A, p_P, B, p_C, st.acceleration);
-  // The joint axes in W, only those the type's rows use (the child's x axis never is).
+  // The joint axes: the parent's in W for P rows along them (prismatic, planar, linkage);
+  // for O rows in A's axes, the parent's as given (R_PJp) and the child's through R_BA.
   const auto parent_axis = [&](int k) { return Vector3<T>(A.R_WB * R_PJp.col(k)); };
-  const auto child_axis = [&](int k) { return Vector3<T>(B.R_WB * R_CJc.col(k)); };
+  const auto child_axis_A = [&](const Matrix3<T>& R_BA, int k) {
+    return Vector3<T>(R_BA.transpose() * R_CJc.col(k));
+  };
+  const Vector3<P> xp = R_PJp.col(0), zp = R_PJp.col(2);
   switch (type) {
     case JointType::kFree:
       return;
     case JointType::kFixed: {
-      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
-      const Vector3<T> xp = parent_axis(0), zp = parent_axis(2);
-      const Vector3<T> yc = child_axis(1), zc = child_axis(2);
-      const RateTerms<T> rt = MakeRateTerms(A, B, st);
-      ORow(A, B, rt, xp, yc, st, &rows[3]);
-      ORow(A, B, rt, zp, yc, st, &rows[4]);
-      ORow(A, B, rt, xp, zc, st, &rows[5]);
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
+      const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
+      const Vector3<T> yc = child_axis_A(R_BA, 1), zc = child_axis_A(R_BA, 2);
+      ORow(rt, xp, yc, st, &rows[3]);
+      ORow(rt, zp, yc, st, &rows[4]);
+      ORow(rt, xp, zc, st, &rows[5]);
       return;
     }
     case JointType::kRevolute: {
-      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
-      const Vector3<T> xp = parent_axis(0), zp = parent_axis(2), yc = child_axis(1);
-      const RateTerms<T> rt = MakeRateTerms(A, B, st);
-      ORow(A, B, rt, xp, yc, st, &rows[3]);
-      ORow(A, B, rt, zp, yc, st, &rows[4]);
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
+      const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
+      const Vector3<T> yc = child_axis_A(R_BA, 1);
+      ORow(rt, xp, yc, st, &rows[3]);
+      ORow(rt, zp, yc, st, &rows[4]);
       return;
     }
-    case JointType::kSpherical:
-      PointRowsA(A, p_P, B, p_C, pp, st, &rows[0]);
+    case JointType::kSpherical: {
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
       return;
+    }
     case JointType::kPrismatic: {
-      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
-      const Vector3<T> yc = child_axis(1), zc = child_axis(2);
-      const RateTerms<T> rt = MakeRateTerms(A, B, st);
-      PRow(A, B, pp, yp, st, &rows[0]);
-      PRow(A, B, pp, zp, st, &rows[1]);
-      ORow(A, B, rt, xp, yc, st, &rows[2]);
-      ORow(A, B, rt, zp, yc, st, &rows[3]);
-      ORow(A, B, rt, xp, zc, st, &rows[4]);
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
+      const Vector3<T> yc = child_axis_A(R_BA, 1), zc = child_axis_A(R_BA, 2);
+      PRow(A, B, pp, parent_axis(1), st, &rows[0]);
+      PRow(A, B, pp, parent_axis(2), st, &rows[1]);
+      ORow(rt, xp, yc, st, &rows[2]);
+      ORow(rt, zp, yc, st, &rows[3]);
+      ORow(rt, xp, zc, st, &rows[4]);
       return;
     }
     case JointType::kPlanar: {
-      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
-      const Vector3<T> yc = child_axis(1);
-      const RateTerms<T> rt = MakeRateTerms(A, B, st);
-      PRow(A, B, pp, yp, st, &rows[0]);
-      ORow(A, B, rt, xp, yc, st, &rows[1]);
-      ORow(A, B, rt, zp, yc, st, &rows[2]);
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
+      const Vector3<T> yc = child_axis_A(R_BA, 1);
+      PRow(A, B, pp, parent_axis(1), st, &rows[0]);
+      ORow(rt, xp, yc, st, &rows[1]);
+      ORow(rt, zp, yc, st, &rows[2]);
       return;
     }
     case JointType::kDistance: {
@@ -396,12 +414,12 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kLinkage: {
-      const Vector3<T> xp = parent_axis(0), yp = parent_axis(1), zp = parent_axis(2);
-      const Vector3<T> yc = child_axis(1);
-      const RateTerms<T> rt = MakeRateTerms(A, B, st);
-      PRow(A, B, pp, yp, st, &rows[0]);
-      ORow(A, B, rt, xp, yc, st, &rows[1]);
-      ORow(A, B, rt, zp, yc, st, &rows[2]);
+      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
+      const Vector3<T> yc = child_axis_A(R_BA, 1);
+      PRow(A, B, pp, parent_axis(1), st, &rows[0]);
+      ORow(rt, xp, yc, st, &rows[1]);
+      ORow(rt, zp, yc, st, &rows[2]);
       T l, ld, ldd;
       jm.l1.Evaluate(t, &l, &ld, &ldd);
       DRow(A, B, pp, l, ld, ldd, st, &rows[3]);
