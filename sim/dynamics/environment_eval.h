@@ -31,15 +31,24 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
                          const Vector3<T>& v_W, BodyData<T>* bd) {
   using std::atan2;
   using std::sqrt;
-  const Vector3<T> w_E_W(T(0.0), T(0.0), T(env.earth.rotation_rate));
-  if (env.shape == EarthProblem::Shape::kFlat) {
+  // [perf] What this environment keeps constant is written on a BodyData's first
+  // evaluation only (bd->environment_constants; the environment of a Data never changes):
+  // re-writing R_WN, the zero wind, a constant g and an absent atmosphere's air state as
+  // Jets took ≈ 4 % of a Jet8 vacuum cluster run.
+  const bool flat = env.shape == EarthProblem::Shape::kFlat;
+  const bool calm = env.wind.steady_N.isZero(0.0) && env.wind.shear_N.isZero(0.0);
+  const bool write_constants = !bd->environment_constants;
+  if (flat) {
     bd->p_E = p_W;
-    bd->latitude = T(0.0);
-    bd->longitude = T(0.0);
     bd->altitude = -p_W[2];
-    bd->R_WN.setIdentity();
     bd->v_rel_W = v_W;
+    if (write_constants) {
+      bd->latitude = T(0.0);
+      bd->longitude = T(0.0);
+      bd->R_WN.setIdentity();
+    }
   } else {
+    const Vector3<T> w_E_W(T(0.0), T(0.0), T(env.earth.rotation_rate));
     const Matrix3<T> R_WE = RotationEciFromEcef(t, env.earth.rotation_rate);
     bd->p_E = R_WE.transpose() * p_W;
     const Geodetic<T> geo = GeodeticFromEcef(bd->p_E, env.earth);
@@ -52,19 +61,18 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
   // Wind (air velocity, NED) → W. [perf] Calm air (no steady wind, no shear: most runs)
   // is zero without the Jet arithmetic of a rotation (a 3×3 Jet product per body and
   // right-hand side, ≈ 5 % of a Jet8 cluster run).
-  if (env.wind.steady_N.isZero(0.0) && env.wind.shear_N.isZero(0.0))
-    bd->wind_W.setZero();
-  else
+  if (!calm)
     bd->wind_W = bd->R_WN * WindVelocityNed(bd->altitude, env.wind);
+  else if (write_constants)
+    bd->wind_W.setZero();
   // Gravitation.
   switch (env.gravity) {
     case GravityProblem::Model::kConstant:
-      bd->g_W = bd->R_WN.col(2) * env.g0;  // g0 along local down
+      if (!flat || write_constants) bd->g_W = bd->R_WN.col(2) * env.g0;  // g0 along local down
       break;
     case GravityProblem::Model::kInverseSquare:
-      bd->g_W = InverseSquareGravity(env.shape == EarthProblem::Shape::kFlat
-                                         ? Vector3<T>(T(0.0), T(0.0), T(-env.earth.equatorial_radius) + p_W[2])
-                                         : p_W,
+      bd->g_W = InverseSquareGravity(flat ? Vector3<T>(T(0.0), T(0.0), T(-env.earth.equatorial_radius) + p_W[2])
+                                          : p_W,
                                      env.earth.gravitational_parameter);
       break;
     case GravityProblem::Model::kInverseSquareCentrifugal: {
@@ -85,22 +93,29 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
       break;
   }
   // Atmosphere.
-  AtmosphereState<T> atm{T(0.0), T(0.0), T(0.0), T(1.0)};
   switch (env.atmosphere) {
     case AtmosphereProblem::Model::kNone:
-      atm.temperature = T(0.0);
+      if (write_constants) {
+        bd->density = T(0.0);
+        bd->pressure = T(0.0);
+        bd->temperature = T(0.0);
+        bd->speed_of_sound = T(1.0);
+      }
       break;
     case AtmosphereProblem::Model::kUs1976:
-      atm = Us1976(bd->altitude, Us1976OutOfRange::kExtrapolate);
+    case AtmosphereProblem::Model::kExponential: {
+      const AtmosphereState<T> atm =
+          env.atmosphere == AtmosphereProblem::Model::kUs1976
+              ? Us1976(bd->altitude, Us1976OutOfRange::kExtrapolate)
+              : ExponentialAtmosphere(bd->altitude, env.exponential);
+      bd->density = atm.density;
+      bd->pressure = atm.pressure;
+      bd->temperature = atm.temperature;
+      bd->speed_of_sound = atm.speed_of_sound;
       break;
-    case AtmosphereProblem::Model::kExponential:
-      atm = ExponentialAtmosphere(bd->altitude, env.exponential);
-      break;
+    }
   }
-  bd->density = atm.density;
-  bd->pressure = atm.pressure;
-  bd->temperature = atm.temperature;
-  bd->speed_of_sound = atm.speed_of_sound;
+  bd->environment_constants = true;
 }
 
 }  // namespace sepsim::sim

@@ -79,14 +79,15 @@ struct BodyModel {
 
 /// I_B v and I_B⁻¹ v of a body (body axes). A diagonal inertia takes one product per
 /// axis: the same values, bit for bit (the general product only adds exact zeros).
+/// [perf] Flattened: for a Jet, g++ otherwise calls out of line for each Jet product here.
 template <typename T>
-Vector3<T> InertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
+SEPSIM_FLATTEN Vector3<T> InertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
   if (body.inertia_diagonal)
     return Vector3<T>(body.I_B(0, 0) * v[0], body.I_B(1, 1) * v[1], body.I_B(2, 2) * v[2]);
   return body.I_B * v;
 }
 template <typename T>
-Vector3<T> InverseInertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
+SEPSIM_FLATTEN Vector3<T> InverseInertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
   if (body.inertia_diagonal)
     return Vector3<T>(body.I_inv_B(0, 0) * v[0], body.I_inv_B(1, 1) * v[1], body.I_inv_B(2, 2) * v[2]);
   return body.I_inv_B * v;
@@ -170,6 +171,10 @@ struct BodyData {
   Vector3<T> wind_W;          ///< [m/s] air velocity in W
   Vector3<T> g_W;             ///< [m/s^2] gravitation (plus relief for the Appendix B model)
   T density{0}, pressure{0}, temperature{0}, speed_of_sound{1};
+  /// Whether EvaluateEnvironment wrote the parts its environment keeps constant (flat
+  /// Earth's R_WN, latitude, longitude; calm air's wind; a flat Earth's constant g; no
+  /// atmosphere's air state): it writes them on the first evaluation only.
+  bool environment_constants = false;
   AeroInputs<T> aero_in;
   AeroCoefficients<T> aero_coeff;
   AeroWorkspace<T> aero_ws;  ///< [aero database] DAVE-ML slots, allocated once
