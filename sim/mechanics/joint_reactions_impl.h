@@ -975,13 +975,19 @@ void MechanismEventFunctions(const Model<T>& model, const T& t, const VectorX<T>
   MechanismData<T>& md = data->mechanism;
   if (mech.events.empty()) return;
   // θ or L1 of the joints whose armed conditions read them (that alone, not the whole
-  // JointKinematics), from their two bodies' kinematics, each body once. [perf] Not all
+  // JointKinematics), from their two bodies' poses, each body once. [perf] Not all
   // joints: event functions are evaluated at every step end, and once the joints have
-  // released nothing is armed (for a Jet run that was ≈ 9 % of a cluster run).
+  // released nothing is armed (for a Jet run that was ≈ 9 % of a cluster run). Only the
+  // pose (R_WB, p_W) of md.bodies: θ and L1 read nothing else, and every reader of the
+  // rates forms the whole kinematics first (ApplyJointReactions, ProjectOntoJoints,
+  // UpdateJointKinematics); the rates' Jet products were ≈ 1 % of a Jet8 cluster run.
   std::fill(md.body_fresh.begin(), md.body_fresh.end(), 0);
   auto body_kinematics = [&](int b) {
     if (md.body_fresh[b]) return;
-    mech_detail::BodyKinematicsFromState(x, model.BodyOffset(b), &md.bodies[b]);
+    mech_detail::Kin<T>& k = md.bodies[b];
+    const int o = model.BodyOffset(b);
+    k.R_WB = RotationFromQuaternion(Vector4<T>(x.template segment<4>(o + 6)));
+    k.p_W = x.template segment<3>(o);
     md.body_fresh[b] = 1;
   };
   for (int e = 0; e < static_cast<int>(mech.events.size()); ++e) {
