@@ -143,13 +143,52 @@ namespace mech_detail {
 template <typename T>
 using Kin = MechanismBodyKinematics<T>;
 
+/// [perf] The Jet × Jet 3-vector kernels of the rows, out of line for a Jet: each is a
+/// few hundred bytes of code called many times per right-hand side, where inlined copies
+/// made one joint's rows ≈ 35 KB of straight-line code, more than the 32 KB level-1
+/// instruction cache, so every joint missed all of it again (callgrind --cache-sim: 25×
+/// the double run's instruction-cache misses). Inline for double. a × b, R v, Rᵀ v, R_Aᵀ R_B.
+template <typename T>
+__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetCross(const Vector3<T>& a, const Vector3<T>& b) {
+  return a.cross(b);
+}
+template <typename T>
+__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetTimes(const Matrix3<T>& R, const Vector3<T>& v) {
+  return R * v;
+}
+template <typename T>
+__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetTransposeTimes(const Matrix3<T>& R,
+                                                                      const Vector3<T>& v) {
+  return R.transpose() * v;
+}
+template <typename T>
+__attribute__((noinline)) SEPSIM_FLATTEN Matrix3<T> JetTransposeTimes(const Matrix3<T>& R,
+                                                                      const Matrix3<T>& S) {
+  return R.transpose() * S;
+}
+template <typename T>
+SEPSIM_ALWAYS_INLINE Vector3<T> CrossOf(const Vector3<T>& a, const Vector3<T>& b) {
+  if constexpr (IsJet<T>::value) return JetCross(a, b);
+  else return a.cross(b);
+}
+template <typename T>
+SEPSIM_ALWAYS_INLINE Vector3<T> Times(const Matrix3<T>& R, const Vector3<T>& v) {
+  if constexpr (IsJet<T>::value) return JetTimes(R, v);
+  else return R * v;
+}
+template <typename T, typename M>
+SEPSIM_ALWAYS_INLINE M TransposeTimes(const Matrix3<T>& R, const M& v) {
+  if constexpr (IsJet<T>::value) return JetTransposeTimes(R, v);
+  else return R.transpose() * v;
+}
+
 template <typename T>
 void BodyKinematicsFromState(const VectorX<T>& x, int o, const Matrix3<T>& R_WB, Kin<T>* k) {
   k->R_WB = R_WB;
   k->p_W = x.template segment<3>(o);
   k->v_W = x.template segment<3>(o + 3);
   k->w_B = x.template segment<3>(o + 10);
-  k->w_W = k->R_WB * k->w_B;
+  k->w_W = Times(k->R_WB, k->w_B);
 }
 
 template <typename T>
@@ -177,10 +216,10 @@ SEPSIM_FLATTEN PointPair<T> MakePointPair(const Kin<T>& A, const Vector3<P>& p_A
   pp.rP = A.R_WB * p_AoP_A;
   pp.rQ = B.R_WB * p_BoQ_B;
   pp.d = B.p_W + pp.rQ - A.p_W - pp.rP;
-  const Vector3<T> wQ = B.w_W.cross(pp.rQ), wP = A.w_W.cross(pp.rP);  // once, for ḋ and κ
+  const Vector3<T> wQ = CrossOf(B.w_W, pp.rQ), wP = CrossOf(A.w_W, pp.rP);  // once, for ḋ and κ
   pp.dd = B.v_W + wQ - A.v_W - wP;
   if (with_kappa)
-    pp.kappa = B.w_W.cross(wQ) - A.w_W.cross(wP);
+    pp.kappa = CrossOf(B.w_W, wQ) - CrossOf(A.w_W, wP);
   else
     pp.kappa.setZero();  // (not read: projection rows)
   pp.rAQ = pp.d + pp.rP;
@@ -233,9 +272,9 @@ RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Matrix3<T>& R
                            const Stabilisation<T>& st) {
   RateTerms<T> rt;
   rt.R_BA = &R_BA;
-  rt.dw = A.w_B - R_BA.transpose() * B.w_B;
+  rt.dw = A.w_B - TransposeTimes(R_BA, B.w_B);
   if (st.acceleration) {  // (the bias terms only)
-    rt.dw_x_wA = rt.dw.cross(A.w_B);
+    rt.dw_x_wA = CrossOf(rt.dw, A.w_B);
     rt.dw2 = rt.dw.squaredNorm();
   } else {
     rt.dw_x_wA.setZero();
@@ -258,7 +297,7 @@ SEPSIM_FLATTEN void ORow(const RateTerms<T>& rt, const Vector3<P>& u_A, const Ve
   r->G[0].template head<3>().setZero();
   r->G[0].template tail<3>() = uw;
   r->G[1].template head<3>().setZero();
-  r->G[1].template tail<3>() = -(*rt.R_BA * uw);
+  r->G[1].template tail<3>() = -Times(*rt.R_BA, uw);
   r->c = u_A.dot(w_A);
   r->cdot = uw.dot(rt.dw);
   if (!st.acceleration) {
@@ -319,13 +358,13 @@ SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Vector3<P>& p_AoP_A, const
   //           = R_Aᵀ κ + 2 (R_Aᵀ ḋ) × ω_A − |ω_A|² c + ω_A (ω_A·c).
   const Matrix3<T>& R_A = A.R_WB;
   const Vector3<T>& w_A = A.w_B;
-  const Vector3<T> c = R_A.transpose() * pp.d;
+  const Vector3<T> c = TransposeTimes(R_A, pp.d);
   const Vector3<T> r_AQ_A = c + p_AoP_A;  // Q from A's CG
-  const Vector3<T> dd_A = R_A.transpose() * pp.dd;
-  const Vector3<T> cdot = dd_A + c.cross(w_A);
+  const Vector3<T> dd_A = TransposeTimes(R_A, pp.dd);
+  const Vector3<T> cdot = dd_A + CrossOf(c, w_A);
   Vector3<T> bias = Vector3<T>::Zero();
   if (st.acceleration)
-    bias = R_A.transpose() * pp.kappa + 2.0 * dd_A.cross(w_A) - w_A.squaredNorm() * c +
+    bias = TransposeTimes(R_A, pp.kappa) + 2.0 * CrossOf(dd_A, w_A) - w_A.squaredNorm() * c +
            w_A * T(w_A.dot(c));
   for (int i = 0; i < 3; ++i) {
     ConstraintRow<T>& r = rows[i];
@@ -364,7 +403,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
     case JointType::kFree:
       return;
     case JointType::kFixed: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
       const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
       const Vector3<T> yc = child_axis_A(R_BA, 1), zc = child_axis_A(R_BA, 2);
@@ -374,7 +413,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kRevolute: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
       const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
       const Vector3<T> yc = child_axis_A(R_BA, 1);
@@ -383,12 +422,12 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kSpherical: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       PointRowsA(A, p_P, B, p_C, pp, R_BA, st, &rows[0]);
       return;
     }
     case JointType::kPrismatic: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
       const Vector3<T> yc = child_axis_A(R_BA, 1), zc = child_axis_A(R_BA, 2);
       PRow(A, B, pp, parent_axis(1), st, &rows[0]);
@@ -399,7 +438,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kPlanar: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
       const Vector3<T> yc = child_axis_A(R_BA, 1);
       PRow(A, B, pp, parent_axis(1), st, &rows[0]);
@@ -414,7 +453,7 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
       return;
     }
     case JointType::kLinkage: {
-      const Matrix3<T> R_BA = B.R_WB.transpose() * A.R_WB;
+      const Matrix3<T> R_BA = TransposeTimes(B.R_WB, A.R_WB);
       const RateTerms<T> rt = MakeRateTerms(A, B, R_BA, st);
       const Vector3<T> yc = child_axis_A(R_BA, 1);
       PRow(A, B, pp, parent_axis(1), st, &rows[0]);
