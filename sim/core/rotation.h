@@ -75,6 +75,10 @@ SEPSIM_FLATTEN Matrix3<T> RotationFromQuaternion(const Vector4<T>& q_wxyz) {
   if constexpr (IsJet<T>::value) {
     using Tangent = decltype(T().v);
     const Vector4<double> q0(q_wxyz[0].a, q_wxyz[1].a, q_wxyz[2].a, q_wxyz[3].a);
+    if (!(q0.squaredNorm() > 0.0)) {  // no attitude: Eigen's normalized() keeps q = 0 (R = I)
+      const Quaternion<T> q(q_wxyz[0], q_wxyz[1], q_wxyz[2], q_wxyz[3]);
+      return q.normalized().toRotationMatrix();
+    }
     const Matrix3<double> R0 = RotationFromQuaternion<double>(q0);
     const double inv_norm = 1.0 / q0.norm();
     const Vector4<double> u = q0 * inv_norm;  // q̂

@@ -85,6 +85,19 @@ TEST(Rotation, JetMatrixEqualsJetArithmeticThroughTheUnitQuaternion) {
   }
 }
 
+TEST(Rotation, JetMatrixOfTheZeroQuaternionIsFinite) {
+  // No attitude at all (q = 0, e.g. an unset state): like Eigen's normalized(), R = I and
+  // the derivatives stay finite (a division by |q| would make them NaN).
+  Vector4<Jet8> q;
+  for (int i = 0; i < 4; ++i) q[i] = Jet8(0.0, i);
+  const Matrix3<Jet8> R = RotationFromQuaternion(q);
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_EQ(R(r, c).a, r == c ? 1.0 : 0.0);
+      EXPECT_TRUE(R(r, c).v.allFinite());
+    }
+}
+
 TEST(Rotation, DriftedQuaternionIsRescaledOnlyBeyondTheTolerance) {
   const Vector4<double> unit = Vector4<double>(0.9, 0.1, -0.3, 0.2).normalized();
   Vector4<double> q = unit * (1.0 + 0.5 * kQuaternionNormTolerance);

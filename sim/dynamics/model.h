@@ -173,7 +173,8 @@ struct BodyData {
   T density{0}, pressure{0}, temperature{0}, speed_of_sound{1};
   /// Whether EvaluateEnvironment wrote the parts its environment keeps constant (flat
   /// Earth's R_WN, latitude, longitude; calm air's wind; a flat Earth's constant g; no
-  /// atmosphere's air state): it writes them on the first evaluation only.
+  /// atmosphere's air state): it writes them on the first evaluation only. By convention a
+  /// BodyData serves one model's environment (Data(model); nothing links them otherwise).
   bool environment_constants = false;
   AeroInputs<T> aero_in;
   AeroCoefficients<T> aero_coeff;

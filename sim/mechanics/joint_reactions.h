@@ -30,7 +30,8 @@
 //                  = (u×w)·(δω×ω_A) − |δω|² c + (u·δω)(w·δω)   (what is computed: the
 //                    Jacobi identity and (a×b)×c = b(a·c) − a(b·c); δω shared per joint)
 //          formed in A's axes: u_A = R_PJp e_k (constant), w_A = R_BAᵀ R_CJc e_m with
-//          R_BA = R_Bᵀ R_A (shared with P_A), G_A tail = u_A × w_A, G_B tail = −R_BA (u_A × w_A),
+//          R_BA = R_Bᵀ R_A (one per joint, shared with P_A in fixed and revolute joints),
+//          G_A tail = u_A × w_A, G_B tail = −R_BA (u_A × w_A),
 //          δω_A = ω_A − R_BAᵀ ω_B (body rates); the dot products are the same in any axes
 //   D      n = d/|d|, c = |d| − L(t)     ċ = n·ḋ − L̇
 //          G_A = [−nᵀ, −(r_P × n)ᵀ R_A],  G_B = [nᵀ, (r_Q × n)ᵀ R_B]

@@ -147,22 +147,23 @@ using Kin = MechanismBodyKinematics<T>;
 /// few hundred bytes of code called many times per right-hand side, where inlined copies
 /// made one joint's rows ≈ 35 KB of straight-line code, more than the 32 KB level-1
 /// instruction cache, so every joint missed all of it again (callgrind --cache-sim: 25×
-/// the double run's instruction-cache misses). Inline for double. a × b, R v, Rᵀ v, R_Aᵀ R_B.
+/// the double run's instruction-cache misses). Inline for double. a × b, R v, Rᵀ v, and
+/// Rᵀ S (R_BA = R_Bᵀ R_A).
 template <typename T>
-__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetCross(const Vector3<T>& a, const Vector3<T>& b) {
+SEPSIM_NOINLINE SEPSIM_FLATTEN Vector3<T> JetCross(const Vector3<T>& a, const Vector3<T>& b) {
   return a.cross(b);
 }
 template <typename T>
-__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetTimes(const Matrix3<T>& R, const Vector3<T>& v) {
+SEPSIM_NOINLINE SEPSIM_FLATTEN Vector3<T> JetTimes(const Matrix3<T>& R, const Vector3<T>& v) {
   return R * v;
 }
 template <typename T>
-__attribute__((noinline)) SEPSIM_FLATTEN Vector3<T> JetTransposeTimes(const Matrix3<T>& R,
+SEPSIM_NOINLINE SEPSIM_FLATTEN Vector3<T> JetTransposeTimes(const Matrix3<T>& R,
                                                                       const Vector3<T>& v) {
   return R.transpose() * v;
 }
 template <typename T>
-__attribute__((noinline)) SEPSIM_FLATTEN Matrix3<T> JetTransposeTimes(const Matrix3<T>& R,
+SEPSIM_NOINLINE SEPSIM_FLATTEN Matrix3<T> JetTransposeTimes(const Matrix3<T>& R,
                                                                       const Matrix3<T>& S) {
   return R.transpose() * S;
 }
@@ -282,6 +283,10 @@ RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Matrix3<T>& R
   }
   return rt;
 }
+/// (rt keeps a pointer to R_BA: not from a temporary.)
+template <typename T>
+RateTerms<T> MakeRateTerms(const Kin<T>& A, const Kin<T>& B, const Matrix3<T>&& R_BA,
+                           const Stabilisation<T>& st) = delete;
 
 /// The O row of u fixed in A and w fixed in B, both given in A's axes: u_A constant (the
 /// joint geometry, a T or its double value), w_A = R_BAᵀ w_B. [perf] In A's axes the

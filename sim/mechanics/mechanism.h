@@ -198,7 +198,9 @@ struct JointState {
   T drift_angle{0.0};      ///< [rad] norm of the O row errors (sines of small angles)
 };
 
-/// Per-body kinematics the solver reads (filled from the state each evaluation).
+/// Per-body kinematics the solver reads, formed from the state by each reader that needs
+/// them (ApplyJointReactions, ProjectOntoJoints, UpdateJointKinematics: all fields);
+/// MechanismEventFunctions refreshes only the pose (R_WB, p_W): the rates may be stale.
 template <typename T>
 struct MechanismBodyKinematics {
   Matrix3<T> R_WB = Matrix3<T>::Identity();
@@ -253,7 +255,7 @@ struct MechanismData {
   /// Jet solve scratch: per body a_free + M⁻¹ Gᵀ λ₀ (SolveSchur).
   std::vector<Vector6<T>> y_lambda0;
   VectorX<T> event_values;  ///< mechanism event functions (MechanismEventFunctions)
-  /// MechanismEventFunctions: which bodies' kinematics it has computed in this call.
+  /// MechanismEventFunctions: which bodies' poses it has computed in this call.
   std::vector<unsigned char> body_fresh;
   /// MinvGtLambdaPerBody: which bodies the active rows touch.
   std::vector<unsigned char> body_in_rows;
