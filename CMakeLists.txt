@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.25)
 project(sepsim VERSION 0.1.0 LANGUAGES CXX)
 
-set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
@@ -11,6 +11,7 @@ endif()
 
 option(SEPSIM_BUILD_TESTS "Build the test suite" ON)
 option(SEPSIM_BUILD_BENCH "Build the benchmarks" OFF)
+option(SEPSIM_JET4 "Add ceres::Jet<double, 4> to the scalar list (sim/core/default_scalars.h)" OFF)
 option(SEPSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 # Instruction set: 'portable' (x86-64 baseline, the default), 'avx2', 'avx512' or 'native'.
 set(SEPSIM_ARCH "portable" CACHE STRING "Instruction set: portable, avx2, avx512, native")

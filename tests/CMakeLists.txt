@@ -12,6 +12,10 @@ if(reference_tests)
 endif()
 
 file(GLOB cross_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
+# The scalar list's optional Jet width has its test only in the builds that instantiate it.
+if(NOT SEPSIM_JET4)
+  list(FILTER cross_tests EXCLUDE REGEX "scalar_list_test\\.cc$")
+endif()
 if(cross_tests)
   sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::optimize sepsim::io sepsim::sim sepsim_reference)
   add_dependencies(validation_test sepsim)

@@ -1,6 +1,7 @@
 #include <cmath>
 
 #include "sim/aero/aero_model.h"
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 
 namespace sepsim::sim {
@@ -42,15 +43,13 @@ void AeroLoads(const AeroCoefficients<T>& c, const AeroReference<T>& ref, const 
   *M_B = M_ref * qS + ref.p_CgRef_B.cross(*F_B);
 }
 
-template AeroCoefficients<double> EvaluateConstantAero(const ConstantAeroModel<double>&,
-                                                       const AeroReference<double>&,
-                                                       const AeroInputs<double>&);
-template AeroCoefficients<Jet8> EvaluateConstantAero(const ConstantAeroModel<Jet8>&,
-                                                     const AeroReference<Jet8>&,
-                                                     const AeroInputs<Jet8>&);
-template void AeroLoads(const AeroCoefficients<double>&, const AeroReference<double>&,
-                        const double&, Vector3<double>*, Vector3<double>*);
-template void AeroLoads(const AeroCoefficients<Jet8>&, const AeroReference<Jet8>&, const Jet8&,
-                        Vector3<Jet8>*, Vector3<Jet8>*);
+#define SEPSIM_DEFINE_CONSTANT_AERO(T)                                                     \
+  template AeroCoefficients<T> EvaluateConstantAero(const ConstantAeroModel<T>&,           \
+                                                    const AeroReference<T>&,               \
+                                                    const AeroInputs<T>&);                 \
+  template void AeroLoads(const AeroCoefficients<T>&, const AeroReference<T>&, const T&, \
+                          Vector3<T>*, Vector3<T>*);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_CONSTANT_AERO)
+#undef SEPSIM_DEFINE_CONSTANT_AERO
 
 }  // namespace sepsim::sim

@@ -1,4 +1,5 @@
 #include "sim/aero/database_aero.h"
+#include "sim/core/default_scalars.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -351,11 +352,11 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
   return {};
 }
 
-template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<double>&,
-                                         const AeroInputs<double>&, AeroWorkspace<double>*,
-                                         AeroCoefficients<double>*);
-template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<Jet8>&,
-                                         const AeroInputs<Jet8>&, AeroWorkspace<Jet8>*,
-                                         AeroCoefficients<Jet8>*);
+#define SEPSIM_DEFINE_DATABASE_AERO(T)                                                          \
+  template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<T>&, \
+                                            const AeroInputs<T>&, AeroWorkspace<T>*,          \
+                                            AeroCoefficients<T>*);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_DATABASE_AERO)
+#undef SEPSIM_DEFINE_DATABASE_AERO
 
 }  // namespace sepsim::sim

@@ -46,6 +46,7 @@
 #include "sim/aero/aero_model.h"
 #include "sim/aero/daveml_model.h"
 #include "sim/aero/table.h"
+#include "sim/core/default_scalars.h"
 #include "sim/problem/problem.h"
 
 namespace sepsim::sim {
@@ -108,12 +109,12 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
                                 const AeroInputs<T>& in, AeroWorkspace<T>* ws,
                                 AeroCoefficients<T>* out);
 
-extern template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<double>&,
-                                                const AeroInputs<double>&, AeroWorkspace<double>*,
-                                                AeroCoefficients<double>*);
-extern template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<Jet8>&,
-                                                const AeroInputs<Jet8>&, AeroWorkspace<Jet8>*,
-                                                AeroCoefficients<Jet8>*);
+#define SEPSIM_DECLARE_DATABASE_AERO(T)                                                          \
+  extern template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<T>&, \
+                                            const AeroInputs<T>&, AeroWorkspace<T>*,          \
+                                            AeroCoefficients<T>*);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_DATABASE_AERO)
+#undef SEPSIM_DECLARE_DATABASE_AERO
 
 /// SI → `units` factor for a quantity; false when the unit does not fit the quantity.
 bool AeroUnitScale(AeroQuantity q, const std::string& units, double* scale);

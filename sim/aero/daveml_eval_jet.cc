@@ -1,9 +1,13 @@
-// DavemlModel::Evaluate for Jet8 (one translation unit per scalar type).
+// DavemlModel::Evaluate for the Jet types of the scalar list (double: daveml_eval_double.cc).
 #include "sim/aero/daveml_eval_impl.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
-template struct DavemlWorkspace<Jet8>;
-template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<Jet8>*) const;
+#define SEPSIM_DEFINE_DAVEML_EVAL(T)   \
+  template struct DavemlWorkspace<T>; \
+  template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>*) const;
+SEPSIM_FOR_EACH_JET_SCALAR(SEPSIM_DEFINE_DAVEML_EVAL)
+#undef SEPSIM_DEFINE_DAVEML_EVAL
 
 }  // namespace sepsim::sim

@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "sim/aero/table.h"
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 
 namespace sepsim::sim {
@@ -256,10 +257,11 @@ class DavemlModel {
   static void PlaceBankOutputs(DavemlModel* s);
 };
 
-extern template struct DavemlWorkspace<double>;
-extern template struct DavemlWorkspace<Jet8>;
-extern template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<double>*) const;
-extern template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<Jet8>*) const;
+#define SEPSIM_DECLARE_DAVEML_EVAL(T)   \
+  extern template struct DavemlWorkspace<T>; \
+  extern template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>*) const;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_DAVEML_EVAL)
+#undef SEPSIM_DECLARE_DAVEML_EVAL
 
 /// Result of one compared signal of a check case.
 struct DavemlCheckLine {

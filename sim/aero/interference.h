@@ -31,6 +31,7 @@
 #include "sim/aero/aero_model.h"
 #include "sim/aero/database_aero.h"  // AeroStatus
 #include "sim/aero/table.h"
+#include "sim/core/default_scalars.h"
 #include "sim/problem/interference_problem.h"
 #include "sim/problem/parameters.h"
 
@@ -111,7 +112,6 @@ void AddCoefficients(const AeroCoefficients<T>& b, AeroCoefficients<T>* a) {
   extern template AeroStatus EvaluateInterference(const InterferenceModel<T>&,              \
                                                   const InterferencePlacement<T>&,          \
                                                   InterferenceResult<T>*);
-SEPSIM_INTERFERENCE_EXTERN(double)
-SEPSIM_INTERFERENCE_EXTERN(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INTERFERENCE_EXTERN)
 
 }  // namespace sepsim::sim

@@ -1,4 +1,5 @@
 #include "sim/aero/table.h"
+#include "sim/core/default_scalars.h"
 
 #include <algorithm>
 #include <cmath>
@@ -248,14 +249,18 @@ TableStatus GriddedTable::EvaluateValues(const T* x, const V* values, T* y) cons
   return {};
 }
 
-template TableStatus GriddedTable::LocateAxis(int, const double&, TableAxisWeights<double>*) const;
-template TableStatus GriddedTable::LocateAxis(int, const Jet8&, TableAxisWeights<Jet8>*) const;
-template double GriddedTable::Combine(const TableAxisWeights<double>* const*, const double*) const;
-template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const double*) const;
-template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const Jet8*) const;
-template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
-template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
-template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;  // [interference]
+#define SEPSIM_DEFINE_TABLE(T)                                                              \
+  template TableStatus GriddedTable::LocateAxis(int, const T&, TableAxisWeights<T>*) const; \
+  template T GriddedTable::Combine(const TableAxisWeights<T>* const*, const double*) const; \
+  template TableStatus GriddedTable::EvaluateValues(const T*, const double*, T*) const;
+// Jet lookups at Jet-valued nodes (tables whose values are parameters).
+#define SEPSIM_DEFINE_TABLE_JET_VALUES(T)                                                    \
+  template T GriddedTable::Combine(const TableAxisWeights<T>* const*, const T*) const; \
+  template TableStatus GriddedTable::EvaluateValues(const T*, const T*, T*) const;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_TABLE)
+SEPSIM_FOR_EACH_JET_SCALAR(SEPSIM_DEFINE_TABLE_JET_VALUES)
+#undef SEPSIM_DEFINE_TABLE
+#undef SEPSIM_DEFINE_TABLE_JET_VALUES
 
 bool ParseInterpolation(const std::string& word, TableInterpolation* out) {
   if (word == "linear") *out = TableInterpolation::kLinear;

@@ -35,6 +35,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 
 namespace sepsim::sim {
@@ -135,13 +136,18 @@ class GriddedTable {
   std::shared_ptr<std::atomic<bool>> warned_;  ///< shared: copies warn once together
 };
 
-extern template TableStatus GriddedTable::LocateAxis(int, const double&, TableAxisWeights<double>*) const;
-extern template TableStatus GriddedTable::LocateAxis(int, const Jet8&, TableAxisWeights<Jet8>*) const;
-extern template double GriddedTable::Combine(const TableAxisWeights<double>* const*, const double*) const;
-extern template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const double*) const;
-extern template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
-extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
-extern template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;
+#define SEPSIM_DECLARE_TABLE(T)                                                              \
+  extern template TableStatus GriddedTable::LocateAxis(int, const T&, TableAxisWeights<T>*) const; \
+  extern template T GriddedTable::Combine(const TableAxisWeights<T>* const*, const double*) const; \
+  extern template TableStatus GriddedTable::EvaluateValues(const T*, const double*, T*) const;
+// Jet lookups at Jet-valued nodes (tables whose values are parameters).
+#define SEPSIM_DECLARE_TABLE_JET_VALUES(T)                                                    \
+  extern template T GriddedTable::Combine(const TableAxisWeights<T>* const*, const T*) const; \
+  extern template TableStatus GriddedTable::EvaluateValues(const T*, const T*, T*) const;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_TABLE)
+SEPSIM_FOR_EACH_JET_SCALAR(SEPSIM_DECLARE_TABLE_JET_VALUES)
+#undef SEPSIM_DECLARE_TABLE
+#undef SEPSIM_DECLARE_TABLE_JET_VALUES
 
 /// Parse "linear"/"cubic" and "clamp"/"error"; false on an unknown word.
 bool ParseInterpolation(const std::string& word, TableInterpolation* out);

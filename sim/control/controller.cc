@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
 
 namespace sepsim::sim {
@@ -125,8 +126,7 @@ ControllerModel<T> BuildController(const ControllerProblem& cp, const BodyProble
   template void ControllerInitialStates(const ControllerModel<T>&, T*);                         \
   template ControllerModel<T> BuildController(const ControllerProblem&, const BodyProblem&,     \
                                               const Parameters<T>&);
-SEPSIM_INSTANTIATE_CONTROLLER(double)
-SEPSIM_INSTANTIATE_CONTROLLER(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_CONTROLLER)
 #undef SEPSIM_INSTANTIATE_CONTROLLER
 
 }  // namespace sepsim::sim

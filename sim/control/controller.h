@@ -13,7 +13,7 @@
 // Inactive (before its enable trigger's time): the law is frozen (states constant,
 // deflection at the initial / held value).
 //
-// Defined, and instantiated for double and Jet8, in controller.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in controller.cc.
 #pragma once
 
 #include <array>

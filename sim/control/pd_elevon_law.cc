@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "sim/control/saturation.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
@@ -57,9 +58,10 @@ std::string ValidatePdElevonLaw(const PdElevonLaw<T>& law) {
   return "";
 }
 
-template struct PdElevonLaw<double>;
-template struct PdElevonLaw<Jet8>;
-template std::string ValidatePdElevonLaw(const PdElevonLaw<double>&);
-template std::string ValidatePdElevonLaw(const PdElevonLaw<Jet8>&);
+#define SEPSIM_DEFINE_PD_ELEVON_LAW(T) \
+  template struct PdElevonLaw<T>;  \
+  template std::string ValidatePdElevonLaw(const PdElevonLaw<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_PD_ELEVON_LAW)
+#undef SEPSIM_DEFINE_PD_ELEVON_LAW
 
 }  // namespace sepsim::sim

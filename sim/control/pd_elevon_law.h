@@ -28,11 +28,12 @@
 // While `active` is false the surface is held at `held_deflection` (attached vehicle:
 // surfaces fixed) and an actuator state is frozen.
 //
-// Defined, and instantiated for double and Jet8, in pd_elevon_law.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in pd_elevon_law.cc.
 #pragma once
 
 #include <string>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
 
@@ -80,7 +81,8 @@ struct PdElevonLaw {
 template <typename T>
 std::string ValidatePdElevonLaw(const PdElevonLaw<T>& law);
 
-extern template struct PdElevonLaw<double>;
-extern template struct PdElevonLaw<Jet8>;
+#define SEPSIM_DECLARE_PD_ELEVON_LAW(T) extern template struct PdElevonLaw<T>;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_PD_ELEVON_LAW)
+#undef SEPSIM_DECLARE_PD_ELEVON_LAW
 
 }  // namespace sepsim::sim

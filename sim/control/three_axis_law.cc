@@ -1,6 +1,7 @@
 #include "sim/control/three_axis_law.h"
 
 #include "sim/control/saturation.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
@@ -61,9 +62,10 @@ std::string ValidateThreeAxisLaw(const ThreeAxisLaw<T>& law) {
   return "";
 }
 
-template struct ThreeAxisLaw<double>;
-template struct ThreeAxisLaw<Jet8>;
-template std::string ValidateThreeAxisLaw(const ThreeAxisLaw<double>&);
-template std::string ValidateThreeAxisLaw(const ThreeAxisLaw<Jet8>&);
+#define SEPSIM_DEFINE_THREE_AXIS_LAW(T) \
+  template struct ThreeAxisLaw<T>;  \
+  template std::string ValidateThreeAxisLaw(const ThreeAxisLaw<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_THREE_AXIS_LAW)
+#undef SEPSIM_DEFINE_THREE_AXIS_LAW
 
 }  // namespace sepsim::sim

@@ -32,12 +32,13 @@
 //        [−1, −K_R, 0, 0]]
 // (three_axis_law_test.cc compares the nonlinear law with exp(A t) x0).
 //
-// Defined, and instantiated for double and Jet8, in three_axis_law.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in three_axis_law.cc.
 #pragma once
 
 #include <array>
 #include <string>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
 
@@ -87,7 +88,8 @@ struct ThreeAxisLaw {
 template <typename T>
 std::string ValidateThreeAxisLaw(const ThreeAxisLaw<T>& law);
 
-extern template struct ThreeAxisLaw<double>;
-extern template struct ThreeAxisLaw<Jet8>;
+#define SEPSIM_DECLARE_THREE_AXIS_LAW(T) extern template struct ThreeAxisLaw<T>;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_THREE_AXIS_LAW)
+#undef SEPSIM_DECLARE_THREE_AXIS_LAW
 
 }  // namespace sepsim::sim

@@ -35,6 +35,9 @@ namespace sepsim {
 /// The Jet sizes the library is instantiated for. Gradient drivers run ceil(P/N) passes.
 inline constexpr int kJetSize = 8;
 using Jet8 = ceres::Jet<double, kJetSize>;
+/// A narrower Jet, instantiated only when the SEPSIM_JET4 option adds it to the scalar list
+/// (sim/core/default_scalars.h).
+using Jet4 = ceres::Jet<double, 4>;
 
 template <typename T>
 struct IsJet : std::false_type {};
@@ -107,8 +110,3 @@ T Clamp(const T& x, double lo, double hi) {
 
 }  // namespace sepsim
 
-// Explicit-instantiation helpers (Drake's default_scalars.h): declare in the header,
-// define in one .cc per (component × scalar type).
-#define SEPSIM_EXTERN_TEMPLATE_CLASS(Name) \
-  extern template class Name<double>;       \
-  extern template class Name<::sepsim::Jet8>;

@@ -1,4 +1,5 @@
 #include "sim/environment/atmosphere.h"
+#include "sim/core/default_scalars.h"
 
 #include <glog/logging.h>
 
@@ -157,8 +158,7 @@ double ReferenceDensityForDynamicPressure(double dynamic_pressure, double speed)
   template AtmosphereState<T> ExponentialAtmosphere<T>(const T&,            \
                                                        const ExponentialAtmosphereParams&);
 
-SEPSIM_ATMOSPHERE_INSTANTIATE(double)
-SEPSIM_ATMOSPHERE_INSTANTIATE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_ATMOSPHERE_INSTANTIATE)
 #undef SEPSIM_ATMOSPHERE_INSTANTIATE
 
 }  // namespace sepsim::sim

@@ -32,7 +32,7 @@
 // hydrostatic, dp/dh = −ρ g0), p = ρ R T, a = sqrt(γ R T). The paper matches the
 // dynamic pressure q0 at the start: ρ0 = 2 q0 / V0² (ReferenceDensityForDynamicPressure).
 //
-// Defined, and instantiated for double and Jet8, in atmosphere.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in atmosphere.cc.
 #pragma once
 
 #include "sim/core/scalar.h"

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
 
 namespace sepsim::sim {
@@ -119,8 +120,7 @@ Matrix3<T> RotationEciFromEcef(const T& time, double rotation_rate) {
   template Matrix3<T> RotationEcefFromNed<T>(const T&, const T&);                            \
   template Matrix3<T> RotationEciFromEcef<T>(const T&, double);
 
-SEPSIM_EARTH_INSTANTIATE(double)
-SEPSIM_EARTH_INSTANTIATE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_EARTH_INSTANTIATE)
 #undef SEPSIM_EARTH_INSTANTIATE
 
 }  // namespace sepsim::sim

@@ -22,7 +22,7 @@
 // A sphere is the ellipsoid with f = 0: inverse_flattening = 0 (or ∞) selects it.
 // WGS-84 constants: NIMA TR8350.2 (3rd ed., 2000), as in
 // ../shared/data/earth/wgs84_earth_constants.json.
-// Defined, and instantiated for double and Jet8, in earth.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in earth.cc.
 #pragma once
 
 #include "sim/core/eigen_types.h"

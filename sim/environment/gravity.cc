@@ -1,4 +1,5 @@
 #include "sim/environment/gravity.h"
+#include "sim/core/default_scalars.h"
 
 #include <cmath>
 
@@ -106,8 +107,7 @@ T CentrifugalReliefGravity(const T& altitude, const T& speed, const T& flight_pa
   template T CentrifugalReliefGravity<T>(const T&, const T&, const T&,               \
                                          const CentrifugalReliefGravityParams&);
 
-SEPSIM_GRAVITY_INSTANTIATE(double)
-SEPSIM_GRAVITY_INSTANTIATE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_GRAVITY_INSTANTIATE)
 #undef SEPSIM_GRAVITY_INSTANTIATE
 
 }  // namespace sepsim::sim

@@ -22,7 +22,7 @@
 //   flight along the curved Earth (the paper: ~2.9 ft/s² at 7,937 ft/s, γ = 11.5°).
 //
 // Every function returns the acceleration in the frame its position is expressed in.
-// Defined, and instantiated for double and Jet8, in gravity.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in gravity.cc.
 #pragma once
 
 #include "sim/core/eigen_types.h"

@@ -1,4 +1,5 @@
 #include "sim/environment/wind.h"
+#include "sim/core/default_scalars.h"
 
 #include <cmath>
 
@@ -23,7 +24,8 @@ Vector3<T> WindVelocityNed(const T& altitude, const WindParams& wind) {
   return v_air_N;
 }
 
-template Vector3<double> WindVelocityNed<double>(const double&, const WindParams&);
-template Vector3<Jet8> WindVelocityNed<Jet8>(const Jet8&, const WindParams&);
+#define SEPSIM_DEFINE_WIND(T) template Vector3<T> WindVelocityNed<T>(const T&, const WindParams&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_WIND)
+#undef SEPSIM_DEFINE_WIND
 
 }  // namespace sepsim::sim

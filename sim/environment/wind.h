@@ -12,7 +12,7 @@
 // east at 20 ft/s. Case 8: (0.003 h[ft] − 20) ft/s from the west, i.e. east component
 // v_E = 0.003 h − 20 ft/s = 0.003 [1/s] h[m] − 6.096 m/s (the shear 0.003 (ft/s)/ft is
 // 0.003 1/s in any length unit); 70 ft/s east at 30,000 ft, negative (air moving west)
-// below 6,667 ft. Defined, and instantiated for double and Jet8, in wind.cc.
+// below 6,667 ft. Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in wind.cc.
 #pragma once
 
 #include "sim/core/eigen_types.h"

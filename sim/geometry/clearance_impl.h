@@ -1,5 +1,5 @@
 // Template definitions of clearance.h, included only by clearance.cc (double) and
-// clearance_jet.cc (Jet8), one translation unit per scalar type.
+// clearance_jet.cc (the Jet types of the scalar list).
 #pragma once
 
 #include <cmath>

@@ -1,4 +1,5 @@
 #include "sim/geometry/pilot_acceleration.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
@@ -17,8 +18,7 @@ Vector3<T> PilotSpecificForce(const Vector3<T>& a_WBcm_W, const Vector3<T>& alph
                                             const Vector3<T>&, const Vector3<T>&,         \
                                             const Matrix3<T>&, const Vector3<double>&);
 
-SEPSIM_PILOT_INSTANTIATE(double)
-SEPSIM_PILOT_INSTANTIATE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_PILOT_INSTANTIATE)
 #undef SEPSIM_PILOT_INSTANTIATE
 
 }  // namespace sepsim::sim

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
 
 namespace sepsim::sim {
@@ -335,8 +336,7 @@ T SignedDistance(const Outline& outline, const Vector3<T>& p_B, int* active) {
   template T SignedDistance<T>(const Primitive&, const Vector3<T>&); \
   template T SignedDistance<T>(const Outline&, const Vector3<T>&, int*);
 
-SEPSIM_PRIMITIVE_INSTANTIATE(double)
-SEPSIM_PRIMITIVE_INSTANTIATE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_PRIMITIVE_INSTANTIATE)
 #undef SEPSIM_PRIMITIVE_INSTANTIATE
 
 }  // namespace sepsim::sim

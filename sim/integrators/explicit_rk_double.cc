@@ -1,17 +1,19 @@
 // Explicit instantiation for T = double of the explicit Runge–Kutta stepper and the
 // driver (one translation unit per scalar type keeps each compile small).
 #include "sim/integrators/driver_impl.h"
+#include "sim/core/default_scalars.h"
 #include "sim/integrators/explicit_rk_impl.h"
 
 namespace sepsim::sim::internal {
 
-template class ExplicitRkStepper<double>;
-template std::unique_ptr<Stepper<double>> MakeExplicitRkStepper<double>(OdeSystem<double>&,
-                                                                        const IntegratorOptions&,
-                                                                        IntegratorStats*);
-template IntegrationResult<double> RunDriver<double>(OdeSystem<double>&, Stepper<double>&,
-                                                     IntegratorStats*, const double&,
-                                                     const VectorX<double>&, double,
-                                                     const IntegratorOptions&);
+#define SEPSIM_DEFINE_EXPLICIT_RK(T)                                                          \
+  template class ExplicitRkStepper<T>;                                                       \
+  template std::unique_ptr<Stepper<T>> MakeExplicitRkStepper<T>(                             \
+      OdeSystem<T>&, const IntegratorOptions&, IntegratorStats*);                            \
+  template IntegrationResult<T> RunDriver<T>(OdeSystem<T>&, Stepper<T>&, IntegratorStats*, \
+                                             const T&, const VectorX<T>&, double,          \
+                                             const IntegratorOptions&);
+SEPSIM_DEFINE_EXPLICIT_RK(double)
+#undef SEPSIM_DEFINE_EXPLICIT_RK
 
 }  // namespace sepsim::sim::internal

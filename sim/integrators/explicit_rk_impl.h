@@ -1,5 +1,5 @@
 // Internal to sim/integrators: the explicit Runge–Kutta stepper (definition), included
-// only by explicit_rk_double.cc and explicit_rk_jet8.cc, which instantiate it.
+// only by explicit_rk_double.cc and explicit_rk_jet.cc, which instantiate it.
 //
 // * Dormand–Prince 5(4) (Dormand & Prince 1980; Hairer, Nørsett & Wanner, Solving ODEs I,
 //   II.5, Table 5.2): 7 stages, FSAL (6 evaluations per step), propagates the 5th-order

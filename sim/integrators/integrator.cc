@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <type_traits>
 
+#include "sim/core/default_scalars.h"
 #include "sim/integrators/stepper.h"
 
 namespace sepsim::sim {
@@ -101,11 +102,10 @@ IntegrationResult<T> Integrate(OdeSystem<T>& system, const T& t0, const VectorX<
   return internal::RunDriver<T>(system, *stepper, &stats, t0, x0, t_end, options);
 }
 
-template IntegrationResult<double> Integrate<double>(OdeSystem<double>&, const double&,
-                                                     const VectorX<double>&, double,
-                                                     const IntegratorOptions&);
-template IntegrationResult<Jet8> Integrate<Jet8>(OdeSystem<Jet8>&, const Jet8&,
-                                                 const VectorX<Jet8>&, double,
-                                                 const IntegratorOptions&);
+#define SEPSIM_DEFINE_INTEGRATE(T)                                                      \
+  template IntegrationResult<T> Integrate<T>(OdeSystem<T>&, const T&, const VectorX<T>&, double, \
+                                             const IntegratorOptions&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_INTEGRATE)
+#undef SEPSIM_DEFINE_INTEGRATE
 
 }  // namespace sepsim::sim

@@ -29,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/ode_system.h"
 
@@ -107,11 +108,10 @@ template <typename T>
 IntegrationResult<T> Integrate(OdeSystem<T>& system, const T& t0, const VectorX<T>& x0,
                                double t_end, const IntegratorOptions& options);
 
-extern template IntegrationResult<double> Integrate<double>(OdeSystem<double>&, const double&,
-                                                            const VectorX<double>&, double,
-                                                            const IntegratorOptions&);
-extern template IntegrationResult<Jet8> Integrate<Jet8>(OdeSystem<Jet8>&, const Jet8&,
-                                                        const VectorX<Jet8>&, double,
-                                                        const IntegratorOptions&);
+#define SEPSIM_DECLARE_INTEGRATE(T)                                                     \
+  extern template IntegrationResult<T> Integrate<T>(OdeSystem<T>&, const T&, const VectorX<T>&, \
+                                                    double, const IntegratorOptions&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_INTEGRATE)
+#undef SEPSIM_DECLARE_INTEGRATE
 
 }  // namespace sepsim::sim

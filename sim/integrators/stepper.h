@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/core/default_scalars.h"
 #include "sim/integrators/integrator.h"
 
 namespace sepsim::sim::internal {
@@ -98,18 +99,13 @@ std::unique_ptr<Stepper<double>> MakeCvodeStepper(OdeSystem<double>& system,
                                                   const IntegratorOptions& options,
                                                   IntegratorStats* stats);
 
-extern template IntegrationResult<double> RunDriver<double>(OdeSystem<double>&, Stepper<double>&,
-                                                            IntegratorStats*, const double&,
-                                                            const VectorX<double>&, double,
-                                                            const IntegratorOptions&);
-extern template IntegrationResult<Jet8> RunDriver<Jet8>(OdeSystem<Jet8>&, Stepper<Jet8>&,
-                                                        IntegratorStats*, const Jet8&,
-                                                        const VectorX<Jet8>&, double,
-                                                        const IntegratorOptions&);
-extern template std::unique_ptr<Stepper<double>> MakeExplicitRkStepper<double>(
-    OdeSystem<double>&, const IntegratorOptions&, IntegratorStats*);
-extern template std::unique_ptr<Stepper<Jet8>> MakeExplicitRkStepper<Jet8>(OdeSystem<Jet8>&,
-                                                                           const IntegratorOptions&,
-                                                                           IntegratorStats*);
+#define SEPSIM_DECLARE_STEPPER(T)                                                              \
+  extern template IntegrationResult<T> RunDriver<T>(OdeSystem<T>&, Stepper<T>&, IntegratorStats*, \
+                                                    const T&, const VectorX<T>&, double,          \
+                                                    const IntegratorOptions&);                    \
+  extern template std::unique_ptr<Stepper<T>> MakeExplicitRkStepper<T>(                           \
+      OdeSystem<T>&, const IntegratorOptions&, IntegratorStats*);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_STEPPER)
+#undef SEPSIM_DECLARE_STEPPER
 
 }  // namespace sepsim::sim::internal

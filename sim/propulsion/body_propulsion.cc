@@ -1,4 +1,5 @@
 #include "sim/propulsion/body_propulsion.h"
+#include "sim/core/default_scalars.h"
 
 #include <stdexcept>
 #include <string>
@@ -170,8 +171,7 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
                                const TriggerState<T>*);                                         \
   template BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem&, const Vector3<T>&,   \
                                                       const Parameters<T>&);
-SEPSIM_INSTANTIATE_BODY_PROPULSION(double)
-SEPSIM_INSTANTIATE_BODY_PROPULSION(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_BODY_PROPULSION)
 #undef SEPSIM_INSTANTIATE_BODY_PROPULSION
 
 }  // namespace sepsim::sim

@@ -9,7 +9,7 @@
 // Ambient pressure at the CG rather than at the nozzle: the nozzles are within tens of
 // metres of the CG, where the pressure differs by < 1 % at any separation altitude.
 //
-// Defined, and instantiated for double and Jet8, in body_propulsion.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in body_propulsion.cc.
 #pragma once
 
 #include <array>

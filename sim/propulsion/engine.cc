@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
 
 namespace sepsim::sim {
@@ -50,8 +51,7 @@ std::string ValidateEngine(const EngineModel<T>& engine) {
   template T EngineThrust(const EngineModel<T>&, const EngineInputs<T>&);        \
   template ThrustLoads<T> EvaluateEngine(const EngineModel<T>&, const EngineInputs<T>&); \
   template std::string ValidateEngine(const EngineModel<T>&);
-SEPSIM_INSTANTIATE_ENGINE(double)
-SEPSIM_INSTANTIATE_ENGINE(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_ENGINE)
 #undef SEPSIM_INSTANTIATE_ENGINE
 
 }  // namespace sepsim::sim

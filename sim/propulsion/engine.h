@@ -26,7 +26,7 @@
 // The pressure term decays with the chamber (the exit pressure follows the chamber
 // pressure), hence the factor on the whole bracket.
 //
-// Defined, and instantiated for double and Jet8, in engine.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in engine.cc.
 #pragma once
 
 #include <string>

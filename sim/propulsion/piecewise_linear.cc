@@ -1,4 +1,5 @@
 #include "sim/propulsion/piecewise_linear.h"
+#include "sim/core/default_scalars.h"
 
 #include <algorithm>
 #include <string>
@@ -71,9 +72,10 @@ std::string ValidatePiecewiseLinear(const PiecewiseLinear<T>& f) {
   return "";
 }
 
-template struct PiecewiseLinear<double>;
-template struct PiecewiseLinear<Jet8>;
-template std::string ValidatePiecewiseLinear(const PiecewiseLinear<double>&);
-template std::string ValidatePiecewiseLinear(const PiecewiseLinear<Jet8>&);
+#define SEPSIM_DEFINE_PIECEWISE_LINEAR(T) \
+  template struct PiecewiseLinear<T>;  \
+  template std::string ValidatePiecewiseLinear(const PiecewiseLinear<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_PIECEWISE_LINEAR)
+#undef SEPSIM_DEFINE_PIECEWISE_LINEAR
 
 }  // namespace sepsim::sim

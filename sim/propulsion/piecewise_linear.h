@@ -11,12 +11,13 @@
 // choice is explicit per function. A function with one breakpoint is constant (kHold) or
 // zero except at that point (kZero).
 //
-// Defined, and instantiated for double and Jet8, in piecewise_linear.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in piecewise_linear.cc.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 
 namespace sepsim::sim {
@@ -44,7 +45,8 @@ struct PiecewiseLinear {
 template <typename T>
 std::string ValidatePiecewiseLinear(const PiecewiseLinear<T>& f);
 
-extern template struct PiecewiseLinear<double>;
-extern template struct PiecewiseLinear<Jet8>;
+#define SEPSIM_DECLARE_PIECEWISE_LINEAR(T) extern template struct PiecewiseLinear<T>;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_PIECEWISE_LINEAR)
+#undef SEPSIM_DECLARE_PIECEWISE_LINEAR
 
 }  // namespace sepsim::sim

@@ -1,4 +1,5 @@
 #include "sim/propulsion/spring.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 namespace {
@@ -67,8 +68,7 @@ std::string ValidateSpring(const SpringModel<T>& spring) {
                                          const Matrix3<T>&, const Vector3<T>&,           \
                                          const Matrix3<T>&);                             \
   template std::string ValidateSpring(const SpringModel<T>&);
-SEPSIM_INSTANTIATE_SPRING(double)
-SEPSIM_INSTANTIATE_SPRING(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_SPRING)
 #undef SEPSIM_INSTANTIATE_SPRING
 
 }  // namespace sepsim::sim

@@ -13,7 +13,7 @@
 // A preload makes F jump to 0 at full extension: the rod reaching its stop.
 // u is undefined for coincident points; the loads are zero there (no NaN).
 //
-// Defined, and instantiated for double and Jet8, in spring.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in spring.cc.
 #pragma once
 
 #include <string>

@@ -1,6 +1,7 @@
 #include "sim/propulsion/throttle.h"
 
 #include "sim/control/saturation.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
@@ -41,9 +42,10 @@ std::string ValidateThrottleSchedule(const ThrottleSchedule<T>& s) {
   return "";
 }
 
-template struct ThrottleSchedule<double>;
-template struct ThrottleSchedule<Jet8>;
-template std::string ValidateThrottleSchedule(const ThrottleSchedule<double>&);
-template std::string ValidateThrottleSchedule(const ThrottleSchedule<Jet8>&);
+#define SEPSIM_DEFINE_THROTTLE_SCHEDULE(T) \
+  template struct ThrottleSchedule<T>;  \
+  template std::string ValidateThrottleSchedule(const ThrottleSchedule<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_THROTTLE_SCHEDULE)
+#undef SEPSIM_DEFINE_THROTTLE_SCHEDULE
 
 }  // namespace sepsim::sim

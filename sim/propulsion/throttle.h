@@ -15,11 +15,12 @@
 // t_s is a parameter (T): a schedule started at an event carries the event time's
 // derivatives.
 //
-// Defined, and instantiated for double and Jet8, in throttle.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in throttle.cc.
 #pragma once
 
 #include <string>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
 #include "sim/propulsion/piecewise_linear.h"
 
@@ -52,7 +53,8 @@ struct ThrottleSchedule {
 template <typename T>
 std::string ValidateThrottleSchedule(const ThrottleSchedule<T>& schedule);
 
-extern template struct ThrottleSchedule<double>;
-extern template struct ThrottleSchedule<Jet8>;
+#define SEPSIM_DECLARE_THROTTLE_SCHEDULE(T) extern template struct ThrottleSchedule<T>;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_THROTTLE_SCHEDULE)
+#undef SEPSIM_DECLARE_THROTTLE_SCHEDULE
 
 }  // namespace sepsim::sim

@@ -1,4 +1,5 @@
 #include "sim/propulsion/thruster.h"
+#include "sim/core/default_scalars.h"
 
 namespace sepsim::sim {
 
@@ -35,8 +36,7 @@ T ThrusterImpulse(const ThrusterModel<T>& thruster) {
   template ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>&, const T&); \
   template ThrustLoads<T> EvaluateThruster(const ThrusterModel<T>&, const T&, bool, const T&); \
   template T ThrusterImpulse(const ThrusterModel<T>&);
-SEPSIM_INSTANTIATE_THRUSTER(double)
-SEPSIM_INSTANTIATE_THRUSTER(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_THRUSTER)
 #undef SEPSIM_INSTANTIATE_THRUSTER
 
 }  // namespace sepsim::sim

@@ -10,7 +10,7 @@
 // its derivatives. Thrust is along d_B regardless of ambient pressure (a table of
 // delivered thrust).
 //
-// Defined, and instantiated for double and Jet8, in thruster.cc.
+// Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in thruster.cc.
 #pragma once
 
 #include <string>
