@@ -1,0 +1,126 @@
+"""Report of a Monte Carlo study (`sepsim montecarlo`): samples.csv, statistics.json and the
+convergence, probability and sensitivity tables."""
+import html
+import math
+import os
+import re
+
+import numpy as np
+
+from report_common import Page, load_json, plt, read_csv_table, tool_version
+
+
+def montecarlo_report(src, outdir, version):
+    stats = load_json(os.path.join(src, "statistics.json"))
+    names, units, cols = read_csv_table(os.path.join(src, "samples.csv"))
+    page = Page(outdir, stats.get("scenario") or os.path.basename(os.path.abspath(src)),
+                tool_version(stats, {}, version), "Monte Carlo", src)
+    figs = stats.get("figures", {})
+    inputs = list(stats.get("inputs", {}).keys())
+
+    def prio(f):
+        s = figs[f]
+        return (0 if "clearance" in f else 1 if f.startswith(("events.", "peak", "recontact")) else 2,
+                -(s.get("sigma") or 0) / (abs(s.get("mean") or 0) + 1e-30))
+
+    chosen = [f for f in sorted(figs, key=prio) if (figs[f].get("sigma") or 0) > 0][:6]
+    page.section("Statistics")
+    e = html.escape
+    rows = ["<table><tr><th>figure</th><th>count</th><th>mean</th><th>σ</th><th>min</th><th>p50</th>"
+            "<th>max</th></tr>"]
+    for f in sorted(figs, key=prio)[:20]:
+        s = figs[f]
+        vals = [s.get("count"), s.get("mean"), s.get("sigma"), s.get("min"),
+                (s.get("percentiles") or {}).get("p50"), s.get("max")]
+        rows.append(f"<tr><td style='text-align:left'>{e(f)}</td>" +
+                    "".join(f"<td>{v:.5g}</td>" if isinstance(v, (int, float)) else "<td>–</td>" for v in vals)
+                    + "</tr>")
+    rows.append("</table>")
+    page.raw("\n".join(rows))
+    for name, p in (stats.get("probabilities") or {}).items():
+        page.note(f"P({name}) = {p.get('estimate')} ({p.get('events')}/{p.get('trials')}), "
+                  f"95 % Wilson {p.get('wilson_95')}: {p.get('condition', '')}")
+    page.note(f"{stats.get('samples')} samples, {stats.get('ok')} ok, {stats.get('failed')} failed; "
+              f"seed {stats.get('seed')}; study {stats.get('study')}.")
+
+    def column(n):
+        key = n if n in cols else re.sub(r"\s*\{.*\}$", "", n)
+        return np.array([v if isinstance(v, float) else np.nan for v in cols.get(key, [])])
+
+    page.section("Histograms")
+    if chosen:
+        ncol = 2
+        nrow = int(math.ceil(len(chosen) / ncol))
+        fig, axes = plt.subplots(nrow, ncol, figsize=(9, 2.8 * nrow + 0.6), squeeze=False)
+        for a in axes.flat[len(chosen):]:
+            a.axis("off")
+        for a, f in zip(axes.flat, chosen):
+            x = column(f)
+            x = x[np.isfinite(x)]
+            a.hist(x, bins=min(40, max(5, int(len(x) ** 0.5))), color="C0", alpha=0.8, label=f"{len(x)} samples")
+            a.axvline(figs[f]["mean"], color="k", ls="--", label="mean")
+            u = re.search(r"\{(.*)\}", f)
+            a.set_xlabel(f if u else (f + " [SI]"), fontsize=7)
+            a.set_ylabel("samples", fontsize=7)
+            a.legend(fontsize=6)
+            a.tick_params(labelsize=6)
+        fig.suptitle(f"Distributions of the figures — {page.scenario}", fontsize=10)
+        fig.tight_layout(rect=(0, 0.02, 1, 0.96))
+        page.save(fig, "mc_histograms.png", "Histogram of each varying figure over the samples.")
+    else:
+        page.miss("figures with a spread (statistics.json figures)")
+    page.section("Sensitivity")
+    target = next((f for f in chosen if "clearance" in f), chosen[0] if chosen else None)
+    if target and figs[target].get("spearman"):
+        if "clearance" not in target:
+            page.note("No clearance figure in this study: the scatter uses " + target + ".")
+        sp = figs[target]["spearman"]
+        top = sorted((k for k in sp if isinstance(sp[k], (int, float))), key=lambda k: -abs(sp[k]))[:3]
+        fig, axes = plt.subplots(1, len(top), figsize=(3.3 * len(top), 3.4), squeeze=False)
+        y = column(target)
+        for a, inp in zip(axes[0], top):
+            a.plot(column(inp), y, ".", ms=3, label=f"Spearman ρ = {sp[inp]:.3f}")
+            a.set_xlabel(inp + " [SI]", fontsize=7)
+            a.set_ylabel(target if "{" in target else target + " [SI]", fontsize=7)
+            a.legend(fontsize=6)
+            a.tick_params(labelsize=6)
+            a.grid(alpha=0.3)
+        fig.suptitle(f"{target} against the most influential inputs — {page.scenario}", fontsize=9)
+        fig.tight_layout(rect=(0, 0.02, 1, 0.93))
+        page.save(fig, "mc_scatter.png", "Scatter of the figure against the three inputs of largest |Spearman ρ|.")
+    else:
+        page.miss("Spearman coefficients in statistics.json")
+    page.section("Convergence")
+    conv = (stats.get("convergence") or {}).get("figures") or {}
+    cf = [f for f in chosen if f in conv][:4]
+    if cf:
+        fig, axes = plt.subplots(len(cf), 1, figsize=(7, 2.2 * len(cf) + 0.8), sharex=True, squeeze=False)
+        for a, f in zip(axes[:, 0], cf):
+            c = conv[f]
+            n, m, s = (np.array(c[k], float) for k in ("count", "mean", "sigma"))
+            a.plot(n, m, "o-", ms=3, label="running mean")
+            a.fill_between(n, m - 1.96 * s / np.sqrt(n), m + 1.96 * s / np.sqrt(n), alpha=0.3,
+                           label="± 1.96 σ/√N")
+            a.set_xscale("log")
+            a.set_ylabel(f if "{" in f else f + " [SI]", fontsize=7)
+            a.legend(fontsize=6)
+            a.grid(alpha=0.3)
+        axes[-1, 0].set_xlabel("samples N")
+        fig.suptitle(f"Running estimates — {page.scenario}", fontsize=10)
+        fig.tight_layout(rect=(0, 0.02, 1, 0.96))
+        page.save(fig, "mc_convergence.png", "Running mean of each figure with its 95 % band of the mean.")
+    probs = (stats.get("convergence") or {}).get("probabilities") or {}
+    if probs:
+        fig, ax = plt.subplots(figsize=(7, 3.5))
+        for name, c in probs.items():
+            ax.plot(c["count"], c["estimate"], "o-", ms=3, label=name)
+        ax.set_xscale("log")
+        ax.set_xlabel("samples N")
+        ax.set_ylabel("probability estimate [–]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        ax.set_title(f"Running probability estimates — {page.scenario}", fontsize=10)
+        fig.tight_layout(rect=(0, 0.02, 1, 1))
+        page.save(fig, "mc_probabilities.png", "Running estimate of each probability.")
+    page.write()
+    return page
