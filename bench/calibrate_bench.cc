@@ -1,4 +1,4 @@
-// Cost of a captive-trajectory calibration (issue 6's speed goal: one Jacobian of 8 unknowns
+// Cost of a captive-trajectory calibration (the speed goal: one Jacobian of 8 unknowns
 // ≤ 5 simulations; central differences 2P + 1 = 17, plain forward-mode Jets ≈ 9).
 // Cases: data/calibration/captive_study.yaml (aux_separation, 8 unknowns, no hinge) and,
 // when the HL-20 model is there, hinge_release_study.yaml restricted to its first 8 unknowns

@@ -1,8 +1,8 @@
-// Cluster mechanics benchmarks (issue 3): a core with N hinged auxiliaries, 10 s, vacuum,
+// Cluster mechanics benchmarks: a core with N hinged auxiliaries, 10 s, vacuum,
 // no gravity, DOPRI5 at rtol = atol = 1e-8; double and Jet<double, 8>; cost per
 // right-hand side; growth from 1 to 5 auxiliaries.
 // Run: build/bench/bench/cluster_bench  (recorded results: BENCHMARKS.md)
-// Heap allocations per right-hand side (goal: none, issue 3): malloc, calloc and realloc
+// Heap allocations per right-hand side (goal: none): malloc, calloc and realloc
 // are interposed (glibc), which counts operator new (it calls malloc) and Eigen's own
 // aligned allocations of dynamic-size temporaries (they call malloc directly).
 //
@@ -36,7 +36,7 @@ sim::Problem Cluster(int n_aux) {
   p.integrator.event_tolerance = 1e-10;
   p.output.interval = 0.1;
   p.stop_time = 10.0;
-  p.mechanism.drift = sim::DriftControl::kBaumgarte;  // sessions 3–5; projection: below
+  p.mechanism.drift = sim::DriftControl::kBaumgarte;  // projection: below
   p.bodies.push_back(testing::PlainBody("core", 2.2e5, 5.8e5, 1.36e7, 1.36e7));
   for (int k = 0; k < n_aux; ++k) {
     const std::string name = "aux" + std::to_string(k + 1);
@@ -85,7 +85,7 @@ void BM_ClusterRun(benchmark::State& state) {
 }
 BENCHMARK(BM_ClusterRun)->DenseRange(1, 5, 1)->Unit(benchmark::kMillisecond);
 
-// What sets the step count (BENCHMARKS.md, session 4): the attached phase's steps are
+// What sets the step count (BENCHMARKS.md): the attached phase's steps are
 // limited by the Baumgarte terms, not by the motion. Arguments: N, ω_n [1/s]
 // (mechanism.stabilization; default 10). Counters: steps, right-hand sides, and the worst
 // position drift of any joint while attached [m].

@@ -1,5 +1,5 @@
 // Cost of one gradient of a design study's objective and constraints as a multiple of one
-// simulation (issue 7's speed goal: ≤ 6 for 10 variables; central differences 2P + 1).
+// simulation (the speed goal: ≤ 6 for 10 variables; central differences 2P + 1).
 // Case: the hinge cluster of optimize/design_test.cc (core + auxiliary, hinge released at
 // 10°, 2 s), objective core.aux.dz at 1.5 s, constraints min α (KS) and max θ (KS); 8 and
 // 10 design variables (release angle, hinge rate, masses, pitch inertias, pivot stations

@@ -26,7 +26,7 @@ using namespace sepsim;
 namespace fs = std::filesystem;
 
 // The studies: 0 = the NESC cannonball (200 samples), 1 = the three-element separation of
-// issue 8's rate target (problems/examples/montecarlo_shuttle.yaml, 60 samples: ≈ 2 s per
+// the rate target (problems/examples/montecarlo_shuttle.yaml, 60 samples: ≈ 2 s per
 // study on one core). Needs ../shared/data (the HL-20 model) for study 1.
 struct BenchStudy {
   const char* file;

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Monte Carlo scaling on one machine (issue 8): the same study on 1 and 2 threads and on
+# Monte Carlo scaling on one machine: the same study on 1 and 2 threads and on
 # 1 and 2 MPI ranks (OpenMPI's mpirun), wall time of each, efficiency = t(1) / (2 t(2)), and
 # a byte comparison of the four samples.csv (they must be identical). Run it on an otherwise
 # idle machine: with other jobs on the cores the efficiency measures the load, not us.

@@ -8,14 +8,14 @@
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
 
-#include "cli/calibrate_command.h"  // [calibrate]
+#include "cli/calibrate_command.h"
 #include "cli/commands.h"
-#include "cli/synth_command.h"  // [calibrate]
+#include "cli/synth_command.h"
 #include "cli/optimize_command.h"
 #include "cli/aero_command.h"
 #include "cli/montecarlo_command.h"
 #include "cli/sweep_command.h"
-#include "cli/report_command.h"  // [report]
+#include "cli/report_command.h"
 
 int main(int argc, char** argv) {
   FLAGS_logtostderr = true;
@@ -55,7 +55,7 @@ int main(int argc, char** argv) {
   params_cmd->add_option("scenario", params.scenario, "Scenario file (YAML)")->required()->check(CLI::ExistingFile);
   params_cmd->add_option("-s,--set", params.overrides, "Override an input: PATH=VALUE; repeatable");
 
-  // [calibrate] sepsim calibrate / sepsim synth (cli/calibrate_command.h, cli/synth_command.h)
+  // sepsim calibrate / sepsim synth (cli/calibrate_command.h, cli/synth_command.h)
   sepsim::cli::CalibrateOptions calibrate;
   CLI::App* calibrate_cmd = app.add_subcommand(
       "calibrate", "Fit unknown inputs (dotted paths) to traverse and captive-trajectory data (Ceres): "
@@ -67,8 +67,7 @@ int main(int argc, char** argv) {
       "synth", "Make the synthetic data sets of a study's synth section (truth + seeded noise)");
   synth_cmd->add_option("study", synth.study, "Study file (YAML) with a synth section")->required()->check(CLI::ExistingFile);
   synth_cmd->add_option("-o,--out", synth.out_dir, "Output folder (default: the data files the study names)");
-  // [/calibrate]
-  sepsim::cli::OptimizeOptions optimize_opt;  // [design] issue 7
+  sepsim::cli::OptimizeOptions optimize_opt;
   CLI::App* optimize_cmd = app.add_subcommand(
       "optimize", "Design optimization of a study (NLopt): writes DIR/history.csv, DIR/result.json");
   optimize_cmd->add_option("study", optimize_opt.study, "Study file (YAML)")->required()->check(CLI::ExistingFile);
@@ -77,7 +76,7 @@ int main(int argc, char** argv) {
   optimize_cmd->add_option("--algorithm", optimize_opt.algorithm, "Replace the study's algorithm");
   optimize_cmd->add_option("--max-evaluations", optimize_opt.max_evaluations, "Replace the study's limit");
   optimize_cmd->footer(sepsim::cli::OptimizeHelpFooter());
-  // [aero] sepsim aero check / export (cli/aero_command.h)
+  // sepsim aero check / export (cli/aero_command.h)
   CLI::App* aero_cmd = app.add_subcommand("aero", "DAVE-ML models: run their check cases, tabulate them");
   aero_cmd->require_subcommand(1);
   sepsim::cli::AeroCheckOptions aero_check;
@@ -108,13 +107,12 @@ int main(int argc, char** argv) {
       "      --out hl20_table.yaml\n"
       "Inputs not on a grid or fixed keep the model's initial values. Axes and outputs get the\n"
       "short names a table-model body binds by default (alpha, beta, mach, CL, CD, Cm, ...).");
-  // [/aero]
   sepsim::cli::MonteCarloOptions montecarlo;
   CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
   sepsim::cli::SweepOptions sweep;
   CLI::App* sweep_cmd = sepsim::cli::AddSweepCommand(&app, &sweep);
-  sepsim::cli::ReportOptions report;                                  // [report]
-  CLI::App* report_cmd = sepsim::cli::AddReportCommand(&app, &report);  // [report]
+  sepsim::cli::ReportOptions report;
+  CLI::App* report_cmd = sepsim::cli::AddReportCommand(&app, &report);
 
   app.footer(
       "Examples:\n"
@@ -134,13 +132,13 @@ int main(int argc, char** argv) {
   }
   if (*run_cmd) return sepsim::cli::RunCommand(run);
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
-  if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);  // [calibrate]
-  if (*synth_cmd) return sepsim::cli::SynthCommand(synth);              // [calibrate]
+  if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);
+  if (*synth_cmd) return sepsim::cli::SynthCommand(synth);
   if (*optimize_cmd) return sepsim::cli::OptimizeCommand(optimize_opt);
-  if (*aero_check_cmd) return sepsim::cli::AeroCheckCommand(aero_check);     // [aero]
-  if (*aero_export_cmd) return sepsim::cli::AeroExportCommand(aero_export);  // [aero]
+  if (*aero_check_cmd) return sepsim::cli::AeroCheckCommand(aero_check);
+  if (*aero_export_cmd) return sepsim::cli::AeroExportCommand(aero_export);
   if (*montecarlo_cmd) return sepsim::cli::MonteCarloCommand(montecarlo);
   if (*sweep_cmd) return sepsim::cli::SweepCommand(sweep);
-  if (*report_cmd) return sepsim::cli::ReportCommand(report);  // [report]
+  if (*report_cmd) return sepsim::cli::ReportCommand(report);
   return 2;
 }

@@ -1,5 +1,5 @@
-# The first paper's abort maneuver (Lanfranco & Hurley, ../shared/seeds/000_*.txt; Table 3 as
-# reconstructed in ../shared/seeds/README.md): a two-element cluster at Mach 1.63 — the core
+# The first paper's abort maneuver (Lanfranco & Hurley, Table 3 as
+# reconstructed from the paper's interleaved text columns): a two-element cluster at Mach 1.63 — the core
 # (orbiter) thrusting on its two abort engines, the auxiliary on a simple aft hinge that
 # releases at THETA = THETAR = 20 deg.
 #

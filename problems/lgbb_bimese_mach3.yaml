@@ -1,6 +1,6 @@
 # The second paper's Mach 3 stage separation of the LGBB bimese two-stage-to-orbit vehicle
-# (NASA, POST2 with the Constraint Force Equation method, ../shared/seeds/002_*.txt): the
-# isolated case compared with ConSep/ADAMS (Tables 6 and 7, Figures 16–17).
+# (NASA, "End-to-end simulation of launch vehicle trajectories including stage separation
+# dynamics", POST2 with the Constraint Force Equation method): the isolated case compared with ConSep/ADAMS (Tables 6 and 7, Figures 16–17).
 #
 #   build/release/cli/sepsim run problems/lgbb_bimese_mach3.yaml -o out/lgbb
 #

@@ -1,5 +1,5 @@
 # The first paper's three-element space shuttle separation (Lanfranco & Hurley,
-# ../shared/seeds/000_*.txt, "Typical study results", Figures 12–16): an orbiter (core) with
+# "Typical study results", Figures 12–16): an orbiter (core) with
 # two boosters, upper (12 o'clock) and lower (6 o'clock), each on an actuated separation
 # linkage (LC = 0, the displacement control member driving L1 with L1DD(t)), released at a
 # hinge angle of 20 deg; the orbiter throttled at 35 %/s to 10 %; booster trimmer at −10 deg

@@ -1,5 +1,5 @@
-# The first paper's normal staging maneuver (Lanfranco & Hurley, ../shared/seeds/000_*.txt;
-# Table 3 staging columns as reconstructed in ../shared/seeds/README.md; the paper's Figure 11
+# The first paper's normal staging maneuver (Lanfranco & Hurley;
+# Table 3 staging columns as reconstructed from the paper's interleaved text columns; the paper's Figure 11
 # captive trajectory at the tunnel's Mach 4): two-element cluster, simple aft hinge, release at
 # THETAR = 10 deg.
 #

@@ -1,4 +1,4 @@
-// [geometry] Clearance, recontact, pilot-station and summary figures of whole runs against
+// Clearance, recontact, pilot-station and summary figures of whole runs against
 // hand-computed motion: bodies in vacuum with no gravity move at constant velocity (or
 // constant thrust), so every clearance has a closed form.
 #include <cmath>

@@ -1,4 +1,4 @@
-// `sepsim optimize` end to end: a study file on a scenario the loader reads in every branch
+// `sepsim optimize` end to end: a study file on a simple scenario
 // (NESC check-case 9, the eastward cannonball), its outputs, and study-file errors with
 // file:line and did-you-mean. The cannonball problem: choose the initial east and up
 // velocity to maximise the range subject to an initial speed ≤ 1414.2 ft/s; with drag the

@@ -80,11 +80,10 @@ TEST(TorqueFree, KeepsAngularMomentumEnergyAndUnitQuaternion) {
 
 // A body turning steadily about a principal axis at 20 deg/s (an auxiliary after release,
 // Table 3's rate) for 10 s, DOPRI5 at rtol = atol = 1e-8 (the cluster benchmark's setting).
-// The exact attitude is a rotation by ωt about y. With the norm-restoring term the
-// quaternion rate used to carry (k(1 − |q|²)q, k = 1 s⁻¹) the error estimate was ~1000
-// times the one of the rotation itself and the run took 61 steps; without it, 18. The
-// bound of 30 steps fails if such a term, or anything else that is not the motion, sets
-// the step size again.
+// The exact attitude is a rotation by ωt about y. A norm-restoring term k(1 − |q|²)q
+// (k = 1 s⁻¹) in the quaternion rate makes the error estimate ~1000 times the one of the
+// rotation itself and the run take 61 steps; without it, 18. The bound of 30 steps fails
+// if such a term, or anything else that is not the motion, sets the step size.
 TEST(TorqueFree, SteadyTurnStepsAreSetByTheMotion) {
   Problem p = TorqueFreeTumbler();
   p.bodies[0].Ixz = 0.0;

@@ -1,4 +1,4 @@
-// [report] End-to-end tests of `sepsim report` through the command-line binary: a run of
+// End-to-end tests of `sepsim report` through the command-line binary: a run of
 // problems/examples/simple_hinge.yaml (as given, and with outlines added so that the
 // clearance figure and the outline drawing are exercised) and a 3-run sweep of it are
 // rendered; every PNG the HTML references exists and is a valid, non-empty PNG (signature
@@ -157,7 +157,7 @@ TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
   EXPECT_NE(html.find("3 runs"), std::string::npos) << "the summary table has the three runs";
 }
 
-// [calibrate] A calibration's output folder (data/calibration/captive_study.yaml: 8 unknowns,
+// A calibration's output folder (data/calibration/captive_study.yaml: 8 unknowns,
 // one captive data set; and the traverse study, 70 unknowns): data vs model, residuals and
 // the correlation matrix, from fit_<data set>.csv, fit.json and covariance.csv.
 TEST(ReportCli, CalibrateReportHasFitResidualAndCorrelationFigures) {

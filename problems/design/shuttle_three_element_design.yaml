@@ -1,7 +1,7 @@
-# Design study for the first paper's three-element shuttle (problems/shuttle_three_element.yaml;
-# issue 7): choose the release angle THETAR, the four knots of the link extension profile
-# L1DD(t), the boosters' trimmer (pd_elevon) gains and the nose-jet thrust that keep the
-# boosters' afterbodies furthest from the orbiter's plume, with α ≤ 60 deg for both boosters
+# Design study for the first paper's three-element shuttle (problems/shuttle_three_element.yaml):
+# choose the release angle THETAR, the four knots of the link extension profile L1DD(t),
+# the boosters' trimmer (pd_elevon) gains and the nose-jet thrust that keep the boosters'
+# afterbodies furthest from the orbiter's plume, with α ≤ 60 deg for both boosters
 # over the whole run and no recontact. The two boosters are one design: each variable sets
 # the upper and the lower booster's value (`also`), as for the paper's "nearly identical"
 # boosters and their common linkage.

@@ -1,5 +1,5 @@
 # Design study for simple_hinge.yaml (the core + auxiliary on an aft hinge released at
-# THETAR = 20 deg; the scenario file comes with the joints reader, branch `joints`): choose
+# THETAR = 20 deg): choose
 # the release angle and the initial hinge rate (the separation spring) that move the
 # auxiliary furthest from the core by t = 1.5 s, keeping the hinge angle below 45 deg and
 # the auxiliary's angle of attack within ±25 deg over the whole run.

@@ -1,5 +1,5 @@
 # Monte Carlo dispersion of the three-element separation (problems/shuttle_three_element.yaml):
-# the benchmark study of issue 8 (bench/montecarlo_bench.cc, BENCHMARKS.md) and an example of
+# the Monte Carlo benchmark study (bench/montecarlo_bench.cc, BENCHMARKS.md) and an example of
 # a separation dispersion. Run: sepsim montecarlo problems/examples/montecarlo_shuttle.yaml
 # --out out/mc_shuttle [--threads 2].
 #

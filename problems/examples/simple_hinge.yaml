@@ -1,6 +1,6 @@
 # Simple hinge: a core and one auxiliary on an aft hinge (interlocking hinge), released at
 # THETA = THETAR = 20 deg, in vacuum. The first paper's staging case (Lanfranco & Hurley,
-# ../shared/seeds/000_*.txt; Table 3 as reconstructed in ../shared/seeds/README.md) gives
+# Table 3 as reconstructed from the paper's interleaved text columns) gives
 # the masses, inertias, CGs and the 20 deg/s relative pitch rate; THETAR = 20 deg is the
 # nominal of its three-element study ("hinge release angle 20 ± 5°"). The paper gives no
 # pivot positions: the ones below are ours (a core of ~8 ft radius, an auxiliary of ~5 ft).

@@ -13,7 +13,7 @@
 //   Cl = Clp p b/(2V), Cm = Cmq q c̄/(2V), Cn = Cnr r b/(2V), V floored (0.5 ft/s in the
 //   check-cases) so the damping stays finite at rest.
 // Table and DAVE-ML models: sim/aero/database_aero.h (same inputs and outputs, plus a
-// workspace); proximity increments: sim/aero/proximity.h.
+// workspace); proximity increments: sim/aero/interference.h.
 #pragma once
 
 #include "sim/core/eigen_types.h"
@@ -31,7 +31,7 @@ struct AeroInputs {
   T qbar;         ///< [Pa] ½ ρ V²
   Vector3<T> v_air_B;   ///< [m/s] air-relative velocity of the CG, body axes
   Vector3<T> w_air_B;   ///< [rad/s] body rates relative to the air mass (p, q, r)
-  // [aero database] inputs of table / DAVE-ML models (sim/aero/database_aero.h).
+  // Inputs of table / DAVE-ML models (sim/aero/database_aero.h).
   T altitude{0.0};      ///< [m] geodetic altitude of the CG (DAVE-ML height inputs)
   /// [rad] control deflections in the order of AeroProblem::controls (written by the
   /// control laws; zero when nothing drives them).

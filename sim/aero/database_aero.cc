@@ -249,7 +249,7 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
                                                                          : ForceAxes::kStability;
   else fail("axes '" + a.axes + "' is not auto, body, stability or wind");
   if (m.daveml) {
-    // [perf] The body's own copy of the model: its unbound and constant inputs folded
+    // The body's own copy of the model: its unbound and constant inputs folded
     // into it, only what its outputs need (DavemlModel::Specialized). Same values.
     std::vector<int> varying, needed;
     std::vector<std::pair<int, double>> constants;

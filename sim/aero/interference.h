@@ -1,5 +1,5 @@
 // Proximity (interference) increments: ΔC of a body as gridded tables over its placement
-// relative to another body, added to the isolated coefficients (issue 4).
+// relative to another body, added to the isolated coefficients.
 //
 // Placement (body B, the other body O; both CGs; L = reference_length):
 //   r_O = R_WOᵀ (p_WB − p_WO)         [m] B's CG from O's CG in O's body axes

@@ -92,7 +92,7 @@ class GriddedTable {
   template <typename T>
   TableStatus Evaluate(const T* x, T* y) const { return EvaluateValues(x, values_.data(), y); }
 
-  /// [interference] As Evaluate, with the node values given by the caller (same count and
+  /// As Evaluate, with the node values given by the caller (same count and
   /// order as values()), so that table values can be parameters (Jets): the result is
   /// linear in the values, y = Σ_j w_j(x) values[j], with the weights of this table.
   /// @tparam V double or T

@@ -16,7 +16,7 @@
 // pure-inertia plant I θ̈ = M_δ δ (M_δ < 0, α = θ), the form above gives
 //   θ̈ + (−M_δ/I) K_q θ̇ + (−M_δ/I)(−K_α) θ = (−M_δ/I)(−K_α) α_cmd,
 // i.e. ω_n² = (M_δ/I) K_α > 0 and 2ζω_n = −(M_δ/I) K_q > 0 with Table 5's signs
-// (K_α < 0, K_q > 0): stable, with steady state α = α_cmd. The form written in issue 4,
+// (K_α < 0, K_q > 0): stable, with steady state α = α_cmd. The other form,
 // K_α (α − α_cmd) + K_q q, makes one of the two terms destabilising for either sign of
 // M_δ with those signs, so we read the junction as α_cmd − α. A user who prefers the
 // other reading enters K_α with the opposite sign. (pd_elevon_law_test.cc checks the

@@ -17,7 +17,7 @@ namespace sepsim {
 
 /// Time derivative of the quaternion (w, x, y, z) for body rate w_B: q̇ = ½ q ⊗ (0, w_B).
 ///
-/// [perf] No norm-restoring term k(1 − |q|²)q. It leaves the unit-norm solution alone, but
+/// No norm-restoring term k(1 − |q|²)q. It leaves the unit-norm solution alone, but
 /// an explicit Runge–Kutta method's stages leave the unit sphere by O(h²) and the term's
 /// pull on them dominated DOPRI5's error estimate: ×1000 for a body turning at 20 deg/s
 /// (h = 0.17 s), three times the steps of the cluster benchmark's free flight. The
@@ -61,7 +61,7 @@ bool NormalizeDriftedQuaternion(Vector4<T>* q_wxyz, double tolerance = kQuaterni
 /// Rotation matrix R_WB of the quaternion (w, x, y, z); the quaternion need not be unit
 /// (it is normalised here, so small drift does not scale vectors).
 ///
-/// [perf] For a Jet the value is the double function's (bit for bit) and the derivative
+/// For a Jet the value is the double function's (bit for bit) and the derivative
 /// parts are the linear map dR = (∂R/∂q̂) dq̂ applied to all N directions at once, with
 /// dq̂ = (dq − q̂ (q̂·dq)) / |q| the tangent of the normalisation. With D = 2 dq̂:
 ///   dR00 = −2(y D_y + z D_z),  dR01 = (y D_x + x D_y) − (z D_w + w D_z),  dR10 = … + …,

@@ -14,9 +14,9 @@
 
 #include "sim/core/eigen_types.h"
 
-// [perf] Inlining of Jet arithmetic. GCC keeps ceres' Jet operators (plain `inline`) out of
+// Inlining of Jet arithmetic. GCC keeps ceres' Jet operators (plain `inline`) out of
 // line in functions past its growth limits: a call per Jet multiply, ≈ 1/6 of a Jet8
-// cluster run (issue 3). SEPSIM_FLATTEN on a small function of pure arithmetic inlines
+// cluster run. SEPSIM_FLATTEN on a small function of pure arithmetic inlines
 // everything it calls; SEPSIM_ALWAYS_INLINE forces one helper into its callers;
 // SEPSIM_NOINLINE keeps a small kernel called many times out of line (code size: the
 // level-1 instruction cache, joint_reactions_impl.h).

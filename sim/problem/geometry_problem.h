@@ -1,4 +1,4 @@
-// [geometry] Body outlines, named points, plumes and pilot stations (bodies.<b>.geometry)
+// Body outlines, named points, plumes and pilot stations (bodies.<b>.geometry)
 // and what to monitor (clearance:), as plain double data. Paths and schema: io/SCENARIO.md
 // ("Geometry and clearance"); the shapes' model: sim/geometry/outline.h, GEOMETRY.md.
 #pragma once

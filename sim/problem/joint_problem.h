@@ -53,7 +53,7 @@ struct JointProblem {
 };
 
 /// How the position- and velocity-level constraint errors (drift) are held down
-/// (mechanism.drift; DESIGN.md §3).
+/// (mechanism.drift; docs/ARCHITECTURE.md).
 enum class DriftControl {
   kAuto,        ///< projection with an explicit integrator, Baumgarte with CVODE
   kBaumgarte,   ///< feedback in the accelerations, rate mechanism.stabilization

@@ -1,9 +1,9 @@
 // Problem: the scenario as plain double data, SI units and radians, as the io layer
 // parsed and validated it. BuildModel<T>(problem, parameters) is the only place where
-// these numbers become T (see sim/dynamics/build_model.h); each number there has a
+// these numbers become T (sim/dynamics/model.h declares it); each number there has a
 // dotted path equal to its key path in the scenario file (bodies.ball.mass, …).
 //
-// Later issues extend this (joints, tables, propulsion, control); keep it plain data.
+// Keep it plain data: joints, tables, propulsion and control are data here too.
 #pragma once
 
 #include <array>
@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "sim/problem/joint_problem.h"  // [mechanics] joints
-#include "sim/problem/propulsion_problem.h"  // [propulsion/control]
-#include "sim/problem/interference_problem.h"  // [interference]
-#include "sim/problem/geometry_problem.h"  // [geometry]
+#include "sim/problem/joint_problem.h"
+#include "sim/problem/propulsion_problem.h"
+#include "sim/problem/interference_problem.h"
+#include "sim/problem/geometry_problem.h"
 
 namespace sepsim::sim {
 
@@ -100,7 +100,7 @@ struct AeroProblem {
   /// right, WL up; as BodyProblem::cg_reference); unset: at the nominal CG. Fixed in the
   /// structure, so a dispersed CG moves the moment arm.
   std::optional<std::array<double, 3>> moment_reference_ref;
-  /// [interference] proximity increments added to the coefficients (sim/aero/interference.h).
+  /// Proximity increments added to the coefficients (sim/aero/interference.h).
   std::vector<InterferenceProblem> interference;
 };
 
@@ -129,7 +129,7 @@ struct BodyProblem {
   std::array<double, 3> cg_reference{0.0, 0.0, 0.0};
   AeroProblem aero;
   InitialStateProblem initial;
-  // [propulsion] sim/problem/propulsion_problem.h; paths bodies.<name>.engines[i]…,
+  // sim/problem/propulsion_problem.h; paths bodies.<name>.engines[i]…,
   // bodies.<name>.throttle…, bodies.<name>.thrusters[i]…
   std::vector<EngineProblem> engines;
   ThrottleScheduleProblem throttle;

@@ -1,6 +1,6 @@
 // Minimal-coordinate reference models of a core and one auxiliary in the pitch plane,
 // derived by hand with Lagrange's equations; independent of the maximal-coordinate
-// constraint solver they are meant to validate (issue 3, "Independent derivation").
+// constraint solver they are meant to validate.
 //
 // (a) Simple hinge: the auxiliary pinned at a point H fixed in both bodies (the first
 //     paper's aft hinge; Figure 3 left with L1 fixed: the L1, L2, LA triangle is rigid).
