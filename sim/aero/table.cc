@@ -255,7 +255,7 @@ template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const 
 template Jet8 GriddedTable::Combine(const TableAxisWeights<Jet8>* const*, const Jet8*) const;
 template TableStatus GriddedTable::EvaluateValues(const double*, const double*, double*) const;
 template TableStatus GriddedTable::EvaluateValues(const Jet8*, const double*, Jet8*) const;
-template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;
+template TableStatus GriddedTable::EvaluateValues(const Jet8*, const Jet8*, Jet8*) const;  // [interference]
 
 bool ParseInterpolation(const std::string& word, TableInterpolation* out) {
   if (word == "linear") *out = TableInterpolation::kLinear;
