@@ -14,6 +14,9 @@ if(SEPSIM_JET4)
   target_compile_definitions(sepsim_options INTERFACE SEPSIM_WITH_JET4)
 endif()
 if(SEPSIM_SANITIZE)
+  # The sanitizer build finds faults; it is not timed. The compiler chooses every inlining
+  # (sim/core/scalar.h), which keeps the instrumented Jet code small enough to compile fast.
+  target_compile_definitions(sepsim_options INTERFACE SEPSIM_NO_FORCED_INLINING)
   target_compile_options(sepsim_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
                          -fno-sanitize-recover=undefined)
   target_link_options(sepsim_options INTERFACE -fsanitize=address,undefined)

@@ -19,10 +19,17 @@
 // cluster run. SEPSIM_FLATTEN on a small function of pure arithmetic inlines
 // everything it calls; SEPSIM_ALWAYS_INLINE forces one helper into its callers;
 // SEPSIM_NOINLINE keeps a small kernel called many times out of line (code size: the
-// level-1 instruction cache, joint_reactions_impl.h).
-#if defined(__GNUC__)
+// level-1 instruction cache, joint_reactions_impl.h). SEPSIM_NO_FORCED_INLINING (set by
+// the sanitizer build, which is for finding faults, not for speed) leaves every inlining
+// decision to the compiler: forced inlining multiplies the instrumented code and its
+// compile time and memory, and changes no result.
+#if defined(__GNUC__) && !defined(SEPSIM_NO_FORCED_INLINING)
 #define SEPSIM_FLATTEN __attribute__((flatten))
 #define SEPSIM_ALWAYS_INLINE inline __attribute__((always_inline))
+#define SEPSIM_NOINLINE __attribute__((noinline))
+#elif defined(__GNUC__)
+#define SEPSIM_FLATTEN
+#define SEPSIM_ALWAYS_INLINE inline
 #define SEPSIM_NOINLINE __attribute__((noinline))
 #else
 #define SEPSIM_FLATTEN
