@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/daveml_reader.h"
+#include "io/text.h"
 
 namespace sepsim::io {
 namespace {
@@ -56,12 +57,6 @@ std::string Quote(const std::string& s) {
     out += c;
   }
   return out + "\"";
-}
-
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.12g", v);
-  return buf;
 }
 
 }  // namespace
@@ -151,7 +146,7 @@ std::string AeroTableToString(const sim::TableSet& set) {
   os << "axes:  # values below are row-major: the last axis varies fastest\n";
   for (const sim::TableAxis& a : set.axes) {
     os << "  - name: " << Quote(a.name) << "\n    units: " << Quote(a.units) << "\n    breakpoints: [";
-    for (size_t i = 0; i < a.breakpoints.size(); ++i) os << (i ? ", " : "") << Num(a.breakpoints[i]);
+    for (size_t i = 0; i < a.breakpoints.size(); ++i) os << (i ? ", " : "") << Num(a.breakpoints[i], 12);
     os << "]\n";
   }
   os << "outputs:\n";
@@ -161,7 +156,7 @@ std::string AeroTableToString(const sim::TableSet& set) {
     const std::vector<double>& v = o.table.values();
     for (size_t i = 0; i < v.size(); ++i) {
       if (i % row == 0) os << "\n      ";
-      os << Num(v[i]) << (i + 1 < v.size() ? ", " : "");
+      os << Num(v[i], 12) << (i + 1 < v.size() ? ", " : "");
     }
     os << "]\n";
   }
@@ -178,7 +173,7 @@ void WriteAeroTableFile(const sim::TableSet& set, const std::string& path) {
 
 namespace {
 
-// [perf] One read per database file and process: bodies that name the same file (the
+// One read per database file and process: bodies that name the same file (the
 // three-element case: three bodies on the HL-20, 25–45 ms to read each) share the
 // immutable model, and so do the specialisations cached per model. The key includes the
 // file's size and modification time, so a file rewritten during the process is read again.

@@ -10,6 +10,8 @@
 
 #include <pugixml.hpp>
 
+#include "io/text.h"
+
 namespace sepsim::io {
 namespace {
 
@@ -24,13 +26,6 @@ std::string Local(const pugi::xml_node& n) {
   const std::string s = n.name();
   const size_t colon = s.find(':');
   return colon == std::string::npos ? s : s.substr(colon + 1);
-}
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r\n");
-  if (a == std::string::npos) return "";
-  const size_t b = s.find_last_not_of(" \t\r\n");
-  return s.substr(a, b - a + 1);
 }
 
 // All character data directly inside n (comments between numbers are skipped).

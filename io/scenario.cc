@@ -1,9 +1,5 @@
 #include "io/scenario.h"
 
-#include "io/aero_table_file.h"
-#include "sim/aero/aero_model.h"
-#include "io/scenario_interference.h"  // [interference]
-
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -12,9 +8,13 @@
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 
-#include "io/scenario_propulsion.h"  // [propulsion/control]
+#include "io/aero_table_file.h"
+#include "io/scenario_geometry.h"
+#include "io/scenario_interference.h"
+#include "io/scenario_propulsion.h"
 #include "io/scenario_sections.h"
-#include "io/scenario_geometry.h"  // [geometry]
+#include "sim/aero/aero_model.h"
+#include "sim/integrators/integrator.h"
 
 namespace sepsim::io {
 
@@ -60,8 +60,16 @@ const std::vector<std::pair<std::string, EventProblem::Direction>> kDirections =
     {"rising", EventProblem::Direction::kRising},
     {"falling", EventProblem::Direction::kFalling},
     {"either", EventProblem::Direction::kEither}};
-const std::vector<std::pair<std::string, std::string>> kMethods = {
-    {"dopri5", "dopri5"}, {"merson", "merson"}, {"rk4", "rk4"}, {"cvode", "cvode"}};
+// The integrator's own names (sim::IntegratorMethodName), so that there is one name table;
+// the problem carries the name, which the model builder parses.
+const std::vector<std::pair<std::string, std::string>> kMethods = [] {
+  std::vector<std::pair<std::string, std::string>> names;
+  for (sim::IntegratorMethod m : {sim::IntegratorMethod::kDopri5, sim::IntegratorMethod::kMerson,
+                                  sim::IntegratorMethod::kRk4, sim::IntegratorMethod::kCvode}) {
+    names.emplace_back(sim::IntegratorMethodName(m), sim::IntegratorMethodName(m));
+  }
+  return names;
+}();
 const std::vector<std::pair<std::string, OutputProblem::Units>> kUnits = {
     {"si", OutputProblem::Units::kSi}, {"us", OutputProblem::Units::kUs}};
 const std::vector<std::pair<std::string, bool>> kRateFrames = {{"inertial", false},
@@ -90,7 +98,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"airspeed", dim::kVelocity},  {"speed", dim::kVelocity},
       {"p", dim::kAngularRate},      {"q", dim::kAngularRate},
       {"r", dim::kAngularRate},      {"clearance", dim::kLength},
-      {"plume_clearance", dim::kLength}, {"pilot_nx", dim::kDimensionless},  // [geometry]
+      {"plume_clearance", dim::kLength}, {"pilot_nx", dim::kDimensionless},
       {"pilot_ny", dim::kDimensionless}, {"pilot_nz", dim::kDimensionless},
       {"x", dim::kLength},           {"y", dim::kLength},
       {"z", dim::kLength},           {"vx", dim::kVelocity},
@@ -99,7 +107,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"v_down", dim::kVelocity},    {"density", dim::kDensity},
       {"pressure", dim::kPressure},  {"temperature", dim::kTemperature},
       {"speed_of_sound", dim::kVelocity}, {"gravity_down", dim::kAcceleration},
-      // [propulsion/control] body propulsion, springs, controllers (sim/control/WIRING.md)
+      // body propulsion, springs, controllers (sim/control/WIRING.md)
       {"thrust", dim::kForce},       {"thruster_thrust", dim::kForce},
       {"throttle", dim::kDimensionless},
       {"prop_fx", dim::kForce},      {"prop_fy", dim::kForce},      {"prop_fz", dim::kForce},
@@ -115,7 +123,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"integral_yaw", Dimension(0, 0, 1, 0, 1)},  {"active", dim::kDimensionless},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
-  return JointChannelDimension(q);  // [mechanics] <joint>.theta, <a>.<b>.dx, ...
+  return JointChannelDimension(q);  // <joint>.theta, <a>.<b>.dx, ...
 }
 
 bool IsIdentifier(const std::string& s) {
@@ -377,7 +385,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
   ReadAeroDatabase(m, a);
-  ReadInterference(m.Map("interference"), a);  // [interference] io/scenario_interference.h
+  ReadInterference(m.Map("interference"), a);  // io/scenario_interference.h
   m.CheckUnknownKeys();
 
   if (a->model == AeroProblem::Model::kNone) return;
@@ -485,8 +493,8 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
   b->cg_reference = m.Vector<3>("cg", dim::kLength, b->cg_reference);
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
-  ReadBodyPropulsion(m, b);  // [propulsion] engines, throttle, thrusters
-  ReadBodyGeometry(m.Map("geometry"), &b->geometry);  // [geometry]
+  ReadBodyPropulsion(m, b);  // engines, throttle, thrusters
+  ReadBodyGeometry(m.Map("geometry"), &b->geometry);
   m.CheckUnknownKeys();
 }
 
@@ -570,7 +578,7 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
       const size_t dot = channel->find('.');
       if (dot != std::string::npos) {
         const std::string body = channel->substr(0, dot);
-        const auto joint = std::find_if(joints.begin(), joints.end(),  // [mechanics]
+        const auto joint = std::find_if(joints.begin(), joints.end(),
                                         [&](const sim::JointProblem& j) { return j.name == body; });
         if (joint != joints.end()) {
           const std::string q = channel->substr(dot + 1);
@@ -674,13 +682,13 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadAtmosphere(top.Map("atmosphere"), &problem.atmosphere);
   ReadWind(top.Map("wind"), &problem.wind);
   ReadBodies(top.RequiredMap("bodies"), problem.earth, &problem.bodies);
-  CheckInterference(context, problem.bodies);  // [interference]
-  ReadJoints(top, &problem);  // [mechanics] mechanism, joints (io/scenario_joints.cc)
-  ReadSpringsAndControl(top, &problem);  // [propulsion/control] springs:, control:
-  ReadClearance(top.Map("clearance"), problem.bodies, &problem.clearance);  // [geometry]
+  CheckInterference(context, problem.bodies);
+  ReadJoints(top, &problem);  // mechanism, joints (io/scenario_joints.cc)
+  ReadSpringsAndControl(top, &problem);  // springs:, control:
+  ReadClearance(top.Map("clearance"), problem.bodies, &problem.clearance);
   ReadEvents(context, top.Node("events"), problem.bodies, problem.joints,
              PropulsionChannelPrefixes(problem), &problem.events);
-  CheckPropulsionEvents(root, problem, context);  // [propulsion/control] after events, joints
+  CheckPropulsionEvents(root, problem, context);  // after events, joints
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
@@ -702,7 +710,7 @@ sim::Problem LoadScenarioFromString(const std::string& text, const std::string& 
     if (e.mark.line < 0) d.line = d.column = 0;
     throw LoadError({d});
   }
-  PrepareJointOverrides(root, overrides, &context);  // [mechanics] joints.<name>.…
+  PrepareJointOverrides(root, overrides, &context);  // joints.<name>.…
   for (const std::string& assignment : overrides) {
     std::string error;
     std::optional<Override> o = ParseOverride(assignment, &error);
@@ -798,7 +806,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
       aero["axes"] = a.axes;
       aero["controls"] = a.controls;
     }
-    if (!a.interference.empty()) aero["interference"] = InterferenceJson(a);  // [interference]
+    if (!a.interference.empty()) aero["interference"] = InterferenceJson(a);
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
                        {{"xx", b.Ixx}, {"yy", b.Iyy}, {"zz", b.Izz},
@@ -806,14 +814,14 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"cg", vec(b.cg_reference)},
                       {"aero", aero},
                       {"initial", initial}};
-    AddBodyPropulsionJson(b, &bodies[b.name]);  // [propulsion]
-    if (!b.geometry.empty()) bodies[b.name]["geometry"] = GeometryJson(b.geometry);  // [geometry]
+    AddBodyPropulsionJson(b, &bodies[b.name]);
+    if (!b.geometry.empty()) bodies[b.name]["geometry"] = GeometryJson(b.geometry);
   }
   j["bodies"] = bodies;
-  WriteJointsJson(p, &j);  // [mechanics] mechanism, joints
-  j["springs"] = SpringsJson(p);  // [propulsion/control]
+  WriteJointsJson(p, &j);  // mechanism, joints
+  j["springs"] = SpringsJson(p);
   j["control"] = ControlJson(p);
-  j["clearance"] = ClearanceJson(p.clearance);  // [geometry]
+  j["clearance"] = ClearanceJson(p.clearance);
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
     events.push_back({{"name", e.name},

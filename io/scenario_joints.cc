@@ -30,10 +30,18 @@ using Kind = JointConditionProblem::Kind;
 
 constexpr double kPi = 3.14159265358979323846;
 
-const std::vector<std::pair<std::string, std::string>> kJointTypes = {
-    {"fixed", "fixed"},         {"revolute", "revolute"}, {"spherical", "spherical"},
-    {"prismatic", "prismatic"}, {"planar", "planar"},     {"distance", "distance"},
-    {"linkage", "linkage"},     {"free", "free"}};
+// The mechanism's own names (sim::JointTypeName), so that there is one name table; the
+// problem carries the name, which the mechanism builder parses. Listed in this order in errors.
+const std::vector<std::pair<std::string, std::string>> kJointTypes = [] {
+  using sim::JointType;
+  std::vector<std::pair<std::string, std::string>> names;
+  for (JointType t : {JointType::kFixed, JointType::kRevolute, JointType::kSpherical,
+                      JointType::kPrismatic, JointType::kPlanar, JointType::kDistance,
+                      JointType::kLinkage, JointType::kFree}) {
+    names.emplace_back(sim::JointTypeName(t), sim::JointTypeName(t));
+  }
+  return names;
+}();
 
 const std::vector<std::pair<std::string, std::string>> kLoads = {
     {"force_x", "force_x"},   {"force_y", "force_y"},   {"force_z", "force_z"},

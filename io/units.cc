@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "io/text.h"
+
 namespace sepsim::io {
 
 Dimension Dimension::operator*(const Dimension& other) const {
@@ -142,12 +144,7 @@ class UnitParser {
   void FailName(const std::string& name, const std::string& message) {
     if (!error_.empty()) return;
     error_ = message;
-    if (Trim(s_) != name) error_ += " in unit '" + s_ + "'";
-  }
-  static std::string Trim(const std::string& s) {
-    const size_t b = s.find_first_not_of(" \t");
-    if (b == std::string::npos) return "";
-    return s.substr(b, s.find_last_not_of(" \t") - b + 1);
+    if (TrimBlanks(s_) != name) error_ += " in unit '" + s_ + "'";
   }
   static bool IsNameStart(char c) {
     return std::isalpha(static_cast<unsigned char>(c)) || c == '%' || c == '_';
@@ -280,13 +277,6 @@ class UnitParser {
   size_t pos_ = 0;
   std::string error_;
 };
-
-std::string Trim(const std::string& s) {
-  const size_t b = s.find_first_not_of(" \t\r\n");
-  if (b == std::string::npos) return "";
-  const size_t e = s.find_last_not_of(" \t\r\n");
-  return s.substr(b, e - b + 1);
-}
 
 std::string WithArticle(const std::string& noun) {
   const char c = noun.empty() ? 'x' : noun[0];

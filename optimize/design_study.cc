@@ -7,6 +7,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/scenario.h"
+#include "io/text.h"
 #include "io/units.h"
 #include "io/yaml_reader.h"
 #include "optimize/gradient.h"
@@ -19,11 +20,6 @@ struct ChannelInfo {
   io::Dimension dimension;
   std::string unit;
 };
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t"), b = s.find_last_not_of(" \t");
-  return a == std::string::npos ? "" : s.substr(a, b - a + 1);
-}
 
 class StudyReader {
  public:
@@ -55,9 +51,9 @@ class StudyReader {
       return std::nullopt;
     }
     if (unit) {
-      const std::string text = Trim(node.Scalar());
+      const std::string text = io::TrimBlanks(node.Scalar());
       const size_t sp = text.find_first_of(" \t");
-      *unit = sp == std::string::npos ? "" : Trim(text.substr(sp));
+      *unit = sp == std::string::npos ? "" : io::TrimBlanks(text.substr(sp));
     }
     return q;
   }

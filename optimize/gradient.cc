@@ -6,14 +6,11 @@
 #include <sstream>
 
 #include "io/units.h"
+#include "optimize/elapsed.h"
 
 namespace sepsim::optimize {
 
 namespace {
-
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
 
 template <typename T>
 sim::SimulationResult<T> RunChecked(const sim::Problem& problem, const sim::Parameters<T>& params) {

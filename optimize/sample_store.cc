@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/text.h"
+
 namespace sepsim::optimize {
 
 namespace {
@@ -132,17 +134,6 @@ void WriteAll(int fd, const std::string& data, const std::string& path) {
     }
     written += static_cast<size_t>(n);
   }
-}
-
-std::string CsvField(const std::string& text) {
-  bool quote = false;
-  std::string escaped;
-  for (char c : text) {
-    if (c == '"' || c == ',' || c == '\n' || c == '\r') quote = true;
-    if (c == '"') escaped += '"';
-    escaped += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return quote ? "\"" + escaped + "\"" : escaped;
 }
 
 }  // namespace
@@ -329,7 +320,7 @@ std::map<uint64_t, SampleRecord> SampleLog::records() const {
 void WriteSampleTable(const std::string& path, const std::vector<std::string>& columns,
                       const std::map<uint64_t, SampleRecord>& records) {
   std::string text = "index,status";
-  for (const std::string& c : columns) text += "," + CsvField(c);
+  for (const std::string& c : columns) text += "," + io::CsvFieldOneLine(c);
   text += ",reason\n";
   for (const auto& [index, record] : records) {
     text += std::to_string(index) + (record.ok ? ",ok" : ",failed");
@@ -337,7 +328,7 @@ void WriteSampleTable(const std::string& path, const std::vector<std::string>& c
       text += ",";
       text += FormatExact(i < record.values.size() ? record.values[i] : std::nan(""));
     }
-    text += "," + CsvField(record.reason) + "\n";
+    text += "," + io::CsvFieldOneLine(record.reason) + "\n";
   }
   const std::string temporary = path + ".tmp";
   const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);

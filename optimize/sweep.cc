@@ -1,4 +1,5 @@
 #include <algorithm>
+#include "io/text.h"
 #include "optimize/sweep.h"
 
 #include <cmath>
@@ -24,31 +25,14 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string Trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t");
-  return s.substr(b, e - b + 1);
-}
-
 // Splits "<number> [unit]" into the number and the unit text ("" when bare).
 bool SplitQuantity(const std::string& text, double* number, std::string* unit) {
-  const std::string t = Trim(text);
+  const std::string t = io::TrimBlanks(text);
   char* end = nullptr;
   *number = std::strtod(t.c_str(), &end);
   if (end == t.c_str() || !std::isfinite(*number)) return false;
-  *unit = Trim(std::string(end));
+  *unit = io::TrimBlanks(std::string(end));
   return true;
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
 }
 
 }  // namespace
@@ -61,7 +45,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
     return std::nullopt;
   }
   SweepAxis axis;
-  axis.path = Trim(text.substr(0, eq));
+  axis.path = io::TrimBlanks(text.substr(0, eq));
   const std::string range = text.substr(eq + 1);
   std::vector<std::string> parts;
   size_t from = 0;
@@ -80,7 +64,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
   std::string unit[3];
   for (int k = 0; k < 3; ++k) {
     if (!SplitQuantity(parts[k], &number[k], &unit[k])) {
-      *error = where + ": '" + Trim(parts[k]) + "' is not a number with an optional unit";
+      *error = where + ": '" + io::TrimBlanks(parts[k]) + "' is not a number with an optional unit";
       return std::nullopt;
     }
   }
@@ -107,7 +91,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
   if (u) axis.si_per_unit = u->factor;
   for (size_t from_p = 0;;) {  // linked paths: "A,B"
     const auto comma = axis.path.find(',', from_p);
-    const std::string p = Trim(axis.path.substr(
+    const std::string p = io::TrimBlanks(axis.path.substr(
         from_p, comma == std::string::npos ? std::string::npos : comma - from_p));
     if (p.empty()) {
       *error = where + ": an empty path in '" + axis.path + "'";
@@ -240,8 +224,8 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
     }
   }
   std::string table = "run,status";
-  for (const SweepAxis& a : axes) table += "," + CsvField(a.Column());
-  for (const std::string& f : result.figures) table += "," + CsvField(f);
+  for (const SweepAxis& a : axes) table += "," + io::CsvField(a.Column());
+  for (const std::string& f : result.figures) table += "," + io::CsvField(f);
   table += ",reason\n";
   for (size_t k = 0; k < grid.size(); ++k) {
     const SampleRecord& r = records[k];
@@ -251,7 +235,7 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
     std::vector<double> row(result.figures.size(), std::numeric_limits<double>::quiet_NaN());
     for (const auto& [name, value] : figures[k]) row[column_of[name]] = value;
     for (double v : row) table += "," + FormatExact(v);
-    table += "," + CsvField(r.reason) + "\n";
+    table += "," + io::CsvField(r.reason) + "\n";
   }
   const fs::path temporary = dir / "sweep.csv.tmp";
   {
