@@ -12,7 +12,7 @@
 
 #include "io/aero_table_file.h"
 #include "optimize/calibrate.h"
-#include "optimize/study.h"
+#include "optimize/calibration_study.h"
 #include "sim/aero/table.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"

@@ -2,7 +2,7 @@
 
 #include <iostream>
 
-#include "optimize/study.h"
+#include "optimize/calibration_study.h"
 
 namespace sepsim::cli {
 

@@ -17,7 +17,9 @@
 #include <ceres/ceres.h>
 #include <ceres/covariance.h>
 
+#include "io/text.h"
 #include "io/units.h"
+#include "optimize/elapsed.h"
 #include "sim/dynamics/multibody_system.h"
 
 namespace sepsim::optimize {
@@ -26,52 +28,7 @@ namespace {
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string Trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t\r");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t\r");
-  return s.substr(b, e - b + 1);
-}
-
-std::string Num(double v, int digits = 6) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
-  return buf;
-}
-
-std::string Signed(double v) { return (v >= 0 ? "+" : "") + Num(v, 3); }
-
-// SI factor of a column unit; "", "-" and "1" are dimensionless.
-io::Unit ColumnUnit(const std::string& unit, const std::string& where) {
-  if (unit.empty() || unit == "-" || unit == "1") return io::Unit{1.0, io::dim::kDimensionless};
-  std::string error;
-  const std::optional<io::Unit> u = io::ParseUnit(unit, &error);
-  if (!u) throw std::runtime_error(where + ": unit '" + unit + "': " + error);
-  return *u;
-}
-
-std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
-                                 const std::string& what) {
-  std::string msg = t.file + ": no column '" + name + "' (" + what + ") in the header";
-  const std::string s = io::ClosestMatch(name, t.names);
-  if (!s.empty()) msg += " (did you mean '" + s + "'?)";
-  return msg;
-}
-
-// A column's value at row r, checked finite. "file:line: column 'x' is NaN".
-double Finite(const MeasurementTable& t, size_t row, int col) {
-  const double v = t.rows[row][col];
-  if (!std::isfinite(v)) {
-    throw std::runtime_error(t.file + ":" + std::to_string(t.lines[row]) + ": column '" +
-                             t.names[col] + "' is " + (std::isnan(v) ? "NaN" : "infinite") +
-                             " (row " + std::to_string(row + 1) + " of the data)");
-  }
-  return v;
-}
+std::string Signed(double v) { return (v >= 0 ? "+" : "") + io::Num(v, 3); }
 
 // ---------------------------------------------------------------------------------------
 // Captive trajectories: simulated channels at the data times.
@@ -151,10 +108,6 @@ std::vector<std::string> ChannelNames(const sim::Problem& problem) {
   std::vector<std::string> names;
   for (const sim::Channel& c : sim::ModelChannels(model)) names.push_back(c.name);
   return names;
-}
-
-std::vector<sim::Channel> Channels(const sim::Problem& problem) {
-  return sim::ModelChannels(sim::BuildModel(problem, sim::Parameters<double>()));
 }
 
 // The run's output interval (see the header: data grid, or a quarter of the spacing).
@@ -546,8 +499,8 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
       for (size_t i = 0; i < involved.size(); ++i)
         msg << (i ? " : " : "") << Signed(rel[involved[i]] / rmax);
     }
-    msg << ") leaves every residual unchanged (singular value " << Num(sk / s[0], 2)
-        << " of the largest, column-scaled Jacobian; tolerance " << Num(tolerance, 2)
+    msg << ") leaves every residual unchanged (singular value " << io::Num(sk / s[0], 2)
+        << " of the largest, column-scaled Jacobian; tolerance " << io::Num(tolerance, 2)
         << "). Fix one of them, give one a prior, or add data that moves them differently.";
     messages.push_back(msg.str());
   }
@@ -557,202 +510,6 @@ std::vector<std::string> Unidentifiable(const Eigen::MatrixXd& J, const std::vec
 }  // namespace
 
 std::string UnknownLabel(const Unknown& u) { return u.scenario.empty() ? u.path : u.scenario + ":" + u.path; }
-
-// ---------------------------------------------------------------------------------------
-// Data files.
-
-int MeasurementTable::Column(const std::string& name) const {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  return -1;
-}
-
-MeasurementTable ReadMeasurementTable(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open");
-  MeasurementTable t;
-  t.file = file;
-  std::string line;
-  int line_no = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (Trim(line).empty()) continue;
-    if (line[0] == '#') {
-      t.comments.push_back(line.substr(1));
-      continue;
-    }
-    std::vector<std::string> cells;
-    {
-      std::stringstream ss(line);
-      std::string cell;
-      while (std::getline(ss, cell, ',')) cells.push_back(Trim(cell));
-      if (line.back() == ',') cells.push_back("");
-    }
-    if (!header) {
-      header = true;
-      for (const std::string& cell : cells) {
-        std::string name = cell, unit;
-        const auto open = cell.find('{');
-        if (open != std::string::npos && cell.back() == '}') {
-          name = Trim(cell.substr(0, open));
-          unit = Trim(cell.substr(open + 1, cell.size() - open - 2));
-        }
-        if (name.empty())
-          throw std::runtime_error(file + ":" + std::to_string(line_no) + ": empty column name");
-        t.names.push_back(name);
-        t.units.push_back(unit);
-      }
-      continue;
-    }
-    if (cells.size() != t.names.size()) {
-      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": " +
-                               std::to_string(cells.size()) + " values, the header has " +
-                               std::to_string(t.names.size()) + " columns");
-    }
-    std::vector<double> row;
-    for (size_t c = 0; c < cells.size(); ++c) {
-      char* end = nullptr;
-      const double v = std::strtod(cells[c].c_str(), &end);
-      if (cells[c].empty() || *end != '\0') {
-        throw std::runtime_error(file + ":" + std::to_string(line_no) + ": column '" +
-                                 t.names[c] + "': not a number: '" + cells[c] + "'");
-      }
-      row.push_back(v);
-    }
-    t.rows.push_back(std::move(row));
-    t.lines.push_back(line_no);
-  }
-  if (!header) throw std::runtime_error(file + ": no header line");
-  if (t.rows.empty()) throw std::runtime_error(file + ": no data rows");
-  return t;
-}
-
-CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::string& file,
-                                            const sim::Problem& problem,
-                                            const std::vector<ChannelSigma>& channels,
-                                            RobustLoss loss) {
-  const MeasurementTable t = ReadMeasurementTable(file);
-  CaptiveTrajectoryData d;
-  d.name = name;
-  d.file = file;
-  d.problem = problem;
-  d.loss = loss;
-  if (channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
-  const int time_col = t.Column("time");
-  if (time_col < 0) throw std::runtime_error(MissingColumnMessage(t, "time", "the measurement time"));
-  const io::Unit time_unit = ColumnUnit(t.units[time_col], file + ": column 'time'");
-  if (time_unit.dimension != io::dim::kTime)
-    throw std::runtime_error(file + ": column 'time' has unit '" + t.units[time_col] + "', not a time");
-  const std::vector<sim::Channel> model_channels = Channels(problem);
-  std::vector<int> cols;
-  std::vector<double> factor;
-  std::ostringstream missing;
-  int n_missing = 0;
-  for (const ChannelSigma& c : channels) {
-    const int col = t.Column(c.name);
-    if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a channel of the data set");
-      continue;
-    }
-    if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
-      throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
-    const io::Unit u = ColumnUnit(t.units[col], file + ": column '" + c.name + "'");
-    // The column's unit must have the dimension of the channel's (SI display) unit.
-    const auto mc = std::find_if(model_channels.begin(), model_channels.end(),
-                                 [&](const sim::Channel& m) { return m.name == c.name; });
-    if (mc != model_channels.end() && !t.units[col].empty()) {
-      const io::Unit cu = ColumnUnit(mc->si_unit, "channel '" + c.name + "'");
-      if (cu.dimension != u.dimension) {
-        throw std::runtime_error(file + ": column '" + c.name + "' has unit '" + t.units[col] +
-                                 "' (" + io::DimensionName(u.dimension) + ") but the channel is " +
-                                 io::DimensionName(cu.dimension) + " (" + mc->si_unit + ")");
-      }
-    }
-    cols.push_back(col);
-    factor.push_back(u.factor);
-    d.channels.push_back(c.name);
-  }
-  if (n_missing) throw std::runtime_error(missing.str());
-  const int rows = static_cast<int>(t.rows.size()), C = static_cast<int>(cols.size());
-  d.times.resize(rows);
-  d.measured.resize(rows, C);
-  d.sigma.resize(C);
-  for (int c = 0; c < C; ++c) d.sigma[c] = channels[c].sigma;
-  for (int i = 0; i < rows; ++i) {
-    d.times[i] = Finite(t, i, time_col) * time_unit.factor;
-    if (i > 0 && d.times[i] < d.times[i - 1]) {
-      throw std::runtime_error(file + ":" + std::to_string(t.lines[i]) + ": time " +
-                               Num(t.rows[i][time_col], 12) + " is before the previous row's");
-    }
-    for (int c = 0; c < C; ++c) d.measured(i, c) = Finite(t, i, cols[c]) * factor[c];
-  }
-  d.lines = t.lines;
-  return d;
-}
-
-double TraversePoint::Get(const std::string& name) const {
-  const auto it = placement.find(name);
-  if (it == placement.end())
-    throw std::out_of_range("traverse point at line " + std::to_string(line) +
-                            " has no placement coordinate '" + name + "'");
-  return it->second;
-}
-
-TraverseData LoadTraverse(const std::string& name, const std::string& file,
-                          const std::vector<std::string>& placement_names,
-                          const std::vector<ChannelSigma>& channels,
-                          std::shared_ptr<const TraverseModel> model, RobustLoss loss) {
-  const MeasurementTable t = ReadMeasurementTable(file);
-  TraverseData d;
-  d.name = name;
-  d.file = file;
-  d.placement_names = placement_names;
-  d.model = std::move(model);
-  d.loss = loss;
-  if (!d.model) throw std::runtime_error(file + ": data set '" + name + "' has no traverse model");
-  std::vector<int> pcols, ccols;
-  std::vector<double> pfactor, cfactor;
-  std::ostringstream missing;
-  int n_missing = 0;
-  for (const std::string& p : placement_names) {
-    const int col = t.Column(p);
-    if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, p, "a placement coordinate");
-      continue;
-    }
-    pcols.push_back(col);
-    pfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + p + "'").factor);
-  }
-  for (const ChannelSigma& c : channels) {
-    const int col = t.Column(c.name);
-    if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a measured increment");
-      continue;
-    }
-    if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
-      throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
-    ccols.push_back(col);
-    cfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + c.name + "'").factor);
-    d.channels.push_back(c.name);
-  }
-  if (n_missing) throw std::runtime_error(missing.str());
-  if (d.channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
-  const int rows = static_cast<int>(t.rows.size()), C = static_cast<int>(ccols.size());
-  d.sigma.resize(C);
-  for (int c = 0; c < C; ++c) d.sigma[c] = channels[c].sigma;
-  d.measured.resize(rows, C);
-  for (int i = 0; i < rows; ++i) {
-    TraversePoint p;
-    p.line = t.lines[i];
-    for (size_t k = 0; k < pcols.size(); ++k)
-      p.placement[placement_names[k]] = Finite(t, i, pcols[k]) * pfactor[k];
-    for (int c = 0; c < C; ++c) d.measured(i, c) = Finite(t, i, ccols[c]) * cfactor[c];
-    d.points.push_back(std::move(p));
-  }
-  return d;
-}
 
 // ---------------------------------------------------------------------------------------
 // The calibration.
@@ -791,11 +548,11 @@ PreparedStudy Prepare(const CalibrationStudy& study, const std::string& where) {
     }
     if (!std::isfinite(u.initial)) error(UnknownWhere(u) + ": the initial value is not finite");
     if (u.lower && u.upper && !(*u.lower < *u.upper))
-      error(UnknownWhere(u) + ": lower bound " + Num(*u.lower, 12) + " is not below the upper bound " +
-            Num(*u.upper, 12));
+      error(UnknownWhere(u) + ": lower bound " + io::Num(*u.lower, 12) + " is not below the upper bound " +
+            io::Num(*u.upper, 12));
     else if ((u.lower && u.initial < *u.lower) || (u.upper && u.initial > *u.upper))
-      error(UnknownWhere(u) + ": the initial value " + Num(u.initial, 12) + " is outside its bounds [" +
-            (u.lower ? Num(*u.lower, 12) : "-inf") + ", " + (u.upper ? Num(*u.upper, 12) : "+inf") + "]");
+      error(UnknownWhere(u) + ": the initial value " + io::Num(u.initial, 12) + " is outside its bounds [" +
+            (u.lower ? io::Num(*u.lower, 12) : "-inf") + ", " + (u.upper ? io::Num(*u.upper, 12) : "+inf") + "]");
     if (u.prior && !(u.prior->sigma > 0.0 && std::isfinite(u.prior->sigma) && std::isfinite(u.prior->value)))
       error(UnknownWhere(u) + ": the prior needs a finite value and a positive, finite sigma");
   }
@@ -945,91 +702,61 @@ void EvaluateStudy(const CalibrationStudy& study, const Eigen::VectorXd& x, Deri
   }
 }
 
-CalibrationResult Calibrate(const CalibrationStudy& study) {
-  const auto start = std::chrono::steady_clock::now();
+namespace {
+
+// The residual blocks (data sets, then priors) and the bounds of the unknowns x (P of them).
+// @return the number of residuals
+int AddResidualBlocks(const CalibrationStudy& study,
+                      const std::vector<std::unique_ptr<CachedSource>>& sources,
+                      const std::vector<const RobustLoss*>& losses, double* x,
+                      ceres::Problem* problem) {
   const int P = static_cast<int>(study.unknowns.size());
-  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
-  const PreparedStudy prep = Prepare(study, where);
-  const std::vector<std::string>& paths = prep.paths;
-  const Eigen::VectorXd& x0 = prep.x0;
-  (void)paths;
-
-  // Sources, with their values at the start (errors here are the user's, so they propagate).
-  std::vector<const RobustLoss*> losses;
-  std::vector<std::unique_ptr<CachedSource>> sources = MakeSources(study, prep, &losses);
-  std::vector<Eigen::VectorXd> r_initial;
-  for (auto& s : sources) {
-    try {
-      r_initial.push_back(s->Seed(x0));
-    } catch (const SimulationError& e) {
-      throw std::runtime_error(std::string(e.what()) + " (at the initial values of the unknowns)");
-    }
-  }
-
-  std::vector<double> x(x0.data(), x0.data() + P);
-  ceres::Problem problem;
   int num_residuals = 0;
   for (size_t s = 0; s < sources.size(); ++s) {
     const int M = sources[s]->source().NumResiduals();
     ceres::LossFunction* loss = MakeLoss(*losses[s]);  // one per data set; Ceres deletes it once
     for (int m = 0; m < M; ++m)
-      problem.AddResidualBlock(new ScalarResidual(sources[s].get(), m, P), loss, x.data());
+      problem->AddResidualBlock(new ScalarResidual(sources[s].get(), m, P), loss, x);
     num_residuals += M;
   }
   for (int j = 0; j < P; ++j) {
     const Unknown& u = study.unknowns[j];
     if (u.prior) {
-      problem.AddResidualBlock(new PriorResidual(j, P, *u.prior), nullptr, x.data());
+      problem->AddResidualBlock(new PriorResidual(j, P, *u.prior), nullptr, x);
       ++num_residuals;
     }
   }
   for (int j = 0; j < P; ++j) {
-    if (study.unknowns[j].lower) problem.SetParameterLowerBound(x.data(), j, *study.unknowns[j].lower);
-    if (study.unknowns[j].upper) problem.SetParameterUpperBound(x.data(), j, *study.unknowns[j].upper);
+    if (study.unknowns[j].lower) problem->SetParameterLowerBound(x, j, *study.unknowns[j].lower);
+    if (study.unknowns[j].upper) problem->SetParameterUpperBound(x, j, *study.unknowns[j].upper);
   }
+  return num_residuals;
+}
 
+ceres::Solver::Options SolverOptions(const SolverSettings& solver) {
   ceres::Solver::Options options;
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type =
-      study.solver.strategy == SolverSettings::Strategy::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
+      solver.strategy == SolverSettings::Strategy::kDogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = study.solver.max_iterations;
-  options.function_tolerance = study.solver.function_tolerance;
-  options.gradient_tolerance = study.solver.gradient_tolerance;
-  options.parameter_tolerance = study.solver.parameter_tolerance;
+  options.max_num_iterations = solver.max_iterations;
+  options.function_tolerance = solver.function_tolerance;
+  options.gradient_tolerance = solver.gradient_tolerance;
+  options.parameter_tolerance = solver.parameter_tolerance;
   options.num_threads = 1;  // the caches assume one evaluation at a time
-  options.minimizer_progress_to_stdout = study.solver.log_progress;
-  options.logging_type = study.solver.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  for (auto& s : sources)
-    if (!s->fatal_error().empty()) throw std::logic_error(where + ": " + s->fatal_error());
-  if (study.solver.log_progress) {
-    std::printf("Ceres: %d residual evaluations, %d Jacobian evaluations\n", summary.num_residual_evaluations,
-                summary.num_jacobian_evaluations);
-    for (auto& s : sources)
-      std::printf("data set '%s': %ld double runs, %ld Jacobians (%ld Jet passes) so far\n",
-                  s->source().Name().c_str(), s->runs(), s->jacobians(), s->passes());
-  }
+  options.minimizer_progress_to_stdout = solver.log_progress;
+  options.logging_type = solver.log_progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  return options;
+}
 
-  CalibrationResult result;
-  result.estimate = Eigen::Map<const Eigen::VectorXd>(x.data(), P);
-  result.iterations = summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size()) - 1;
-  result.converged = summary.termination_type == ceres::CONVERGENCE;
-  result.termination = summary.message;
-  result.ceres_report = summary.BriefReport();
-  result.solve_time = summary.total_time_in_seconds;
-  if (summary.termination_type == ceres::FAILURE) {
-    std::string m = where + ": the solver failed: " + summary.message;
-    for (auto& s : sources)
-      if (!s->last_error().empty()) m += "\nlast evaluation error: " + s->last_error();
-    throw std::runtime_error(m);
-  }
-
-  // Residuals and Jacobian at the estimate (cached from Ceres' last Jacobian when it is there).
-  Eigen::MatrixXd J(num_residuals, P);
-  Eigen::VectorXd r(num_residuals);
-  std::vector<Eigen::VectorXd> r_final;
+// Residuals and Jacobian at the estimate x (cached from Ceres' last Jacobian when it is
+// there), data sets then priors; r_final: each data set's residuals.
+void EvaluateAtEstimate(const CalibrationStudy& study,
+                        const std::vector<std::unique_ptr<CachedSource>>& sources,
+                        const std::vector<double>& x, const std::string& where,
+                        Eigen::MatrixXd* J, Eigen::VectorXd* r,
+                        std::vector<Eigen::VectorXd>* r_final) {
+  const int P = static_cast<int>(study.unknowns.size());
   int row = 0;
   for (auto& s : sources) {
     const double *rv = nullptr, *Jv = nullptr;
@@ -1039,33 +766,26 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
                                (s->fatal_error().empty() ? s->last_error() : s->fatal_error()));
     }
     const int M = s->source().NumResiduals();
-    r.segment(row, M) = Eigen::Map<const Eigen::VectorXd>(rv, M);
-    J.middleRows(row, M) = Eigen::Map<const RowMajorMatrix>(Jv, M, P);
-    r_final.emplace_back(r.segment(row, M));
+    r->segment(row, M) = Eigen::Map<const Eigen::VectorXd>(rv, M);
+    J->middleRows(row, M) = Eigen::Map<const RowMajorMatrix>(Jv, M, P);
+    r_final->emplace_back(r->segment(row, M));
     row += M;
   }
   for (int j = 0; j < P; ++j) {
     const Unknown& u = study.unknowns[j];
     if (!u.prior) continue;
-    J.row(row).setZero();
-    J(row, j) = 1.0 / u.prior->sigma;
-    r[row] = (x[j] - u.prior->value) / u.prior->sigma;
+    J->row(row).setZero();
+    (*J)(row, j) = 1.0 / u.prior->sigma;
+    (*r)[row] = (x[j] - u.prior->value) / u.prior->sigma;
     ++row;
   }
-  result.num_residuals = num_residuals;
-  result.dof = num_residuals - P;
-  result.chi2 = r.squaredNorm();
-  {
-    double c0 = 0;
-    for (const auto& ri : r_initial) c0 += ri.squaredNorm();
-    for (const Unknown& u : study.unknowns)
-      if (u.prior) c0 += std::pow((u.initial - u.prior->value) / u.prior->sigma, 2);
-    result.chi2_initial = c0;
-  }
-  result.chi2_per_dof = result.dof > 0 ? result.chi2 / result.dof : std::numeric_limits<double>::quiet_NaN();
+}
 
-  // Fit statistics per data set and channel; model values before and after.
-  for (size_t s = 0; s < sources.size(); ++s) {
+// Fit statistics per data set and channel; model values before and after.
+void AddFits(const CalibrationStudy& study, const std::vector<Eigen::VectorXd>& r_initial,
+             const std::vector<Eigen::VectorXd>& r_final, CalibrationResult* result) {
+  const size_t sets = study.captive.size() + study.traverse.size();
+  for (size_t s = 0; s < sets; ++s) {
     const bool captive = s < study.captive.size();
     const std::string& name = captive ? study.captive[s].name : study.traverse[s - study.captive.size()].name;
     const std::vector<std::string>& channels =
@@ -1100,15 +820,19 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
       }
       cf.rms_initial = std::sqrt(s0 / rows);
       cf.rms = std::sqrt(s1 / rows);
-      result.channels.push_back(cf);
+      result->channels.push_back(cf);
     }
-    result.data_sets.push_back(std::move(fit));
+    result->data_sets.push_back(std::move(fit));
   }
+}
 
-  // Identifiability, then the covariance.
-  result.unidentifiable = Unidentifiable(J, study.unknowns, result.estimate, study.solver.rank_tolerance);
-  if (!result.unidentifiable.empty()) {
-    result.covariance_message =
+// Identifiability, then the covariance and correlation of the estimate x.
+void AddCovariance(const CalibrationStudy& study, const Eigen::MatrixXd& J, std::vector<double>* x,
+                   ceres::Problem* problem, CalibrationResult* result) {
+  const int P = static_cast<int>(study.unknowns.size());
+  result->unidentifiable = Unidentifiable(J, study.unknowns, result->estimate, study.solver.rank_tolerance);
+  if (!result->unidentifiable.empty()) {
+    result->covariance_message =
         "no covariance: the Jacobian at the estimate is rank-deficient, so the data do not "
         "determine every unknown (see the unidentifiable directions)";
   } else {
@@ -1121,11 +845,11 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
     co.min_reciprocal_condition_number = study.solver.min_reciprocal_condition_number;
     co.apply_loss_function = true;
     ceres::Covariance covariance(co);
-    std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+    std::vector<std::pair<const double*, const double*>> blocks = {{x->data(), x->data()}};
     RowMajorMatrix C(P, P);
-    if (covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(x.data(), x.data(), C.data())) {
-      result.covariance = C;
-      result.covariance_ok = true;
+    if (covariance.Compute(blocks, problem) && covariance.GetCovarianceBlock(x->data(), x->data(), C.data())) {
+      result->covariance = C;
+      result->covariance_ok = true;
     } else {
       // Ceres judges the condition of the unscaled Jacobian; unknowns of very different
       // magnitudes (a mass in kg and a coefficient) can trip it although the column-scaled
@@ -1133,118 +857,114 @@ CalibrationResult Calibrate(const CalibrationStudy& study) {
       const Eigen::VectorXd norm = J.colwise().norm().transpose();
       const Eigen::MatrixXd Js = J * norm.cwiseInverse().asDiagonal();
       const Eigen::MatrixXd Ns = (Js.transpose() * Js).inverse();
-      result.covariance = norm.cwiseInverse().asDiagonal() * Ns * norm.cwiseInverse().asDiagonal();
-      result.covariance_ok = true;
-      result.covariance_message =
+      result->covariance = norm.cwiseInverse().asDiagonal() * Ns * norm.cwiseInverse().asDiagonal();
+      result->covariance_ok = true;
+      result->covariance_message =
           "ceres::Covariance declined (ill-conditioned unscaled Jacobian); covariance from the "
           "column-scaled normal equations (robust losses not applied)";
     }
   }
-  if (result.covariance_ok) {
-    result.correlation.resize(P, P);
+  if (result->covariance_ok) {
+    result->correlation.resize(P, P);
     for (int i = 0; i < P; ++i)
       for (int j = 0; j < P; ++j)
-        result.correlation(i, j) =
-            result.covariance(i, j) / std::sqrt(result.covariance(i, i) * result.covariance(j, j));
+        result->correlation(i, j) =
+            result->covariance(i, j) / std::sqrt(result->covariance(i, i) * result->covariance(j, j));
   }
-  for (int j = 0; j < P; ++j) {
+}
+
+// Each unknown's start, estimate, standard deviation and whether it ended at a bound.
+void AddUnknownEstimates(const CalibrationStudy& study, const std::vector<double>& x,
+                         CalibrationResult* result) {
+  for (size_t j = 0; j < study.unknowns.size(); ++j) {
     const Unknown& u = study.unknowns[j];
     UnknownEstimate e;
     e.path = UnknownLabel(u);
     e.initial = u.initial;
     e.estimate = x[j];
-    e.sigma = result.covariance_ok ? std::sqrt(result.covariance(j, j))
-                                   : std::numeric_limits<double>::quiet_NaN();
+    e.sigma = result->covariance_ok ? std::sqrt(result->covariance(j, j))
+                                    : std::numeric_limits<double>::quiet_NaN();
     auto near = [&](double b) { return std::abs(x[j] - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
     e.at_bound = (u.lower && near(*u.lower)) || (u.upper && near(*u.upper));
-    result.unknowns.push_back(e);
+    result->unknowns.push_back(e);
   }
+}
+
+}  // namespace
+
+CalibrationResult Calibrate(const CalibrationStudy& study) {
+  const auto start = std::chrono::steady_clock::now();
+  const int P = static_cast<int>(study.unknowns.size());
+  const std::string where = study.name.empty() ? "calibration" : "calibration '" + study.name + "'";
+  const PreparedStudy prep = Prepare(study, where);
+  const Eigen::VectorXd& x0 = prep.x0;
+
+  // Sources, with their values at the start (errors here are the user's, so they propagate).
+  std::vector<const RobustLoss*> losses;
+  std::vector<std::unique_ptr<CachedSource>> sources = MakeSources(study, prep, &losses);
+  std::vector<Eigen::VectorXd> r_initial;
+  for (auto& s : sources) {
+    try {
+      r_initial.push_back(s->Seed(x0));
+    } catch (const SimulationError& e) {
+      throw std::runtime_error(std::string(e.what()) + " (at the initial values of the unknowns)");
+    }
+  }
+
+  std::vector<double> x(x0.data(), x0.data() + P);
+  ceres::Problem problem;
+  const int num_residuals = AddResidualBlocks(study, sources, losses, x.data(), &problem);
+  ceres::Solver::Summary summary;
+  ceres::Solve(SolverOptions(study.solver), &problem, &summary);
+  for (auto& s : sources)
+    if (!s->fatal_error().empty()) throw std::logic_error(where + ": " + s->fatal_error());
+  if (study.solver.log_progress) {
+    std::printf("Ceres: %d residual evaluations, %d Jacobian evaluations\n", summary.num_residual_evaluations,
+                summary.num_jacobian_evaluations);
+    for (auto& s : sources)
+      std::printf("data set '%s': %ld double runs, %ld Jacobians (%ld Jet passes) so far\n",
+                  s->source().Name().c_str(), s->runs(), s->jacobians(), s->passes());
+  }
+
+  CalibrationResult result;
+  result.estimate = Eigen::Map<const Eigen::VectorXd>(x.data(), P);
+  result.iterations = summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size()) - 1;
+  result.converged = summary.termination_type == ceres::CONVERGENCE;
+  result.termination = summary.message;
+  result.ceres_report = summary.BriefReport();
+  result.solve_time = summary.total_time_in_seconds;
+  if (summary.termination_type == ceres::FAILURE) {
+    std::string m = where + ": the solver failed: " + summary.message;
+    for (auto& s : sources)
+      if (!s->last_error().empty()) m += "\nlast evaluation error: " + s->last_error();
+    throw std::runtime_error(m);
+  }
+
+  Eigen::MatrixXd J(num_residuals, P);
+  Eigen::VectorXd r(num_residuals);
+  std::vector<Eigen::VectorXd> r_final;
+  EvaluateAtEstimate(study, sources, x, where, &J, &r, &r_final);
+  result.num_residuals = num_residuals;
+  result.dof = num_residuals - P;
+  result.chi2 = r.squaredNorm();
+  {
+    double c0 = 0;
+    for (const auto& ri : r_initial) c0 += ri.squaredNorm();
+    for (const Unknown& u : study.unknowns)
+      if (u.prior) c0 += std::pow((u.initial - u.prior->value) / u.prior->sigma, 2);
+    result.chi2_initial = c0;
+  }
+  result.chi2_per_dof = result.dof > 0 ? result.chi2 / result.dof : std::numeric_limits<double>::quiet_NaN();
+
+  AddFits(study, r_initial, r_final, &result);
+  AddCovariance(study, J, &x, &problem, &result);
+  AddUnknownEstimates(study, x, &result);
   for (auto& s : sources) {
     result.simulations += s->runs();
     result.jet_passes += s->passes();
   }
   result.total_time = Seconds(start);
   return result;
-}
-
-// ---------------------------------------------------------------------------------------
-// Outputs.
-
-void WriteEstimatesCsv(const CalibrationResult& result, std::ostream& out,
-                       const std::vector<std::string>& comments) {
-  for (const std::string& c : comments) out << "# " << c << "\n";
-  out << "# estimates in SI units (angles in rad); sigma from the covariance (nan: none)\n";
-  out << "path,initial,estimate,sigma,at_bound\n";
-  for (const UnknownEstimate& e : result.unknowns)
-    out << e.path << "," << Num(e.initial, 17) << "," << Num(e.estimate, 17) << ","
-        << Num(e.sigma, 17) << "," << (e.at_bound ? 1 : 0) << "\n";
-}
-
-void WriteCovarianceCsv(const CalibrationResult& result, std::ostream& out,
-                        const std::vector<std::string>& comments) {
-  if (!result.covariance_ok) throw std::logic_error("WriteCovarianceCsv: no covariance");
-  for (const std::string& c : comments) out << "# " << c << "\n";
-  out << "# covariance of the calibrated unknowns, SI units (rad for angles): header = paths,\n"
-         "# then row i = C(i, 0..P-1). Mean (the estimate) and sigma of each path:\n";
-  for (const UnknownEstimate& e : result.unknowns)
-    out << "#   " << e.path << " mean " << Num(e.estimate, 17) << " sigma " << Num(e.sigma, 17) << "\n";
-  const int P = static_cast<int>(result.unknowns.size());
-  for (int j = 0; j < P; ++j) out << (j ? "," : "") << result.unknowns[j].path;
-  out << "\n";
-  for (int i = 0; i < P; ++i) {
-    for (int j = 0; j < P; ++j) out << (j ? "," : "") << Num(result.covariance(i, j), 17);
-    out << "\n";
-  }
-}
-
-std::vector<std::string> CalibratedOverrides(
-    const CalibrationResult& result, const std::function<std::string(const std::string&)>& unit_of) {
-  std::vector<std::string> lines;
-  for (const UnknownEstimate& e : result.unknowns) {
-    const std::string unit = unit_of ? unit_of(e.path) : "";
-    lines.push_back(e.path + "=" + Num(e.estimate, 17) + (unit.empty() ? "" : " " + unit));
-  }
-  return lines;
-}
-
-std::string FormatReport(const CalibrationResult& r) {
-  std::ostringstream o;
-  o << "unknowns (SI):\n";
-  size_t w = 4;
-  for (const auto& e : r.unknowns) w = std::max(w, e.path.size());
-  for (const auto& e : r.unknowns) {
-    o << "  " << std::left << std::setw(static_cast<int>(w)) << e.path << std::right << "  "
-      << std::setw(14) << Num(e.estimate, 8) << " ± " << std::setw(10) << Num(e.sigma, 3)
-      << "   (start " << Num(e.initial, 6) << ")" << (e.at_bound ? "  AT BOUND" : "") << "\n";
-  }
-  if (!r.unidentifiable.empty()) {
-    o << "NOT IDENTIFIABLE:\n";
-    for (const auto& m : r.unidentifiable) o << "  " << m << "\n";
-  }
-  if (!r.covariance_message.empty()) o << r.covariance_message << "\n";
-  if (r.covariance_ok && r.unknowns.size() > 1) {
-    o << "correlation:\n";
-    for (int i = 0; i < r.correlation.rows(); ++i) {
-      o << "  ";
-      for (int j = 0; j < r.correlation.cols(); ++j) {
-        char cell[16];
-        std::snprintf(cell, sizeof cell, " %6.3f", r.correlation(i, j));
-        o << cell;
-      }
-      o << "   " << r.unknowns[i].path << "\n";
-    }
-  }
-  o << "fit (RMS of measured − model, SI):\n";
-  for (const auto& c : r.channels)
-    o << "  " << c.data_set << " / " << c.channel << ": " << Num(c.rms_initial, 4) << " → "
-      << Num(c.rms, 4) << "  (σ " << Num(c.sigma, 4) << ", " << c.count << " points)\n";
-  o << "chi2 " << Num(r.chi2_initial, 6) << " → " << Num(r.chi2, 6) << ", dof " << r.dof
-    << ", chi2/dof " << Num(r.chi2_per_dof, 4) << "\n"
-    << "iterations " << r.iterations << (r.converged ? " (converged)" : " (NOT converged)") << ": "
-    << r.termination << "\n"
-    << "simulations " << r.simulations << " double + " << r.jet_passes << " Jet8, solver "
-    << Num(r.solve_time, 3) << " s, total " << Num(r.total_time, 3) << " s\n";
-  return o.str();
 }
 
 }  // namespace sepsim::optimize

@@ -93,6 +93,9 @@ struct MeasurementTable {
 };
 /// @throws std::runtime_error "file:line: message" (cannot open, not a number, wrong count).
 MeasurementTable ReadMeasurementTable(const std::string& file);
+/// "file: no column 'NAME' (WHAT) in the header", with a did-you-mean from the header.
+std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
+                                 const std::string& what);
 
 /// A channel used from a data file and its measurement standard deviation.
 struct ChannelSigma {

@@ -8,11 +8,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <string>
 #include <type_traits>
 
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include "optimize/calibration_study.h"
 #include "optimize/random.h"
 
 namespace sepsim::optimize {
@@ -250,6 +252,65 @@ TEST(Calibrate, CoverageOfTwoSigmaIntervalsOnTheLinearModel) {
   std::printf("coverage: %d of %d inside ±2σ (expected %.1f), two-sided binomial p = %.3g\n", inside, seeds,
               seeds * p, p_two_sided);
   EXPECT_GT(p_two_sided, 1e-3);
+}
+
+// Calibration study files: errors about the files a study names (a scenario or data file that
+// does not open, a data column that is not there) point at the study line that names them.
+
+fs::path StudyTempDir() {
+  const fs::path d = fs::temp_directory_path() / "sepsim_study_test";
+  fs::create_directories(d);
+  return d;
+}
+
+// A one-scenario study with one captive data set; line 3 names the scenario, line 9 the data
+// file, line 11 the one channel.
+std::string WriteStudy(const std::string& name, const std::string& scenario,
+                       const std::string& data_file) {
+  const fs::path f = StudyTempDir() / (name + ".yaml");
+  std::ofstream(f) << "name: t\n"
+                      "scenarios:\n"
+                      "  a: " << scenario << "\n"
+                      "unknowns:\n"
+                      "  - path: bodies.aux1.mass\n"
+                      "data:\n"
+                      "  - name: d\n"
+                      "    type: captive\n"
+                      "    file: " << data_file << "\n"
+                      "    channels:\n"
+                      "      aux1.alpha: 0.1\n";
+  return f.string();
+}
+
+std::string HingeScenario() {
+  return (fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/simple_hinge.yaml").string();
+}
+
+TEST(CalibrationStudyFile, ScenarioThatDoesNotOpenIsReportedAtItsLine) {
+  const std::string study = WriteStudy("scenario_missing", "no_such_scenario.yaml", "data.csv");
+  const std::string e = ErrorOf([&] { ReadStudyFile(study); });
+  EXPECT_NE(e.find(study + ":3:6: scenario 'a' ("), std::string::npos) << e;
+  EXPECT_NE(e.find("no_such_scenario.yaml"), std::string::npos) << e;
+}
+
+TEST(CalibrationStudyFile, DataFileThatDoesNotOpenIsReportedAtItsLine) {
+  const std::string study = WriteStudy("data_missing", HingeScenario(), "no_such_data.csv");
+  const StudyFile s = ReadStudyFile(study);
+  const std::string e = ErrorOf([&] { LoadStudy(s); });
+  EXPECT_NE(e.find(study + ":9:11: "), std::string::npos) << e;
+  EXPECT_NE(e.find("no_such_data.csv: cannot open"), std::string::npos) << e;
+}
+
+TEST(CalibrationStudyFile, MissingDataColumnIsReportedAtTheChannelLine) {
+  const fs::path csv = StudyTempDir() / "columns.csv";
+  std::ofstream(csv) << "time {s},aux1.alpha_deg {deg}\n0,1\n0.1,2\n";
+  const std::string study = WriteStudy("column_missing", HingeScenario(), csv.string());
+  const StudyFile s = ReadStudyFile(study);
+  const std::string e = ErrorOf([&] { LoadStudy(s); });
+  EXPECT_NE(e.find(study + ":11:7: " + csv.string() +
+                   ": no column 'aux1.alpha' (a channel of the data set) in the header"),
+            std::string::npos)
+      << e;
 }
 
 }  // namespace

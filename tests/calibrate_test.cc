@@ -18,7 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "optimize/calibrate.h"
-#include "optimize/study.h"
+#include "optimize/calibration_study.h"
 #include "sim/aero/table.h"
 #include "tests/test_support.h"
 

@@ -31,6 +31,12 @@ struct DataSetSpec {
   std::string body, entry;             ///< traverse: interference entry
   RobustLoss loss;
   std::string origin;            ///< "study.yaml:line:col"
+  /// Where the study names the data file, each channel and each placement column
+  /// ("study.yaml:line:col"), for the errors about the file: it does not open, a column
+  /// is not in its header.
+  std::string file_origin;
+  std::vector<std::string> channel_origins;    ///< parallel to channels
+  std::vector<std::string> placement_origins;  ///< parallel to placement
 };
 
 struct SynthCaptive {
@@ -62,7 +68,9 @@ struct StudyFile {
 /// @throws StudyError with every error, one "file:line:column: message" per line
 StudyFile ReadStudyFile(const std::string& path);
 
-/// Loads the data files into a CalibrationStudy. @throws std::runtime_error naming file and line
+/// Loads the data files into a CalibrationStudy.
+/// @throws StudyError at the study's line and column when a data file does not open or lacks
+/// a column the study names; std::runtime_error naming the data file and line otherwise
 CalibrationStudy LoadStudy(const StudyFile& study);
 
 /// Makes the synthetic data sets of the study's synth section: simulates (captive) or

@@ -1,4 +1,4 @@
-#include "optimize/study.h"
+#include "optimize/calibration_study.h"
 
 #include <algorithm>
 #include <cctype>
@@ -12,6 +12,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "io/scenario.h"
+#include "io/text.h"
 #include "io/units.h"
 #include "optimize/gradient.h"
 #include "optimize/interference_traverse.h"
@@ -126,6 +127,267 @@ void ReadLoss(Reader* r, const YAML::Node& n, RobustLoss* loss) {
   if (!(loss->scale > 0.0)) r->Error(n["scale"], "loss.scale must be positive");
 }
 
+using KnownPaths = std::map<std::string, double>;
+
+// The scenarios section: each scenario loaded (errors at the line naming it), and the
+// parameter paths of all of them (`known`, the first scenario's value) and of each.
+void ReadScenarios(Reader* r, const YAML::Node& root, const std::string& path, StudyFile* s,
+                   KnownPaths* known_all, std::map<std::string, KnownPaths>* known_by_key) {
+  KnownPaths& known = *known_all;
+  std::map<std::string, KnownPaths>& known_in = *known_by_key;
+  const YAML::Node sc = root["scenarios"];
+  if (!IsMap(sc) || sc.size() == 0) r->Error(sc.IsDefined() ? sc : root, "'scenarios' must map names to scenario files");
+  else
+    for (const auto& kv : sc) {
+      const std::string key = kv.first.as<std::string>();
+      const std::optional<std::string> f = r->Text(kv.second, "scenarios." + key);
+      if (!f) continue;
+      const std::string file = Resolve(path, *f);
+      s->scenario_files[key] = file;
+      try {
+        s->scenarios[key] = io::LoadScenario(file);
+      } catch (const std::exception& e) {
+        r->Error(kv.second, "scenario '" + key + "' (" + file + "): " + e.what());
+      }
+    }
+  for (const auto& [key, p] : s->scenarios) {
+    try {
+      const auto k = KnownParameters(p);
+      known_in[key] = k;
+      known.insert(k.begin(), k.end());
+    } catch (const std::exception& e) {
+      r->Error(sc[key], "scenario '" + key + "' cannot be built: " + e.what());
+    }
+  }
+}
+
+// The unknowns section; `[*]` patterns expand over the paths of their scenario (or all).
+void ReadUnknowns(Reader* r, const YAML::Node& root, const KnownPaths& known,
+                  const std::map<std::string, KnownPaths>& known_in, StudyFile* s) {
+  const YAML::Node un = root["unknowns"];
+  if (!IsSeq(un) || un.size() == 0) r->Error(un.IsDefined() ? un : root, "'unknowns' must be a non-empty list");
+  else
+    for (const YAML::Node& u : un) {
+      r->Keys(u, "an unknown", {"path", "initial", "lower", "upper", "prior", "scenario"});
+      const std::optional<std::string> p = r->Text(u["path"], "unknown path");
+      if (!p) {
+        r->Error(u, "an unknown needs a 'path'");
+        continue;
+      }
+      // scenario: the unknown belongs to that scenario's data sets only.
+      const std::string scenario = r->Text(u["scenario"], "scenario").value_or("");
+      if (!scenario.empty() && !s->scenario_files.count(scenario)) {
+        std::vector<std::string> keys;
+        for (const auto& [k, v] : s->scenario_files) keys.push_back(k);
+        std::string m = "unknown '" + *p + "': no scenario '" + scenario + "' in scenarios";
+        const std::string g = io::ClosestMatch(scenario, keys);
+        if (!g.empty()) m += " (did you mean '" + g + "'?)";
+        r->Error(u["scenario"], m);
+        continue;
+      }
+      const std::map<std::string, double>& known_here =
+          scenario.empty() || !known_in.count(scenario) ? known : known_in.at(scenario);
+      std::vector<std::string> paths = {*p};
+      if (p->find("[*]") != std::string::npos) {
+        paths = Expand(known_here, *p);
+        if (paths.empty()) {
+          r->Error(u["path"], "'" + *p + "' matches no parameter of the scenarios");
+          continue;
+        }
+      }
+      Unknown base;
+      base.origin = r->Where(u["path"]);
+      base.scenario = scenario;
+      const std::optional<double> initial = r->Number(u["initial"], "initial");
+      base.lower = r->Number(u["lower"], "lower");
+      base.upper = r->Number(u["upper"], "upper");
+      if (u["prior"].IsDefined()) {
+        r->Keys(u["prior"], "prior", {"value", "sigma"});
+        Prior pr;
+        pr.value = r->Number(u["prior"]["value"], "prior.value").value_or(0.0);
+        pr.sigma = r->Number(u["prior"]["sigma"], "prior.sigma").value_or(0.0);
+        if (!(pr.sigma > 0.0)) r->Error(u["prior"], "prior.sigma must be positive");
+        base.prior = pr;
+      }
+      for (const std::string& q : paths) {
+        Unknown x = base;
+        x.path = q;
+        const auto it = known_here.find(q);
+        // Default start: the scenario's value (unknown paths are reported by Calibrate,
+        // with a did-you-mean).
+        x.initial = initial ? *initial : it != known_here.end() ? it->second : 0.0;
+        s->unknowns.push_back(x);
+      }
+    }
+}
+
+// The data sets section (the data files are read by LoadStudy).
+void ReadDataSets(Reader* r, const YAML::Node& root, const std::string& path, StudyFile* s) {
+  const YAML::Node data = root["data"];
+  std::set<std::string> names;
+  if (!IsSeq(data) || data.size() == 0) r->Error(data.IsDefined() ? data : root, "'data' must be a non-empty list of data sets");
+  else
+    for (const YAML::Node& d : data) {
+      r->Keys(d, "a data set", {"name", "type", "scenario", "file", "channels", "placement", "body", "entry", "loss"});
+      DataSetSpec ds;
+      ds.origin = r->Where(d);
+      ds.name = r->Text(d["name"], "name").value_or("");
+      if (ds.name.empty()) r->Error(d, "a data set needs a 'name'");
+      else if (!names.insert(ds.name).second) r->Error(d["name"], "data set '" + ds.name + "' appears twice");
+      const std::string type = r->Text(d["type"], "type").value_or("");
+      if (type == "captive") ds.captive = true;
+      else if (type == "traverse") ds.captive = false;
+      else r->Error(d["type"].IsDefined() ? d["type"] : d, "data set '" + ds.name + "': type must be captive or traverse");
+      ds.scenario = r->Text(d["scenario"], "scenario").value_or(s->scenarios.size() == 1 ? s->scenarios.begin()->first : "");
+      if (!s->scenario_files.count(ds.scenario)) {
+        std::vector<std::string> keys;
+        for (const auto& [k, v] : s->scenario_files) keys.push_back(k);
+        std::string m = "data set '" + ds.name + "': no scenario '" + ds.scenario + "' in scenarios";
+        const std::string g = io::ClosestMatch(ds.scenario, keys);
+        if (!g.empty()) m += " (did you mean '" + g + "'?)";
+        r->Error(d["scenario"].IsDefined() ? d["scenario"] : d, m);
+      }
+      const std::optional<std::string> f = r->Text(d["file"], "file");
+      if (!f) r->Error(d, "data set '" + ds.name + "' needs a 'file'");
+      else ds.file = Resolve(path, *f);
+      ds.file_origin = r->Where(d["file"]);
+      const YAML::Node ch = d["channels"];
+      if (!IsMap(ch) || ch.size() == 0) r->Error(ch.IsDefined() ? ch : d, "data set '" + ds.name + "': 'channels' must map channel names to their sigma");
+      else
+        for (const auto& kv : ch) {
+          ChannelSigma c;
+          c.name = kv.first.as<std::string>();
+          c.sigma = r->Number(kv.second, "sigma of '" + c.name + "'").value_or(1.0);
+          if (!(c.sigma > 0.0)) r->Error(kv.second, "sigma of '" + c.name + "' must be positive");
+          ds.channels.push_back(c);
+          ds.channel_origins.push_back(r->Where(kv.first));
+        }
+      if (!ds.captive) {
+        const YAML::Node pl = d["placement"];
+        if (!IsSeq(pl) || pl.size() == 0) r->Error(pl.IsDefined() ? pl : d, "traverse '" + ds.name + "': 'placement' must list the placement columns");
+        else
+          for (const YAML::Node& p : pl) {
+            ds.placement.push_back(p.as<std::string>());
+            ds.placement_origins.push_back(r->Where(p));
+          }
+        ds.body = r->Text(d["body"], "body").value_or("");
+        ds.entry = r->Text(d["entry"], "entry").value_or("");
+        if (ds.body.empty() || ds.entry.empty()) r->Error(d, "traverse '" + ds.name + "' needs 'body' and 'entry' (its interference entry)");
+        else if (s->scenarios.count(ds.scenario)) {
+          try {
+            MakeInterferenceTraverseModel(s->scenarios[ds.scenario], ds.body, ds.entry);
+          } catch (const std::exception& e) {
+            r->Error(d["entry"], e.what());
+          }
+        }
+      }
+      ReadLoss(r, d["loss"], &ds.loss);
+      s->data.push_back(ds);
+    }
+}
+
+void ReadSolver(Reader* r, const YAML::Node& root, StudyFile* s) {
+  const YAML::Node so = root["solver"];
+  if (so.IsDefined()) {
+    r->Keys(so, "solver", {"strategy", "max_iterations", "function_tolerance", "gradient_tolerance",
+                          "parameter_tolerance", "derivatives", "rank_tolerance", "log_progress"});
+    const std::string st = r->Text(so["strategy"], "strategy").value_or("levenberg_marquardt");
+    if (st == "levenberg_marquardt") s->solver.strategy = SolverSettings::Strategy::kLevenbergMarquardt;
+    else if (st == "dogleg") s->solver.strategy = SolverSettings::Strategy::kDogleg;
+    else r->Error(so["strategy"], "strategy '" + st + "' is not levenberg_marquardt or dogleg");
+    s->solver.max_iterations = static_cast<int>(r->Number(so["max_iterations"], "max_iterations").value_or(s->solver.max_iterations));
+    s->solver.function_tolerance = r->Number(so["function_tolerance"], "function_tolerance").value_or(s->solver.function_tolerance);
+    s->solver.gradient_tolerance = r->Number(so["gradient_tolerance"], "gradient_tolerance").value_or(s->solver.gradient_tolerance);
+    s->solver.parameter_tolerance = r->Number(so["parameter_tolerance"], "parameter_tolerance").value_or(s->solver.parameter_tolerance);
+    s->solver.rank_tolerance = r->Number(so["rank_tolerance"], "rank_tolerance").value_or(s->solver.rank_tolerance);
+    const std::string dv = r->Text(so["derivatives"], "derivatives").value_or("jet");
+    if (dv == "jet") s->solver.derivatives = DerivativeMethod::kJet;
+    else if (dv == "central_difference") s->solver.derivatives = DerivativeMethod::kCentralDifference;
+    else r->Error(so["derivatives"], "derivatives '" + dv + "' is not jet or central_difference");
+    s->solver.log_progress = r->Text(so["log_progress"], "log_progress").value_or("false") == "true";
+  }
+}
+
+// The synth section: truth values, sample times and traverse grids (their product).
+void ReadSynth(Reader* r, const YAML::Node& root, const KnownPaths& known,
+               const std::map<std::string, KnownPaths>& known_in, StudyFile* s) {
+  const YAML::Node sy = root["synth"];
+  if (sy.IsDefined()) {
+    s->synth.present = true;
+    r->Keys(sy, "synth", {"seed", "truth", "captive", "traverse"});
+    s->synth.seed = static_cast<uint64_t>(r->Number(sy["seed"], "seed").value_or(1.0));
+    if (IsMap(sy["truth"]))
+      for (const auto& kv : sy["truth"]) {
+        const std::string p = kv.first.as<std::string>();
+        const std::optional<double> v = r->Number(kv.second, "truth of '" + p + "'");
+        // "KEY:path": the truth of a scenario-qualified unknown.
+        const size_t colon = p.find(':');
+        const std::string key = colon == std::string::npos ? "" : p.substr(0, colon);
+        const std::string bare = colon == std::string::npos ? p : p.substr(colon + 1);
+        if (!key.empty() && !known_in.count(key)) {
+          r->Error(kv.first, "truth '" + p + "': no scenario '" + key + "' in scenarios");
+          continue;
+        }
+        const std::map<std::string, double>& k = key.empty() ? known : known_in.at(key);
+        if (!k.count(bare)) {
+          std::string m = "truth: unknown parameter path '" + bare + "'" + (key.empty() ? "" : " in scenario '" + key + "'");
+          const std::string g = SuggestParameterPath(k, bare);
+          if (!g.empty()) m += " (did you mean '" + g + "'?)";
+          r->Error(kv.first, m);
+        }
+        if (v) s->synth.truth[p] = *v;
+      }
+    const auto find_set = [&](const YAML::Node& key, bool captive) {
+      const std::string n = key.as<std::string>();
+      for (const DataSetSpec& d : s->data)
+        if (d.name == n && d.captive == captive) return true;
+      r->Error(key, "synth: no " + std::string(captive ? "captive" : "traverse") + " data set '" + n + "'");
+      return false;
+    };
+    if (IsMap(sy["captive"]))
+      for (const auto& kv : sy["captive"]) {
+        if (!find_set(kv.first, true)) continue;
+        r->Keys(kv.second, "synth.captive", {"start", "stop", "step"});
+        SynthCaptive c;
+        c.start = r->Number(kv.second["start"], "start").value_or(0.0);
+        c.stop = r->Number(kv.second["stop"], "stop").value_or(0.0);
+        c.step = r->Number(kv.second["step"], "step").value_or(0.0);
+        if (!(c.step > 0.0 && c.stop > c.start)) r->Error(kv.second, "synth.captive needs start < stop and step > 0");
+        s->synth.captive[kv.first.as<std::string>()] = c;
+      }
+    if (IsMap(sy["traverse"]))
+      for (const auto& kv : sy["traverse"]) {
+        if (!find_set(kv.first, false)) continue;
+        r->Keys(kv.second, "synth.traverse", {"grid"});
+        const YAML::Node g = kv.second["grid"];
+        if (!IsMap(g)) {
+          r->Error(kv.second, "synth.traverse needs a 'grid' of placement values");
+          continue;
+        }
+        std::vector<std::pair<std::string, std::vector<double>>> axes;
+        for (const auto& a : g) {
+          std::vector<double> v;
+          if (IsSeq(a.second))
+            for (const YAML::Node& x : a.second) v.push_back(r->Number(x, a.first.as<std::string>()).value_or(0.0));
+          if (v.empty()) r->Error(a.second, "grid axis '" + a.first.as<std::string>() + "' needs a list of values");
+          axes.emplace_back(a.first.as<std::string>(), v);
+        }
+        SynthTraverse t;
+        std::vector<size_t> idx(axes.size(), 0);
+        bool done = axes.empty() || std::any_of(axes.begin(), axes.end(), [](auto& a) { return a.second.empty(); });
+        while (!done) {
+          std::map<std::string, double> pt;
+          for (size_t k = 0; k < axes.size(); ++k) pt[axes[k].first] = axes[k].second[idx[k]];
+          t.points.push_back(pt);
+          int k = static_cast<int>(axes.size()) - 1;
+          while (k >= 0 && ++idx[k] == axes[k].second.size()) idx[k--] = 0;
+          done = k < 0;
+        }
+        s->synth.traverse[kv.first.as<std::string>()] = t;
+      }
+  }
+}
+
 }  // namespace
 
 StudyFile ReadStudyFile(const std::string& path) {
@@ -145,248 +407,44 @@ StudyFile ReadStudyFile(const std::string& path) {
   r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
   s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
 
-  // Scenarios.
-  const YAML::Node sc = root["scenarios"];
-  if (!IsMap(sc) || sc.size() == 0) r.Error(sc.IsDefined() ? sc : root, "'scenarios' must map names to scenario files");
-  else
-    for (const auto& kv : sc) {
-      const std::string key = kv.first.as<std::string>();
-      const std::optional<std::string> f = r.Text(kv.second, "scenarios." + key);
-      if (!f) continue;
-      const std::string file = Resolve(path, *f);
-      s.scenario_files[key] = file;
-      try {
-        s.scenarios[key] = io::LoadScenario(file);
-      } catch (const std::exception& e) {
-        r.Error(kv.second, "scenario '" + key + "' (" + file + "): " + e.what());
-      }
-    }
-  std::map<std::string, double> known;  // every scenario's paths (the first's value)
-  std::map<std::string, std::map<std::string, double>> known_in;  // by scenario key
-  for (const auto& [key, p] : s.scenarios) {
-    try {
-      const auto k = KnownParameters(p);
-      known_in[key] = k;
-      known.insert(k.begin(), k.end());
-    } catch (const std::exception& e) {
-      r.Error(sc[key], "scenario '" + key + "' cannot be built: " + e.what());
-    }
-  }
-
-  // Unknowns.
-  const YAML::Node un = root["unknowns"];
-  if (!IsSeq(un) || un.size() == 0) r.Error(un.IsDefined() ? un : root, "'unknowns' must be a non-empty list");
-  else
-    for (const YAML::Node& u : un) {
-      r.Keys(u, "an unknown", {"path", "initial", "lower", "upper", "prior", "scenario"});
-      const std::optional<std::string> p = r.Text(u["path"], "unknown path");
-      if (!p) {
-        r.Error(u, "an unknown needs a 'path'");
-        continue;
-      }
-      // scenario: the unknown belongs to that scenario's data sets only.
-      const std::string scenario = r.Text(u["scenario"], "scenario").value_or("");
-      if (!scenario.empty() && !s.scenario_files.count(scenario)) {
-        std::vector<std::string> keys;
-        for (const auto& [k, v] : s.scenario_files) keys.push_back(k);
-        std::string m = "unknown '" + *p + "': no scenario '" + scenario + "' in scenarios";
-        const std::string g = io::ClosestMatch(scenario, keys);
-        if (!g.empty()) m += " (did you mean '" + g + "'?)";
-        r.Error(u["scenario"], m);
-        continue;
-      }
-      const std::map<std::string, double>& known_here =
-          scenario.empty() || !known_in.count(scenario) ? known : known_in[scenario];
-      std::vector<std::string> paths = {*p};
-      if (p->find("[*]") != std::string::npos) {
-        paths = Expand(known_here, *p);
-        if (paths.empty()) {
-          r.Error(u["path"], "'" + *p + "' matches no parameter of the scenarios");
-          continue;
-        }
-      }
-      Unknown base;
-      base.origin = r.Where(u["path"]);
-      base.scenario = scenario;
-      const std::optional<double> initial = r.Number(u["initial"], "initial");
-      base.lower = r.Number(u["lower"], "lower");
-      base.upper = r.Number(u["upper"], "upper");
-      if (u["prior"].IsDefined()) {
-        r.Keys(u["prior"], "prior", {"value", "sigma"});
-        Prior pr;
-        pr.value = r.Number(u["prior"]["value"], "prior.value").value_or(0.0);
-        pr.sigma = r.Number(u["prior"]["sigma"], "prior.sigma").value_or(0.0);
-        if (!(pr.sigma > 0.0)) r.Error(u["prior"], "prior.sigma must be positive");
-        base.prior = pr;
-      }
-      for (const std::string& q : paths) {
-        Unknown x = base;
-        x.path = q;
-        const auto it = known_here.find(q);
-        // Default start: the scenario's value (unknown paths are reported by Calibrate,
-        // with a did-you-mean).
-        x.initial = initial ? *initial : it != known_here.end() ? it->second : 0.0;
-        s.unknowns.push_back(x);
-      }
-    }
-
-  // Data sets.
-  const YAML::Node data = root["data"];
-  std::set<std::string> names;
-  if (!IsSeq(data) || data.size() == 0) r.Error(data.IsDefined() ? data : root, "'data' must be a non-empty list of data sets");
-  else
-    for (const YAML::Node& d : data) {
-      r.Keys(d, "a data set", {"name", "type", "scenario", "file", "channels", "placement", "body", "entry", "loss"});
-      DataSetSpec ds;
-      ds.origin = r.Where(d);
-      ds.name = r.Text(d["name"], "name").value_or("");
-      if (ds.name.empty()) r.Error(d, "a data set needs a 'name'");
-      else if (!names.insert(ds.name).second) r.Error(d["name"], "data set '" + ds.name + "' appears twice");
-      const std::string type = r.Text(d["type"], "type").value_or("");
-      if (type == "captive") ds.captive = true;
-      else if (type == "traverse") ds.captive = false;
-      else r.Error(d["type"].IsDefined() ? d["type"] : d, "data set '" + ds.name + "': type must be captive or traverse");
-      ds.scenario = r.Text(d["scenario"], "scenario").value_or(s.scenarios.size() == 1 ? s.scenarios.begin()->first : "");
-      if (!s.scenario_files.count(ds.scenario)) {
-        std::vector<std::string> keys;
-        for (const auto& [k, v] : s.scenario_files) keys.push_back(k);
-        std::string m = "data set '" + ds.name + "': no scenario '" + ds.scenario + "' in scenarios";
-        const std::string g = io::ClosestMatch(ds.scenario, keys);
-        if (!g.empty()) m += " (did you mean '" + g + "'?)";
-        r.Error(d["scenario"].IsDefined() ? d["scenario"] : d, m);
-      }
-      const std::optional<std::string> f = r.Text(d["file"], "file");
-      if (!f) r.Error(d, "data set '" + ds.name + "' needs a 'file'");
-      else ds.file = Resolve(path, *f);
-      const YAML::Node ch = d["channels"];
-      if (!IsMap(ch) || ch.size() == 0) r.Error(ch.IsDefined() ? ch : d, "data set '" + ds.name + "': 'channels' must map channel names to their sigma");
-      else
-        for (const auto& kv : ch) {
-          ChannelSigma c;
-          c.name = kv.first.as<std::string>();
-          c.sigma = r.Number(kv.second, "sigma of '" + c.name + "'").value_or(1.0);
-          if (!(c.sigma > 0.0)) r.Error(kv.second, "sigma of '" + c.name + "' must be positive");
-          ds.channels.push_back(c);
-        }
-      if (!ds.captive) {
-        const YAML::Node pl = d["placement"];
-        if (!IsSeq(pl) || pl.size() == 0) r.Error(pl.IsDefined() ? pl : d, "traverse '" + ds.name + "': 'placement' must list the placement columns");
-        else for (const YAML::Node& p : pl) ds.placement.push_back(p.as<std::string>());
-        ds.body = r.Text(d["body"], "body").value_or("");
-        ds.entry = r.Text(d["entry"], "entry").value_or("");
-        if (ds.body.empty() || ds.entry.empty()) r.Error(d, "traverse '" + ds.name + "' needs 'body' and 'entry' (its interference entry)");
-        else if (s.scenarios.count(ds.scenario)) {
-          try {
-            MakeInterferenceTraverseModel(s.scenarios[ds.scenario], ds.body, ds.entry);
-          } catch (const std::exception& e) {
-            r.Error(d["entry"], e.what());
-          }
-        }
-      }
-      ReadLoss(&r, d["loss"], &ds.loss);
-      s.data.push_back(ds);
-    }
-
-  // Solver.
-  const YAML::Node so = root["solver"];
-  if (so.IsDefined()) {
-    r.Keys(so, "solver", {"strategy", "max_iterations", "function_tolerance", "gradient_tolerance",
-                          "parameter_tolerance", "derivatives", "rank_tolerance", "log_progress"});
-    const std::string st = r.Text(so["strategy"], "strategy").value_or("levenberg_marquardt");
-    if (st == "levenberg_marquardt") s.solver.strategy = SolverSettings::Strategy::kLevenbergMarquardt;
-    else if (st == "dogleg") s.solver.strategy = SolverSettings::Strategy::kDogleg;
-    else r.Error(so["strategy"], "strategy '" + st + "' is not levenberg_marquardt or dogleg");
-    s.solver.max_iterations = static_cast<int>(r.Number(so["max_iterations"], "max_iterations").value_or(s.solver.max_iterations));
-    s.solver.function_tolerance = r.Number(so["function_tolerance"], "function_tolerance").value_or(s.solver.function_tolerance);
-    s.solver.gradient_tolerance = r.Number(so["gradient_tolerance"], "gradient_tolerance").value_or(s.solver.gradient_tolerance);
-    s.solver.parameter_tolerance = r.Number(so["parameter_tolerance"], "parameter_tolerance").value_or(s.solver.parameter_tolerance);
-    s.solver.rank_tolerance = r.Number(so["rank_tolerance"], "rank_tolerance").value_or(s.solver.rank_tolerance);
-    const std::string dv = r.Text(so["derivatives"], "derivatives").value_or("jet");
-    if (dv == "jet") s.solver.derivatives = DerivativeMethod::kJet;
-    else if (dv == "central_difference") s.solver.derivatives = DerivativeMethod::kCentralDifference;
-    else r.Error(so["derivatives"], "derivatives '" + dv + "' is not jet or central_difference");
-    s.solver.log_progress = r.Text(so["log_progress"], "log_progress").value_or("false") == "true";
-  }
-
-  // Synthetic data.
-  const YAML::Node sy = root["synth"];
-  if (sy.IsDefined()) {
-    s.synth.present = true;
-    r.Keys(sy, "synth", {"seed", "truth", "captive", "traverse"});
-    s.synth.seed = static_cast<uint64_t>(r.Number(sy["seed"], "seed").value_or(1.0));
-    if (IsMap(sy["truth"]))
-      for (const auto& kv : sy["truth"]) {
-        const std::string p = kv.first.as<std::string>();
-        const std::optional<double> v = r.Number(kv.second, "truth of '" + p + "'");
-        // "KEY:path": the truth of a scenario-qualified unknown.
-        const size_t colon = p.find(':');
-        const std::string key = colon == std::string::npos ? "" : p.substr(0, colon);
-        const std::string bare = colon == std::string::npos ? p : p.substr(colon + 1);
-        if (!key.empty() && !known_in.count(key)) {
-          r.Error(kv.first, "truth '" + p + "': no scenario '" + key + "' in scenarios");
-          continue;
-        }
-        const std::map<std::string, double>& k = key.empty() ? known : known_in[key];
-        if (!k.count(bare)) {
-          std::string m = "truth: unknown parameter path '" + bare + "'" + (key.empty() ? "" : " in scenario '" + key + "'");
-          const std::string g = SuggestParameterPath(k, bare);
-          if (!g.empty()) m += " (did you mean '" + g + "'?)";
-          r.Error(kv.first, m);
-        }
-        if (v) s.synth.truth[p] = *v;
-      }
-    const auto find_set = [&](const YAML::Node& key, bool captive) {
-      const std::string n = key.as<std::string>();
-      for (const DataSetSpec& d : s.data)
-        if (d.name == n && d.captive == captive) return true;
-      r.Error(key, "synth: no " + std::string(captive ? "captive" : "traverse") + " data set '" + n + "'");
-      return false;
-    };
-    if (IsMap(sy["captive"]))
-      for (const auto& kv : sy["captive"]) {
-        if (!find_set(kv.first, true)) continue;
-        r.Keys(kv.second, "synth.captive", {"start", "stop", "step"});
-        SynthCaptive c;
-        c.start = r.Number(kv.second["start"], "start").value_or(0.0);
-        c.stop = r.Number(kv.second["stop"], "stop").value_or(0.0);
-        c.step = r.Number(kv.second["step"], "step").value_or(0.0);
-        if (!(c.step > 0.0 && c.stop > c.start)) r.Error(kv.second, "synth.captive needs start < stop and step > 0");
-        s.synth.captive[kv.first.as<std::string>()] = c;
-      }
-    if (IsMap(sy["traverse"]))
-      for (const auto& kv : sy["traverse"]) {
-        if (!find_set(kv.first, false)) continue;
-        r.Keys(kv.second, "synth.traverse", {"grid"});
-        const YAML::Node g = kv.second["grid"];
-        if (!IsMap(g)) {
-          r.Error(kv.second, "synth.traverse needs a 'grid' of placement values");
-          continue;
-        }
-        std::vector<std::pair<std::string, std::vector<double>>> axes;
-        for (const auto& a : g) {
-          std::vector<double> v;
-          if (IsSeq(a.second))
-            for (const YAML::Node& x : a.second) v.push_back(r.Number(x, a.first.as<std::string>()).value_or(0.0));
-          if (v.empty()) r.Error(a.second, "grid axis '" + a.first.as<std::string>() + "' needs a list of values");
-          axes.emplace_back(a.first.as<std::string>(), v);
-        }
-        SynthTraverse t;
-        std::vector<size_t> idx(axes.size(), 0);
-        bool done = axes.empty() || std::any_of(axes.begin(), axes.end(), [](auto& a) { return a.second.empty(); });
-        while (!done) {
-          std::map<std::string, double> pt;
-          for (size_t k = 0; k < axes.size(); ++k) pt[axes[k].first] = axes[k].second[idx[k]];
-          t.points.push_back(pt);
-          int k = static_cast<int>(axes.size()) - 1;
-          while (k >= 0 && ++idx[k] == axes[k].second.size()) idx[k--] = 0;
-          done = k < 0;
-        }
-        s.synth.traverse[kv.first.as<std::string>()] = t;
-      }
-  }
+  KnownPaths known;
+  std::map<std::string, KnownPaths> known_in;
+  ReadScenarios(&r, root, path, &s, &known, &known_in);
+  ReadUnknowns(&r, root, known, known_in, &s);
+  ReadDataSets(&r, root, path, &s);
+  ReadSolver(&r, root, &s);
+  ReadSynth(&r, root, known, known_in, &s);
   r.ThrowIfErrors();
   return s;
 }
+
+namespace {
+
+// The errors about a data set's file that belong to the study lines naming it: the file does
+// not open, a channel or placement column is not in its header. Each reads
+// "study.yaml:line:column: message".
+void CheckDataFile(const DataSetSpec& d) {
+  MeasurementTable t;
+  try {
+    t = ReadMeasurementTable(d.file);
+  } catch (const std::exception& e) {
+    throw StudyError(d.file_origin + ": " + e.what());
+  }
+  std::string errors;
+  const auto check = [&](const std::string& name, const std::string& origin,
+                         const std::string& what) {
+    if (t.Column(name) >= 0) return;
+    errors += (errors.empty() ? "" : "\n") + origin + ": " + MissingColumnMessage(t, name, what);
+  };
+  for (size_t k = 0; k < d.placement.size() && k < d.placement_origins.size(); ++k)
+    check(d.placement[k], d.placement_origins[k], "a placement coordinate");
+  for (size_t k = 0; k < d.channels.size() && k < d.channel_origins.size(); ++k)
+    check(d.channels[k].name, d.channel_origins[k],
+          d.captive ? "a channel of the data set" : "a measured increment");
+  if (!errors.empty()) throw StudyError(errors);
+}
+
+}  // namespace
 
 CalibrationStudy LoadStudy(const StudyFile& s) {
   CalibrationStudy study;
@@ -394,6 +452,7 @@ CalibrationStudy LoadStudy(const StudyFile& s) {
   study.unknowns = s.unknowns;
   study.solver = s.solver;
   for (const DataSetSpec& d : s.data) {
+    CheckDataFile(d);
     const sim::Problem& problem = s.scenarios.at(d.scenario);
     if (d.captive) {
       study.captive.push_back(LoadCaptiveTrajectory(d.name, d.file, problem, d.channels, d.loss));
@@ -408,12 +467,6 @@ CalibrationStudy LoadStudy(const StudyFile& s) {
 }
 
 namespace {
-
-std::string Num(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
 
 bool IsAngleName(const std::string& n) { return n == "alpha" || n == "dalpha"; }
 
@@ -449,10 +502,10 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
     out << "# truth (SI):";
     if (truth_here.empty()) out << " the scenario's values";
     out << "\n";
-    for (const auto& [p, v] : truth_here) out << "#   " << p << " = " << Num(v) << "\n";
+    for (const auto& [p, v] : truth_here) out << "#   " << p << " = " << io::Num(v, 10) << "\n";
     out << "# noise: independent N(0, sigma^2) per value, seed " << s.synth.seed
         << ", Philox stream 'synth/" << d.name << "/<channel>', sample = row; sigma (SI):";
-    for (const ChannelSigma& c : d.channels) out << " " << c.name << " " << Num(c.sigma);
+    for (const ChannelSigma& c : d.channels) out << " " << c.name << " " << io::Num(c.sigma, 10);
     out << "\n";
     if (d.captive) {
       const SynthCaptive& sc = s.synth.captive.at(d.name);
@@ -482,13 +535,13 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
         if (t > sc.stop + 1e-9 * sc.step) break;
         while (k < samples.size() && samples[k][0] < t - 1e-9) ++k;
         if (k == samples.size() || std::abs(samples[k][0] - t) > 1e-9)
-          throw StudyError(s.file + ": synth time " + Num(t) + " s of '" + d.name + "' is not a sample time of the run (start " +
-                           Num(p.start_time) + " s, step " + Num(sc.step) + " s, stop " + Num(p.stop_time) + " s)");
-        out << Num(t);
+          throw StudyError(s.file + ": synth time " + io::Num(t, 10) + " s of '" + d.name + "' is not a sample time of the run (start " +
+                           io::Num(p.start_time, 10) + " s, step " + io::Num(sc.step, 10) + " s, stop " + io::Num(p.stop_time, 10) + " s)");
+        out << io::Num(t, 10);
         for (size_t c = 0; c < cols.size(); ++c) {
           Stream rng(s.synth.seed, StreamId("synth/" + d.name + "/" + d.channels[c].name), row);
           const double v = samples[k][cols[c]] + rng.Normal(0.0, d.channels[c].sigma);
-          out << "," << Num(v * ch[cols[c]].si_scale);
+          out << "," << io::Num(v * ch[cols[c]].si_scale, 10);
         }
         out << "\n";
         ++row;
@@ -506,11 +559,11 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
         pt.line = static_cast<int>(row) + 1;
         for (size_t k = 0; k < d.placement.size(); ++k) {
           const double v = pt.Get(d.placement[k]);
-          out << (k ? "," : "") << Num(IsAngleName(d.placement[k]) ? v * 180.0 / M_PI : v);
+          out << (k ? "," : "") << io::Num(IsAngleName(d.placement[k]) ? v * 180.0 / M_PI : v, 10);
         }
         for (const ChannelSigma& c : d.channels) {
           Stream rng(s.synth.seed, StreamId("synth/" + d.name + "/" + c.name), row);
-          out << "," << Num(model->Increment(c.name, pt, truth) + rng.Normal(0.0, c.sigma));
+          out << "," << io::Num(model->Increment(c.name, pt, truth) + rng.Normal(0.0, c.sigma), 10);
         }
         out << "\n";
       }
