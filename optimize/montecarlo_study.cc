@@ -20,7 +20,9 @@
 
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/text.h"
 #include "io/units.h"
+#include "optimize/atomic_write.h"
 #include "optimize/gradient.h"
 #include "optimize/statistics.h"
 
@@ -31,13 +33,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-std::string Trim(const std::string& s) {
-  const auto b = s.find_first_not_of(" \t");
-  if (b == std::string::npos) return "";
-  const auto e = s.find_last_not_of(" \t");
-  return s.substr(b, e - b + 1);
-}
 
 // FNV-1a, 64 bits.
 uint64_t Fnv1a64(const std::string& text) {
@@ -72,31 +67,6 @@ void Flatten(const nlohmann::json& node, const std::string& prefix,
   } else if (node.is_number()) {
     out->emplace_back(prefix, node.get<double>());
   }
-}
-
-// Writes `text` to `path` through a temporary file and a rename.
-void WriteFileAtomic(const fs::path& path, const std::string& text) {
-  const fs::path temporary = path.string() + ".tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error(temporary.string() + ": cannot create");
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(temporary.string() + ": write failed");
-  }
-  std::error_code ec;
-  fs::rename(temporary, path, ec);
-  if (ec) throw std::runtime_error(path.string() + ": cannot rename into place: " + ec.message());
-}
-
-std::string CsvField(const std::string& s) {
-  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
 }
 
 // The YAML value at a parameter path ("bodies.ball.mass", "wind.steady_ned[1]"), or an
@@ -137,7 +107,7 @@ YAML::Node NodeAtPath(const YAML::Node& root, const std::string& path) {
 
 // True if the text is a bare number (no unit).
 bool IsBareNumber(const std::string& text) {
-  const std::string t = Trim(text);
+  const std::string t = io::TrimBlanks(text);
   if (t.empty()) return false;
   char* end = nullptr;
   std::strtod(t.c_str(), &end);
@@ -208,7 +178,7 @@ std::vector<std::pair<std::string, double>> SummaryFigures(const nlohmann::json&
 }
 
 std::optional<std::string> FigureUnit(const std::string& name) {
-  const std::string t = Trim(name);
+  const std::string t = io::TrimBlanks(name);
   const auto open = t.rfind(" {");
   if (open != std::string::npos && !t.empty() && t.back() == '}') {
     return t.substr(open + 2, t.size() - open - 3);
@@ -255,7 +225,7 @@ std::optional<Condition> ParseCondition(const std::string& name, const std::stri
     }
   }
   if (at == std::string::npos) {  // a bare figure: true when non-zero
-    c.figure = Trim(text);
+    c.figure = io::TrimBlanks(text);
     c.op = Condition::Op::kNotEqual;
     c.threshold = 0.0;
     if (c.figure.empty()) {
@@ -264,8 +234,8 @@ std::optional<Condition> ParseCondition(const std::string& name, const std::stri
     }
     return c;
   }
-  c.figure = Trim(text.substr(0, at));
-  const std::string rhs = Trim(text.substr(at + length));
+  c.figure = io::TrimBlanks(text.substr(0, at));
+  const std::string rhs = io::TrimBlanks(text.substr(at + length));
   if (c.figure.empty() || rhs.empty()) {
     *error = "'" + text + "': expected 'FIGURE OP THRESHOLD', e.g. 'final_time_s < 20 s'";
     return std::nullopt;
@@ -341,6 +311,168 @@ std::vector<std::string> Study::Columns() const {
   return columns;
 }
 
+namespace {
+
+// The figures of the nominal run's summary, and every declared event's time (so that an
+// event the nominal run misses still has a column).
+std::vector<std::string> AvailableFigures(io::ReadContext* context, io::MapReader* top,
+                                          const Study& study) {
+  std::vector<std::string> available;
+  nlohmann::json summary;
+  try {
+    const sim::Model<double> model = sim::BuildModel(study.problem, sim::Parameters<double>());
+    const sim::SimulationResult<double> result = sim::Simulate(model);
+    summary = io::RunSummary(model, result, "");
+  } catch (const std::exception& e) {
+    context->Error(top->MarkOf("scenario"), "scenario",
+                   "scenario: the nominal run failed: " + std::string(e.what()));
+  }
+  for (const auto& [name, value] : SummaryFigures(summary, false)) available.push_back(name);
+  for (const sim::EventProblem& e : study.problem.events) {
+    const std::string name = "events." + e.name + ".time_s";
+    if (std::find(available.begin(), available.end(), name) == available.end())
+      available.push_back(name);
+  }
+  return available;
+}
+
+// The `figures` list (each a figure of the run summary, once), or all available figures.
+void ReadFigures(io::ReadContext* context, io::MapReader* top,
+                 const std::vector<std::string>& available, Study* study) {
+  if (top->Has("figures")) {
+    const YAML::Node list = top->Node("figures");
+    if (!list.IsSequence()) {
+      top->Error("figures", "figures: expected a list of summary figure names");
+    } else {
+      std::vector<std::string> with_integrator = available;
+      for (const auto& [name, value] : SummaryFigures(
+               nlohmann::json{
+                   {"integrator",
+                    {{"steps", 0}, {"rejected_steps", 0}, {"rhs_evaluations", 0}, {"events", 0}}}},
+               true))
+        with_integrator.push_back(name);
+      for (size_t i = 0; i < list.size(); ++i) {
+        const std::string where = "figures[" + std::to_string(i) + "]";
+        if (!list[i].IsScalar()) {
+          context->Error(list[i].Mark(), where, where + ": expected a figure name");
+          continue;
+        }
+        const std::string name = list[i].Scalar();
+        if (std::find(with_integrator.begin(), with_integrator.end(), name) ==
+            with_integrator.end()) {
+          std::string message = where + ": '" + name + "' is not a figure of the run summary";
+          const std::string guess = io::ClosestMatch(name, with_integrator);
+          if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
+          context->Error(list[i].Mark(), where, message);
+          continue;
+        }
+        if (std::find(study->figures.begin(), study->figures.end(), name) != study->figures.end()) {
+          context->Error(list[i].Mark(), where, where + ": '" + name + "' is listed twice");
+          continue;
+        }
+        study->figures.push_back(name);
+      }
+    }
+  } else {
+    study->figures = available;
+  }
+}
+
+// The `probabilities` map: conditions on the study's figures.
+void ReadProbabilities(io::ReadContext* context, io::MapReader* top, Study* study) {
+  io::MapReader probabilities = top->Map("probabilities");
+  for (const io::MapReader::Entry& entry : probabilities.Entries()) {
+    const std::string where = "probabilities." + entry.key;
+    if (!entry.value.IsScalar()) {
+      context->Error(entry.key_mark, where,
+                     where + ": expected a condition such as \"final_time_s < 20 s\"");
+      continue;
+    }
+    std::string error;
+    std::optional<Condition> c = ParseCondition(entry.key, entry.value.Scalar(), &error);
+    if (!c) {
+      context->Error(entry.value.Mark(), where, where + ": " + error);
+      continue;
+    }
+    if (std::find(study->figures.begin(), study->figures.end(), c->figure) ==
+        study->figures.end()) {
+      std::string message = where + ": figure '" + c->figure + "' is not among the study's figures";
+      const std::string guess = io::ClosestMatch(c->figure, study->figures);
+      if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
+      context->Error(entry.value.Mark(), where, message);
+      continue;
+    }
+    study->probabilities.push_back(*c);
+  }
+}
+
+// Throws the study's errors, with the closest scenario path added to each unknown path.
+[[noreturn]] void ThrowStudyErrors(const io::ReadContext& context, const sim::Problem& problem) {
+  // Unknown paths: add the closest scenario path to the dispersion reader's message.
+  std::map<std::string, double> known;
+  try {
+    known = KnownParameters(problem);
+  } catch (const std::exception&) {
+  }
+  std::vector<io::Diagnostic> diagnostics = context.diagnostics();
+  static const std::regex kUnknown("'([^']+)' is not a scenario path$");
+  for (io::Diagnostic& d : diagnostics) {
+    std::smatch m;
+    if (!std::regex_search(d.message, m, kUnknown)) continue;
+    const std::string guess = SuggestParameterPath(known, m[1].str());
+    d.message +=
+        guess.empty() ? " (see sepsim params SCENARIO)" : " (did you mean '" + guess + "'?)";
+  }
+  throw io::LoadError(diagnostics);
+}
+
+// The fingerprint: what a sample's values depend on.
+std::string Fingerprint(const Study& study) {
+  sim::Problem canonical = study.problem;
+  canonical.source_file.clear();
+  std::string identity = "sepsim-study-v1\n" + io::ResolvedScenarioJson(canonical) +
+                         "\nseed=" + std::to_string(study.seed) + "\n";
+  for (const std::string& c : study.Columns()) identity += c + "\n";
+  identity += SerializeSpec(study.spec);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(Fnv1a64(identity)));
+  return hex;
+}
+
+// The study as run: the file's keys with the scenario and covariance files absolute, and
+// seed and samples explicit.
+std::string ResolvedYaml(const YAML::Node& root, const Study& study, const std::string& base_dir,
+                         const std::string& file) {
+  YAML::Node copy = YAML::Clone(root);
+  copy["scenario"] = study.scenario_file;
+  copy["seed"] = study.seed;
+  copy["samples"] = study.samples;
+  if (!study.overrides.empty()) {
+    YAML::Node set(YAML::NodeType::Sequence);
+    for (const std::string& o : study.overrides) set.push_back(o);
+    copy["set"] = set;
+  }
+  if (copy["dispersions"].IsMap()) {
+    for (auto it = copy["dispersions"].begin(); it != copy["dispersions"].end(); ++it) {
+      YAML::Node value = it->second;
+      if (value.IsMap() && value["multivariate_normal"].IsMap() &&
+          value["multivariate_normal"]["covariance_file"].IsScalar()) {
+        value["multivariate_normal"]["covariance_file"] =
+            ResolveRelative(base_dir.empty() ? "." : base_dir,
+                            value["multivariate_normal"]["covariance_file"].Scalar());
+      }
+    }
+  }
+  YAML::Emitter emitter;
+  emitter << copy;
+  return "# The study as run by sepsim montecarlo (fingerprint " + study.fingerprint + ", from " +
+         fs::absolute(file).string() +
+         ").\n# Replay sample I: sepsim run THIS_FILE --sample I --out DIR\n" +
+         std::string(emitter.c_str()) + "\n";
+}
+
+}  // namespace
+
 Study LoadStudy(const std::string& file, const StudyOptions& options) {
   YAML::Node root;
   try {
@@ -411,146 +543,17 @@ Study LoadStudy(const std::string& file, const StudyOptions& options) {
     top.Error("dispersions", "dispersions: the study disperses nothing (see optimize/dispersion.h)");
   }
 
-  // Figures: those of the nominal run, and every declared event's time.
-  std::vector<std::string> available;
-  {
-    nlohmann::json summary;
-    try {
-      const sim::Model<double> model = sim::BuildModel(study.problem, sim::Parameters<double>());
-      const sim::SimulationResult<double> result = sim::Simulate(model);
-      summary = io::RunSummary(model, result, "");
-    } catch (const std::exception& e) {
-      context.Error(top.MarkOf("scenario"), "scenario",
-                    "scenario: the nominal run failed: " + std::string(e.what()));
-    }
-    for (const auto& [name, value] : SummaryFigures(summary, false)) available.push_back(name);
-    for (const sim::EventProblem& e : study.problem.events) {
-      const std::string name = "events." + e.name + ".time_s";
-      if (std::find(available.begin(), available.end(), name) == available.end())
-        available.push_back(name);
-    }
-  }
-  if (top.Has("figures")) {
-    const YAML::Node list = top.Node("figures");
-    if (!list.IsSequence()) {
-      top.Error("figures", "figures: expected a list of summary figure names");
-    } else {
-      std::vector<std::string> with_integrator = available;
-      for (const auto& [name, value] : SummaryFigures(
-               nlohmann::json{{"integrator", {{"steps", 0}, {"rejected_steps", 0},
-                                              {"rhs_evaluations", 0}, {"events", 0}}}},
-               true))
-        with_integrator.push_back(name);
-      for (size_t i = 0; i < list.size(); ++i) {
-        const std::string where = "figures[" + std::to_string(i) + "]";
-        if (!list[i].IsScalar()) {
-          context.Error(list[i].Mark(), where, where + ": expected a figure name");
-          continue;
-        }
-        const std::string name = list[i].Scalar();
-        if (std::find(with_integrator.begin(), with_integrator.end(), name) ==
-            with_integrator.end()) {
-          std::string message = where + ": '" + name + "' is not a figure of the run summary";
-          const std::string guess = io::ClosestMatch(name, with_integrator);
-          if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
-          context.Error(list[i].Mark(), where, message);
-          continue;
-        }
-        if (std::find(study.figures.begin(), study.figures.end(), name) != study.figures.end()) {
-          context.Error(list[i].Mark(), where, where + ": '" + name + "' is listed twice");
-          continue;
-        }
-        study.figures.push_back(name);
-      }
-    }
-  } else {
-    study.figures = available;
-  }
+  const std::vector<std::string> available = AvailableFigures(&context, &top, study);
+  ReadFigures(&context, &top, available, &study);
   for (const std::string& f : study.figures) {
     if (f.find_first_of("\n\r") != std::string::npos)
       throw std::runtime_error("figure name with a newline: " + f);
   }
 
-  // Probabilities.
-  io::MapReader probabilities = top.Map("probabilities");
-  for (const io::MapReader::Entry& entry : probabilities.Entries()) {
-    const std::string where = "probabilities." + entry.key;
-    if (!entry.value.IsScalar()) {
-      context.Error(entry.key_mark, where,
-                    where + ": expected a condition such as \"final_time_s < 20 s\"");
-      continue;
-    }
-    std::string error;
-    std::optional<Condition> c = ParseCondition(entry.key, entry.value.Scalar(), &error);
-    if (!c) {
-      context.Error(entry.value.Mark(), where, where + ": " + error);
-      continue;
-    }
-    if (std::find(study.figures.begin(), study.figures.end(), c->figure) == study.figures.end()) {
-      std::string message = where + ": figure '" + c->figure + "' is not among the study's figures";
-      const std::string guess = io::ClosestMatch(c->figure, study.figures);
-      if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
-      context.Error(entry.value.Mark(), where, message);
-      continue;
-    }
-    study.probabilities.push_back(*c);
-  }
-  if (!context.ok()) {
-    // Unknown paths: add the closest scenario path to the dispersion reader's message.
-    std::map<std::string, double> known;
-    try {
-      known = KnownParameters(study.problem);
-    } catch (const std::exception&) {
-    }
-    std::vector<io::Diagnostic> diagnostics = context.diagnostics();
-    static const std::regex kUnknown("'([^']+)' is not a scenario path$");
-    for (io::Diagnostic& d : diagnostics) {
-      std::smatch m;
-      if (!std::regex_search(d.message, m, kUnknown)) continue;
-      const std::string guess = SuggestParameterPath(known, m[1].str());
-      d.message += guess.empty() ? " (see sepsim params SCENARIO)" : " (did you mean '" + guess + "'?)";
-    }
-    throw io::LoadError(diagnostics);
-  }
-
-  // Fingerprint: what a sample's values depend on.
-  sim::Problem canonical = study.problem;
-  canonical.source_file.clear();
-  std::string identity = "sepsim-study-v1\n" + io::ResolvedScenarioJson(canonical) +
-                         "\nseed=" + std::to_string(study.seed) + "\n";
-  for (const std::string& c : study.Columns()) identity += c + "\n";
-  identity += SerializeSpec(study.spec);
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(Fnv1a64(identity)));
-  study.fingerprint = hex;
-
-  // The study as run.
-  YAML::Node copy = YAML::Clone(root);
-  copy["scenario"] = study.scenario_file;
-  copy["seed"] = study.seed;
-  copy["samples"] = study.samples;
-  if (!study.overrides.empty()) {
-    YAML::Node set(YAML::NodeType::Sequence);
-    for (const std::string& o : study.overrides) set.push_back(o);
-    copy["set"] = set;
-  }
-  if (copy["dispersions"].IsMap()) {
-    for (auto it = copy["dispersions"].begin(); it != copy["dispersions"].end(); ++it) {
-      YAML::Node value = it->second;
-      if (value.IsMap() && value["multivariate_normal"].IsMap() &&
-          value["multivariate_normal"]["covariance_file"].IsScalar()) {
-        value["multivariate_normal"]["covariance_file"] = ResolveRelative(
-            base_dir.empty() ? "." : base_dir,
-            value["multivariate_normal"]["covariance_file"].Scalar());
-      }
-    }
-  }
-  YAML::Emitter emitter;
-  emitter << copy;
-  study.resolved_yaml = "# The study as run by sepsim montecarlo (fingerprint " +
-                        study.fingerprint + ", from " + fs::absolute(file).string() +
-                        ").\n# Replay sample I: sepsim run THIS_FILE --sample I --out DIR\n" +
-                        std::string(emitter.c_str()) + "\n";
+  ReadProbabilities(&context, &top, &study);
+  if (!context.ok()) ThrowStudyErrors(context, study.problem);
+  study.fingerprint = Fingerprint(study);
+  study.resolved_yaml = ResolvedYaml(root, study, base_dir, file);
   return study;
 }
 
@@ -640,355 +643,6 @@ SampleRecord RunSample(const Study& study, uint64_t index, nlohmann::json* summa
 
 void WriteStudyCopy(const Study& study, const std::string& path) {
   WriteFileAtomic(path, study.resolved_yaml);
-}
-
-// ------------------------------------------------------------------------------ running
-
-std::pair<int, int> RankFromEnvironment() {
-  auto read = [](const char* rank_name, const char* size_name) -> std::optional<std::pair<int, int>> {
-    const char* r = std::getenv(rank_name);
-    const char* s = std::getenv(size_name);
-    if (!r || !s) return std::nullopt;
-    const int rank = std::atoi(r), size = std::atoi(s);
-    if (size < 1 || rank < 0 || rank >= size) return std::nullopt;
-    return std::make_pair(rank, size);
-  };
-  if (auto p = read("OMPI_COMM_WORLD_RANK", "OMPI_COMM_WORLD_SIZE")) return *p;
-  if (auto p = read("PMI_RANK", "PMI_SIZE")) return *p;
-  return {0, 1};
-}
-
-namespace {
-
-std::vector<fs::path> StudyLogs(const std::string& out_dir) {
-  static const std::regex kLogName(R"(samples(\.rank[0-9]+)?\.log)");
-  std::vector<fs::path> logs;
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator(out_dir, ec)) {
-    if (e.is_regular_file() && std::regex_match(e.path().filename().string(), kLogName))
-      logs.push_back(e.path());
-  }
-  std::sort(logs.begin(), logs.end());
-  return logs;
-}
-
-}  // namespace
-
-std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study, const std::string& out_dir) {
-  std::vector<LogContents> logs;
-  const std::vector<std::string> columns = study.Columns();
-  for (const fs::path& p : StudyLogs(out_dir))
-    logs.push_back(ReadSampleLog(p.string(), columns, study.fingerprint));
-  std::map<uint64_t, SampleRecord> merged = MergeRecords(logs);
-  for (auto it = merged.begin(); it != merged.end();) {
-    it = it->first >= study.samples ? merged.erase(it) : std::next(it);
-  }
-  return merged;
-}
-
-MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& options) {
-  if (options.ranks < 1 || options.rank < 0 || options.rank >= options.ranks)
-    throw std::invalid_argument("RunMonteCarlo: need 0 <= rank < ranks");
-  const fs::path dir(options.out_dir);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error(dir.string() + ": cannot create the output folder: " + ec.message());
-  const fs::path own = dir / (options.ranks > 1
-                                  ? "samples.rank" + std::to_string(options.rank) + ".log"
-                                  : std::string("samples.log"));
-  if (!options.resume && (fs::exists(own) || fs::exists(dir / "samples.csv"))) {
-    throw std::runtime_error(dir.string() +
-                             " already holds a study: pass --resume to continue it, or "
-                             "choose another --out");
-  }
-  const std::vector<std::string> columns = study.Columns();
-  // Records of the other logs (other ranks, earlier runs with another rank count).
-  std::set<uint64_t> done_elsewhere;
-  for (const fs::path& p : StudyLogs(dir.string())) {
-    if (p.filename() == own.filename()) continue;
-    for (const auto& [index, record] : ReadSampleLog(p.string(), columns, study.fingerprint).records)
-      done_elsewhere.insert(index);
-  }
-  SampleLog::Options log_options;
-  log_options.fsync = options.fsync;
-  SampleLog log(own.string(), columns, study.fingerprint, log_options);
-  if (options.rank == 0) WriteStudyCopy(study, (dir / "study.yaml").string());
-
-  MonteCarloResult result;
-  std::vector<uint64_t> pending;
-  uint64_t mine_total = 0, mine_done = 0;
-  for (uint64_t i = 0; i < study.samples; ++i) {
-    const bool done = log.IsDone(i) || done_elsewhere.count(i) > 0;
-    if (done) ++result.resumed;
-    if (i % static_cast<uint64_t>(options.ranks) != static_cast<uint64_t>(options.rank)) continue;
-    ++mine_total;
-    if (done) {
-      ++mine_done;
-    } else {
-      pending.push_back(i);
-    }
-  }
-  const bool limited = options.limit > 0 && pending.size() > options.limit;
-  if (limited) pending.resize(options.limit);
-
-  BatchOptions batch;
-  batch.threads = options.threads;
-  batch.on_record = [&log](const SampleRecord& r) { log.Append(r); };
-  batch.failure_values = [&study](uint64_t index) {  // a sample that threw: its inputs
-    std::map<std::string, double> inputs = DrawSample(study.spec, study.seed, index);
-    std::vector<double> values = RecordFromSummary(study, index, inputs, nlohmann::json::object()).values;
-    for (size_t k = study.inputs.size(); k < values.size(); ++k) values[k] = kNaN;
-    return values;
-  };
-  batch.progress = options.progress;
-  batch.already_done = mine_done;
-  batch.total = mine_total;
-  const SampleFunction fn = [&study](uint64_t index) { return RunSample(study, index); };
-  result.batch = RunBatch(pending, fn, batch);
-  log.Sync();
-  if (limited || options.rank != 0) {
-    result.complete = !limited && options.ranks == 1;
-    return result;
-  }
-  // Rank 0: wait for the other ranks' parts, then merge.
-  for (;;) {
-    std::map<uint64_t, SampleRecord> records;
-    try {
-      records = ReadStudyRecords(study, dir.string());
-    } catch (const std::exception&) {
-      if (options.ranks == 1) throw;
-      // Another rank may be writing its header right now: read again.
-    }
-    if (records.size() == study.samples) {
-      result.records = std::move(records);
-      result.complete = true;
-      break;
-    }
-    if (options.ranks == 1) {
-      throw std::runtime_error("study incomplete after the run: " + std::to_string(records.size()) +
-                               " of " + std::to_string(study.samples) + " samples recorded");
-    }
-    std::this_thread::sleep_for(std::chrono::duration<double>(options.merge_poll_s));
-  }
-  WriteStudyOutputs(study, result.records, dir.string());
-  result.wrote_outputs = true;
-  return result;
-}
-
-// --------------------------------------------------------------------------- statistics
-
-namespace {
-
-const std::vector<std::pair<std::string, double>> kPercentiles = {
-    {"p01", 0.01}, {"p05", 0.05}, {"p10", 0.10}, {"p50", 0.50},
-    {"p90", 0.90}, {"p95", 0.95}, {"p99", 0.99}};
-
-nlohmann::json Moments(const std::vector<double>& values, size_t missing) {
-  nlohmann::json j;
-  j["count"] = values.size();
-  j["missing"] = missing;
-  j["mean"] = Mean(values);
-  j["sigma"] = StandardDeviation(values);
-  j["min"] = values.empty() ? kNaN : *std::min_element(values.begin(), values.end());
-  j["max"] = values.empty() ? kNaN : *std::max_element(values.begin(), values.end());
-  std::vector<double> ps;
-  for (const auto& [name, p] : kPercentiles) ps.push_back(p);
-  const std::vector<double> q = values.empty() ? std::vector<double>(ps.size(), kNaN)
-                                               : Percentiles(values, ps);
-  nlohmann::json pj;
-  for (size_t k = 0; k < ps.size(); ++k) pj[kPercentiles[k].first] = q[k];
-  j["percentiles"] = pj;
-  return j;
-}
-
-nlohmann::json Probability(size_t events, size_t trials) {
-  const ProbabilityEstimate w = WilsonInterval(events, trials, 0.95);
-  const ProbabilityEstimate cp = ClopperPearsonInterval(events, trials, 0.95);
-  return {{"events", events},
-          {"trials", trials},
-          {"estimate", w.estimate},
-          {"wilson_95", {w.lower, w.upper}},
-          {"clopper_pearson_95", {cp.lower, cp.upper}}};
-}
-
-std::string Num(const nlohmann::json& j) {
-  return j.is_number() ? FormatExact(j.get<double>()) : std::string("nan");
-}
-
-}  // namespace
-
-nlohmann::json StudyStatistics(const Study& study, const std::map<uint64_t, SampleRecord>& records) {
-  using nlohmann::json;
-  json s;
-  s["study"] = fs::path(study.file).filename().string();
-  s["scenario"] = study.problem.name;
-  s["fingerprint"] = study.fingerprint;
-  s["seed"] = study.seed;
-  s["samples"] = study.samples;
-  std::vector<const SampleRecord*> ok;
-  size_t failed = 0;
-  json first_failures = json::array();
-  for (const auto& [index, r] : records) {
-    if (index >= study.samples) continue;
-    if (r.ok) {
-      ok.push_back(&r);
-    } else {
-      ++failed;
-      if (first_failures.size() < 20) first_failures.push_back({{"index", index}, {"reason", r.reason}});
-    }
-  }
-  s["recorded"] = ok.size() + failed;
-  s["ok"] = ok.size();
-  s["failed"] = failed;
-  s["failed_samples"] = Probability(failed, ok.size() + failed);
-  s["first_failures"] = first_failures;
-
-  const std::vector<std::string> columns = study.Columns();
-  // Column k over the ok samples in index order, NaNs dropped; and paired columns.
-  auto column = [&](size_t k, size_t* missing) {
-    std::vector<double> v;
-    size_t m = 0;
-    for (const SampleRecord* r : ok) {
-      const double x = k < r->values.size() ? r->values[k] : kNaN;
-      if (std::isnan(x)) {
-        ++m;
-      } else {
-        v.push_back(x);
-      }
-    }
-    if (missing) *missing = m;
-    return v;
-  };
-  json inputs = json::object();
-  for (size_t k = 0; k < study.inputs.size(); ++k) {
-    size_t missing = 0;
-    inputs[study.inputs[k]] = Moments(column(k, &missing), missing);
-  }
-  s["inputs"] = inputs;
-  json figures = json::object();
-  json convergence_figures = json::object();
-  for (size_t f = 0; f < study.figures.size(); ++f) {
-    const size_t k = study.inputs.size() + f;
-    size_t missing = 0;
-    const std::vector<double> v = column(k, &missing);
-    json j = Moments(v, missing);
-    json sensitivity = json::object();
-    for (size_t i = 0; i < study.inputs.size(); ++i) {
-      std::vector<double> x, y;
-      for (const SampleRecord* r : ok) {
-        if (std::isnan(r->values[i]) || std::isnan(r->values[k])) continue;
-        x.push_back(r->values[i]);
-        y.push_back(r->values[k]);
-      }
-      sensitivity[study.inputs[i]] = SpearmanCorrelation(x, y);
-    }
-    j["spearman"] = sensitivity;
-    figures[study.figures[f]] = j;
-    const std::vector<size_t> checkpoints = ConvergenceCheckpoints(v.size());
-    json c;
-    json count = json::array(), mean = json::array(), sigma = json::array();
-    const std::vector<RunningPoint> m = RunningMean(v, checkpoints);
-    const std::vector<RunningPoint> sd = RunningSigma(v, checkpoints);
-    for (size_t p = 0; p < m.size(); ++p) {
-      count.push_back(m[p].count);
-      mean.push_back(m[p].value);
-      sigma.push_back(sd[p].value);
-    }
-    convergence_figures[study.figures[f]] = {{"count", count}, {"mean", mean}, {"sigma", sigma}};
-  }
-  s["figures"] = figures;
-  json probabilities = json::object();
-  json convergence_probabilities = json::object();
-  for (const Condition& c : study.probabilities) {
-    const size_t k = study.inputs.size() +
-                     (std::find(study.figures.begin(), study.figures.end(), c.figure) -
-                      study.figures.begin());
-    std::vector<bool> events;
-    for (const SampleRecord* r : ok) events.push_back(c.Holds(r->values[k]));
-    const size_t n_events = static_cast<size_t>(std::count(events.begin(), events.end(), true));
-    json j = Probability(n_events, events.size());
-    j["condition"] = c.text;
-    probabilities[c.name] = j;
-    const std::vector<size_t> checkpoints = ConvergenceCheckpoints(events.size());
-    json count = json::array(), est = json::array(), lo = json::array(), hi = json::array();
-    for (const RunningPoint& p : RunningProbability(events, checkpoints, 0.95)) {
-      count.push_back(p.count);
-      est.push_back(p.value);
-      lo.push_back(p.lower);
-      hi.push_back(p.upper);
-    }
-    convergence_probabilities[c.name] = {{"count", count}, {"estimate", est},
-                                         {"wilson_95_lower", lo}, {"wilson_95_upper", hi}};
-  }
-  s["probabilities"] = probabilities;
-  s["convergence"] = {{"figures", convergence_figures}, {"probabilities", convergence_probabilities}};
-  (void)columns;
-  return s;
-}
-
-void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord>& records,
-                       const std::string& out_dir) {
-  const fs::path dir(out_dir);
-  WriteSampleTable((dir / "samples.csv").string(), study.Columns(), records);
-  const nlohmann::json s = StudyStatistics(study, records);
-  WriteFileAtomic(dir / "statistics.json", s.dump(2) + "\n");
-
-  std::string csv = "kind,name,count,missing,mean,sigma,min";
-  for (const auto& [name, p] : kPercentiles) csv += "," + name;
-  csv += ",max\n";
-  auto row = [&](const std::string& kind, const std::string& name, const nlohmann::json& m) {
-    csv += kind + "," + CsvField(name) + "," + std::to_string(m["count"].get<size_t>()) + "," +
-           std::to_string(m["missing"].get<size_t>()) + "," + Num(m["mean"]) + "," +
-           Num(m["sigma"]) + "," + Num(m["min"]);
-    for (const auto& [pname, p] : kPercentiles) csv += "," + Num(m["percentiles"][pname]);
-    csv += "," + Num(m["max"]) + "\n";
-  };
-  for (const std::string& p : study.inputs) row("input", p, s["inputs"][p]);
-  for (const std::string& f : study.figures) row("figure", f, s["figures"][f]);
-  WriteFileAtomic(dir / "statistics.csv", csv);
-
-  std::string prob =
-      "name,condition,events,trials,estimate,wilson_95_lower,wilson_95_upper,"
-      "clopper_pearson_95_lower,clopper_pearson_95_upper\n";
-  auto prow = [&](const std::string& name, const std::string& condition, const nlohmann::json& p) {
-    prob += CsvField(name) + "," + CsvField(condition) + "," +
-            std::to_string(p["events"].get<size_t>()) + "," +
-            std::to_string(p["trials"].get<size_t>()) + "," + Num(p["estimate"]) + "," +
-            Num(p["wilson_95"][0]) + "," + Num(p["wilson_95"][1]) + "," +
-            Num(p["clopper_pearson_95"][0]) + "," + Num(p["clopper_pearson_95"][1]) + "\n";
-  };
-  prow("failed_samples", "sample failed", s["failed_samples"]);
-  for (const Condition& c : study.probabilities) prow(c.name, c.text, s["probabilities"][c.name]);
-  WriteFileAtomic(dir / "probabilities.csv", prob);
-
-  std::string sens = "figure";
-  for (const std::string& p : study.inputs) sens += "," + CsvField(p);
-  sens += "\n";
-  for (const std::string& f : study.figures) {
-    sens += CsvField(f);
-    for (const std::string& p : study.inputs) sens += "," + Num(s["figures"][f]["spearman"][p]);
-    sens += "\n";
-  }
-  WriteFileAtomic(dir / "sensitivity.csv", sens);
-
-  std::string conv = "statistic,name,count,value,lower,upper\n";
-  for (const std::string& f : study.figures) {
-    const nlohmann::json& c = s["convergence"]["figures"][f];
-    for (size_t k = 0; k < c["count"].size(); ++k) {
-      const std::string n = std::to_string(c["count"][k].get<size_t>());
-      conv += "mean," + CsvField(f) + "," + n + "," + Num(c["mean"][k]) + ",,\n";
-      conv += "sigma," + CsvField(f) + "," + n + "," + Num(c["sigma"][k]) + ",,\n";
-    }
-  }
-  for (const Condition& c : study.probabilities) {
-    const nlohmann::json& p = s["convergence"]["probabilities"][c.name];
-    for (size_t k = 0; k < p["count"].size(); ++k) {
-      conv += "probability," + CsvField(c.name) + "," + std::to_string(p["count"][k].get<size_t>()) +
-              "," + Num(p["estimate"][k]) + "," + Num(p["wilson_95_lower"][k]) + "," +
-              Num(p["wilson_95_upper"][k]) + "\n";
-    }
-  }
-  WriteFileAtomic(dir / "convergence.csv", conv);
 }
 
 }  // namespace sepsim::optimize

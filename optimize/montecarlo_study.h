@@ -1,5 +1,7 @@
 // Monte Carlo studies: the study file, one sample's run, the study on threads and on MPI
 // ranks with a crash-safe log, and its outputs (per-sample table and statistics).
+// Implemented in montecarlo_study.cc (study and sample), montecarlo_run.cc (the run),
+// montecarlo_statistics.cc and montecarlo_outputs.cc (the files written).
 //
 // The study file (YAML; documented in README.md "Monte Carlo"):
 //
@@ -34,6 +36,7 @@
 
 #include "optimize/batch.h"
 #include "optimize/dispersion.h"
+#include "optimize/mpi_rank.h"
 #include "optimize/sample_store.h"
 #include "sim/dynamics/simulate.h"
 #include "sim/problem/problem.h"
@@ -148,10 +151,6 @@ void WriteStudyCopy(const Study& study, const std::string& path);
 
 // ------------------------------------------------------------------------------ running
 
-/// The MPI rank of this process from the launcher's environment (OpenMPI's
-/// OMPI_COMM_WORLD_RANK/SIZE, else PMI_RANK/PMI_SIZE of MPICH/Hydra); {0, 1} when alone.
-std::pair<int, int> RankFromEnvironment();
-
 struct MonteCarloOptions {
   std::string out_dir;
   int threads = 1;      ///< 0 = all cores
@@ -163,7 +162,7 @@ struct MonteCarloOptions {
   uint64_t limit = 0;
   std::function<void(const BatchProgress&)> progress;
   FsyncPolicy fsync = FsyncPolicy::kPeriodic;
-  /// [s] rank 0 polls the other ranks' logs this often until the study is complete.
+  /// rank 0 polls the other ranks' logs this often until the study is complete.
   double merge_poll_s = 0.1;
 };
 
@@ -195,6 +194,9 @@ std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study,
 /// README.md "Monte Carlo" for the content.
 nlohmann::json StudyStatistics(const Study& study,
                                const std::map<uint64_t, SampleRecord>& records);
+
+/// The percentiles of the statistics, by name ("p05" → 0.05), in the order of their columns.
+const std::vector<std::pair<std::string, double>>& StudyPercentiles();
 
 /// Writes samples.csv, statistics.json and the CSV views of the statistics into `out_dir`.
 void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord>& records,
