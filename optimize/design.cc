@@ -12,7 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
+#include "io/text.h"
 #include "io/units.h"
+#include "optimize/elapsed.h"
 #include "optimize/gradient.h"
 #include "sim/core/scalar.h"
 
@@ -20,22 +22,12 @@ namespace sepsim::optimize {
 
 namespace {
 
-double Seconds(std::chrono::steady_clock::time_point start) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-std::string Num(double v, int precision = 6) {
-  std::ostringstream s;
-  s << std::setprecision(precision) << v;
-  return s.str();
-}
-
 std::string Display(double si, const std::string& unit) {
-  if (unit.empty() || unit == "-") return Num(si, 8);
+  if (unit.empty() || unit == "-") return io::Num(si, 8);
   try {
-    return Num(io::FromSi(si, unit), 8) + " " + unit;
+    return io::Num(io::FromSi(si, unit), 8) + " " + unit;
   } catch (const std::exception&) {
-    return Num(si, 8) + " (SI)";
+    return io::Num(si, 8) + " (SI)";
   }
 }
 
@@ -119,7 +111,7 @@ std::vector<size_t> NearestNodes(const std::vector<double>& t, size_t first, siz
 // samples of an event stay at the moving event time (that is where they are, in every run).
 template <typename T>
 struct Series {
-  std::vector<double> t;     // [s] values
+  std::vector<double> t;     // values
   std::vector<T> g;          // fixed-time channel values (event samples: at the event)
   std::vector<int> segment;  // event-free stretch the sample belongs to
 };
@@ -173,8 +165,8 @@ Series<T> FixedTimeSeries(const sim::Trajectory<T>& tr, int ci) {
 template <typename T>
 T ValueAtTime(const Series<T>& s, const std::vector<size_t>& window, double time, const std::string& what) {
   if (window.empty() || time < s.t[window.front()] - 1e-12 || time > s.t[window.back()] + 1e-12)
-    throw SimulationError(what + ": t = " + Num(time) + " s is outside the samples (" +
-                          (window.empty() ? std::string("none") : Num(s.t[window.front()]) + " … " + Num(s.t[window.back()])) +
+    throw SimulationError(what + ": t = " + io::Num(time) + " s is outside the samples (" +
+                          (window.empty() ? std::string("none") : io::Num(s.t[window.front()]) + " … " + io::Num(s.t[window.back()])) +
                           " s; did the run stop early?)");
   // Segment containing time (the earlier one at an event time).
   int seg = s.segment[window.front()];
@@ -244,15 +236,15 @@ std::string FigureSpec::Describe() const {
       break;
     }
     case Measure::kFinal: s = "final " + channel; break;
-    case Measure::kValueAt: s = channel + " at t = " + Num(time) + " s"; break;
+    case Measure::kValueAt: s = channel + " at t = " + io::Num(time) + " s"; break;
     case Measure::kTimeTo:
-      s = "time for " + channel + " to reach " + Num(value) + " (SI)" +
+      s = "time for " + channel + " to reach " + io::Num(value) + " (SI)" +
           (direction > 0 ? " rising" : direction < 0 ? " falling" : "");
       break;
   }
   if (std::isfinite(from) || std::isfinite(to))
-    s += " over [" + (std::isfinite(from) ? Num(from) : std::string("start")) + ", " +
-         (std::isfinite(to) ? Num(to) : std::string("end")) + "] s";
+    s += " over [" + (std::isfinite(from) ? io::Num(from) : std::string("start")) + ", " +
+         (std::isfinite(to) ? io::Num(to) : std::string("end")) + "] s";
   return s;
 }
 
@@ -274,6 +266,76 @@ template Jet8 KsAggregate(const std::vector<Jet8>&, double, int);
 
 // --------------------------------------------------------------------------------------
 
+namespace {
+
+// The design variables' bounds, starts and paths (each once, `also` paths included).
+void CheckVariables(const std::vector<DesignVariable>& variables,
+                    const std::map<std::string, double>& known, const std::string& where,
+                    std::vector<std::string>* paths, std::vector<std::string>* errors) {
+  for (const DesignVariable& v : variables) {
+    const std::string at = v.origin.empty() ? where : v.origin;
+    paths->push_back(v.path);
+    if (!(v.lower < v.upper))
+      errors->push_back(at + ": variable '" + v.path + "': lower bound " + io::Num(v.lower) +
+                        " is not below the upper bound " + io::Num(v.upper) + " (SI)");
+    if (v.initial && (*v.initial < v.lower || *v.initial > v.upper))
+      errors->push_back(at + ": variable '" + v.path + "': initial value " + io::Num(*v.initial) +
+                        " is outside [" + io::Num(v.lower) + ", " + io::Num(v.upper) + "] (SI)");
+    if (!v.initial && known.count(v.path) &&
+        (known.at(v.path) < v.lower || known.at(v.path) > v.upper))
+      errors->push_back(at + ": variable '" + v.path + "': the scenario's value " +
+                        io::Num(known.at(v.path)) + " is outside [" + io::Num(v.lower) + ", " +
+                        io::Num(v.upper) + "] (SI); give `initial`");
+    if (std::count(paths->begin(), paths->end(), v.path) > 1)
+      errors->push_back(at + ": variable '" + v.path + "' given twice");
+    for (const std::string& a : v.also) {
+      paths->push_back(a);
+      if (std::count(paths->begin(), paths->end(), a) > 1)
+        errors->push_back(at + ": variable '" + v.path + "': path '" + a +
+                          "' of `also` is already a design variable");
+    }
+  }
+}
+
+// A figure's channel (index in `names`, -1 when unknown) and its `also` channels, and the
+// checks of its window and KS rho.
+int FigureChannels(const FigureSpec& fs, const std::vector<std::string>& names,
+                   const std::string& origin, std::vector<int>* also,
+                   std::vector<std::string>* errors) {
+  int channel = -1;
+  const auto it = std::find(names.begin(), names.end(), fs.channel);
+  if (it == names.end()) {
+    std::string e = origin + ": unknown channel '" + fs.channel + "'";
+    const std::string guess = io::ClosestMatch(fs.channel, names);
+    if (!guess.empty())
+      e += " (did you mean '" + guess + "'?)";
+    else
+      e += " (the scenario's channels are the columns of `sepsim run`'s history.csv)";
+    errors->push_back(e);
+  } else {
+    channel = static_cast<int>(it - names.begin());
+  }
+  if (!fs.also.empty() && fs.measure != FigureSpec::Measure::kMax &&
+      fs.measure != FigureSpec::Measure::kMin)
+    errors->push_back(origin + ": more than one channel (`also`) only for measure max or min");
+  for (const std::string& a : fs.also) {
+    const auto ia = std::find(names.begin(), names.end(), a);
+    if (ia == names.end()) {
+      std::string e = origin + ": unknown channel '" + a + "' in `also`";
+      const std::string guess = io::ClosestMatch(a, names);
+      if (!guess.empty()) e += " (did you mean '" + guess + "'?)";
+      errors->push_back(e);
+    } else {
+      also->push_back(static_cast<int>(ia - names.begin()));
+    }
+  }
+  if (fs.rho && !(*fs.rho > 0)) errors->push_back(origin + ": rho must be positive");
+  if (!(fs.from < fs.to)) errors->push_back(origin + ": window 'from' must be before 'to'");
+  return channel;
+}
+
+}  // namespace
+
 DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
   std::vector<std::string> errors;
   const std::string& where = study_.where;
@@ -285,28 +347,7 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
     throw std::invalid_argument(where + ": the scenario cannot be built: " + e.what());
   }
   std::vector<std::string> paths;
-  for (const DesignVariable& v : study_.variables) {
-    const std::string at = v.origin.empty() ? where : v.origin;
-    paths.push_back(v.path);
-    if (!(v.lower < v.upper))
-      errors.push_back(at + ": variable '" + v.path + "': lower bound " + Num(v.lower) +
-                       " is not below the upper bound " + Num(v.upper) + " (SI)");
-    if (v.initial && (*v.initial < v.lower || *v.initial > v.upper))
-      errors.push_back(at + ": variable '" + v.path + "': initial value " + Num(*v.initial) +
-                       " is outside [" + Num(v.lower) + ", " + Num(v.upper) + "] (SI)");
-    if (!v.initial && known.count(v.path) &&
-        (known[v.path] < v.lower || known[v.path] > v.upper))
-      errors.push_back(at + ": variable '" + v.path + "': the scenario's value " +
-                       Num(known[v.path]) + " is outside [" + Num(v.lower) + ", " +
-                       Num(v.upper) + "] (SI); give `initial`");
-    if (std::count(paths.begin(), paths.end(), v.path) > 1)
-      errors.push_back(at + ": variable '" + v.path + "' given twice");
-    for (const std::string& a : v.also) {
-      paths.push_back(a);
-      if (std::count(paths.begin(), paths.end(), a) > 1)
-        errors.push_back(at + ": variable '" + v.path + "': path '" + a + "' of `also` is already a design variable");
-    }
-  }
+  CheckVariables(study_.variables, known, where, &paths, &errors);
   try {
     ValidateParameterPaths(known, paths, where);
   } catch (const std::invalid_argument& e) {
@@ -331,34 +372,9 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
     if (cs.scale && !(*cs.scale > 0)) errors.push_back(origins.back() + ": scale must be positive");
   }
   for (size_t f = 0; f < figures.size(); ++f) {
-    const FigureSpec& fs = *figures[f];
-    const auto it = std::find(names.begin(), names.end(), fs.channel);
-    if (it == names.end()) {
-      std::string e = origins[f] + ": unknown channel '" + fs.channel + "'";
-      const std::string guess = io::ClosestMatch(fs.channel, names);
-      if (!guess.empty()) e += " (did you mean '" + guess + "'?)";
-      else e += " (the scenario's channels are the columns of `sepsim run`'s history.csv)";
-      errors.push_back(e);
-      figure_channel_.push_back(-1);
-    } else {
-      figure_channel_.push_back(static_cast<int>(it - names.begin()));
-    }
     figure_also_.emplace_back();
-    if (!fs.also.empty() && fs.measure != FigureSpec::Measure::kMax && fs.measure != FigureSpec::Measure::kMin)
-      errors.push_back(origins[f] + ": more than one channel (`also`) only for measure max or min");
-    for (const std::string& a : fs.also) {
-      const auto ia = std::find(names.begin(), names.end(), a);
-      if (ia == names.end()) {
-        std::string e = origins[f] + ": unknown channel '" + a + "' in `also`";
-        const std::string guess = io::ClosestMatch(a, names);
-        if (!guess.empty()) e += " (did you mean '" + guess + "'?)";
-        errors.push_back(e);
-      } else {
-        figure_also_.back().push_back(static_cast<int>(ia - names.begin()));
-      }
-    }
-    if (fs.rho && !(*fs.rho > 0)) errors.push_back(origins[f] + ": rho must be positive");
-    if (!(fs.from < fs.to)) errors.push_back(origins[f] + ": window 'from' must be before 'to'");
+    figure_channel_.push_back(
+        FigureChannels(*figures[f], names, origins[f], &figure_also_.back(), &errors));
   }
   if (study_.objective.statistic == ObjectiveSpec::Statistic::kPercentile &&
       !(study_.objective.percentile >= 0 && study_.objective.percentile <= 100))
@@ -621,9 +637,9 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
           const double ref = m == 0 ? plain.sample_objectives[s] : plain.constraint_figures[(m - 1) * S + s];
           if (!(std::abs(F[s][m] - ref) <= tol * std::abs(ref) + 1e-12))  // SI values: 1e-12 absolute floor
             throw std::logic_error("design evaluator: figure " + std::to_string(m) + " of sample " +
-                                   std::to_string(s) + " is " + Num(F[s][m], 17) + " in the Jet run but " +
-                                   Num(ref, 17) + " in the double run: the Jet run did not follow the "
-                                   "double run's steps (allowed: " + Num(tol) + " relative)");
+                                   std::to_string(s) + " is " + io::Num(F[s][m], 17) + " in the Jet run but " +
+                                   io::Num(ref, 17) + " in the double run: the Jet run did not follow the "
+                                   "double run's steps (allowed: " + io::Num(tol) + " relative)");
         }
     }
   }
@@ -967,6 +983,55 @@ SearchResult SearchDesign(const DesignFunction& f, const Eigen::VectorXd& x0,
   return sr;
 }
 
+namespace {
+
+// The report of each constraint at the optimum: smoothed and true (finer output) values of
+// the worst sample, activity and satisfaction. @return the violated ones, described
+std::string AddConstraintReports(const DesignEvaluator& evaluator, const DesignEvaluation& evo,
+                                 const Eigen::VectorXd& truth,
+                                 const std::vector<double>& constraint_scale, DesignResult* res) {
+  const DesignStudy& st = evaluator.study();
+  const DesignOptions& o = st.options;
+  const int S = evaluator.NumSamples();
+  const int C = static_cast<int>(st.constraints.size());
+  std::ostringstream violated;
+  int n_violated = 0;
+  for (int c = 0; c < C; ++c) {
+    const ConstraintSpec& cs = st.constraints[c];
+    ConstraintReport r;
+    r.name = cs.name;
+    r.description = cs.figure.Describe();
+    r.unit = evaluator.ChannelUnit(cs.figure.channel);
+    r.upper = cs.upper;
+    r.bound = cs.bound;
+    r.rho = evaluator.Rho(1 + c);
+    int worst = c * S;
+    double worst_true = truth[1 + c * S];
+    for (int s = 0; s < S; ++s) {
+      const int row = c * S + s;
+      if (evo.scaled_constraints[row] > evo.scaled_constraints[worst]) worst = row;
+      const double tv = truth[1 + row];
+      worst_true = cs.upper ? std::max(worst_true, tv) : std::min(worst_true, tv);
+    }
+    r.smooth = evo.constraint_figures[worst];
+    r.scaled = evo.scaled_constraints[worst];
+    r.true_value = worst_true;
+    r.active = std::abs(r.scaled) <= o.active_tolerance;
+    r.satisfied = (cs.upper ? worst_true - cs.bound : cs.bound - worst_true) / constraint_scale[c] <=
+                  o.constraint_tolerance;
+    if (cs.figure.measure == FigureSpec::Measure::kMax || cs.figure.measure == FigureSpec::Measure::kMin)
+      r.ks_bound = std::log(evaluator.SampleCount(res->x_optimum, 1 + c)) / r.rho;
+    if (r.scaled > o.constraint_tolerance) {
+      violated << (n_violated++ ? "; " : "") << r.name << ": " << r.description << " = "
+               << Display(r.smooth, r.unit) << (r.upper ? " > " : " < ") << Display(r.bound, r.unit);
+    }
+    res->constraints.push_back(r);
+  }
+  return violated.str();
+}
+
+}  // namespace
+
 DesignResult OptimizeDesign(const DesignStudy& study) {
   const auto start = std::chrono::steady_clock::now();
   DesignEvaluator evaluator(study);
@@ -993,7 +1058,7 @@ DesignResult OptimizeDesign(const DesignStudy& study) {
   const DesignAlgorithm effective =
       o.algorithm == DesignAlgorithm::kMultistart ? o.local : o.algorithm;
   if (UsesPenalty(effective) && C > 0)
-    res.algorithm += " — constraints as the quadratic penalty μ Σ max(0, c)², μ = " + Num(o.penalty) +
+    res.algorithm += " — constraints as the quadratic penalty μ Σ max(0, c)², μ = " + io::Num(o.penalty) +
                      " (an active constraint may be violated by O(1/μ); the best feasible point seen is reported)";
   res.objective_description = st.objective.figure.Describe();
   res.objective_unit = evaluator.ChannelUnit(st.objective.figure.channel);
@@ -1059,39 +1124,7 @@ DesignResult OptimizeDesign(const DesignStudy& study) {
   if (om == FigureSpec::Measure::kMax || om == FigureSpec::Measure::kMin)
     res.objective_ks_bound = std::log(evaluator.SampleCount(res.x_optimum, 0)) / evaluator.Rho(0);
 
-  std::ostringstream violated;
-  int n_violated = 0;
-  for (int c = 0; c < C; ++c) {
-    const ConstraintSpec& cs = st.constraints[c];
-    ConstraintReport r;
-    r.name = cs.name;
-    r.description = cs.figure.Describe();
-    r.unit = evaluator.ChannelUnit(cs.figure.channel);
-    r.upper = cs.upper;
-    r.bound = cs.bound;
-    r.rho = evaluator.Rho(1 + c);
-    int worst = c * S;
-    double worst_true = truth[1 + c * S];
-    for (int s = 0; s < S; ++s) {
-      const int row = c * S + s;
-      if (evo.scaled_constraints[row] > evo.scaled_constraints[worst]) worst = row;
-      const double tv = truth[1 + row];
-      worst_true = cs.upper ? std::max(worst_true, tv) : std::min(worst_true, tv);
-    }
-    r.smooth = evo.constraint_figures[worst];
-    r.scaled = evo.scaled_constraints[worst];
-    r.true_value = worst_true;
-    r.active = std::abs(r.scaled) <= o.active_tolerance;
-    r.satisfied = (cs.upper ? worst_true - cs.bound : cs.bound - worst_true) / constraint_scale[c] <=
-                  o.constraint_tolerance;
-    if (cs.figure.measure == FigureSpec::Measure::kMax || cs.figure.measure == FigureSpec::Measure::kMin)
-      r.ks_bound = std::log(evaluator.SampleCount(res.x_optimum, 1 + c)) / r.rho;
-    if (r.scaled > o.constraint_tolerance) {
-      violated << (n_violated++ ? "; " : "") << r.name << ": " << r.description << " = "
-               << Display(r.smooth, r.unit) << (r.upper ? " > " : " < ") << Display(r.bound, r.unit);
-    }
-    res.constraints.push_back(r);
-  }
+  const std::string violated = AddConstraintReports(evaluator, evo, truth, constraint_scale, &res);
   std::ostringstream msg;
   msg << sr.note;
   if (res.feasible) {
@@ -1100,7 +1133,7 @@ DesignResult OptimizeDesign(const DesignStudy& study) {
     msg << "no feasible design found: no design the search reached within the bounds satisfies every "
            "constraint ("
         << res.evaluations << " evaluations, including a phase-1 search minimising Σ max(0, c)²). "
-        << "The least-infeasible design is reported; violated: " << violated.str();
+        << "The least-infeasible design is reported; violated: " << violated;
     if (!sr.last_failure.empty()) msg << ". Last simulation failure: " << sr.last_failure;
   }
   res.message = msg.str();
@@ -1130,7 +1163,7 @@ void WriteDesignReport(const DesignResult& r, std::ostream& out) {
       << "  optimum re-simulated (non-smoothed, 10x finer output) "
       << Display(r.objective_true, r.objective_unit) << "\n";
   if (r.objective_ks_bound > 0)
-    out << "  KS rho = " << Num(r.objective_rho) << " per SI unit; bound |KS - exact| <= ln(N)/rho = "
+    out << "  KS rho = " << io::Num(r.objective_rho) << " per SI unit; bound |KS - exact| <= ln(N)/rho = "
         << Display(r.objective_ks_bound, r.objective_unit) << "\n";
   if (!r.constraints.empty()) out << "\nConstraints:\n";
   for (const ConstraintReport& c : r.constraints) {
@@ -1143,7 +1176,7 @@ void WriteDesignReport(const DesignResult& r, std::ostream& out) {
   }
   out << "\nEvaluations " << r.evaluations << " (" << r.gradient_evaluations << " with gradients), "
       << r.simulations << " double simulations, " << r.jet_passes << " Jet8 simulations, "
-      << Num(r.wall_time, 4) << " s\n";
+      << io::Num(r.wall_time, 4) << " s\n";
 }
 
 void WriteDesignHistoryCsv(const DesignResult& r, std::ostream& out) {

@@ -265,6 +265,468 @@ struct DerivedReference {
   size_t entry;  // index of the derived entry that refers to `path`
 };
 
+// Registers a path as dispersed by an entry; false (with an error) if it already is, or is
+// not a scenario path.
+using ClaimPath = std::function<bool(const std::string& path, const YAML::Mark& mark,
+                                     const std::string& where, size_t entry_index)>;
+
+// normal: mean (or mean_delta) and sigma.
+bool ReadNormal(EntryReader& e, const std::string& params_path, Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  const std::string mean_key = e.LocationKey("mean");
+  if (mean_key.empty()) r.MissingKey("mean' or 'mean_delta");
+  const int mean = e.Scalar(mean_key, false);
+  const int sigma = e.Scalar("sigma", true);
+  e.Resolve();
+  NormalDistribution n;
+  n.mean = e.value(mean);
+  n.sigma = e.value(sigma);
+  ok = e.ok(mean) && e.ok(sigma);
+  if (e.ok(sigma) && n.sigma < 0.0) {
+    r.Error("sigma", params_path + ".sigma: must be ≥ 0");
+    ok = false;
+  }
+  d.distribution = n;
+  return ok;
+}
+
+// uniform: lower and upper (or their _delta).
+bool ReadUniform(io::ReadContext* context, EntryReader& e, const std::string& params_path,
+                 Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  const std::string lower_key = e.LocationKey("lower");
+  const std::string upper_key = e.LocationKey("upper");
+  if (lower_key.empty()) r.MissingKey("lower' or 'lower_delta");
+  if (upper_key.empty()) r.MissingKey("upper' or 'upper_delta");
+  const int lower = e.Scalar(lower_key, false);
+  const int upper = e.Scalar(upper_key, false);
+  e.Resolve();
+  UniformDistribution u{e.value(lower), e.value(upper)};
+  ok = e.ok(lower) && e.ok(upper);
+  if (ok && !(u.lower <= u.upper)) {
+    context->Error(e.raw(upper).mark, params_path,
+                   params_path + ": upper (" + Format(u.upper) + ") is below lower (" +
+                       Format(u.lower) + ") [SI]");
+    ok = false;
+  }
+  d.distribution = u;
+  return ok;
+}
+
+// truncated_normal: mean, sigma, the window [lower, upper] and max_redraws.
+bool ReadTruncatedNormal(io::ReadContext* context, EntryReader& e, const YAML::Node& params,
+                         const std::string& params_path, Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  int location[3] = {-1, -1, -1};
+  const char* location_names[3] = {"mean", "lower", "upper"};
+  for (int k = 0; k < 3; ++k) {
+    const std::string key = e.LocationKey(location_names[k]);
+    if (key.empty()) {
+      r.MissingKey(std::string(location_names[k]) + "' or '" + location_names[k] + "_delta");
+    }
+    location[k] = e.Scalar(key, false);
+  }
+  const int mean = location[0], lower = location[1], upper = location[2];
+  const int sigma = e.Scalar("sigma", true);
+  TruncatedNormalDistribution t;
+  t.max_redraws = static_cast<int>(r.Integer("max_redraws", 1000));
+  e.Resolve();
+  t.mean = e.value(mean);
+  t.sigma = e.value(sigma);
+  t.lower = e.value(lower);
+  t.upper = e.value(upper);
+  ok = e.ok(mean) && e.ok(sigma) && e.ok(lower) && e.ok(upper);
+  if (t.max_redraws < 0) {
+    r.Error("max_redraws", params_path + ".max_redraws: must be ≥ 0");
+    ok = false;
+  }
+  if (ok && !(t.sigma > 0.0)) {
+    r.Error("sigma", params_path + ".sigma: must be > 0");
+    ok = false;
+  }
+  if (ok && !(t.lower < t.upper)) {
+    context->Error(e.raw(upper).mark, params_path,
+                   params_path + ": upper (" + Format(t.upper) + ") must exceed lower (" +
+                       Format(t.lower) + ") [SI]");
+    ok = false;
+  }
+  if (ok) {
+    const double p = NormalCdf((t.upper - t.mean) / t.sigma) -
+                     NormalCdf((t.lower - t.mean) / t.sigma);
+    const double fail = std::pow(1.0 - p, t.max_redraws + 1.0);
+    if (!(fail <= kMaxRedrawFailureProbability)) {
+      context->Error(params.Mark(), params_path,
+                     params_path + ": the window holds only " + Format(p) +
+                         " of the normal; with " + std::to_string(t.max_redraws + 1) +
+                         " draws a sample fails with probability " + Format(fail) +
+                         " (limit 1e-9): widen the window or raise max_redraws");
+      ok = false;
+    }
+  }
+  d.distribution = t;
+  return ok;
+}
+
+// discrete: values (or values_delta) and optional weights.
+bool ReadDiscrete(io::ReadContext* context, EntryReader& e, const std::string& params_path,
+                  Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  const std::string values_key = e.LocationKey("values");
+  if (values_key.empty()) r.MissingKey("values' or 'values_delta");
+  const std::vector<int> values = e.List(values_key, false);
+  e.Resolve();
+  DiscreteDistribution c;
+  ok = e.all_ok(values);
+  c.values = e.values(values);
+  if (r.Has("weights")) {
+    const YAML::Node w = r.Node("weights");
+    const std::string wpath = params_path + ".weights";
+    if (!w.IsSequence() || w.size() != values.size()) {
+      r.Error("weights", wpath + ": expected a list of " + std::to_string(values.size()) +
+                             " weights, one per value");
+      ok = false;
+    } else {
+      double total = 0.0;
+      for (size_t i = 0; i < w.size(); ++i) {
+        const std::string ipath = wpath + "[" + std::to_string(i) + "]";
+        std::optional<double> x = ReadNumber(context, w[i], ipath);
+        if (!x) {
+          ok = false;
+          continue;
+        }
+        if (!(*x >= 0.0) || !std::isfinite(*x)) {
+          context->Error(w[i].Mark(), ipath, ipath + ": a weight must be ≥ 0");
+          ok = false;
+        }
+        total += *x;
+        c.weights.push_back(*x);
+      }
+      if (ok && !(total > 0.0)) {
+        r.Error("weights", wpath + ": the weights sum to zero");
+        ok = false;
+      }
+    }
+  } else {
+    c.weights.assign(values.size(), 1.0);
+  }
+  d.distribution = c;
+  return ok;
+}
+
+// multivariate_normal's mean: one quantity per path, each of its own path's dimension.
+void ReadMeanVector(io::ReadContext* context, EntryReader& e, const std::string& params_path,
+                    const PathLookup& lookup, MultivariateNormalDistribution& m, bool& ok) {
+  io::MapReader& r = e.reader();
+  const size_t n = m.paths.size();
+  const std::string mean_key = e.LocationKey("mean");
+  m.mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
+  if (mean_key.empty()) {
+    r.MissingKey("mean' or 'mean_delta");
+    ok = false;
+  } else if (ok) {
+    const YAML::Node mean = r.Node(mean_key);
+    const std::string mpath = params_path + "." + mean_key;
+    if (!mean.IsSequence() || mean.size() != n) {
+      r.Error(mean_key, mpath + ": expected a list of " + std::to_string(n) +
+                            " values, one per path");
+      ok = false;
+    } else {
+      for (size_t i = 0; i < n; ++i) {
+        const std::string ipath = mpath + "[" + std::to_string(i) + "]";
+        std::optional<Dimension> dim;
+        if (lookup) {
+          if (std::optional<PathInfo> info = lookup(m.paths[i])) dim = info->dimension;
+        }
+        if (!mean[i].IsScalar()) {
+          context->Error(mean[i].Mark(), ipath, ipath + ": expected a quantity");
+          ok = false;
+          continue;
+        }
+        std::string error;
+        if (!dim) {
+          std::optional<io::Quantity> q = io::ParseAnyQuantity(mean[i].Scalar(), &error);
+          if (!q) {
+            context->Error(mean[i].Mark(), ipath, ipath + ": " + error);
+            ok = false;
+            continue;
+          }
+          dim = q->dimension;
+        }
+        const io::QuantityResult q = io::ParseQuantity(mean[i].Scalar(), *dim);
+        if (!q) {
+          context->Error(mean[i].Mark(), ipath, ipath + ": " + q.error);
+          ok = false;
+          continue;
+        }
+        m.mean(static_cast<Eigen::Index>(i)) = *q.value;
+      }
+    }
+  }
+}
+
+// multivariate_normal's units: the factor to SI of each path's covariance entries (1 when
+// there are no units).
+std::vector<double> ReadUnitFactors(io::ReadContext* context, io::MapReader& r,
+                                    const std::string& params_path, const PathLookup& lookup,
+                                    const MultivariateNormalDistribution& m, bool& ok) {
+  const size_t n = m.paths.size();
+  std::vector<double> unit_factor(n, 1.0);
+  if (r.Has("units") && ok) {
+    const YAML::Node units = r.Node("units");
+    if (!units.IsSequence() || units.size() != n) {
+      r.Error("units", params_path + ".units: expected " + std::to_string(n) +
+                           " unit expressions, one per path");
+      ok = false;
+    } else {
+      for (size_t i = 0; i < n; ++i) {
+        const std::string ipath = params_path + ".units[" + std::to_string(i) + "]";
+        std::string error;
+        std::optional<io::Unit> u =
+            units[i].IsScalar() ? io::ParseUnit(units[i].Scalar(), &error) : std::nullopt;
+        if (!u) {
+          context->Error(units[i].Mark(), ipath,
+                         ipath + ": " + (error.empty() ? "expected a unit" : error));
+          ok = false;
+          continue;
+        }
+        if (lookup) {
+          std::optional<PathInfo> info = lookup(m.paths[i]);
+          if (info && info->dimension && *info->dimension != u->dimension) {
+            context->Error(units[i].Mark(), ipath,
+                           ipath + ": '" + units[i].Scalar() + "' is " +
+                               io::DimensionName(u->dimension) + " but " + m.paths[i] +
+                               " is " + io::DimensionName(*info->dimension));
+            ok = false;
+          }
+        }
+        unit_factor[i] = u->factor;
+      }
+    }
+  }
+  return unit_factor;
+}
+
+// multivariate_normal's covariance (in the entry's units), from the entry or from a file.
+// @return whether the entry gives the matrix itself (else the file)
+bool ReadCovariance(io::ReadContext* context, io::MapReader& r, const YAML::Node& params,
+                    const std::string& params_path, const std::string& base_dir,
+                    MultivariateNormalDistribution& m, bool& ok) {
+  const size_t n = m.paths.size();
+  const bool has_matrix = r.Has("covariance"), has_file = r.Has("covariance_file");
+  if (has_matrix == has_file) {
+    context->Error(params.Mark(), params_path,
+                   params_path + ": give exactly one of covariance and covariance_file");
+    ok = false;
+  } else if (ok && has_matrix) {
+    const YAML::Node c = r.Node("covariance");
+    const std::string cpath = params_path + ".covariance";
+    m.covariance.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
+    if (!c.IsSequence() || c.size() != n) {
+      r.Error("covariance", cpath + ": expected " + std::to_string(n) + " rows of " +
+                                std::to_string(n) + " numbers");
+      ok = false;
+    } else {
+      for (size_t i = 0; i < n && ok; ++i) {
+        if (!c[i].IsSequence() || c[i].size() != n) {
+          context->Error(c[i].Mark(), cpath,
+                         cpath + "[" + std::to_string(i) + "]: expected a row of " +
+                             std::to_string(n) + " numbers");
+          ok = false;
+          break;
+        }
+        for (size_t j = 0; j < n; ++j) {
+          std::optional<double> x = ReadNumber(
+              context, c[i][j], cpath + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
+          if (!x) {
+            ok = false;
+            continue;
+          }
+          m.covariance(i, j) = *x;
+        }
+      }
+    }
+  } else if (ok && has_file) {
+    const YAML::Node f = r.Node("covariance_file");
+    const std::string file = JoinDirectory(base_dir, f.IsScalar() ? f.Scalar() : "");
+    const std::string error = ReadMatrixFile(file, m.paths, &m.covariance);
+    if (!error.empty()) {
+      r.Error("covariance_file", params_path + ".covariance_file: " + error);
+      ok = false;
+    }
+  }
+  return has_matrix;
+}
+
+// multivariate_normal: paths, mean, optional units and a covariance (matrix or file).
+bool ReadMultivariateNormal(io::ReadContext* context, EntryReader& e, const YAML::Node& params,
+                            const std::string& params_path, const PathLookup& lookup,
+                            const std::string& base_dir, size_t entry_index,
+                            const ClaimPath& claim, Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  MultivariateNormalDistribution m;
+  const YAML::Node paths = r.Node("paths");
+  if (!r.Has("paths")) {
+    r.MissingKey("paths");
+    ok = false;
+  } else if (!paths.IsSequence() || paths.size() == 0) {
+    r.Error("paths", params_path + ".paths: expected a non-empty list of dotted paths");
+    ok = false;
+  } else {
+    for (size_t i = 0; i < paths.size(); ++i) {
+      const std::string p = paths[i].IsScalar() ? paths[i].Scalar() : "";
+      if (p.empty()) {
+        context->Error(paths[i].Mark(), params_path + ".paths",
+                       params_path + ".paths[" + std::to_string(i) + "]: expected a path");
+        ok = false;
+      }
+      m.paths.push_back(p);
+    }
+  }
+  const size_t n = m.paths.size();
+  ReadMeanVector(context, e, params_path, lookup, m, ok);
+  const std::vector<double> unit_factor = ReadUnitFactors(context, r, params_path, lookup, m, ok);
+  const bool has_matrix = ReadCovariance(context, r, params, params_path, base_dir, m, ok);
+  if (ok) {
+    for (size_t i = 0; i < n; ++i) {
+      for (size_t j = 0; j < n; ++j) m.covariance(i, j) *= unit_factor[i] * unit_factor[j];
+    }
+    const std::string error = FactorCovariance(&m);
+    if (!error.empty()) {
+      r.Error(has_matrix ? "covariance" : "covariance_file", params_path + ": " + error);
+      ok = false;
+    }
+  }
+  for (size_t i = 0; i < n && ok; ++i) {
+    ok = claim(m.paths[i], paths[i].Mark(), params_path + ".paths", entry_index) && ok;
+  }
+  d.distribution = m;
+  return ok;
+}
+
+// derived: an offset and linear terms in other dispersed paths (or their deviations).
+bool ReadDerived(io::ReadContext* context, EntryReader& e, const std::string& params_path,
+                 const PathLookup& lookup, size_t entry_index,
+                 std::vector<DerivedReference>& derived_references, DispersionSpec& spec,
+                 Dispersion& d) {
+  io::MapReader& r = e.reader();
+  bool ok = true;
+  DerivedQuantity q;
+  const int offset = e.Scalar(e.LocationKey("offset"), false);
+  // Coefficients have the dimension target / source: parsed after Resolve().
+  struct PendingTerm {
+    YAML::Node coefficient;
+    std::string coefficient_path;
+    std::string source;
+  };
+  std::vector<PendingTerm> pending;
+  const YAML::Node terms = r.Node("terms");
+  const std::string tpath = params_path + ".terms";
+  if (!r.Has("terms")) {
+    r.MissingKey("terms");
+    ok = false;
+  } else if (!terms.IsSequence() || terms.size() == 0) {
+    r.Error("terms", tpath + ": expected a list of {path: P, coefficient: c} terms");
+    ok = false;
+  } else {
+    for (size_t i = 0; i < terms.size(); ++i) {
+      const std::string ipath = tpath + "[" + std::to_string(i) + "]";
+      io::MapReader term(context, terms[i], ipath);
+      LinearTerm t;
+      const bool by_value = term.Has("path"), by_deviation = term.Has("deviation_of");
+      if (by_value == by_deviation) {
+        context->Error(terms[i].Mark(), ipath,
+                       ipath + ": give exactly one of 'path' and 'deviation_of'");
+        ok = false;
+        term.Known({"coefficient"});
+        term.CheckUnknownKeys();
+        continue;
+      }
+      t.deviation = by_deviation;
+      const std::string key = by_value ? "path" : "deviation_of";
+      t.path = term.String(key, "");
+      derived_references.push_back({t.path, term.MarkOf(key), ipath, entry_index});
+      if (t.deviation && lookup) {
+        if (std::optional<PathInfo> info = lookup(t.path)) spec.nominal[t.path] = info->nominal;
+      }
+      pending.push_back({term.Node("coefficient"), ipath + ".coefficient", t.path});
+      term.CheckUnknownKeys();
+      q.terms.push_back(t);
+    }
+  }
+  e.Resolve();
+  if (offset >= 0) {
+    ok = ok && e.ok(offset);
+    q.offset = e.value(offset);
+  }
+  for (size_t i = 0; i < pending.size(); ++i) {
+    const PendingTerm& p = pending[i];
+    if (!p.coefficient.IsDefined() || p.coefficient.IsNull()) continue;  // default 1
+    if (!p.coefficient.IsScalar()) {
+      context->Error(p.coefficient.Mark(), p.coefficient_path,
+                     p.coefficient_path + ": expected a number or quantity");
+      ok = false;
+      continue;
+    }
+    std::optional<Dimension> source_dimension;
+    if (lookup) {
+      if (std::optional<PathInfo> info = lookup(p.source)) {
+        source_dimension = info->dimension;
+      }
+    }
+    if (source_dimension) {
+      const io::QuantityResult c =
+          io::ParseQuantity(p.coefficient.Scalar(), e.dimension() / *source_dimension);
+      if (!c) {
+        context->Error(p.coefficient.Mark(), p.coefficient_path,
+                       p.coefficient_path + ": " + c.error);
+        ok = false;
+        continue;
+      }
+      q.terms[i].coefficient = *c.value;
+    } else {
+      std::string error;
+      std::optional<io::Quantity> c = io::ParseAnyQuantity(p.coefficient.Scalar(), &error);
+      if (!c) {
+        context->Error(p.coefficient.Mark(), p.coefficient_path,
+                       p.coefficient_path + ": " + error);
+        ok = false;
+        continue;
+      }
+      q.terms[i].coefficient = c->value;
+    }
+  }
+  d.distribution = q;
+  return ok;
+}
+
+// A derived quantity may use any drawn path and derived paths listed before it.
+void CheckDerivedReferences(io::ReadContext* context,
+                            const std::vector<DerivedReference>& derived_references,
+                            const std::map<std::string, size_t>& entry_of_path,
+                            const DispersionSpec& spec) {
+  for (const DerivedReference& ref : derived_references) {
+    auto it = entry_of_path.find(ref.path);
+    const std::string where = ref.where;
+    if (it == entry_of_path.end()) {
+      context->Error(ref.mark, where,
+                     where + ": '" + ref.path + "' is not a dispersed path of this study");
+      continue;
+    }
+    const Dispersion& source = spec.dispersions[it->second];
+    if (std::holds_alternative<DerivedQuantity>(source.distribution) &&
+        it->second >= ref.entry) {
+      context->Error(ref.mark, where,
+                     where + ": '" + ref.path +
+                         "' is derived later in the file (or is this entry); list it first");
+    }
+  }
+}
+
 }  // namespace
 
 // ------------------------------------------------------------------------------ covariance
@@ -387,368 +849,18 @@ DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& se
     bool ok = true;
 
     if (kind == "normal") {
-      const std::string mean_key = e.LocationKey("mean");
-      if (mean_key.empty()) r.MissingKey("mean' or 'mean_delta");
-      const int mean = e.Scalar(mean_key, false);
-      const int sigma = e.Scalar("sigma", true);
-      e.Resolve();
-      NormalDistribution n;
-      n.mean = e.value(mean);
-      n.sigma = e.value(sigma);
-      ok = e.ok(mean) && e.ok(sigma);
-      if (e.ok(sigma) && n.sigma < 0.0) {
-        r.Error("sigma", params_path + ".sigma: must be ≥ 0");
-        ok = false;
-      }
-      d.distribution = n;
+      ok = ReadNormal(e, params_path, d);
     } else if (kind == "uniform") {
-      const std::string lower_key = e.LocationKey("lower");
-      const std::string upper_key = e.LocationKey("upper");
-      if (lower_key.empty()) r.MissingKey("lower' or 'lower_delta");
-      if (upper_key.empty()) r.MissingKey("upper' or 'upper_delta");
-      const int lower = e.Scalar(lower_key, false);
-      const int upper = e.Scalar(upper_key, false);
-      e.Resolve();
-      UniformDistribution u{e.value(lower), e.value(upper)};
-      ok = e.ok(lower) && e.ok(upper);
-      if (ok && !(u.lower <= u.upper)) {
-        context->Error(e.raw(upper).mark, params_path,
-                       params_path + ": upper (" + Format(u.upper) + ") is below lower (" +
-                           Format(u.lower) + ") [SI]");
-        ok = false;
-      }
-      d.distribution = u;
+      ok = ReadUniform(context, e, params_path, d);
     } else if (kind == "truncated_normal") {
-      int location[3] = {-1, -1, -1};
-      const char* location_names[3] = {"mean", "lower", "upper"};
-      for (int k = 0; k < 3; ++k) {
-        const std::string key = e.LocationKey(location_names[k]);
-        if (key.empty()) {
-          r.MissingKey(std::string(location_names[k]) + "' or '" + location_names[k] + "_delta");
-        }
-        location[k] = e.Scalar(key, false);
-      }
-      const int mean = location[0], lower = location[1], upper = location[2];
-      const int sigma = e.Scalar("sigma", true);
-      TruncatedNormalDistribution t;
-      t.max_redraws = static_cast<int>(r.Integer("max_redraws", 1000));
-      e.Resolve();
-      t.mean = e.value(mean);
-      t.sigma = e.value(sigma);
-      t.lower = e.value(lower);
-      t.upper = e.value(upper);
-      ok = e.ok(mean) && e.ok(sigma) && e.ok(lower) && e.ok(upper);
-      if (t.max_redraws < 0) {
-        r.Error("max_redraws", params_path + ".max_redraws: must be ≥ 0");
-        ok = false;
-      }
-      if (ok && !(t.sigma > 0.0)) {
-        r.Error("sigma", params_path + ".sigma: must be > 0");
-        ok = false;
-      }
-      if (ok && !(t.lower < t.upper)) {
-        context->Error(e.raw(upper).mark, params_path,
-                       params_path + ": upper (" + Format(t.upper) + ") must exceed lower (" +
-                           Format(t.lower) + ") [SI]");
-        ok = false;
-      }
-      if (ok) {
-        const double p = NormalCdf((t.upper - t.mean) / t.sigma) -
-                         NormalCdf((t.lower - t.mean) / t.sigma);
-        const double fail = std::pow(1.0 - p, t.max_redraws + 1.0);
-        if (!(fail <= kMaxRedrawFailureProbability)) {
-          context->Error(params.Mark(), params_path,
-                         params_path + ": the window holds only " + Format(p) +
-                             " of the normal; with " + std::to_string(t.max_redraws + 1) +
-                             " draws a sample fails with probability " + Format(fail) +
-                             " (limit 1e-9): widen the window or raise max_redraws");
-          ok = false;
-        }
-      }
-      d.distribution = t;
+      ok = ReadTruncatedNormal(context, e, params, params_path, d);
     } else if (kind == "discrete") {
-      const std::string values_key = e.LocationKey("values");
-      if (values_key.empty()) r.MissingKey("values' or 'values_delta");
-      const std::vector<int> values = e.List(values_key, false);
-      e.Resolve();
-      DiscreteDistribution c;
-      ok = e.all_ok(values);
-      c.values = e.values(values);
-      if (r.Has("weights")) {
-        const YAML::Node w = r.Node("weights");
-        const std::string wpath = params_path + ".weights";
-        if (!w.IsSequence() || w.size() != values.size()) {
-          r.Error("weights", wpath + ": expected a list of " + std::to_string(values.size()) +
-                                 " weights, one per value");
-          ok = false;
-        } else {
-          double total = 0.0;
-          for (size_t i = 0; i < w.size(); ++i) {
-            const std::string ipath = wpath + "[" + std::to_string(i) + "]";
-            std::optional<double> x = ReadNumber(context, w[i], ipath);
-            if (!x) {
-              ok = false;
-              continue;
-            }
-            if (!(*x >= 0.0) || !std::isfinite(*x)) {
-              context->Error(w[i].Mark(), ipath, ipath + ": a weight must be ≥ 0");
-              ok = false;
-            }
-            total += *x;
-            c.weights.push_back(*x);
-          }
-          if (ok && !(total > 0.0)) {
-            r.Error("weights", wpath + ": the weights sum to zero");
-            ok = false;
-          }
-        }
-      } else {
-        c.weights.assign(values.size(), 1.0);
-      }
-      d.distribution = c;
+      ok = ReadDiscrete(context, e, params_path, d);
     } else if (kind == "multivariate_normal") {
-      MultivariateNormalDistribution m;
-      const YAML::Node paths = r.Node("paths");
-      if (!r.Has("paths")) {
-        r.MissingKey("paths");
-        ok = false;
-      } else if (!paths.IsSequence() || paths.size() == 0) {
-        r.Error("paths", params_path + ".paths: expected a non-empty list of dotted paths");
-        ok = false;
-      } else {
-        for (size_t i = 0; i < paths.size(); ++i) {
-          const std::string p = paths[i].IsScalar() ? paths[i].Scalar() : "";
-          if (p.empty()) {
-            context->Error(paths[i].Mark(), params_path + ".paths",
-                           params_path + ".paths[" + std::to_string(i) + "]: expected a path");
-            ok = false;
-          }
-          m.paths.push_back(p);
-        }
-      }
-      const size_t n = m.paths.size();
-      // Mean: one quantity per path, each of its own path's dimension.
-      const std::string mean_key = e.LocationKey("mean");
-      m.mean = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(n));
-      if (mean_key.empty()) {
-        r.MissingKey("mean' or 'mean_delta");
-        ok = false;
-      } else if (ok) {
-        const YAML::Node mean = r.Node(mean_key);
-        const std::string mpath = params_path + "." + mean_key;
-        if (!mean.IsSequence() || mean.size() != n) {
-          r.Error(mean_key, mpath + ": expected a list of " + std::to_string(n) +
-                                " values, one per path");
-          ok = false;
-        } else {
-          for (size_t i = 0; i < n; ++i) {
-            const std::string ipath = mpath + "[" + std::to_string(i) + "]";
-            std::optional<Dimension> dim;
-            if (lookup) {
-              if (std::optional<PathInfo> info = lookup(m.paths[i])) dim = info->dimension;
-            }
-            if (!mean[i].IsScalar()) {
-              context->Error(mean[i].Mark(), ipath, ipath + ": expected a quantity");
-              ok = false;
-              continue;
-            }
-            std::string error;
-            if (!dim) {
-              std::optional<io::Quantity> q = io::ParseAnyQuantity(mean[i].Scalar(), &error);
-              if (!q) {
-                context->Error(mean[i].Mark(), ipath, ipath + ": " + error);
-                ok = false;
-                continue;
-              }
-              dim = q->dimension;
-            }
-            const io::QuantityResult q = io::ParseQuantity(mean[i].Scalar(), *dim);
-            if (!q) {
-              context->Error(mean[i].Mark(), ipath, ipath + ": " + q.error);
-              ok = false;
-              continue;
-            }
-            m.mean(static_cast<Eigen::Index>(i)) = *q.value;
-          }
-        }
-      }
-      // Unit factors of the covariance entries.
-      std::vector<double> unit_factor(n, 1.0);
-      if (r.Has("units") && ok) {
-        const YAML::Node units = r.Node("units");
-        if (!units.IsSequence() || units.size() != n) {
-          r.Error("units", params_path + ".units: expected " + std::to_string(n) +
-                               " unit expressions, one per path");
-          ok = false;
-        } else {
-          for (size_t i = 0; i < n; ++i) {
-            const std::string ipath = params_path + ".units[" + std::to_string(i) + "]";
-            std::string error;
-            std::optional<io::Unit> u =
-                units[i].IsScalar() ? io::ParseUnit(units[i].Scalar(), &error) : std::nullopt;
-            if (!u) {
-              context->Error(units[i].Mark(), ipath,
-                             ipath + ": " + (error.empty() ? "expected a unit" : error));
-              ok = false;
-              continue;
-            }
-            if (lookup) {
-              std::optional<PathInfo> info = lookup(m.paths[i]);
-              if (info && info->dimension && *info->dimension != u->dimension) {
-                context->Error(units[i].Mark(), ipath,
-                               ipath + ": '" + units[i].Scalar() + "' is " +
-                                   io::DimensionName(u->dimension) + " but " + m.paths[i] +
-                                   " is " + io::DimensionName(*info->dimension));
-                ok = false;
-              }
-            }
-            unit_factor[i] = u->factor;
-          }
-        }
-      }
-      const bool has_matrix = r.Has("covariance"), has_file = r.Has("covariance_file");
-      if (has_matrix == has_file) {
-        context->Error(params.Mark(), params_path,
-                       params_path + ": give exactly one of covariance and covariance_file");
-        ok = false;
-      } else if (ok && has_matrix) {
-        const YAML::Node c = r.Node("covariance");
-        const std::string cpath = params_path + ".covariance";
-        m.covariance.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-        if (!c.IsSequence() || c.size() != n) {
-          r.Error("covariance", cpath + ": expected " + std::to_string(n) + " rows of " +
-                                    std::to_string(n) + " numbers");
-          ok = false;
-        } else {
-          for (size_t i = 0; i < n && ok; ++i) {
-            if (!c[i].IsSequence() || c[i].size() != n) {
-              context->Error(c[i].Mark(), cpath,
-                             cpath + "[" + std::to_string(i) + "]: expected a row of " +
-                                 std::to_string(n) + " numbers");
-              ok = false;
-              break;
-            }
-            for (size_t j = 0; j < n; ++j) {
-              std::optional<double> x = ReadNumber(
-                  context, c[i][j], cpath + "[" + std::to_string(i) + "][" + std::to_string(j) + "]");
-              if (!x) {
-                ok = false;
-                continue;
-              }
-              m.covariance(i, j) = *x;
-            }
-          }
-        }
-      } else if (ok && has_file) {
-        const YAML::Node f = r.Node("covariance_file");
-        const std::string file = JoinDirectory(base_dir, f.IsScalar() ? f.Scalar() : "");
-        const std::string error = ReadMatrixFile(file, m.paths, &m.covariance);
-        if (!error.empty()) {
-          r.Error("covariance_file", params_path + ".covariance_file: " + error);
-          ok = false;
-        }
-      }
-      if (ok) {
-        for (size_t i = 0; i < n; ++i) {
-          for (size_t j = 0; j < n; ++j) m.covariance(i, j) *= unit_factor[i] * unit_factor[j];
-        }
-        const std::string error = FactorCovariance(&m);
-        if (!error.empty()) {
-          r.Error(has_matrix ? "covariance" : "covariance_file", params_path + ": " + error);
-          ok = false;
-        }
-      }
-      for (size_t i = 0; i < n && ok; ++i) {
-        ok = claim(m.paths[i], paths[i].Mark(), params_path + ".paths", entry_index) && ok;
-      }
-      d.distribution = m;
+      ok = ReadMultivariateNormal(context, e, params, params_path, lookup, base_dir, entry_index,
+                                  claim, d);
     } else {  // derived
-      DerivedQuantity q;
-      const int offset = e.Scalar(e.LocationKey("offset"), false);
-      // Coefficients have the dimension target / source: parsed after Resolve().
-      struct PendingTerm {
-        YAML::Node coefficient;
-        std::string coefficient_path;
-        std::string source;
-      };
-      std::vector<PendingTerm> pending;
-      const YAML::Node terms = r.Node("terms");
-      const std::string tpath = params_path + ".terms";
-      if (!r.Has("terms")) {
-        r.MissingKey("terms");
-        ok = false;
-      } else if (!terms.IsSequence() || terms.size() == 0) {
-        r.Error("terms", tpath + ": expected a list of {path: P, coefficient: c} terms");
-        ok = false;
-      } else {
-        for (size_t i = 0; i < terms.size(); ++i) {
-          const std::string ipath = tpath + "[" + std::to_string(i) + "]";
-          io::MapReader term(context, terms[i], ipath);
-          LinearTerm t;
-          const bool by_value = term.Has("path"), by_deviation = term.Has("deviation_of");
-          if (by_value == by_deviation) {
-            context->Error(terms[i].Mark(), ipath,
-                           ipath + ": give exactly one of 'path' and 'deviation_of'");
-            ok = false;
-            term.Known({"coefficient"});
-            term.CheckUnknownKeys();
-            continue;
-          }
-          t.deviation = by_deviation;
-          const std::string key = by_value ? "path" : "deviation_of";
-          t.path = term.String(key, "");
-          derived_references.push_back({t.path, term.MarkOf(key), ipath, entry_index});
-          if (t.deviation && lookup) {
-            if (std::optional<PathInfo> info = lookup(t.path)) spec.nominal[t.path] = info->nominal;
-          }
-          pending.push_back({term.Node("coefficient"), ipath + ".coefficient", t.path});
-          term.CheckUnknownKeys();
-          q.terms.push_back(t);
-        }
-      }
-      e.Resolve();
-      if (offset >= 0) {
-        ok = ok && e.ok(offset);
-        q.offset = e.value(offset);
-      }
-      for (size_t i = 0; i < pending.size(); ++i) {
-        const PendingTerm& p = pending[i];
-        if (!p.coefficient.IsDefined() || p.coefficient.IsNull()) continue;  // default 1
-        if (!p.coefficient.IsScalar()) {
-          context->Error(p.coefficient.Mark(), p.coefficient_path,
-                         p.coefficient_path + ": expected a number or quantity");
-          ok = false;
-          continue;
-        }
-        std::optional<Dimension> source_dimension;
-        if (lookup) {
-          if (std::optional<PathInfo> info = lookup(p.source)) {
-            source_dimension = info->dimension;
-          }
-        }
-        if (source_dimension) {
-          const io::QuantityResult c =
-              io::ParseQuantity(p.coefficient.Scalar(), e.dimension() / *source_dimension);
-          if (!c) {
-            context->Error(p.coefficient.Mark(), p.coefficient_path,
-                           p.coefficient_path + ": " + c.error);
-            ok = false;
-            continue;
-          }
-          q.terms[i].coefficient = *c.value;
-        } else {
-          std::string error;
-          std::optional<io::Quantity> c = io::ParseAnyQuantity(p.coefficient.Scalar(), &error);
-          if (!c) {
-            context->Error(p.coefficient.Mark(), p.coefficient_path,
-                           p.coefficient_path + ": " + error);
-            ok = false;
-            continue;
-          }
-          q.terms[i].coefficient = c->value;
-        }
-      }
-      d.distribution = q;
+      ok = ReadDerived(context, e, params_path, lookup, entry_index, derived_references, spec, d);
     }
 
     d.relative_to_nominal = e.relative();
@@ -764,23 +876,7 @@ DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& se
     }
   }
 
-  // A derived quantity may use any drawn path and derived paths listed before it.
-  for (const DerivedReference& ref : derived_references) {
-    auto it = entry_of_path.find(ref.path);
-    const std::string where = ref.where;
-    if (it == entry_of_path.end()) {
-      context->Error(ref.mark, where,
-                     where + ": '" + ref.path + "' is not a dispersed path of this study");
-      continue;
-    }
-    const Dispersion& source = spec.dispersions[it->second];
-    if (std::holds_alternative<DerivedQuantity>(source.distribution) &&
-        it->second >= ref.entry) {
-      context->Error(ref.mark, where,
-                     where + ": '" + ref.path +
-                         "' is derived later in the file (or is this entry); list it first");
-    }
-  }
+  CheckDerivedReferences(context, derived_references, entry_of_path, spec);
   return spec;
 }
 
