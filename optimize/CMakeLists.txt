@@ -1,5 +1,9 @@
 # sepsim::optimize — calibration (Ceres), design optimization (NLopt), Monte Carlo, and the
 # gradient driver that runs the simulator with Jets in ceil(P/N) passes.
+# Files by concern: calibration (calibrate, calibration_*, interference_traverse), design
+# (design, design_study), Monte Carlo (montecarlo_*, sample_store, atomic_write, mpi_rank),
+# sweeps (sweep), and the shared parts (batch, gradient, dispersion, random, statistics,
+# elapsed.h).
 find_package(NLopt REQUIRED)
 find_package(Threads REQUIRED)
 file(GLOB optimize_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
