@@ -6,6 +6,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "io/text.h"
+
 namespace sepsim::io {
 
 namespace {
@@ -71,12 +73,17 @@ std::optional<Override> ParseOverride(const std::string& assignment, std::string
     if (error) *error = "expected PATH=VALUE, got '" + assignment + "'";
     return std::nullopt;
   }
-  auto trim = [](const std::string& s) {
-    const size_t b = s.find_first_not_of(" \t");
-    if (b == std::string::npos) return std::string();
-    return s.substr(b, s.find_last_not_of(" \t") - b + 1);
-  };
-  return Override{trim(assignment.substr(0, eq)), trim(assignment.substr(eq + 1))};
+  return Override{TrimBlanks(assignment.substr(0, eq)), TrimBlanks(assignment.substr(eq + 1))};
+}
+
+YAML::Node LoadYamlFile(const std::string& file, const std::string& what) {
+  try {
+    return YAML::LoadFile(file);
+  } catch (const YAML::BadFile&) {
+    throw LoadError({Diagnostic{file, 0, 0, "cannot open " + what}});
+  } catch (const YAML::ParserException& e) {
+    throw LoadError({Diagnostic{file, e.mark.line + 1, e.mark.column + 1, e.msg}});
+  }
 }
 
 void ReadContext::Error(const YAML::Mark& mark, const std::string& path,

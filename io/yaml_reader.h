@@ -48,6 +48,11 @@ class LoadError : public std::runtime_error {
   std::vector<Diagnostic> diagnostics_;
 };
 
+/// The YAML document of `file`.
+/// @throws LoadError "file: cannot open WHAT" when it does not open, or
+/// "file:line:column: message" at a syntax error
+YAML::Node LoadYamlFile(const std::string& file, const std::string& what);
+
 /// A command-line override "PATH=VALUE" (VALUE is YAML: "2 slug", "[0, 20 ft/s, 0]").
 struct Override {
   std::string path;

@@ -882,14 +882,7 @@ DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& se
 
 DispersionSpec LoadDispersionSpec(const std::string& file, const PathLookup& lookup) {
   io::ReadContext context(file);
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw io::LoadError({io::Diagnostic{file, 0, 0, "cannot open the file"}});
-  } catch (const YAML::ParserException& e) {
-    throw io::LoadError({io::Diagnostic{file, e.mark.line + 1, e.mark.column + 1, e.msg}});
-  }
+  YAML::Node root = io::LoadYamlFile(file, "the file");
   const size_t slash = file.find_last_of('/');
   const std::string base_dir = slash == std::string::npos ? "." : file.substr(0, slash);
   YAML::Node section = root.IsMap() ? root["dispersions"] : YAML::Node();

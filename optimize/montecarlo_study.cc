@@ -474,14 +474,7 @@ std::string ResolvedYaml(const YAML::Node& root, const Study& study, const std::
 }  // namespace
 
 Study LoadStudy(const std::string& file, const StudyOptions& options) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw io::LoadError({io::Diagnostic{file, 0, 0, "cannot open the study file"}});
-  } catch (const YAML::ParserException& e) {
-    throw io::LoadError({io::Diagnostic{file, e.mark.line + 1, e.mark.column + 1, e.msg}});
-  }
+  YAML::Node root = io::LoadYamlFile(file, "the study file");
   io::ReadContext context(file);
   if (!root.IsMap()) {
     throw io::LoadError({io::Diagnostic{file, 1, 1,
