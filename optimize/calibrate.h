@@ -80,23 +80,6 @@ struct RobustLoss {
   double scale = 1.0;  ///< [σ] Huber: quadratic below, linear above; Cauchy: ρ = a² log(1 + s/a²)
 };
 
-/// A measurement table: CSV, first non-comment line a header of `name {unit}` (or bare
-/// name) cells, then rows of numbers; lines starting with '#' are comments (provenance).
-struct MeasurementTable {
-  std::string file;
-  std::vector<std::string> comments;  ///< the '#' lines, without the '#'
-  std::vector<std::string> names;     ///< column names without units
-  std::vector<std::string> units;     ///< column units as written ("" when none)
-  std::vector<std::vector<double>> rows;  ///< as written (file units); NaN kept
-  std::vector<int> lines;             ///< 1-based line number of each row
-  int Column(const std::string& name) const;  ///< -1 when absent
-};
-/// @throws std::runtime_error "file:line: message" (cannot open, not a number, wrong count).
-MeasurementTable ReadMeasurementTable(const std::string& file);
-/// "file: no column 'NAME' (WHAT) in the header", with a did-you-mean from the header.
-std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
-                                 const std::string& what);
-
 /// A channel used from a data file and its measurement standard deviation.
 struct ChannelSigma {
   std::string name;    ///< column name = simulator channel name (captive) or increment name

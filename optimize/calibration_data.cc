@@ -1,26 +1,18 @@
-// Calibration data files: the CSV table, and the captive trajectories and traverses read
-// from it.
+// Calibration data: the captive trajectories and traverses read from measurement tables
+// (io/measurement_table.h).
 #include "optimize/calibrate.h"
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
+#include "io/measurement_table.h"
 #include "io/text.h"
 #include "io/units.h"
 #include "sim/dynamics/multibody_system.h"
 
 namespace sepsim::optimize {
-
-std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
-                                 const std::string& what) {
-  std::string msg = t.file + ": no column '" + name + "' (" + what + ") in the header";
-  const std::string s = io::ClosestMatch(name, t.names);
-  if (!s.empty()) msg += " (did you mean '" + s + "'?)";
-  return msg;
-}
 
 namespace {
 
@@ -34,7 +26,7 @@ io::Unit ColumnUnit(const std::string& unit, const std::string& where) {
 }
 
 // A column's value at row r, checked finite. "file:line: column 'x' is NaN".
-double Finite(const MeasurementTable& t, size_t row, int col) {
+double Finite(const io::MeasurementTable& t, size_t row, int col) {
   const double v = t.rows[row][col];
   if (!std::isfinite(v)) {
     throw std::runtime_error(t.file + ":" + std::to_string(t.lines[row]) + ": column '" +
@@ -54,79 +46,11 @@ std::vector<sim::Channel> Channels(const sim::Problem& problem) {
 // ---------------------------------------------------------------------------------------
 // Data files.
 
-int MeasurementTable::Column(const std::string& name) const {
-  for (size_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return static_cast<int>(i);
-  return -1;
-}
-
-MeasurementTable ReadMeasurementTable(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open");
-  MeasurementTable t;
-  t.file = file;
-  std::string line;
-  int line_no = 0;
-  bool header = false;
-  while (std::getline(in, line)) {
-    ++line_no;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (io::Trim(line).empty()) continue;
-    if (line[0] == '#') {
-      t.comments.push_back(line.substr(1));
-      continue;
-    }
-    std::vector<std::string> cells;
-    {
-      std::stringstream ss(line);
-      std::string cell;
-      while (std::getline(ss, cell, ',')) cells.push_back(io::Trim(cell));
-      if (line.back() == ',') cells.push_back("");
-    }
-    if (!header) {
-      header = true;
-      for (const std::string& cell : cells) {
-        std::string name = cell, unit;
-        const auto open = cell.find('{');
-        if (open != std::string::npos && cell.back() == '}') {
-          name = io::Trim(cell.substr(0, open));
-          unit = io::Trim(cell.substr(open + 1, cell.size() - open - 2));
-        }
-        if (name.empty())
-          throw std::runtime_error(file + ":" + std::to_string(line_no) + ": empty column name");
-        t.names.push_back(name);
-        t.units.push_back(unit);
-      }
-      continue;
-    }
-    if (cells.size() != t.names.size()) {
-      throw std::runtime_error(file + ":" + std::to_string(line_no) + ": " +
-                               std::to_string(cells.size()) + " values, the header has " +
-                               std::to_string(t.names.size()) + " columns");
-    }
-    std::vector<double> row;
-    for (size_t c = 0; c < cells.size(); ++c) {
-      char* end = nullptr;
-      const double v = std::strtod(cells[c].c_str(), &end);
-      if (cells[c].empty() || *end != '\0') {
-        throw std::runtime_error(file + ":" + std::to_string(line_no) + ": column '" +
-                                 t.names[c] + "': not a number: '" + cells[c] + "'");
-      }
-      row.push_back(v);
-    }
-    t.rows.push_back(std::move(row));
-    t.lines.push_back(line_no);
-  }
-  if (!header) throw std::runtime_error(file + ": no header line");
-  if (t.rows.empty()) throw std::runtime_error(file + ": no data rows");
-  return t;
-}
-
 CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::string& file,
                                             const sim::Problem& problem,
                                             const std::vector<ChannelSigma>& channels,
                                             RobustLoss loss) {
-  const MeasurementTable t = ReadMeasurementTable(file);
+  const io::MeasurementTable t = io::ReadMeasurementTable(file);
   CaptiveTrajectoryData d;
   d.name = name;
   d.file = file;
@@ -134,7 +58,7 @@ CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::
   d.loss = loss;
   if (channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
   const int time_col = t.Column("time");
-  if (time_col < 0) throw std::runtime_error(MissingColumnMessage(t, "time", "the measurement time"));
+  if (time_col < 0) throw std::runtime_error(io::MissingColumnMessage(t, "time", "the measurement time"));
   const io::Unit time_unit = ColumnUnit(t.units[time_col], file + ": column 'time'");
   if (time_unit.dimension != io::dim::kTime)
     throw std::runtime_error(file + ": column 'time' has unit '" + t.units[time_col] + "', not a time");
@@ -146,7 +70,7 @@ CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::
   for (const ChannelSigma& c : channels) {
     const int col = t.Column(c.name);
     if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a channel of the data set");
+      missing << (n_missing++ ? "\n" : "") << io::MissingColumnMessage(t, c.name, "a channel of the data set");
       continue;
     }
     if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
@@ -197,7 +121,7 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
                           const std::vector<std::string>& placement_names,
                           const std::vector<ChannelSigma>& channels,
                           std::shared_ptr<const TraverseModel> model, RobustLoss loss) {
-  const MeasurementTable t = ReadMeasurementTable(file);
+  const io::MeasurementTable t = io::ReadMeasurementTable(file);
   TraverseData d;
   d.name = name;
   d.file = file;
@@ -212,7 +136,7 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
   for (const std::string& p : placement_names) {
     const int col = t.Column(p);
     if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, p, "a placement coordinate");
+      missing << (n_missing++ ? "\n" : "") << io::MissingColumnMessage(t, p, "a placement coordinate");
       continue;
     }
     pcols.push_back(col);
@@ -221,7 +145,7 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
   for (const ChannelSigma& c : channels) {
     const int col = t.Column(c.name);
     if (col < 0) {
-      missing << (n_missing++ ? "\n" : "") << MissingColumnMessage(t, c.name, "a measured increment");
+      missing << (n_missing++ ? "\n" : "") << io::MissingColumnMessage(t, c.name, "a measured increment");
       continue;
     }
     if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))

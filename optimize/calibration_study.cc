@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/measurement_table.h"
 #include "io/scenario.h"
 #include "io/text.h"
 #include "io/units.h"
@@ -424,9 +425,9 @@ namespace {
 // not open, a channel or placement column is not in its header. Each reads
 // "study.yaml:line:column: message".
 void CheckDataFile(const DataSetSpec& d) {
-  MeasurementTable t;
+  io::MeasurementTable t;
   try {
-    t = ReadMeasurementTable(d.file);
+    t = io::ReadMeasurementTable(d.file);
   } catch (const std::exception& e) {
     throw StudyError(d.file_origin + ": " + e.what());
   }
@@ -434,7 +435,7 @@ void CheckDataFile(const DataSetSpec& d) {
   const auto check = [&](const std::string& name, const std::string& origin,
                          const std::string& what) {
     if (t.Column(name) >= 0) return;
-    errors += (errors.empty() ? "" : "\n") + origin + ": " + MissingColumnMessage(t, name, what);
+    errors += (errors.empty() ? "" : "\n") + origin + ": " + io::MissingColumnMessage(t, name, what);
   };
   for (size_t k = 0; k < d.placement.size() && k < d.placement_origins.size(); ++k)
     check(d.placement[k], d.placement_origins[k], "a placement coordinate");
