@@ -1,4 +1,5 @@
-# sepsim::io — scenario files: YAML parsing, units, validation, --set overrides, outputs.
+# sepsim::io — scenario and study files: YAML parsing, units, validation, --set overrides,
+# study specs (plain data for optimize/), outputs.
 file(GLOB io_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER io_sources EXCLUDE REGEX "_test\\.cc$")
 add_library(sepsim_io ${io_sources})

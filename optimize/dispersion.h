@@ -1,5 +1,6 @@
 // Dispersion specification of a Monte Carlo study, by dotted scenario path, and the draw of
-// one sample's inputs.
+// one sample's inputs. The specification is plain data (io/dispersion_spec.h) read in io
+// (io/dispersion_reader.h); this header adds the sampler's rules and the draw.
 //
 // In a study file:
 //
@@ -43,114 +44,44 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <map>
-#include <optional>
 #include <string>
-#include <variant>
-#include <vector>
 
-#include <Eigen/Core>
 #include <yaml-cpp/yaml.h>
 
-#include "io/units.h"
+#include "io/dispersion_reader.h"
+#include "io/dispersion_spec.h"
+#include "io/scenario_parameters.h"
 #include "io/yaml_reader.h"
 
 namespace sepsim::optimize {
 
-/// Normal N(mean, sigma²). [SI unit of the path]
-struct NormalDistribution {
-  double mean = 0.0;   ///< [SI] (a delta when the entry is relative to the nominal)
-  double sigma = 0.0;  ///< [SI] ≥ 0
-};
-
-/// Uniform on [lower, upper). [SI]
-struct UniformDistribution {
-  double lower = 0.0;  ///< [SI]
-  double upper = 0.0;  ///< [SI] ≥ lower
-};
-
-/// N(mean, sigma²) conditioned on [lower, upper], by redraw.
-struct TruncatedNormalDistribution {
-  double mean = 0.0;     ///< [SI]
-  double sigma = 0.0;    ///< [SI] > 0
-  double lower = 0.0;    ///< [SI]
-  double upper = 0.0;    ///< [SI] > lower
-  int max_redraws = 1000;
-};
-
-/// One of `values` with probability weight / Σ weights.
-struct DiscreteDistribution {
-  std::vector<double> values;   ///< [SI]
-  std::vector<double> weights;  ///< ≥ 0, positive sum, same length as values
-};
-
-/// Correlated normal of several paths.
-struct MultivariateNormalDistribution {
-  std::vector<std::string> paths;
-  Eigen::VectorXd mean;        ///< [SI of each path]
-  Eigen::MatrixXd covariance;  ///< [SI_i · SI_j], symmetric positive semi-definite
-  Eigen::MatrixXd factor;      ///< L with L L^T = covariance (set by FactorCovariance)
-};
-
-/// One term of a derived quantity: coefficient · x.
-struct LinearTerm {
-  std::string path;           ///< a drawn or earlier-derived path
-  double coefficient = 1.0;   ///< [SI of target / SI of source]
-  bool deviation = false;     ///< x = value − nominal instead of the value
-};
-
-/// offset + Σ terms.
-struct DerivedQuantity {
-  std::vector<LinearTerm> terms;
-  double offset = 0.0;  ///< [SI of the target]
-};
-
-using Distribution =
-    std::variant<NormalDistribution, UniformDistribution, TruncatedNormalDistribution,
-                 DiscreteDistribution, MultivariateNormalDistribution, DerivedQuantity>;
-
-/// One entry of the specification.
-struct Dispersion {
-  /// The dotted path (or, for a multivariate normal, the group name). Also the stream name.
-  std::string name;
-  Distribution distribution;
-  /// Location parameters are deltas from the nominal value of the path (the `_delta` keys).
-  bool relative_to_nominal = false;
-};
-
-/// The dispersions of a study, in file order.
-struct DispersionSpec {
-  std::vector<Dispersion> dispersions;
-  /// Nominal SI values of paths, for relative entries and `deviation_of` terms. Filled by
-  /// the reader from its PathLookup, or by the caller.
-  std::map<std::string, double> nominal;
-};
-
-/// What the scenario knows about a path: its dimension and nominal SI value.
-struct PathInfo {
-  /// nullopt when the scenario does not say (e.g. a bare number in the file): the entry's
-  /// own values decide, as without a lookup.
-  std::optional<io::Dimension> dimension;
-  double nominal = 0.0;  ///< [SI]
-};
-/// Lookup of a path in the scenario: nullopt for a path the scenario does not have.
-using PathLookup = std::function<std::optional<PathInfo>(const std::string& path)>;
+using io::DerivedQuantity;
+using io::DiscreteDistribution;
+using io::Dispersion;
+using io::DispersionSpec;
+using io::DispersedPaths;
+using io::Distribution;
+using io::LinearTerm;
+using io::MultivariateNormalDistribution;
+using io::NormalDistribution;
+using io::PathInfo;
+using io::PathLookup;
+using io::TruncatedNormalDistribution;
+using io::UniformDistribution;
 
 /// Factors Σ into `mvn->factor` (Cholesky, eigen fallback for a singular PSD Σ).
 /// @return "" on success, else why Σ is not a covariance (not square/symmetric, or an
 /// eigenvalue below −1e-10 λ_max, named in the message).
 std::string FactorCovariance(MultivariateNormalDistribution* mvn);
 
-/// Reads the `dispersions` section.
-/// @param context       receives every error as "file:line:column: message"
-/// @param section       the map of entries (name → {distribution: parameters})
-/// @param section_path  its dotted path, for messages (usually "dispersions")
-/// @param lookup        optional: checks each path exists, gives its dimension (so bare
-///                      angles are degrees and units are checked) and nominal value.
-///                      Without it a bare number is SI of the dimension the entry's other
-///                      values carry, and no path is checked.
-/// @param base_dir      folder against which covariance_file is resolved
+/// The sampler's rules for the reader (io/dispersion_reader.h): StreamId, NormalCdf
+/// (optimize/random.h) and FactorCovariance.
+const io::DispersionDrawRules& DrawRules();
+
+/// Reads the `dispersions` section with the sampler's rules (io::ReadDispersionSpec).
+/// @param lookup    optional: the scenario's paths (io/scenario_parameters.h)
+/// @param base_dir  folder against which covariance_file is resolved
 DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& section,
                                   const std::string& section_path,
                                   const PathLookup& lookup = {},
@@ -159,10 +90,6 @@ DispersionSpec ReadDispersionSpec(io::ReadContext* context, const YAML::Node& se
 /// Loads the `dispersions` section of a study file (other top-level keys are the caller's).
 /// @throws io::LoadError listing every problem.
 DispersionSpec LoadDispersionSpec(const std::string& file, const PathLookup& lookup = {});
-
-/// The dispersed paths, in the order of the table columns: file order, multivariate
-/// groups expanded in their `paths` order.
-std::vector<std::string> DispersedPaths(const DispersionSpec& spec);
 
 /// The inputs of sample `index`: path → SI value. Depends only on (spec, master_seed, index).
 /// @throws SamplingError (truncated normal over its redraw limit) and std::invalid_argument

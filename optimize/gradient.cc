@@ -23,31 +23,6 @@ sim::SimulationResult<T> RunChecked(const sim::Problem& problem, const sim::Para
 
 }  // namespace
 
-std::map<std::string, double> KnownParameters(const sim::Problem& problem) {
-  sim::Parameters<double> params;
-  sim::BuildModel(problem, params);
-  return params.Known();
-}
-
-std::string SuggestParameterPath(const std::map<std::string, double>& known,
-                                 const std::string& path) {
-  std::vector<std::string> names;
-  names.reserve(known.size());
-  for (const auto& [name, value] : known) names.push_back(name);
-  // Typos first (edit distance ≤ 2); then a path whose last component differs but whose
-  // prefix (the object) exists, e.g. a key under the right body.
-  std::string best = io::ClosestMatch(path, names);
-  if (!best.empty()) return best;
-  const auto dot = path.rfind('.');
-  if (dot == std::string::npos) return "";
-  const std::string prefix = path.substr(0, dot + 1), leaf = path.substr(dot + 1);
-  std::vector<std::string> leaves;
-  for (const std::string& n : names)
-    if (n.compare(0, prefix.size(), prefix) == 0) leaves.push_back(n.substr(prefix.size()));
-  const std::string leaf_match = io::ClosestMatch(leaf, leaves);
-  return leaf_match.empty() ? "" : prefix + leaf_match;
-}
-
 void ValidateParameterPaths(const std::map<std::string, double>& known,
                             const std::vector<std::string>& paths, const std::string& where) {
   std::ostringstream errors;

@@ -34,6 +34,7 @@
 
 #include <Eigen/Core>
 
+#include "io/scenario_parameters.h"
 #include "sim/core/scalar.h"
 #include "sim/dynamics/simulate.h"
 #include "sim/problem/parameters.h"
@@ -108,19 +109,15 @@ struct GradientResult {
   double wall_time = 0.0;           ///< [s]
 };
 
-/// Every parameter path the model of `problem` reads, with its nominal value (SI).
-/// @throws std::invalid_argument if the problem cannot be built.
-std::map<std::string, double> KnownParameters(const sim::Problem& problem);
+/// The parameter paths of a problem and a did-you-mean for a path (io/scenario_parameters.h).
+using io::KnownParameters;
+using io::SuggestParameterPath;
 
 /// Checks that each path is known; otherwise throws std::invalid_argument listing every
 /// unknown path with a did-you-mean ("unknown parameter path 'bodies.brick.mas' in <where>
 /// (did you mean 'bodies.brick.mass'?)").
 void ValidateParameterPaths(const std::map<std::string, double>& known,
                             const std::vector<std::string>& paths, const std::string& where);
-
-/// The closest known path to `path` (a did-you-mean), or "" when none is plausible.
-std::string SuggestParameterPath(const std::map<std::string, double>& known,
-                                 const std::string& path);
 
 /// A problem, P parameter paths and a function of its simulation: values and Jacobian at
 /// any parameter vector. Paths are validated once, on construction. Thread-compatible

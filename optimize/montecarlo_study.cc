@@ -18,6 +18,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "io/montecarlo_study_reader.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
 #include "io/text.h"
@@ -69,42 +70,6 @@ void Flatten(const nlohmann::json& node, const std::string& prefix,
   }
 }
 
-// The YAML value at a parameter path ("bodies.ball.mass", "wind.steady_ned[1]"), or an
-// undefined node.
-YAML::Node NodeAtPath(const YAML::Node& root, const std::string& path) {
-  YAML::Node node = root;
-  std::stringstream ss(path);
-  std::string part;
-  while (std::getline(ss, part, '.')) {
-    std::vector<int> indices;
-    std::string key = part;
-    const auto bracket = part.find('[');
-    if (bracket != std::string::npos) {
-      key = part.substr(0, bracket);
-      std::string rest = part.substr(bracket);
-      while (!rest.empty() && rest[0] == '[') {
-        const auto close = rest.find(']');
-        if (close == std::string::npos) return YAML::Node(YAML::NodeType::Undefined);
-        indices.push_back(std::atoi(rest.substr(1, close - 1).c_str()));
-        rest = rest.substr(close + 1);
-      }
-    }
-    if (!node.IsMap()) return YAML::Node(YAML::NodeType::Undefined);
-    const YAML::Node& current = node;  // const: operator[] must not insert
-    YAML::Node next = current[key];
-    if (!next.IsDefined()) return YAML::Node(YAML::NodeType::Undefined);
-    node.reset(next);
-    for (int k : indices) {
-      if (!node.IsSequence() || k < 0 || static_cast<size_t>(k) >= node.size())
-        return YAML::Node(YAML::NodeType::Undefined);
-      const YAML::Node& current = node;
-      YAML::Node element = current[static_cast<size_t>(k)];
-      node.reset(element);
-    }
-  }
-  return node;
-}
-
 // True if the text is a bare number (no unit).
 bool IsBareNumber(const std::string& text) {
   const std::string t = io::TrimBlanks(text);
@@ -154,12 +119,6 @@ std::string SerializeSpec(const DispersionSpec& spec) {
     num(value);
   }
   return out.str();
-}
-
-std::string ResolveRelative(const std::string& base_dir, const std::string& file) {
-  fs::path p(file);
-  if (p.is_relative()) p = fs::path(base_dir) / p;
-  return fs::absolute(p).lexically_normal().string();
 }
 
 }  // namespace
@@ -280,31 +239,6 @@ std::optional<Condition> ParseCondition(const std::string& name, const std::stri
 
 // --------------------------------------------------------------------------------- study
 
-PathLookup ScenarioPathLookup(const std::string& scenario_file,
-                              const std::vector<std::string>& overrides,
-                              const sim::Problem& problem) {
-  auto known = std::make_shared<const std::map<std::string, double>>(KnownParameters(problem));
-  auto root = std::make_shared<YAML::Node>(YAML::LoadFile(scenario_file));
-  for (const std::string& text : overrides) {
-    std::string error;
-    if (std::optional<io::Override> o = io::ParseOverride(text, &error))
-      io::ApplyOverride(*root, o->path, o->value);
-  }
-  return [known, root](const std::string& path) -> std::optional<PathInfo> {
-    const auto it = known->find(path);
-    if (it == known->end()) return std::nullopt;
-    PathInfo info;
-    info.nominal = it->second;
-    const YAML::Node node = NodeAtPath(*root, path);
-    if (node.IsDefined() && node.IsScalar() && !IsBareNumber(node.Scalar())) {
-      std::string error;
-      if (std::optional<io::Quantity> q = io::ParseAnyQuantity(node.Scalar(), &error))
-        info.dimension = q->dimension;
-    }
-    return info;
-  };
-}
-
 std::vector<std::string> Study::Columns() const {
   std::vector<std::string> columns = inputs;
   columns.insert(columns.end(), figures.begin(), figures.end());
@@ -315,7 +249,8 @@ namespace {
 
 // The figures of the nominal run's summary, and every declared event's time (so that an
 // event the nominal run misses still has a column).
-std::vector<std::string> AvailableFigures(io::ReadContext* context, io::MapReader* top,
+std::vector<std::string> AvailableFigures(io::ReadContext* context,
+                                          const io::MonteCarloStudySpec& spec,
                                           const Study& study) {
   std::vector<std::string> available;
   nlohmann::json summary;
@@ -324,8 +259,8 @@ std::vector<std::string> AvailableFigures(io::ReadContext* context, io::MapReade
     const sim::SimulationResult<double> result = sim::Simulate(model);
     summary = io::RunSummary(model, result, "");
   } catch (const std::exception& e) {
-    context->Error(top->MarkOf("scenario"), "scenario",
-                   "scenario: the nominal run failed: " + std::string(e.what()));
+    io::ErrorAt(context, spec.scenario_at,
+                "scenario: the nominal run failed: " + std::string(e.what()));
   }
   for (const auto& [name, value] : SummaryFigures(summary, false)) available.push_back(name);
   for (const sim::EventProblem& e : study.problem.events) {
@@ -337,61 +272,63 @@ std::vector<std::string> AvailableFigures(io::ReadContext* context, io::MapReade
 }
 
 // The `figures` list (each a figure of the run summary, once), or all available figures.
-void ReadFigures(io::ReadContext* context, io::MapReader* top,
-                 const std::vector<std::string>& available, Study* study) {
-  if (top->Has("figures")) {
-    const YAML::Node list = top->Node("figures");
-    if (!list.IsSequence()) {
-      top->Error("figures", "figures: expected a list of summary figure names");
-    } else {
-      std::vector<std::string> with_integrator = available;
-      for (const auto& [name, value] : SummaryFigures(
-               nlohmann::json{
-                   {"integrator",
-                    {{"steps", 0}, {"rejected_steps", 0}, {"rhs_evaluations", 0}, {"events", 0}}}},
-               true))
-        with_integrator.push_back(name);
-      for (size_t i = 0; i < list.size(); ++i) {
-        const std::string where = "figures[" + std::to_string(i) + "]";
-        if (!list[i].IsScalar()) {
-          context->Error(list[i].Mark(), where, where + ": expected a figure name");
-          continue;
-        }
-        const std::string name = list[i].Scalar();
-        if (std::find(with_integrator.begin(), with_integrator.end(), name) ==
-            with_integrator.end()) {
-          std::string message = where + ": '" + name + "' is not a figure of the run summary";
-          const std::string guess = io::ClosestMatch(name, with_integrator);
-          if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
-          context->Error(list[i].Mark(), where, message);
-          continue;
-        }
-        if (std::find(study->figures.begin(), study->figures.end(), name) != study->figures.end()) {
-          context->Error(list[i].Mark(), where, where + ": '" + name + "' is listed twice");
-          continue;
-        }
-        study->figures.push_back(name);
-      }
-    }
-  } else {
+void CheckFigures(io::ReadContext* context, const std::optional<io::FigureListSpec>& figures,
+                  const std::vector<std::string>& available, Study* study) {
+  if (!figures) {
     study->figures = available;
+    return;
+  }
+  if (!figures->is_list) {
+    io::ErrorAt(context, figures->at, "figures: expected a list of summary figure names");
+    return;
+  }
+  std::vector<std::string> with_integrator = available;
+  for (const auto& [name, value] : SummaryFigures(
+           nlohmann::json{
+               {"integrator",
+                {{"steps", 0}, {"rejected_steps", 0}, {"rhs_evaluations", 0}, {"events", 0}}}},
+           true))
+    with_integrator.push_back(name);
+  for (const io::Located<std::optional<std::string>>& item : figures->names) {
+    const std::string& where = item.at.path;
+    if (!item.value) {
+      io::ErrorAt(context, item.at, where + ": expected a figure name");
+      continue;
+    }
+    const std::string& name = *item.value;
+    if (std::find(with_integrator.begin(), with_integrator.end(), name) ==
+        with_integrator.end()) {
+      std::string message = where + ": '" + name + "' is not a figure of the run summary";
+      const std::string guess = io::ClosestMatch(name, with_integrator);
+      if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
+      io::ErrorAt(context, item.at, message);
+      continue;
+    }
+    if (std::find(study->figures.begin(), study->figures.end(), name) != study->figures.end()) {
+      io::ErrorAt(context, item.at, where + ": '" + name + "' is listed twice");
+      continue;
+    }
+    study->figures.push_back(name);
   }
 }
 
-// The `probabilities` map: conditions on the study's figures.
-void ReadProbabilities(io::ReadContext* context, io::MapReader* top, Study* study) {
-  io::MapReader probabilities = top->Map("probabilities");
-  for (const io::MapReader::Entry& entry : probabilities.Entries()) {
-    const std::string where = "probabilities." + entry.key;
-    if (!entry.value.IsScalar()) {
-      context->Error(entry.key_mark, where,
-                     where + ": expected a condition such as \"final_time_s < 20 s\"");
+// The `probabilities`: conditions on the study's figures.
+void CheckProbabilities(io::ReadContext* context, const io::MonteCarloStudySpec& spec,
+                        Study* study) {
+  if (spec.probabilities_error) {
+    io::ErrorAt(context, spec.probabilities_error->at, spec.probabilities_error->value);
+  }
+  for (const io::ProbabilitySpec& p : spec.probabilities) {
+    const std::string& where = p.key_at.path;
+    if (!p.condition) {
+      io::ErrorAt(context, p.key_at,
+                  where + ": expected a condition such as \"final_time_s < 20 s\"");
       continue;
     }
     std::string error;
-    std::optional<Condition> c = ParseCondition(entry.key, entry.value.Scalar(), &error);
+    std::optional<Condition> c = ParseCondition(p.name, p.condition->value, &error);
     if (!c) {
-      context->Error(entry.value.Mark(), where, where + ": " + error);
+      io::ErrorAt(context, p.condition->at, where + ": " + error);
       continue;
     }
     if (std::find(study->figures.begin(), study->figures.end(), c->figure) ==
@@ -399,7 +336,7 @@ void ReadProbabilities(io::ReadContext* context, io::MapReader* top, Study* stud
       std::string message = where + ": figure '" + c->figure + "' is not among the study's figures";
       const std::string guess = io::ClosestMatch(c->figure, study->figures);
       if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
-      context->Error(entry.value.Mark(), where, message);
+      io::ErrorAt(context, p.condition->at, message);
       continue;
     }
     study->probabilities.push_back(*c);
@@ -439,114 +376,40 @@ std::string Fingerprint(const Study& study) {
   return hex;
 }
 
-// The study as run: the file's keys with the scenario and covariance files absolute, and
-// seed and samples explicit.
-std::string ResolvedYaml(const YAML::Node& root, const Study& study, const std::string& base_dir,
-                         const std::string& file) {
-  YAML::Node copy = YAML::Clone(root);
-  copy["scenario"] = study.scenario_file;
-  copy["seed"] = study.seed;
-  copy["samples"] = study.samples;
-  if (!study.overrides.empty()) {
-    YAML::Node set(YAML::NodeType::Sequence);
-    for (const std::string& o : study.overrides) set.push_back(o);
-    copy["set"] = set;
-  }
-  if (copy["dispersions"].IsMap()) {
-    for (auto it = copy["dispersions"].begin(); it != copy["dispersions"].end(); ++it) {
-      YAML::Node value = it->second;
-      if (value.IsMap() && value["multivariate_normal"].IsMap() &&
-          value["multivariate_normal"]["covariance_file"].IsScalar()) {
-        value["multivariate_normal"]["covariance_file"] =
-            ResolveRelative(base_dir.empty() ? "." : base_dir,
-                            value["multivariate_normal"]["covariance_file"].Scalar());
-      }
-    }
-  }
-  YAML::Emitter emitter;
-  emitter << copy;
+// The study as run, with the fingerprint and the replay command in a comment.
+std::string ResolvedYaml(const io::MonteCarloStudySpec& spec, const Study& study) {
   return "# The study as run by sepsim montecarlo (fingerprint " + study.fingerprint + ", from " +
-         fs::absolute(file).string() +
+         fs::absolute(spec.file).string() +
          ").\n# Replay sample I: sepsim run THIS_FILE --sample I --out DIR\n" +
-         std::string(emitter.c_str()) + "\n";
+         spec.as_run_yaml + "\n";
 }
 
 }  // namespace
 
 Study LoadStudy(const std::string& file, const StudyOptions& options) {
-  YAML::Node root = io::LoadYamlFile(file, "the study file");
   io::ReadContext context(file);
-  if (!root.IsMap()) {
-    throw io::LoadError({io::Diagnostic{file, 1, 1,
-                                        "expected a study (a map with scenario, dispersions, …)"}});
-  }
-  io::MapReader top(&context, root, "");
+  io::MonteCarloStudySpec spec = io::ReadMonteCarloStudy(&context, file, options, DrawRules());
   Study study;
-  study.file = file;
-  const std::string base_dir = fs::path(file).parent_path().string();
-  const std::optional<std::string> scenario = top.RequiredString("scenario");
-  // `set`: a list of PATH=VALUE strings.
-  if (top.Has("set")) {
-    const YAML::Node set = top.Node("set");
-    if (!set.IsSequence()) {
-      top.Error("set", "set: expected a list of 'PATH=VALUE' overrides");
-    } else {
-      for (size_t i = 0; i < set.size(); ++i) {
-        if (!set[i].IsScalar()) {
-          context.Error(set[i].Mark(), "set", "set[" + std::to_string(i) + "]: expected 'PATH=VALUE'");
-          continue;
-        }
-        study.overrides.push_back(set[i].Scalar());
-      }
-    }
-  }
-  for (const std::string& o : options.extra_overrides) study.overrides.push_back(o);
-  const long seed = top.Integer("seed", 1);
-  if (seed < 0) top.Error("seed", "seed: expected a non-negative integer");
-  study.seed = options.seed ? *options.seed : static_cast<uint64_t>(std::max(0L, seed));
-  const long samples = top.Integer("samples", 0);
-  if (samples < 0) top.Error("samples", "samples: expected a positive integer");
-  study.samples = options.samples ? *options.samples : static_cast<uint64_t>(std::max(0L, samples));
-  if (study.samples == 0 && context.ok()) {
-    top.Error("samples", "the study size is not given: 'samples: N' in the study or --samples N");
-  }
-  top.Known({"dispersions", "figures", "probabilities", "description"});
-  top.CheckUnknownKeys();
-  if (!scenario) context.ThrowIfErrors();
+  study.file = spec.file;
+  study.scenario_file = spec.scenario_file;
+  study.overrides = spec.overrides;
+  study.problem = spec.problem;
+  study.seed = spec.seed;
+  study.samples = spec.samples;
+  study.spec = spec.dispersions;
+  study.inputs = spec.inputs;
 
-  // The scenario.
-  study.scenario_file = ResolveRelative(base_dir.empty() ? "." : base_dir, *scenario);
-  try {
-    study.problem = io::LoadScenario(study.scenario_file, study.overrides);
-  } catch (const io::LoadError& e) {
-    std::vector<io::Diagnostic> all = context.diagnostics();
-    all.insert(all.end(), e.diagnostics().begin(), e.diagnostics().end());
-    throw io::LoadError(all);
-  }
-  PathLookup lookup;
-  try {
-    lookup = ScenarioPathLookup(study.scenario_file, study.overrides, study.problem);
-  } catch (const std::exception& e) {
-    throw io::LoadError({io::Diagnostic{study.scenario_file, 0, 0, e.what()}});
-  }
-  study.spec = ReadDispersionSpec(&context, root["dispersions"], "dispersions", lookup,
-                                  base_dir.empty() ? "." : base_dir);
-  study.inputs = DispersedPaths(study.spec);
-  if (study.spec.dispersions.empty() && context.ok()) {
-    top.Error("dispersions", "dispersions: the study disperses nothing (see optimize/dispersion.h)");
-  }
-
-  const std::vector<std::string> available = AvailableFigures(&context, &top, study);
-  ReadFigures(&context, &top, available, &study);
+  const std::vector<std::string> available = AvailableFigures(&context, spec, study);
+  CheckFigures(&context, spec.figures, available, &study);
   for (const std::string& f : study.figures) {
     if (f.find_first_of("\n\r") != std::string::npos)
       throw std::runtime_error("figure name with a newline: " + f);
   }
 
-  ReadProbabilities(&context, &top, &study);
+  CheckProbabilities(&context, spec, &study);
   if (!context.ok()) ThrowStudyErrors(context, study.problem);
   study.fingerprint = Fingerprint(study);
-  study.resolved_yaml = ResolvedYaml(root, study, base_dir, file);
+  study.resolved_yaml = ResolvedYaml(spec, study);
   return study;
 }
 

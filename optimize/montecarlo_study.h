@@ -34,6 +34,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/study_specs.h"
 #include "optimize/batch.h"
 #include "optimize/dispersion.h"
 #include "optimize/mpi_rank.h"
@@ -106,22 +107,16 @@ struct Study {
   std::vector<std::string> Columns() const;
 };
 
-struct StudyOptions {
-  std::optional<uint64_t> samples;  ///< replaces the file's `samples`
-  std::optional<uint64_t> seed;     ///< replaces the file's `seed`
-  std::vector<std::string> extra_overrides;  ///< applied after the study's `set`
-};
+/// What the command line changes in the study file (io/study_specs.h).
+using StudyOptions = io::MonteCarloStudyOptions;
 
-/// A PathLookup over a scenario's parameters (sim::Parameters paths and nominal values of
-/// `problem`); the dimension of a path is that of the value written in the scenario file
-/// (after `overrides`) when it has a unit, else unknown (the caller's values decide).
-/// @throws std::invalid_argument if the problem cannot be built.
-PathLookup ScenarioPathLookup(const std::string& scenario_file,
-                              const std::vector<std::string>& overrides,
-                              const sim::Problem& problem);
+/// A PathLookup over a scenario's parameters (io/scenario_parameters.h).
+using io::ScenarioPathLookup;
 
-/// Loads a study file, its scenario and dispersions (paths checked against the scenario's
-/// parameters, units against the scenario's values). Without a `figures` list, the
+/// Loads a study file: reads it, its scenario and dispersions (io::ReadMonteCarloStudy,
+/// io/montecarlo_study_reader.h: paths checked against the scenario's parameters, units
+/// against the scenario's values), then checks its figures and probabilities against the
+/// nominal run. Without a `figures` list, the
 /// figures are those of the nominal run's summary plus "events.<name>.time_s" of each
 /// declared event (so an event that the nominal run misses still has a column).
 /// @throws io::LoadError listing every problem ("file:line:column: message").
