@@ -16,7 +16,7 @@
 
 #include "optimize/design.h"
 #include "optimize/design_study.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
 using namespace sepsim;
 using namespace sepsim::optimize;

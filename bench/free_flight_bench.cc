@@ -11,7 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include "io/scenario.h"
-#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
+#include "testing/malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 #include "sim/dynamics/simulate.h"
 
 

@@ -12,7 +12,7 @@
 
 #include "optimize/design_study.h"
 #include "optimize/statistics.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
 namespace sepsim::optimize {
 namespace {

@@ -13,7 +13,7 @@
 #include "io/aero_table_file.h"
 #include "io/daveml_reader.h"
 #include "sim/aero/daveml_model.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -17,7 +17,7 @@
 #include "io/scenario.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -20,7 +20,7 @@
 #include "optimize/calibrate.h"
 #include "optimize/study.h"
 #include "sim/aero/table.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

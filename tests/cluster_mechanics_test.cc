@@ -9,7 +9,7 @@
 
 #include <gtest/gtest.h>
 
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 #include "tests/reference/planar_pinned_pair.h"
 
 namespace sepsim {

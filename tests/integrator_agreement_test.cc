@@ -3,7 +3,7 @@
 // Earth — translation with drag).
 #include <cmath>
 
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

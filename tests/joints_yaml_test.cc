@@ -14,7 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "tests/reference/planar_pinned_pair.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

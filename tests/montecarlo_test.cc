@@ -17,7 +17,7 @@
 #include "optimize/sample_store.h"
 #include "optimize/montecarlo_study.h"
 
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -17,7 +17,7 @@
 #include <sstream>
 
 #include "io/run_output.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -22,7 +22,7 @@
 #include <nlohmann/json.hpp>
 
 #include "io/run_output.h"
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -17,7 +17,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/test_support.h"
+#include "testing/scenario_support.h"
 
 namespace sepsim {
 namespace {

@@ -9,7 +9,7 @@
 
 #include <Eigen/Eigenvalues>
 
-#include "sim/control/rk4_test_util.h"
+#include "testing/rk4_util.h"
 
 namespace sepsim::sim {
 namespace {

@@ -9,7 +9,7 @@
 #include <string>
 #include <utility>
 
-#include "sim/environment/environment_test_util.h"
+#include "testing/environment_util.h"
 
 namespace sepsim::sim {
 namespace {

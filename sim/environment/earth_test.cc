@@ -7,7 +7,7 @@
 #include <cstdio>
 
 #include "sim/core/rotation.h"
-#include "sim/environment/environment_test_util.h"
+#include "testing/environment_util.h"
 
 namespace sepsim::sim {
 namespace {

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "sim/environment/earth.h"
-#include "sim/environment/environment_test_util.h"
+#include "testing/environment_util.h"
 
 namespace sepsim::sim {
 namespace {

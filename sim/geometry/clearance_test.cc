@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <random>
 
-#include "sim/geometry/geometry_test_util.h"
+#include "testing/geometry_util.h"
 
 namespace sepsim::sim {
 namespace {

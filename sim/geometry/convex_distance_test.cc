@@ -8,7 +8,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/geometry/geometry_test_util.h"
+#include "testing/geometry_util.h"
 
 namespace sepsim::sim {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "sim/geometry/geometry_test_util.h"
+#include "testing/geometry_util.h"
 
 namespace sepsim::sim {
 namespace {

@@ -5,9 +5,9 @@
 
 #include <vector>
 
-#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
+#include "testing/malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 #include "sim/integrators/integrator.h"
-#include "sim/integrators/test_systems.h"
+#include "testing/integrator_systems.h"
 
 namespace sepsim::sim {
 namespace {

@@ -6,7 +6,7 @@
 #include <cstdio>
 
 #include "sim/integrators/integrator.h"
-#include "sim/integrators/test_systems.h"
+#include "testing/integrator_systems.h"
 
 namespace sepsim::sim {
 namespace {

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "sim/integrators/integrator.h"
-#include "sim/integrators/test_systems.h"
+#include "testing/integrator_systems.h"
 
 namespace sepsim::sim {
 namespace {

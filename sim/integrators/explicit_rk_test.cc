@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "sim/integrators/integrator.h"
-#include "sim/integrators/test_systems.h"
+#include "testing/integrator_systems.h"
 
 namespace sepsim::sim {
 namespace {

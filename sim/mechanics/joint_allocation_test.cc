@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
-#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
+#include "testing/malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 
 namespace sepsim {
 namespace {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
 namespace sepsim {
 namespace {

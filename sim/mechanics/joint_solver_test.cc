@@ -11,7 +11,7 @@
 #include "sim/core/rotation.h"
 #include "sim/dynamics/simulate.h"
 #include "sim/mechanics/joint_reactions.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
 namespace sepsim {
 namespace {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim/control/rk4_test_util.h"
+#include "testing/rk4_util.h"
 #include "sim/environment/atmosphere.h"
 #include "sim/propulsion/piecewise_linear.h"
 #include "sim/propulsion/thruster.h"

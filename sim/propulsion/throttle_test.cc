@@ -6,7 +6,7 @@
 
 #include <cmath>
 
-#include "sim/control/rk4_test_util.h"
+#include "testing/rk4_util.h"
 
 namespace sepsim::sim {
 namespace {
