@@ -1,6 +1,7 @@
 // Test support (not part of the library): a cluster built by BuildModel with joints, plus a
-// constant body-axis force on chosen bodies (engine thrust through the CG: propulsion is a
-// later issue), as an OdeSystem that uses the mechanics API exactly as MultibodySystem does.
+// constant body-axis force on chosen bodies (engine thrust through the CG, without the
+// propulsion models), as an OdeSystem that uses the joint solver exactly as MultibodySystem
+// does.
 #pragma once
 
 #include <string>
@@ -9,7 +10,7 @@
 #include "sim/core/rotation.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/integrators/integrator.h"
-#include "sim/mechanics/joint_reactions.h"
+#include "sim/dynamics/joints.h"
 #include "sim/problem/problem.h"
 
 namespace sepsim::testing {

@@ -9,7 +9,7 @@
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/build_mechanism_impl.h"  // [mechanics]
+#include "sim/dynamics/build_mechanism_impl.h"
 #include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
 
 namespace sepsim::sim {

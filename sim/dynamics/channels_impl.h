@@ -6,7 +6,7 @@
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/joint_reactions.h"  // [mechanics]
+#include "sim/dynamics/joints.h"
 #include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
 
 namespace sepsim::sim {

@@ -10,7 +10,7 @@
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/interference_eval.h"  // [interference]
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/joint_reactions.h"
+#include "sim/dynamics/joints.h"
 #include "sim/dynamics/clearance_channels_impl.h"  // [geometry] RecontactArmed
 
 namespace sepsim::sim {

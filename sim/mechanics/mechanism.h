@@ -21,15 +21,16 @@
 //   revolute   P_A O(x,y) O(z,y)                             5  (axis y_Jp)
 //   spherical  P_A                                           3
 // (P_A: the three P rows along the parent's body axes instead of its joint axes — the same
-// constraint d = 0, formed together; joint_reactions.h)
+// constraint d = 0, formed together; joint_rows_impl.h)
 //   prismatic  P(y) P(z) O(x,y) O(z,y) O(x,z)                5  (rail along x_Jp)
 //   planar     P(y) O(x,y) O(z,y)                            3  (child in the Jp x–z plane)
 //   distance   D(P1→Q1, L1(t))                               1
 //   linkage    planar + D(P1→Q1, L1(t)) + D(P2→Q2, L2)       5  (actuated LC = 0,
 //              swing-bar LC > 0; P2 = P1 + LC x_Jp, Q2 = Q1 + LA x_Jc)
 //   free       none                                          0
-// See joint_reactions.h for the row formulas, Baumgarte terms and sign conventions, and
-// NOTES_JOINTS.md for the mapping of the paper's mechanisms and the scenario schema.
+// See joint_rows_impl.h for the row formulas, joint_solver.h for the Baumgarte terms and
+// sign conventions, and NOTES_JOINTS.md for the mapping of the paper's mechanisms and the
+// scenario schema.
 #pragma once
 
 #include <cstddef>
@@ -125,7 +126,7 @@ struct JointModel {
   T lc{0.0};            ///< [m] P1 → P2 along x_Jp (0: simple hinge / actuated linkage)
   std::vector<JointPhase<T>> phases;  ///< phase 0 at the start; the last has no conditions
   int max_rows = 0;     ///< max over phases of RowCount (Finalize)
-  /// [perf] (Finalize) For a Jet: true when the points and axes above carry no derivatives
+  /// (Finalize) For a Jet: true when the points and axes above carry no derivatives
   /// (the usual case: no joint geometry among the seeded parameters); the row code then
   /// uses their values (Jet × double products). Always false for double.
   bool geometry_is_value = false;
@@ -144,7 +145,7 @@ template <typename T>
 struct MechanismModel {
   std::vector<JointModel<T>> joints;
   /// Baumgarte stabilisation c̈ + 2α ċ + β² c = 0 of the position-level error c (see
-  /// joint_reactions.h for the choice α = β = 10 1/s).
+  /// joint_solver.h for the choice α = β = 10 1/s).
   double baumgarte_alpha = 10.0;  ///< [1/s]
   double baumgarte_beta = 10.0;   ///< [1/s]
   /// Drift control by projection after every step instead (mechanism.drift: projection;
@@ -166,8 +167,8 @@ struct ConstraintRow {
   enum class Kind { kTranslation, kRotation, kLink } kind = Kind::kTranslation;
   int body[2] = {-1, -1};
   Vector6<T> G[2];       ///< [a_W (3), alpha_B (3)] coefficients of each body
-  /// [perf] Structure of the translational parts G[s].head<3>() that the Jet solver uses
-  /// (joint_reactions_impl.h, RowSideDot, AddRowSide): general (P, D rows) or zero (O rows).
+  /// Structure of the translational parts G[s].head<3>() that the Jet solver uses
+  /// (joint_schur_impl.h, RowSideDot, AddRowSide): general (P, D rows) or zero (O rows).
   enum class Head { kGeneral, kZero } head = Head::kGeneral;
   /// M⁻¹ Gᵀ of each body, value only: it forms S = G M⁻¹ Gᵀ (whose value alone is
   /// factored) and, for double, M⁻¹ Gᵀ λ; a Jet forms M⁻¹ Gᵀ λ₀ per body in Jet arithmetic
@@ -244,7 +245,7 @@ struct MechanismData {
   int num_rows = 0;
   VectorX<T> rhs;     ///< γ − G a_free (a Jet's derivative parts: γ's; those of −G a_free are formed in SolveSchur)
   VectorX<T> lambda;  ///< multipliers (joint reactions in row coordinates)
-  // [perf] LDLᵀ of the value part of S (joint_reactions_impl.h, step 4): L below the
+  // LDLᵀ of the value part of S (joint_schur_impl.h, step 4): L below the
   // diagonal, D on it; the value of S's diagonal (pivot test); the value part of λ.
   Eigen::MatrixXd factor;
   Eigen::VectorXd diagonal;

@@ -1,4 +1,4 @@
-// The Jet multipliers of the joint solver (joint_reactions_impl.h step 4): λ is solved with
+// The Jet multipliers of the joint solver (joint_schur_impl.h step 4): λ is solved with
 // an LDLᵀ of the value part of G M⁻¹ Gᵀ only, and its derivatives by substitution,
 // S₀ λₖ = bₖ − Sₖ λ₀. Checked against central differences of the double solve in each
 // seeded parameter (masses, inertias, joint points, hinge rate ...) of a core with two

@@ -10,7 +10,7 @@
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/simulate.h"
-#include "sim/mechanics/joint_reactions.h"
+#include "sim/dynamics/joints.h"
 #include "testing/cluster_system.h"
 
 namespace sepsim {

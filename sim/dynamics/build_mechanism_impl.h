@@ -9,7 +9,7 @@
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/model.h"
-#include "sim/mechanics/joint_reactions.h"
+#include "sim/dynamics/joints.h"
 #include "sim/mechanics/linkage_geometry.h"
 
 namespace sepsim::sim {
