@@ -1,10 +1,11 @@
 // The joint solver (sim/mechanics/joint_solver.h) on a Model and its Data: the bodies'
 // views (JointBodies) into model.bodies and data->bodies, and the solver's entry points
 // with the Model/Data arguments the equations of motion, the outputs and the model
-// builder have. Nothing is copied: each call forms a few pointers.
+// builder have. Nothing is copied: the views are formed once per Data (JointBodiesOf).
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "sim/dynamics/model.h"
 #include "sim/integrators/ode_system.h"
@@ -15,20 +16,31 @@ namespace sepsim::sim {
 static_assert(kJointBodyStateSize == kBodyStateSize,
               "the joint solver reads the bodies' states in the layout of model.h");
 
-/// The bodies of `model` as the joint solver sees them, with the per-call fields (R_WB,
-/// a_W, alpha_B) those of *data.
+/// The views of JointBodiesOf, formed into data->joint_bodies.
 template <typename T>
-JointBodies<T> JointBodiesOf(const Model<T>& model, Data<T>* data) {
-  JointBodies<T> b;
-  b.count = static_cast<int>(model.bodies.size());
-  b.name = FieldsOf(model.bodies, &BodyModel<T>::name);
-  b.mass = FieldsOf(model.bodies, &BodyModel<T>::mass);
-  b.I_inv_B = FieldsOf(model.bodies, &BodyModel<T>::I_inv_B);
-  b.inertia_diagonal = FieldsOf(model.bodies, &BodyModel<T>::inertia_diagonal);
-  b.R_WB = FieldsOf(static_cast<const std::vector<BodyData<T>>&>(data->bodies), &BodyData<T>::R_WB);
-  b.a_W = FieldsOf(data->bodies, &BodyData<T>::a_W);
-  b.alpha_B = FieldsOf(data->bodies, &BodyData<T>::alpha_B);
-  return b;
+SEPSIM_NOINLINE void FormJointBodies(const Model<T>& model, Data<T>* data) {
+  JointBodiesCache<T>& c = data->joint_bodies;
+  const std::size_t n = model.bodies.size();
+  c.records.resize(n);
+  for (std::size_t b = 0; b < n; ++b)
+    c.records[b] = JointBody<T>{&model.bodies[b].name, &model.bodies[b], &data->bodies[b]};
+  c.bodies = JointBodies<T>(c.records.data(), static_cast<int>(n));
+  c.model_bodies = model.bodies.data();
+  c.count = model.bodies.size();
+  c.data_bodies = data->bodies.data();
+}
+
+/// The bodies of `model` as the joint solver sees them, with the per-call fields (R_WB,
+/// a_W, alpha_B) those of *data: pointers to the elements of model.bodies and
+/// data->bodies, kept in data->joint_bodies and formed again only when those vectors are
+/// not the ones pointed into.
+template <typename T>
+SEPSIM_ALWAYS_INLINE const JointBodies<T>& JointBodiesOf(const Model<T>& model, Data<T>* data) {
+  const JointBodiesCache<T>& c = data->joint_bodies;
+  if (c.model_bodies != model.bodies.data() || c.count != model.bodies.size() ||
+      c.data_bodies != data->bodies.data())
+    FormJointBodies(model, data);
+  return c.bodies;
 }
 
 /// ApplyJointReactions of joint_solver.h on model.mechanism and data->mechanism.

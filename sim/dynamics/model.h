@@ -29,6 +29,7 @@
 #include "sim/core/rotation.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/integrator.h"
+#include "sim/mechanics/joint_solver.h"
 #include "sim/mechanics/mechanism.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
@@ -60,15 +61,13 @@ struct EnvironmentModel {
   WindParams wind;
 };
 
+/// A body: mass, inverse inertia and whether it is diagonal (BuildBody; I_B v and I_B⁻¹ v
+/// per axis then, InertiaTimes, InverseInertiaTimes) in RigidBodyInertia, the joint
+/// solver's view of it (sim/mechanics/joint_solver.h).
 template <typename T>
-struct BodyModel {
+struct BodyModel : RigidBodyInertia<T> {
   std::string name;
-  T mass{1.0};                  ///< [kg]
   Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
-  Matrix3<T> I_inv_B;           ///< [1/(kg m^2)]
-  /// [perf] No products of inertia (values and derivatives exactly 0; BuildBody): I_B v and
-  /// I_B⁻¹ v per axis (InertiaTimes, InverseInertiaTimes).
-  bool inertia_diagonal = false;
   Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
   BodyPropulsionModel<T> propulsion;  ///< [propulsion] engines, throttle, thrusters
   AeroReference<T> aero_ref;
@@ -161,9 +160,11 @@ bool NormalizeDriftedAttitudes(const Model<T>& model, VectorX<T>* x) {
 }
 
 /// Per-body quantities computed by the right-hand side (and by the output functions).
+/// R_WB (rotation body → W), a_W [m/s^2] (acceleration of the CG, joint reactions
+/// included) and alpha_B [rad/s^2] (angular acceleration, body axes) are in
+/// RigidBodyMotion, the joint solver's view of a body (sim/mechanics/joint_solver.h).
 template <typename T>
-struct BodyData {
-  Matrix3<T> R_WB;            ///< rotation body → W
+struct BodyData : RigidBodyMotion<T> {
   Vector3<T> p_E;             ///< [m] position in Earth-fixed axes (W for flat)
   T latitude{0}, longitude{0}, altitude{0};  ///< [rad, rad, m] geodetic
   Matrix3<T> R_WN;            ///< rotation local NED → W
@@ -185,8 +186,18 @@ struct BodyData {
   BodyPropulsionLoads<T> propulsion;  ///< [propulsion] engines + thrusters, body axes
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
-  Vector3<T> a_W;                 ///< [m/s^2] acceleration of the CG (joint reactions included)
-  Vector3<T> alpha_B;             ///< [rad/s^2] angular acceleration, body axes
+};
+
+/// The bodies of a Model and a Data as the joint solver sees them (JointBodiesOf,
+/// sim/dynamics/joints.h), and the storage those views were formed from: formed again
+/// only when that changes (another model, a copied Data).
+template <typename T>
+struct JointBodiesCache {
+  std::vector<JointBody<T>> records;  ///< one per body (room made by Data's constructor)
+  JointBodies<T> bodies;
+  const BodyModel<T>* model_bodies = nullptr;
+  std::size_t count = 0;
+  const BodyData<T>* data_bodies = nullptr;
 };
 
 /// Workspace: everything the right-hand side writes, allocated once.
@@ -198,11 +209,13 @@ struct Data {
         springs(model.springs.size()),
         controllers(model.controllers.size()),
         triggers(model.triggers.size()) {
+    joint_bodies.records.reserve(model.bodies.size());
     for (size_t b = 0; b < bodies.size(); ++b)  // [aero database]
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
+  JointBodiesCache<T> joint_bodies;  ///< the joint solver's views of the bodies
   std::vector<SpringLoads<T>> springs;          ///< [propulsion] per spring, last evaluation
   std::vector<ControllerData<T>> controllers;   ///< [control] per controller
   /// [propulsion/control] per trigger: fired, and its time (a Jet time carries the event's

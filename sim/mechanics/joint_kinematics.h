@@ -73,15 +73,27 @@ void BodyKinematicsFromState(const VectorX<T>& x, int o, Kin<T>* k) {
 }
 
 /// I_B⁻¹ v of body b (body axes). A diagonal inertia takes one product per axis: the same
-/// values, bit for bit (the general product only adds exact zeros). Flattened: for a Jet,
-/// g++ otherwise calls out of line for each Jet product here.
+/// values, bit for bit (the general product only adds exact zeros). Inline for double (a
+/// few products per row side); for a Jet out of line and flattened (g++ would otherwise
+/// call out of line for each Jet product here).
 template <typename T>
-SEPSIM_FLATTEN Vector3<T> InverseInertiaTimes(const JointBodies<T>& bodies, int b,
-                                              const Vector3<T>& v) {
-  const Matrix3<T>& I_inv_B = bodies.I_inv_B[b];
-  if (bodies.inertia_diagonal[b])
+SEPSIM_ALWAYS_INLINE Vector3<T> InverseInertiaTimesInline(const JointBodies<T>& bodies, int b,
+                                                          const Vector3<T>& v) {
+  const Matrix3<T>& I_inv_B = bodies.I_inv_B(b);
+  if (bodies.inertia_diagonal(b))
     return Vector3<T>(I_inv_B(0, 0) * v[0], I_inv_B(1, 1) * v[1], I_inv_B(2, 2) * v[2]);
   return I_inv_B * v;
+}
+template <typename T>
+SEPSIM_FLATTEN Vector3<T> JetInverseInertiaTimes(const JointBodies<T>& bodies, int b,
+                                                 const Vector3<T>& v) {
+  return InverseInertiaTimesInline(bodies, b, v);
+}
+template <typename T>
+SEPSIM_ALWAYS_INLINE Vector3<T> InverseInertiaTimes(const JointBodies<T>& bodies, int b,
+                                                    const Vector3<T>& v) {
+  if constexpr (IsJet<T>::value) return JetInverseInertiaTimes(bodies, b, v);
+  else return InverseInertiaTimesInline(bodies, b, v);
 }
 
 /// a × b for a of the model's geometry (a T, or its double value) and b a T.
@@ -174,18 +186,56 @@ bool AnyJointAttached(const MechanismData<T>& md) {
   return false;
 }
 
-// The rows part (joint_rows_impl.h; instantiated in joint_rows_*.cc).
+// The rows part (joint_rows_impl.h; instantiated in joint_rows_*.cc), and the two loops
+// around it, inline in each part that forms rows (one call per joint, as within one part).
 
-/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)).
+/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)), with the
+/// joint's points and axes p_P, p_C, R_PJp, R_CJc (jm's, or their double values).
+template <typename T, typename P>
+void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
+                   const T& t, const Stabilisation<T>& st, const Vector3<P>& p_P,
+                   const Vector3<P>& p_C, const Matrix3<P>& R_PJp, const Matrix3<P>& R_CJc,
+                   ConstraintRow<T>* rows);
+
+/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)). A Jet joint
+/// whose geometry carries no derivatives takes its double values (Jet × double products
+/// instead of Jet × Jet).
 template <typename T>
-void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
-               const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows);
+SEPSIM_ALWAYS_INLINE void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A,
+                                    const Kin<T>& B, const T& t, const Stabilisation<T>& st,
+                                    ConstraintRow<T>* rows) {
+  if (type == JointType::kFree) return;
+  if constexpr (IsJet<T>::value) {
+    if (jm.geometry_is_value) {
+      JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P_value, jm.p_CoJc_C_value, jm.R_PJp_value,
+                    jm.R_CJc_value, rows);
+      return;
+    }
+  }
+  JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P, jm.p_CoJc_C, jm.R_PJp, jm.R_CJc, rows);
+}
 
 /// Step 1: the rows of every joint in its current phase, from the kinematics in
 /// md->bodies, with the Baumgarte rates `st`; sets each joint's row_begin / row_count and
 /// md->num_rows.
 template <typename T>
-void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
-                  MechanismData<T>* md);
+SEPSIM_ALWAYS_INLINE void AllJointRows(const MechanismModel<T>& mech, const T& t,
+                                       const Stabilisation<T>& st, MechanismData<T>* md) {
+  int n = 0;
+  for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
+    const JointModel<T>& jm = mech.joints[j];
+    JointState<T>& js = md->joints[j];
+    js.row_begin = n;
+    js.row_count = RowCount(js.type);
+    if (js.row_count == 0) continue;  // free: no rows (rows may be empty: no &rows[n])
+    JointRows(jm, js.type, md->bodies[jm.parent], md->bodies[jm.child], t, st, &md->rows[n]);
+    for (int r = n; r < n + js.row_count; ++r) {
+      md->rows[r].body[0] = jm.parent;
+      md->rows[r].body[1] = jm.child;
+    }
+    n += js.row_count;
+  }
+  md->num_rows = n;
+}
 
 }  // namespace sepsim::sim::mech_detail

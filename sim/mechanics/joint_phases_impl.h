@@ -98,9 +98,9 @@ void UpdateJointKinematics(const MechanismModel<T>& mech, const JointBodies<T>& 
                            const T& t, const VectorX<T>& x, MechanismData<T>* mdp,
                            bool bodies_evaluated) {
   MechanismData<T>& md = *mdp;
-  for (int b = 0; b < bodies.count; ++b) {
+  for (int b = 0; b < bodies.count(); ++b) {
     if (bodies_evaluated)
-      mech_detail::BodyKinematicsFromState(x, JointBodyOffset(b), bodies.R_WB[b], &md.bodies[b]);
+      mech_detail::BodyKinematicsFromState(x, JointBodyOffset(b), bodies.R_WB(b), &md.bodies[b]);
     else
       mech_detail::BodyKinematicsFromState(x, JointBodyOffset(b), &md.bodies[b]);
   }

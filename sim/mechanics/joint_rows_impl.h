@@ -247,8 +247,7 @@ SEPSIM_FLATTEN void PointRowsA(const Kin<T>& A, const Vector3<P>& p_AoP_A, const
   }
 }
 
-/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)), with the
-/// joint's points and axes p_P, p_C, R_PJp, R_CJc (jm's, or their double values).
+/// (Declared in joint_kinematics.h.)
 template <typename T, typename P>
 void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
                    const T& t, const Stabilisation<T>& st, const Vector3<P>& p_P,
@@ -334,55 +333,18 @@ void JointRowsWith(const JointModel<T>& jm, JointType type, const Kin<T>& A, con
   }
 }
 
-/// Writes the rows of joint `jm` of type `type` into rows[0…RowCount(type)). A Jet joint
-/// whose geometry carries no derivatives takes its double values (Jet × double products
-/// instead of Jet × Jet).
-template <typename T>
-void JointRows(const JointModel<T>& jm, JointType type, const Kin<T>& A, const Kin<T>& B,
-               const T& t, const Stabilisation<T>& st, ConstraintRow<T>* rows) {
-  if (type == JointType::kFree) return;
-  if constexpr (IsJet<T>::value) {
-    if (jm.geometry_is_value) {
-      JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P_value, jm.p_CoJc_C_value, jm.R_PJp_value,
-                    jm.R_CJc_value, rows);
-      return;
-    }
-  }
-  JointRowsWith(jm, type, A, B, t, st, jm.p_PoJp_P, jm.p_CoJc_C, jm.R_PJp, jm.R_CJc, rows);
-}
-
-/// Step 1 of the solver (joint_kinematics.h). Out of line from the Schur part: one call per
-/// right-hand side.
-template <typename T>
-void AllJointRows(const MechanismModel<T>& mech, const T& t, const Stabilisation<T>& st,
-                  MechanismData<T>* md) {
-  int n = 0;
-  for (int j = 0; j < static_cast<int>(mech.joints.size()); ++j) {
-    const JointModel<T>& jm = mech.joints[j];
-    JointState<T>& js = md->joints[j];
-    js.row_begin = n;
-    js.row_count = RowCount(js.type);
-    if (js.row_count == 0) continue;  // free: no rows (rows may be empty: no &rows[n])
-    JointRows(jm, js.type, md->bodies[jm.parent], md->bodies[jm.child], t, st, &md->rows[n]);
-    for (int r = n; r < n + js.row_count; ++r) {
-      md->rows[r].body[0] = jm.parent;
-      md->rows[r].body[1] = jm.child;
-    }
-    n += js.row_count;
-  }
-  md->num_rows = n;
-}
-
 }  // namespace mech_detail
 
-#define SEPSIM_DEFINE_JOINT_ROWS(T)                                                           \
-  template struct LengthProfile<T>;                                                           \
-  template void mech_detail::JointRows(const JointModel<T>&, JointType,                       \
-                                       const mech_detail::Kin<T>&, const mech_detail::Kin<T>&, \
-                                       const T&, const mech_detail::Stabilisation<T>&,        \
-                                       ConstraintRow<T>*);                                    \
-  template void mech_detail::AllJointRows(const MechanismModel<T>&, const T&,                 \
-                                          const mech_detail::Stabilisation<T>&,               \
-                                          MechanismData<T>*);
+// The rows with the joint geometry's double values (every scalar type), and with a Jet
+// geometry (the Jet types only).
+#define SEPSIM_DEFINE_JOINT_ROWS_WITH(T, P)                                                   \
+  template void mech_detail::JointRowsWith(                                                   \
+      const JointModel<T>&, JointType, const mech_detail::Kin<T>&, const mech_detail::Kin<T>&, \
+      const T&, const mech_detail::Stabilisation<T>&, const Vector3<P>&, const Vector3<P>&,   \
+      const Matrix3<P>&, const Matrix3<P>&, ConstraintRow<T>*);
+#define SEPSIM_DEFINE_JOINT_ROWS(T)   \
+  template struct LengthProfile<T>;   \
+  SEPSIM_DEFINE_JOINT_ROWS_WITH(T, double)
+#define SEPSIM_DEFINE_JOINT_ROWS_JET_GEOMETRY(T) SEPSIM_DEFINE_JOINT_ROWS_WITH(T, T)
 
 }  // namespace sepsim::sim

@@ -3,4 +3,5 @@
 
 namespace sepsim::sim {
 SEPSIM_DEFINE_JOINT_ROWS(Jet8)
+SEPSIM_DEFINE_JOINT_ROWS_JET_GEOMETRY(Jet8)
 }  // namespace sepsim::sim

@@ -32,15 +32,15 @@ template <typename T>
 SEPSIM_ALWAYS_INLINE void RowMinvGt(const JointBodies<T>& bodies, int b, ConstraintRow<T>* row,
                                     int s) {
   if constexpr (IsJet<T>::value) {
-    const double mass = bodies.mass[b].a;
-    const Matrix3<T>& I_inv_B = bodies.I_inv_B[b];
+    const double mass = bodies.mass(b).a;
+    const Matrix3<T>& I_inv_B = bodies.I_inv_B(b);
     for (int i = 0; i < 3; ++i) row->MinvGt[s][i] = row->G[s][i].a / mass;
     for (int i = 0; i < 3; ++i)
       row->MinvGt[s][3 + i] = I_inv_B(i, 0).a * row->G[s][3].a +
                               I_inv_B(i, 1).a * row->G[s][4].a +
                               I_inv_B(i, 2).a * row->G[s][5].a;
   } else {
-    row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / bodies.mass[b];
+    row->MinvGt[s].template head<3>() = row->G[s].template head<3>() / bodies.mass(b);
     row->MinvGt[s].template tail<3>() =
         InverseInertiaTimes(bodies, b, Vector3<T>(row->G[s].template tail<3>()));
   }
@@ -88,10 +88,10 @@ SEPSIM_ALWAYS_INLINE void MinvGtLambdaPerBody(const JointBodies<T>& bodies,
         md->body_in_rows[row.body[s]] = 1;
       }
     }
-    for (int b = 0; b < bodies.count; ++b) {
+    for (int b = 0; b < bodies.count(); ++b) {
       if (!md->body_in_rows[b]) continue;  // released from every joint: zero
       Vector6<T>& w = md->minv_gt_lambda[b];
-      w.template head<3>() /= bodies.mass[b];
+      w.template head<3>() /= bodies.mass(b);
       w.template tail<3>() = InverseInertiaTimes(bodies, b, Vector3<T>(w.template tail<3>()));
     }
   }
@@ -224,10 +224,10 @@ SEPSIM_ALWAYS_INLINE void SolveSchur(const JointBodies<T>& bodies, MechanismData
     MinvGtLambdaPerBody(bodies, &md, [&](int r) { return x0[r]; });
     const std::vector<Vector6<T>>* y = &md.minv_gt_lambda;
     if (free) {
-      for (int b = 0; b < bodies.count; ++b) {
+      for (int b = 0; b < bodies.count(); ++b) {
         Vector6<T>& yb = md.y_lambda0[b];
-        yb.template head<3>() = md.minv_gt_lambda[b].template head<3>() + bodies.a_W[b];
-        yb.template tail<3>() = md.minv_gt_lambda[b].template tail<3>() + bodies.alpha_B[b];
+        yb.template head<3>() = md.minv_gt_lambda[b].template head<3>() + bodies.a_W(b);
+        yb.template tail<3>() = md.minv_gt_lambda[b].template tail<3>() + bodies.alpha_B(b);
       }
       y = &md.y_lambda0;
     }
@@ -271,8 +271,8 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
   // (UpdateJointKinematics). R_WB as the bodies' evaluation computed it from x (the same
   // expression).
   if (attached)
-    for (int b = 0; b < bodies.count; ++b)
-      mech_detail::BodyKinematicsFromState(x, JointBodyOffset(b), bodies.R_WB[b], &md.bodies[b]);
+    for (int b = 0; b < bodies.count(); ++b)
+      mech_detail::BodyKinematicsFromState(x, JointBodyOffset(b), bodies.R_WB(b), &md.bodies[b]);
   const mech_detail::Stabilisation<T> st{mech.baumgarte_alpha, mech.baumgarte_beta};
 
   // 1. Rows of the joints in their current phases.
@@ -280,12 +280,12 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
   const int n = md.num_rows;
   // Accelerations finite, derivatives included (the integrators check values only).
   auto finite = [&]() -> RhsStatus {
-    for (int b = 0; b < bodies.count; ++b) {
-      const Vector3<T>& a_W = bodies.a_W[b];
-      const Vector3<T>& alpha_B = bodies.alpha_B[b];
+    for (int b = 0; b < bodies.count(); ++b) {
+      const Vector3<T>& a_W = bodies.a_W(b);
+      const Vector3<T>& alpha_B = bodies.alpha_B(b);
       for (int i = 0; i < 3; ++i)
         if (!IsFiniteScalar(a_W[i]) || !IsFiniteScalar(alpha_B[i]))
-          return RhsStatus{false, "non-finite acceleration of body '" + bodies.name[b] +
+          return RhsStatus{false, "non-finite acceleration of body '" + bodies.name(b) +
                                       "' after the joint reactions at t = " +
                                       std::to_string(ValueOf(t)) + " s"};
     }
@@ -304,8 +304,8 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
     if constexpr (IsJet<T>::value) {
       double ga = 0.0;
       for (int s = 0; s < 2; ++s) {
-        const Vector3<T>& a_W = bodies.a_W[row.body[s]];
-        const Vector3<T>& alpha_B = bodies.alpha_B[row.body[s]];
+        const Vector3<T>& a_W = bodies.a_W(row.body[s]);
+        const Vector3<T>& alpha_B = bodies.alpha_B(row.body[s]);
         for (int i = 0; i < 3; ++i) ga += row.G[s][i].a * a_W[i].a + row.G[s][3 + i].a * alpha_B[i].a;
       }
       md.rhs[r] = row.gamma;
@@ -313,8 +313,8 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
     } else {
       T ga(0.0);
       for (int s = 0; s < 2; ++s)
-        ga += row.G[s].template head<3>().dot(bodies.a_W[row.body[s]]) +
-              row.G[s].template tail<3>().dot(bodies.alpha_B[row.body[s]]);
+        ga += row.G[s].template head<3>().dot(bodies.a_W(row.body[s])) +
+              row.G[s].template tail<3>().dot(bodies.alpha_B(row.body[s]));
       md.rhs[r] = row.gamma - ga;
     }
   }
@@ -326,16 +326,16 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
 
   // 5. a += M⁻¹ Gᵀ λ (a Jet: per body, as SolveSchur left it).
   if constexpr (IsJet<T>::value) {
-    for (int b = 0; b < bodies.count; ++b) {
-      bodies.a_W[b] += md.minv_gt_lambda[b].template head<3>();
-      bodies.alpha_B[b] += md.minv_gt_lambda[b].template tail<3>();
+    for (int b = 0; b < bodies.count(); ++b) {
+      bodies.a_W(b) += md.minv_gt_lambda[b].template head<3>();
+      bodies.alpha_B(b) += md.minv_gt_lambda[b].template tail<3>();
     }
   } else {
     for (int r = 0; r < n; ++r) {
       const ConstraintRow<T>& row = md.rows[r];
       for (int s = 0; s < 2; ++s) {
-        bodies.a_W[row.body[s]] += row.MinvGt[s].template head<3>() * md.lambda[r];
-        bodies.alpha_B[row.body[s]] += row.MinvGt[s].template tail<3>() * md.lambda[r];
+        bodies.a_W(row.body[s]) += row.MinvGt[s].template head<3>() * md.lambda[r];
+        bodies.alpha_B(row.body[s]) += row.MinvGt[s].template tail<3>() * md.lambda[r];
       }
     }
   }
@@ -350,7 +350,7 @@ RhsStatus ProjectOntoJoints(const MechanismModel<T>& mech, const JointBodies<T>&
   MechanismData<T>& md = *mdp;
   *changed = false;
   if (!mech_detail::AnyJointAttached(md)) return RhsStatus{};
-  const int num_bodies = bodies.count;
+  const int num_bodies = bodies.count();
   const mech_detail::Stabilisation<T> none{0.0, 0.0, /*acceleration=*/false};
   // Level 0: positions and attitudes (right-hand side −c); level 1, at the corrected
   // positions: velocities and rates (−ċ; for a driven link ċ = n·ḋ − L̇, so the correction

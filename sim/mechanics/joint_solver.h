@@ -55,7 +55,6 @@
 
 #include <cstddef>
 #include <string>
-#include <type_traits>
 #include <vector>
 
 #include "sim/core/eigen_types.h"
@@ -65,53 +64,63 @@
 
 namespace sepsim::sim {
 
-/// Element i of one field of n equally spaced objects (a field of the elements of a
-/// std::vector of structs), seen in place: element i at first + i·stride bytes.
-template <typename V>
-class StridedView {
- public:
-  StridedView() = default;
-  StridedView(V* first, std::ptrdiff_t stride) : first_(first), stride_(stride) {}
-  V& operator[](int i) const {
-    using Byte = std::conditional_t<std::is_const_v<V>, const unsigned char, unsigned char>;
-    return *reinterpret_cast<V*>(reinterpret_cast<Byte*>(first_) +
-                                 static_cast<std::ptrdiff_t>(i) * stride_);
-  }
-
- private:
-  V* first_ = nullptr;
-  std::ptrdiff_t stride_ = 0;
-};
-
-/// Field `field` of every element of `v`.
-template <typename S, typename F>
-StridedView<F> FieldsOf(std::vector<S>& v, F S::*field) {
-  return StridedView<F>(v.empty() ? nullptr : &(v.front().*field), sizeof(S));
-}
-template <typename S, typename F>
-StridedView<const F> FieldsOf(const std::vector<S>& v, F S::*field) {
-  return StridedView<const F>(v.empty() ? nullptr : &(v.front().*field), sizeof(S));
-}
-
 /// Body b's state in the state vector: kJointBodyStateSize numbers from
 /// kJointBodyStateSize·b, p_W [m] (3), v_W [m/s] (3), q_WB (4, w x y z), w_B [rad/s] (3)
 /// (the layout of sim/dynamics/model.h, which checks that it is this one).
 inline constexpr int kJointBodyStateSize = 13;
 inline int JointBodyOffset(int body) { return kJointBodyStateSize * body; }
 
-/// The bodies as the joint solver sees them: views of the caller's per-body storage
-/// (sim/dynamics/joints.h: the Model's BodyModel and the Data's BodyData), read and written
-/// in place. Each function says which fields it reads.
+/// The mass properties of a body that the joint solver reads (sim/dynamics' BodyModel is
+/// one).
 template <typename T>
-struct JointBodies {
-  int count = 0;
-  StridedView<const std::string> name;        ///< for messages
-  StridedView<const T> mass;                  ///< [kg]
-  StridedView<const Matrix3<T>> I_inv_B;      ///< [1/(kg m²)] inverse inertia, body axes
-  StridedView<const bool> inertia_diagonal;   ///< I_inv_B has no products of inertia
-  StridedView<const Matrix3<T>> R_WB;         ///< attitude of the state, where said so
+struct RigidBodyInertia {
+  T mass{1.0};         ///< [kg]
+  Matrix3<T> I_inv_B;  ///< [1/(kg m^2)] inverse inertia about the CG, body axes
+  /// No products of inertia (values and derivatives exactly 0): I_B v and I_B⁻¹ v per axis.
+  bool inertia_diagonal = false;
+};
+
+/// A body's attitude and accelerations as the joint solver reads and writes them
+/// (sim/dynamics' BodyData is one).
+template <typename T>
+struct RigidBodyMotion {
+  Matrix3<T> R_WB;     ///< rotation body → W
+  Vector3<T> a_W;      ///< [m/s^2] acceleration of the CG (joint reactions included)
+  Vector3<T> alpha_B;  ///< [rad/s^2] angular acceleration, body axes
+};
+
+/// One body as the joint solver sees it: its records in the caller's storage.
+template <typename T>
+struct JointBody {
+  const std::string* name = nullptr;  ///< for messages
+  const RigidBodyInertia<T>* inertia = nullptr;
+  RigidBodyMotion<T>* motion = nullptr;
+};
+
+/// The bodies as the joint solver sees them: the caller's own records, read and written in
+/// place, nothing copied (sim/dynamics/joints.h: a Model's BodyModel and a Data's
+/// BodyData). Each function says which fields it reads.
+template <typename T>
+class JointBodies {
+ public:
+  JointBodies() = default;
+  JointBodies(const JointBody<T>* bodies, int count) : bodies_(bodies), count_(count) {}
+
+  int count() const { return count_; }
+  const std::string& name(int b) const { return *bodies_[b].name; }
+  const T& mass(int b) const { return bodies_[b].inertia->mass; }  ///< [kg]
+  /// [1/(kg m²)] inverse inertia, body axes.
+  const Matrix3<T>& I_inv_B(int b) const { return bodies_[b].inertia->I_inv_B; }
+  bool inertia_diagonal(int b) const { return bodies_[b].inertia->inertia_diagonal; }
+  /// Attitude of the state, where a function says so.
+  const Matrix3<T>& R_WB(int b) const { return bodies_[b].motion->R_WB; }
   /// [m/s²], [rad/s²]: in, the unconstrained accelerations; out, with the reactions.
-  StridedView<Vector3<T>> a_W, alpha_B;
+  Vector3<T>& a_W(int b) const { return bodies_[b].motion->a_W; }
+  Vector3<T>& alpha_B(int b) const { return bodies_[b].motion->alpha_B; }
+
+ private:
+  const JointBody<T>* bodies_ = nullptr;
+  int count_ = 0;
 };
 
 /// G, γ, the Schur complement, λ, and a += M⁻¹Gᵀλ. Fills *md (body kinematics — none once
