@@ -10,7 +10,7 @@
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/build_mechanism_impl.h"
-#include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
+#include "sim/dynamics/clearance_channels_impl.h"
 
 namespace sepsim::sim {
 
@@ -102,9 +102,9 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   m.aero.Cmq = P.Get(d + ".Cmq", a.Cmq);
   m.aero.Cnr = P.Get(d + ".Cnr", a.Cnr);
   m.aero.min_airspeed = a.min_airspeed_for_damping;
-  m.propulsion = BuildBodyPropulsion(bp, m.p_RefCg_Ref, P);  // [propulsion]
+  m.propulsion = BuildBodyPropulsion(bp, m.p_RefCg_Ref, P);
   if (a.model == AeroProblem::Model::kTable || a.model == AeroProblem::Model::kDaveml)
-    m.aero_db = BuildDatabaseAero(a, bp.name);  // [aero database]
+    m.aero_db = BuildDatabaseAero(a, bp.name);
   return m;
 }
 
@@ -175,7 +175,7 @@ int BodyIndex(const Model<T>& m, const std::string& name, const std::string& pat
   return b;
 }
 
-/// [propulsion] springs.<name>.…: point_a[k], point_b[k], free_length, stroke, stiffness,
+/// The parameters springs.<name>.…: point_a[k], point_b[k], free_length, stroke, stiffness,
 /// preload, force.values[k].
 template <typename T>
 BodySpringModel<T> BuildSpring(const SpringProblem& sp, const Model<T>& m, const Parameters<T>& P) {
@@ -208,7 +208,7 @@ BodySpringModel<T> BuildSpring(const SpringProblem& sp, const Model<T>& m, const
   return s;
 }
 
-/// [propulsion/control] Event-started engine cutoffs, thrusters and throttle schedules of
+/// Event-started engine cutoffs, thrusters and throttle schedules of
 /// every body become triggers.
 template <typename T>
 void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
@@ -235,7 +235,7 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   m.env = build_detail::BuildEnvironment(problem);
   for (const BodyProblem& bp : problem.bodies) m.bodies.push_back(build_detail::BuildBody(bp, P));
   if (m.bodies.empty()) throw std::invalid_argument("the problem has no bodies");
-  // [interference] proximity increments refer to other bodies by name.
+  // Proximity increments refer to other bodies by name.
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     for (const InterferenceProblem& ip : problem.bodies[b].aero.interference) {
       const int other = m.FindBody(ip.relative_to);
@@ -246,12 +246,12 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
     }
   m.start_time = P.Get("start_time", problem.start_time);
   m.stop_time = problem.stop_time;
-  // [propulsion] throttle levels are states after the bodies'.
+  // Throttle levels are states after the bodies'.
   const int extra_base = kBodyStateSize * static_cast<int>(m.bodies.size());
   for (BodyModel<T>& body : m.bodies)
     if (body.propulsion.has_throttle)
       body.propulsion.throttle_state = extra_base + m.extra_state_size++;
-  // [propulsion/control] triggers, springs, controllers (states after the throttles').
+  // Triggers, springs, controllers (states after the throttles').
   build_detail::BuildPropulsionTriggers(problem, &m);
   for (const SpringProblem& sp : problem.springs)
     m.springs.push_back(build_detail::BuildSpring(sp, m, P));
@@ -275,14 +275,14 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
                                    m.BodyOffset(static_cast<int>(b)));
-  for (const BodyModel<T>& body : m.bodies)  // [propulsion]
+  for (const BodyModel<T>& body : m.bodies)
     if (body.propulsion.throttle_state >= 0)
       m.x0[body.propulsion.throttle_state] = body.propulsion.throttle.initial_level;
-  for (const ControllerModel<T>& c : m.controllers)  // [control]
+  for (const ControllerModel<T>& c : m.controllers)
     if (c.state >= 0) ControllerInitialStates(c, m.x0.data() + c.state);
-  // [mechanics] joints; the children's initial states are assembled from their parents'.
+  // Joints; the children's initial states are assembled from their parents'.
   BuildMechanism(problem, P, &m);
-  // [control] attitude references from the (assembled) initial state: the initial attitude,
+  // Attitude references from the (assembled) initial state: the initial attitude,
   // or Euler angles w.r.t. the local NED axes at the start.
   if (!m.controllers.empty()) {
     Data<T> data(m);
@@ -326,7 +326,7 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   m.integrator.output_interval = problem.output.interval;
   m.output_units = problem.output.units;
 
-  // [geometry] outlines, clearance monitors (channels) and the recontact events.
+  // Outlines, clearance monitors (channels) and the recontact events.
   BuildGeometryModel(problem, &m);
 
   // Events on channels.

@@ -7,7 +7,7 @@
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/joints.h"
-#include "sim/dynamics/clearance_channels_impl.h"  // [geometry]
+#include "sim/dynamics/clearance_channels_impl.h"
 
 namespace sepsim::sim {
 
@@ -53,11 +53,11 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     add("gravity_down", "m/s^2", 1.0, "ft/s^2", kFt);
     for (const char* a : {"aero_fx", "aero_fy", "aero_fz"}) add(a, "N", 1.0, "lbf", kLbf);
     for (const char* a : {"aero_l", "aero_m", "aero_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
-    if (!body.interference.empty()) {  // [interference] Σ weights; 1-based entry in use (0: none)
+    if (!body.interference.empty()) {  // Σ weights; 1-based entry in use (0: none)
       add("interference_weight", "-", 1.0, "-", 1.0);
       add("interference_entry", "-", 1.0, "-", 1.0);
     }
-    if (!body.propulsion.empty()) {  // [propulsion]
+    if (!body.propulsion.empty()) {
       add("thrust", "N", 1.0, "lbf", kLbf);
       add("thruster_thrust", "N", 1.0, "lbf", kLbf);
       add("throttle", "-", 1.0, "-", 1.0);
@@ -65,14 +65,14 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
       for (const char* a : {"prop_l", "prop_m", "prop_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
     }
   }
-  // [propulsion] per spring: compression (+ when compressed), force (+ pushing apart),
+  // Per spring: compression (+ when compressed), force (+ pushing apart),
   // stored energy.
   for (const BodySpringModel<T>& sp : model.springs) {
     c.push_back({sp.name + ".compression", "m", 1.0, "ft", kFt});
     c.push_back({sp.name + ".force", "N", 1.0, "lbf", kLbf});
     c.push_back({sp.name + ".energy", "J", 1.0, "ft*lbf", kLbf * kFt});
   }
-  // [control] per controller: deflections, errors (and integrals of the three-axis law),
+  // Per controller: deflections, errors (and integrals of the three-axis law),
   // whether it is active (0/1).
   for (const ControllerModel<T>& ct : model.controllers) {
     auto add = [&](const std::string& q, const char* si, double si_s, const char* us, double us_s) {
@@ -89,7 +89,7 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     }
     add("active", "-", 1.0, "-", 1.0);
   }
-  // [mechanics] per joint: phase, hinge angle and rate, link length, link loads (compression
+  // Per joint: phase, hinge angle and rate, link length, link loads (compression
   // +), the reaction of the parent on the child at the child pivot in parent (core) axes,
   // child (auxiliary) axes and parent joint axes, and the position-level constraint error.
   for (const JointModel<T>& j : model.mechanism.joints) {
@@ -112,7 +112,7 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     add("drift_position", "m", 1.0, "ft", kFt);
     add("drift_angle", "deg", kDeg, "deg", kDeg);
   }
-  // [mechanics] every pair of bodies (i < j): body j relative to body i in body-i axes.
+  // Every pair of bodies (i < j): body j relative to body i in body-i axes.
   if (!model.mechanism.joints.empty()) {
     for (size_t i = 0; i < model.bodies.size(); ++i)
       for (size_t j = i + 1; j < model.bodies.size(); ++j) {
@@ -122,7 +122,7 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
           c.push_back({pre + a, "deg", kDeg, "deg", kDeg});
       }
   }
-  AppendGeometryChannels(model, &c);  // [geometry] clearances, pilot stations
+  AppendGeometryChannels(model, &c);  // clearances, pilot stations
   return c;
 }
 
@@ -132,7 +132,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   int k = 0;
   out[k++] = t;
   const bool round = model.env.shape != EarthProblem::Shape::kFlat;
-  // [perf] With joints the loads need the whole right-hand side, which evaluates every
+  // With joints the loads need the whole right-hand side, which evaluates every
   // body first: evaluate it once here and read the bodies from it (each body on its own
   // only when the right-hand side stopped early at a body it could not evaluate).
   const bool joints = !model.mechanism.joints.empty();
@@ -171,11 +171,11 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     out[k++] = (bd.R_WN.transpose() * bd.g_W)[2];
     for (int i = 0; i < 3; ++i) out[k++] = bd.F_aero_B[i];
     for (int i = 0; i < 3; ++i) out[k++] = bd.M_aero_B[i];
-    if (!model.bodies[b].interference.empty()) {  // [interference]
+    if (!model.bodies[b].interference.empty()) {
       out[k++] = bd.interference_weight;
       out[k++] = T(static_cast<double>(bd.interference_active));
     }
-    if (!model.bodies[b].propulsion.empty()) {  // [propulsion]
+    if (!model.bodies[b].propulsion.empty()) {
       out[k++] = bd.propulsion.engine_thrust;
       out[k++] = bd.propulsion.thruster_thrust;
       out[k++] = bd.propulsion.throttle;
@@ -183,7 +183,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.M_B[i];
     }
   }
-  // [propulsion] springs (every body's R_WB is current).
+  // Springs (every body's R_WB is current).
   if (!model.springs.empty()) EvaluateSprings(model, x, data);
   for (size_t s = 0; s < model.springs.size(); ++s) {
     const SpringLoads<T>& l = data->springs[s];
@@ -191,7 +191,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     out[k++] = l.force;
     out[k++] = SpringEnergy(model.springs[s].spring, l.compression);
   }
-  // [control] controllers (computed by EvaluateBody above).
+  // Controllers (computed by EvaluateBody above).
   for (size_t ci = 0; ci < model.controllers.size(); ++ci) {
     const ControllerModel<T>& ct = model.controllers[ci];
     const ControllerData<T>& cd = data->controllers[ci];
@@ -205,8 +205,8 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     }
     out[k++] = T(cd.active ? 1.0 : 0.0);
   }
-  // [mechanics] joints (the loads need the whole right-hand side) and body pairs.
-  if (!joints) return ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
+  // Joints (the loads need the whole right-hand side) and body pairs.
+  if (!joints) return ComputeGeometryChannels(model, t, x, data, out + k);
   if (!bodies_done) EvaluateAccelerations(model, t, x, data);
   for (const JointState<T>& js : data->mechanism.joints) {
     out[k++] = T(static_cast<double>(js.phase));
@@ -231,7 +231,7 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       for (int a = 0; a < 3; ++a) out[k++] = p[a];
       for (int a = 0; a < 3; ++a) out[k++] = e[a];
     }
-  ComputeGeometryChannels(model, t, x, data, out + k);  // [geometry]
+  ComputeGeometryChannels(model, t, x, data, out + k);
 }
 
 }  // namespace sepsim::sim

@@ -1,4 +1,4 @@
-// The right-hand side with joints allocates nothing (issue 3): MultibodySystem::Derivative
+// The right-hand side with joints allocates nothing: MultibodySystem::Derivative
 // of a core with two hinged auxiliaries (10 constraint rows), in double and Jet8, called
 // repeatedly; every call after the first must leave the heap allocation count unchanged.
 // malloc, calloc and realloc are interposed (glibc only, not under AddressSanitizer, which

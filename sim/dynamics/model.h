@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "sim/aero/aero_model.h"
-#include "sim/aero/database_aero.h"  // [aero database]
-#include "sim/control/controller.h"    // [control]
-#include "sim/core/trigger.h"          // [propulsion/control] event-started parts
-#include "sim/aero/interference.h"  // [interference]
+#include "sim/aero/database_aero.h"
+#include "sim/control/controller.h"
+#include "sim/core/trigger.h"          // event-started parts
+#include "sim/aero/interference.h"
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
@@ -33,9 +33,9 @@
 #include "sim/mechanics/mechanism.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
-#include "sim/propulsion/body_propulsion.h"  // [propulsion]
-#include "sim/propulsion/spring.h"           // [propulsion] springs
-#include "sim/dynamics/geometry_model.h"  // [geometry]
+#include "sim/propulsion/body_propulsion.h"
+#include "sim/propulsion/spring.h"           // springs
+#include "sim/dynamics/geometry_model.h"
 
 namespace sepsim::sim {
 
@@ -69,16 +69,16 @@ struct BodyModel : RigidBodyInertia<T> {
   std::string name;
   Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
   Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
-  BodyPropulsionModel<T> propulsion;  ///< [propulsion] engines, throttle, thrusters
+  BodyPropulsionModel<T> propulsion;  ///< engines, throttle, thrusters
   AeroReference<T> aero_ref;
   ConstantAeroModel<T> aero;
-  DatabaseAeroModel aero_db;  ///< [aero database] table / DAVE-ML model (enabled instead of aero)
-  std::vector<InterferenceModel<T>> interference;  ///< [interference] proximity increments
+  DatabaseAeroModel aero_db;  ///< table / DAVE-ML model (enabled instead of aero)
+  std::vector<InterferenceModel<T>> interference;  ///< proximity increments
 };
 
 /// I_B v and I_B⁻¹ v of a body (body axes). A diagonal inertia takes one product per
 /// axis: the same values, bit for bit (the general product only adds exact zeros).
-/// [perf] Flattened: for a Jet, g++ otherwise calls out of line for each Jet product here.
+/// Flattened: for a Jet, g++ otherwise calls out of line for each Jet product here.
 template <typename T>
 SEPSIM_FLATTEN Vector3<T> InertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
   if (body.inertia_diagonal)
@@ -99,10 +99,10 @@ struct EventModel {
   double threshold = 0.0; ///< [SI]
   EventDirection direction = EventDirection::kEither;
   bool stop = true;
-  int recontact_monitor = -1;  ///< [geometry] armed only after this pair's release (else −1)
+  int recontact_monitor = -1;  ///< armed only after this pair's release (else −1)
 };
 
-/// [propulsion] A spring between two bodies (sim/propulsion/spring.h).
+/// A spring between two bodies (sim/propulsion/spring.h).
 template <typename T>
 struct BodySpringModel {
   std::string name;
@@ -117,19 +117,19 @@ struct Model {
   std::vector<BodyModel<T>> bodies;
   std::vector<EventModel> events;
   MechanismModel<T> mechanism;  ///< joints between the bodies (sim/mechanics)
-  GeometryModel geometry;       ///< [geometry] outlines, clearance monitors, pilot stations
+  GeometryModel geometry;       ///< outlines, clearance monitors, pilot stations
   T start_time{0.0};       ///< [s]
   double stop_time = 0.0;  ///< [s]
   VectorX<T> x0;           ///< initial state
   IntegratorOptions integrator;
   OutputProblem::Units output_units = OutputProblem::Units::kSi;
 
-  /// [propulsion/control] states after the bodies': throttle levels, then controller
+  /// States after the bodies': throttle levels, then controller
   /// states (sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.
   int extra_state_size = 0;
   std::vector<BodySpringModel<T>> springs;       ///< [propulsion]
   std::vector<ControllerModel<T>> controllers;   ///< [control]
-  /// [propulsion/control] named events that start cutoffs, thrusters, throttle schedules
+  /// Named events that start cutoffs, thrusters, throttle schedules
   /// and controllers; Data<T>::triggers holds their state.
   std::vector<TriggerModel<T>> triggers;
   /// Trigger events with a delay (t = event time + delay) get an event function each, so
@@ -179,11 +179,11 @@ struct BodyData : RigidBodyMotion<T> {
   bool environment_constants = false;
   AeroInputs<T> aero_in;
   AeroCoefficients<T> aero_coeff;
-  AeroWorkspace<T> aero_ws;  ///< [aero database] DAVE-ML slots, allocated once
+  AeroWorkspace<T> aero_ws;  ///< DAVE-ML slots, allocated once
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
-  T interference_weight{0.0};     ///< [interference] Σ blend weights of the entries [-]
-  int interference_active = 0;    ///< [interference] 1-based entry of largest weight, 0: none
-  BodyPropulsionLoads<T> propulsion;  ///< [propulsion] engines + thrusters, body axes
+  T interference_weight{0.0};     ///< Σ blend weights of the entries [-]
+  int interference_active = 0;    ///< 1-based entry of largest weight, 0: none
+  BodyPropulsionLoads<T> propulsion;  ///< engines + thrusters, body axes
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
 };
@@ -210,15 +210,15 @@ struct Data {
         controllers(model.controllers.size()),
         triggers(model.triggers.size()) {
     joint_bodies.records.reserve(model.bodies.size());
-    for (size_t b = 0; b < bodies.size(); ++b)  // [aero database]
+    for (size_t b = 0; b < bodies.size(); ++b)
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
   JointBodiesCache<T> joint_bodies;  ///< the joint solver's views of the bodies
-  std::vector<SpringLoads<T>> springs;          ///< [propulsion] per spring, last evaluation
-  std::vector<ControllerData<T>> controllers;   ///< [control] per controller
-  /// [propulsion/control] per trigger: fired, and its time (a Jet time carries the event's
+  std::vector<SpringLoads<T>> springs;          ///< per spring, last evaluation
+  std::vector<ControllerData<T>> controllers;   ///< per controller
+  /// Per trigger: fired, and its time (a Jet time carries the event's
   /// derivatives). The discrete state of the run, like the joint phases.
   std::vector<TriggerState<T>> triggers;
 };

@@ -11,7 +11,7 @@ template struct Model<double>;
 template Model<double> BuildModel(const Problem&, const Parameters<double>&);
 template class MultibodySystem<double>;
 template RhsStatus EvaluateBody(const Model<double>&, int, const double&, const VectorX<double>&, Data<double>*);
-template RhsStatus EvaluateAccelerations(const Model<double>&, const double&, const VectorX<double>&, Data<double>*, bool);  // [mechanics]
+template RhsStatus EvaluateAccelerations(const Model<double>&, const double&, const VectorX<double>&, Data<double>*, bool);
 template std::vector<Channel> ModelChannels(const Model<double>&);
 template void ComputeChannels(const Model<double>&, const double&, const VectorX<double>&, Data<double>*, double*);
 template SimulationResult<double> Simulate(const Model<double>&);

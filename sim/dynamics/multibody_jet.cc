@@ -11,7 +11,7 @@ template struct Model<Jet8>;
 template Model<Jet8> BuildModel(const Problem&, const Parameters<Jet8>&);
 template class MultibodySystem<Jet8>;
 template RhsStatus EvaluateBody(const Model<Jet8>&, int, const Jet8&, const VectorX<Jet8>&, Data<Jet8>*);
-template RhsStatus EvaluateAccelerations(const Model<Jet8>&, const Jet8&, const VectorX<Jet8>&, Data<Jet8>*, bool);  // [mechanics]
+template RhsStatus EvaluateAccelerations(const Model<Jet8>&, const Jet8&, const VectorX<Jet8>&, Data<Jet8>*, bool);
 template std::vector<Channel> ModelChannels(const Model<Jet8>&);
 template void ComputeChannels(const Model<Jet8>&, const Jet8&, const VectorX<Jet8>&, Data<Jet8>*, Jet8*);
 template SimulationResult<Jet8> Simulate(const Model<Jet8>&);

@@ -7,7 +7,7 @@
 //   2. environment at the body: atmosphere (needs altitude), wind (needs altitude and
 //      NED axes), gravitation (needs position; Appendix B relief needs velocity);
 //   3. air data: air-relative velocity and rates in body axes, α, β, Mach, q̄;
-//   3b. [control] the body's controllers: sensed attitude, rates, α → deflections, written
+//   3b. the body's controllers: sensed attitude, rates, α → deflections, written
 //      to AeroInputs::delta (surfaces) or to the engines' gimbal (sim/control/WIRING.md);
 //   4. force and moment contributions, summed in this order: aerodynamics (needs the air
 //      data and the deflections), propulsion (ambient pressure, throttle state, gimbal,
@@ -44,12 +44,11 @@ void EvaluateAirData(const Model<T>& model, int b, const VectorX<T>& x, BodyData
 /// accelerations data->bodies[b].a_W, alpha_B including the joint reactions (which are
 /// left in data->mechanism, with their per-joint loads when `joint_loads`). Used by
 /// Derivative (without the loads) and by the joint-load channels and events.
-/// [mechanics] wiring.
 template <typename T>
 RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
                                 Data<T>* data, bool joint_loads = true);
 
-/// [propulsion] Loads of every spring at state x into data->springs (needs every body's
+/// Loads of every spring at state x into data->springs (needs every body's
 /// R_WB in data->bodies, i.e. EvaluateBody for all bodies first). Allocates nothing.
 template <typename T>
 void EvaluateSprings(const Model<T>& model, const VectorX<T>& x, Data<T>* data) {
@@ -100,7 +99,7 @@ class MultibodySystem final : public OdeSystem<T> {
   EventAction HandleEvent(int k, const T& t, VectorX<T>* x) override;
   void Output(const T& t, const VectorX<T>& x) override;
   /// Attitude quaternions back to unit norm once they drift beyond
-  /// QuaternionNormTolerance(rtol) (any drift mode; rare); and [mechanics] with
+  /// QuaternionNormTolerance(rtol) (any drift mode; rare); and with
   /// mechanism.drift: projection, the attached joints' constraints (ProjectOntoJoints).
   RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override;
   std::string StateName(int i) const override;
@@ -110,7 +109,7 @@ class MultibodySystem final : public OdeSystem<T> {
   double NextDiscontinuity(double t) const override;
 
   const Trajectory<T>& trajectory() const { return trajectory_; }
-  /// [perf] Moves the recorded trajectory out (Simulate: no copy of every Jet sample).
+  /// Moves the recorded trajectory out (Simulate: no copy of every Jet sample).
   Trajectory<T> TakeTrajectory() { return std::move(trajectory_); }
   Data<T>& data() { return data_; }
 
@@ -120,18 +119,18 @@ class MultibodySystem final : public OdeSystem<T> {
   std::vector<EventSpec> event_specs_;
   Trajectory<T> trajectory_;
   std::vector<T> channel_buffer_;
-  // [geometry] per model event, the pair/point clearance monitor its channel is (−1: any
+  // Per model event, the pair/point clearance monitor its channel is (−1: any
   // other channel); all_events_are_clearances_: EventFunctions needs no other channel.
   std::vector<int> event_monitor_;
   bool all_events_are_clearances_ = false;
-  // [mechanics] joint phases: apply the named events and every armed condition that
+  // Joint phases: apply the named events and every armed condition that
   // already holds at (t, x); returns the number of joint phase changes.
-  // [propulsion/control] snapshot: record the phases first (false: the caller did, before
+  // Snapshot: record the phases first (false: the caller did, before
   // advancing a joint itself); the names of every phase change since fire triggers.
   int SettleJoints(const T& t, const VectorX<T>& x, std::vector<std::string> names,
                    bool snapshot = true);
   void JointEventValues(const T& t, const VectorX<T>& x);
-  // [propulsion/control] fires the triggers listening for `name` at event time t; returns
+  // Fires the triggers listening for `name` at event time t; returns
   // how many fired.
   int FireTriggers(const std::string& name, const T& t);
   std::vector<int> phases_before_;  ///< joint phases before SettleJoints (names it emitted)

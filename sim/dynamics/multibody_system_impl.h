@@ -8,16 +8,16 @@
 
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
-#include "sim/dynamics/interference_eval.h"  // [interference]
+#include "sim/dynamics/interference_eval.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/joints.h"
-#include "sim/dynamics/clearance_channels_impl.h"  // [geometry] RecontactArmed
+#include "sim/dynamics/clearance_channels_impl.h"  // RecontactArmed
 
 namespace sepsim::sim {
 
 namespace multibody_detail {
 
-// [perf] The Jet arithmetic of EvaluateBody's own steps, in flattened helpers: in
+// The Jet arithmetic of EvaluateBody's own steps, in flattened helpers: in
 // EvaluateBody (large, it calls the models) GCC left ceres' Jet operator* out of line, a
 // call per multiply (≈ 5 % of a Jet8 cluster run).
 
@@ -70,7 +70,7 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   bd.R_WB = RotationFromQuaternion(q_WB);
   EvaluateEnvironment(model.env, t, p_W, v_W, &bd);
 
-  // 3. Air data (EvaluateAirData). [perf] Only for the models that read them: without
+  // 3. Air data (EvaluateAirData). Only for the models that read them: without
   //    aerodynamics (a vacuum run) they were ≈ 4 % of a Jet8 cluster run; the channels
   //    complete them (ComputeChannels).
   AeroInputs<T>& in = bd.aero_in;
@@ -78,7 +78,7 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   for (const ControllerModel<T>& cm : model.controllers) air_data = air_data || cm.body == b;
   if (air_data) EvaluateAirData(model, b, x, &bd);
 
-  // 3b. [control] the body's controllers (sense, deflect; WIRING.md). Their deflections feed
+  // 3b. the body's controllers (sense, deflect; WIRING.md). Their deflections feed
   //     the aerodynamics (surfaces) and the propulsion (gimbal) of this evaluation.
   PropulsionCommands<T> commands;
   commands.triggers = data->triggers.empty() ? nullptr : data->triggers.data();
@@ -104,21 +104,21 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   if (body.aero.enabled) {
     bd.aero_coeff = EvaluateConstantAero(body.aero, body.aero_ref, in);
     AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
-  } else if (body.aero_db.enabled) {  // [aero database] table / DAVE-ML model
+  } else if (body.aero_db.enabled) {  // table / DAVE-ML model
     in.altitude = bd.altitude;
     bd.aero_coeff = AeroCoefficients<T>();
     const AeroStatus s = EvaluateDatabaseAero(body.aero_db, body.aero_ref, in, &bd.aero_ws, &bd.aero_coeff);
     if (!s.ok) return RhsStatus{false, "body '" + body.name + "' aerodynamics: " + s.message};
     AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
   }
-  // [interference] 4a. proximity increments on top of the isolated coefficients and loads
+  // 4a. proximity increments on top of the isolated coefficients and loads
   //     (sim/dynamics/interference_eval.h).
   if (!body.interference.empty()) {
     const RhsStatus s = ApplyInterference(model, b, x, &bd);
     if (!s.ok) return s;
   }
   // [/interference]
-  // 4b. [propulsion] engines (ambient pressure of step 2, throttle level from its state)
+  // 4b. engines (ambient pressure of step 2, throttle level from its state)
   //     and thrusters, after aerodynamics.
   const BodyPropulsionModel<T>& prop = body.propulsion;
   if (!prop.empty()) {
@@ -136,7 +136,7 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     : model_(model), data_(model) {
   trajectory_.channels = ModelChannels(model);
   channel_buffer_.resize(trajectory_.channels.size());
-  // [perf] room for the regular outputs, plus a few event samples (a before/after pair each).
+  // Room for the regular outputs, plus a few event samples (a before/after pair each).
   const double interval = model.integrator.output_interval;
   const double span = model.stop_time - ValueOf(model.start_time);
   const size_t rows = interval > 0.0 && span > 0.0 && span / interval < 1e6
@@ -158,7 +158,7 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.direction = e.direction;
     event_specs_.push_back(spec);
   }
-  // [mechanics] one rising event function per joint release/switch condition, after the
+  // One rising event function per joint release/switch condition, after the
   // model's events; conditions that already hold at the start apply at once.
   for (const JointEventRef& e : model.mechanism.events) {
     EventSpec spec;
@@ -166,7 +166,7 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.direction = EventDirection::kRising;
     event_specs_.push_back(spec);
   }
-  // [propulsion/control] one rising event function per delayed trigger (t − event time −
+  // One rising event function per delayed trigger (t − event time −
   // delay once its event happened), after the joints': the integrator steps exactly to it.
   for (int k : model.delayed_triggers) {
     EventSpec spec;
@@ -187,7 +187,7 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
     RhsStatus s = EvaluateBody(model, b, t, x, data);
     if (!s.ok) return s;
   }
-  // 4c. [propulsion] springs: equal and opposite forces at the two attachment points.
+  // 4c. springs: equal and opposite forces at the two attachment points.
   if (!model.springs.empty()) {
     EvaluateSprings(model, x, data);
     for (size_t s = 0; s < model.springs.size(); ++s) {
@@ -232,7 +232,7 @@ int MultibodySystem<T>::SettleJoints(const T& t, const VectorX<T>& x,
     for (int j = 0; j < nj; ++j) phases_before_[j] = data_.mechanism.joints[j].phase;
   const int changes = SettleMechanism(model_.mechanism, &data_.mechanism, std::move(names),
                                       [&] { JointEventValues(t, x); });
-  // [propulsion/control] the names the phase changes emitted (AdvanceJointPhase) start
+  // The names the phase changes emitted (AdvanceJointPhase) start
   // what listens for them, at this event's time (phases since the snapshot).
   if (!model_.triggers.empty()) {
     for (int j = 0; j < nj; ++j) {
@@ -264,9 +264,9 @@ std::string MultibodySystem<T>::StateName(int i) const {
   static const char* kNames[kBodyStateSize] = {"x", "y", "z", "vx", "vy", "vz", "qw",
                                                "qx", "qy", "qz", "p", "q", "r"};
   const int b = i / kBodyStateSize;
-  for (const BodyModel<T>& body : model_.bodies)  // [propulsion]
+  for (const BodyModel<T>& body : model_.bodies)
     if (body.propulsion.throttle_state == i) return body.name + ".throttle";
-  for (const ControllerModel<T>& c : model_.controllers)  // [control]
+  for (const ControllerModel<T>& c : model_.controllers)
     if (c.state >= 0 && i >= c.state && i < c.state + c.StateSize()) {
       static const char* kThreeAxis[6] = {"delta_roll", "delta_pitch", "delta_yaw",
                                           "integral_roll", "integral_pitch", "integral_yaw"};
@@ -307,9 +307,9 @@ template <typename T>
 double MultibodySystem<T>::NextDiscontinuity(double t) const {
   using multibody_detail::EarliestKnotAfter;
   double next = std::numeric_limits<double>::infinity();
-  for (const JointModel<T>& j : model_.mechanism.joints)  // [mechanics] L1DD(t)
+  for (const JointModel<T>& j : model_.mechanism.joints)  // L1DD(t)
     if (j.l1.knot_times.size() > 1) EarliestKnotAfter(t, j.l1.t0, j.l1.knot_times, &next);
-  // [propulsion] a part started by a trigger has a known schedule once it fired.
+  // A part started by a trigger has a known schedule once it fired.
   const auto start_of = [&](int trigger, double timed, double* start) {
     if (trigger < 0) {
       *start = timed;
@@ -348,8 +348,8 @@ double MultibodySystem<T>::NextDiscontinuity(double t) const {
 template <typename T>
 RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, VectorX<T>* xdot) {
   const int n = static_cast<int>(model_.bodies.size());
-  // 1–6 ([mechanics]: moved into EvaluateAccelerations, shared with the load channels).
-  // [perf] Without the per-joint loads: the channels and load conditions evaluate their own.
+  // 1–6 (EvaluateAccelerations, shared with the load channels).
+  // Without the per-joint loads: the channels and load conditions evaluate their own.
   {
     RhsStatus s = EvaluateAccelerations(model_, t, x, &data_, /*joint_loads=*/false);
     if (!s.ok) return s;
@@ -364,7 +364,7 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
     xdot->template segment<4>(o + 6) =
         QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B);
     xdot->template segment<3>(o + 10) = bd.alpha_B;
-    // 7b. [propulsion] throttle level τ̇ (rate-limited follower of the schedule, started
+    // 7b. throttle level τ̇ (rate-limited follower of the schedule, started
     //     at its trigger's time if it has one).
     const BodyPropulsionModel<T>& prop = model_.bodies[b].propulsion;
     if (prop.throttle_state >= 0)
@@ -372,7 +372,7 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
           prop, t, T(x[prop.throttle_state]),
           data_.triggers.empty() ? nullptr : data_.triggers.data());
   }
-  // 7c. [control] controller states (inputs sensed in step 3b).
+  // 7c. controller states (inputs sensed in step 3b).
   for (size_t c = 0; c < model_.controllers.size(); ++c) {
     const ControllerModel<T>& cm = model_.controllers[c];
     if (cm.state >= 0)
@@ -384,7 +384,7 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
 template <typename T>
 void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX<T>* g) {
   const int nm = static_cast<int>(model_.events.size());
-  if (nm > 0 && all_events_are_clearances_) {  // [geometry] only the clearances
+  if (nm > 0 && all_events_are_clearances_) {  // only the clearances
     for (int k = 0; k < nm; ++k) {
       const EventModel& e = model_.events[k];
       if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
@@ -398,16 +398,16 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
       const EventModel& e = model_.events[k];
       (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
       if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
-        (*g)[k] = T(1.0);  // [geometry] recontact counts only after the pair's release
+        (*g)[k] = T(1.0);  // recontact counts only after the pair's release
     }
   }
-  // [mechanics] joint conditions (−1 while not armed).
+  // Joint conditions (−1 while not armed).
   const int ne = static_cast<int>(model_.mechanism.events.size());
   if (ne > 0) {
     JointEventValues(t, x);
     for (int e = 0; e < ne; ++e) (*g)[nm + e] = data_.mechanism.event_values[e];
   }
-  // [propulsion/control] delayed triggers: t − (event time + delay) once the event
+  // Delayed triggers: t − (event time + delay) once the event
   // happened, −1 before.
   for (size_t d = 0; d < model_.delayed_triggers.size(); ++d) {
     const TriggerState<T>& s = data_.triggers[model_.delayed_triggers[d]];
@@ -433,16 +433,16 @@ EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
   const int ne = static_cast<int>(model_.mechanism.events.size());
   if (k < nm) {
     if (model_.events[k].stop) return EventAction::kStop;
-    // [propulsion/control] what starts at this event.
+    // What starts at this event.
     const int fired = FireTriggers(model_.events[k].name, t);
-    // [mechanics] a joint may switch on a model event (kOnEvent).
+    // A joint may switch on a model event (kOnEvent).
     if (!model_.mechanism.joints.empty() && SettleJoints(t, *x, {model_.events[k].name}) > 0)
       return EventAction::kRestart;
     return fired > 0 ? EventAction::kRestart : EventAction::kContinue;
   }
-  // [propulsion/control] a delayed trigger's time: the right-hand side switches there.
+  // A delayed trigger's time: the right-hand side switches there.
   if (k >= nm + ne) return EventAction::kRestart;
-  // [mechanics] a joint condition fired: next phase (type change or release), then the
+  // A joint condition fired: next phase (type change or release), then the
   // conditions it triggers; the rows change, so the integrator restarts.
   const JointEventRef& ref = model_.mechanism.events[k - nm];
   std::vector<std::string> names;

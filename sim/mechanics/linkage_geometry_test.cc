@@ -18,7 +18,7 @@ constexpr double kL1 = 8.0;
 
 TEST(LinkageGeometry, FigureA1SatisfiesLoopClosureA2A3A4) {
   // Rounding in sums of terms of size ~20 and ~900 is ~1e-14 and ~1e-13;
-  // 1e-12 is the bound the issue asks for, with margin.
+  // 1e-12 is the required bound, with margin.
   for (int deg = 0; deg <= 30; ++deg) {
     const double theta = deg * kDeg;
     const LinkageSolution<double> s = SolveLinkage(theta, kL1, FigureA1());
