@@ -27,8 +27,6 @@ endif()
 
 # Jet<double, 8> arithmetic is Eigen 8-vector expressions (v = a·g.v + f.v·b) that GCC
 # leaves out of line in large functions once its growth limits are reached: one call per Jet
-# Jet<double, 8> arithmetic is Eigen 8-vector expressions (v = a·g.v + f.v·b) that GCC
-# leaves out of line in large functions once its growth limits are reached: one call per Jet
 # operation, half the time of a Jet right-hand side. In the translation units that
 # instantiate the Jet equations of motion and the Jet joint solver (one per part, compiled
 # in parallel), Eigen's EIGEN_STRONG_INLINE is made always_inline (what it already is on

@@ -25,6 +25,7 @@
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
 #include "sim/environment/wind.h"
+#include "sim/core/default_scalars.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/rotation.h"
 #include "sim/core/scalar.h"
@@ -237,7 +238,8 @@ int FindTrigger(const Model<T>& model, const std::string& event) {
 template <typename T>
 Model<T> BuildModel(const Problem& problem, const Parameters<T>& params);
 
-extern template Model<double> BuildModel(const Problem&, const Parameters<double>&);
-extern template Model<Jet8> BuildModel(const Problem&, const Parameters<Jet8>&);
+#define SEPSIM_DECLARE_BUILD_MODEL(T) \
+  extern template Model<T> BuildModel(const Problem&, const Parameters<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_BUILD_MODEL)
 
 }  // namespace sepsim::sim

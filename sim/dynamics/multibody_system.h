@@ -136,7 +136,7 @@ class MultibodySystem final : public OdeSystem<T> {
   std::vector<int> phases_before_;  ///< joint phases before SettleJoints (names it emitted)
 };
 
-extern template class MultibodySystem<double>;
-extern template class MultibodySystem<Jet8>;
+#define SEPSIM_DECLARE_MULTIBODY_SYSTEM(T) extern template class MultibodySystem<T>;
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_MULTIBODY_SYSTEM)
 
 }  // namespace sepsim::sim

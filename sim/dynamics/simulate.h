@@ -19,7 +19,7 @@ struct SimulationResult {
 template <typename T>
 SimulationResult<T> Simulate(const Model<T>& model);
 
-extern template SimulationResult<double> Simulate(const Model<double>&);
-extern template SimulationResult<Jet8> Simulate(const Model<Jet8>&);
+#define SEPSIM_DECLARE_SIMULATE(T) extern template SimulationResult<T> Simulate(const Model<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_SIMULATE)
 
 }  // namespace sepsim::sim

@@ -2,5 +2,5 @@
 #include "sim/mechanics/joint_schur_impl.h"
 
 namespace sepsim::sim {
-SEPSIM_DEFINE_JOINT_SCHUR(Jet8)
+SEPSIM_FOR_EACH_JET_SCALAR(SEPSIM_DEFINE_JOINT_SCHUR)
 }  // namespace sepsim::sim

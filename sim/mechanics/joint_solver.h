@@ -57,6 +57,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/ode_system.h"
@@ -277,7 +278,6 @@ void RelativePlacement(const Vector3<T>& p_i_W, const Matrix3<T>& R_WI, const Ve
   extern template struct MechanismModel<T>;                                                   \
   extern template struct LengthProfile<T>;
 
-SEPSIM_DECLARE_JOINT_SOLVER(double)
-SEPSIM_DECLARE_JOINT_SOLVER(Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_JOINT_SOLVER)
 
 }  // namespace sepsim::sim

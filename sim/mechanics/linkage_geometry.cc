@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
 
 namespace sepsim::mechanics {
@@ -202,8 +203,7 @@ LinkageCheck CheckLinkageAssembly(const LinkageGeometry<double>& g, double l1, d
   template Vector3<T> LoopClosureResiduals<T>(const T&, const T&, const T&, const T&,         \
                                               const LinkageGeometry<T>&);
 
-SEPSIM_INSTANTIATE_LINKAGE(double)
-SEPSIM_INSTANTIATE_LINKAGE(::sepsim::Jet8)
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_LINKAGE)
 #undef SEPSIM_INSTANTIATE_LINKAGE
 
 }  // namespace sepsim::mechanics
