@@ -17,24 +17,26 @@
 #include <vector>
 
 #include "sim/aero/aero_model.h"
-#include "sim/aero/database_aero.h"  // [aero database]
-#include "sim/control/controller.h"    // [control]
-#include "sim/core/trigger.h"          // [propulsion/control] event-started parts
-#include "sim/aero/interference.h"  // [interference]
+#include "sim/aero/database_aero.h"
+#include "sim/control/controller.h"
+#include "sim/core/trigger.h"          // event-started parts
+#include "sim/aero/interference.h"
 #include "sim/environment/atmosphere.h"
 #include "sim/environment/earth.h"
 #include "sim/environment/gravity.h"
 #include "sim/environment/wind.h"
+#include "sim/core/default_scalars.h"
 #include "sim/core/eigen_types.h"
 #include "sim/core/rotation.h"
 #include "sim/core/scalar.h"
 #include "sim/integrators/integrator.h"
+#include "sim/mechanics/joint_solver.h"
 #include "sim/mechanics/mechanism.h"
 #include "sim/problem/parameters.h"
 #include "sim/problem/problem.h"
-#include "sim/propulsion/body_propulsion.h"  // [propulsion]
-#include "sim/propulsion/spring.h"           // [propulsion] springs
-#include "sim/dynamics/geometry_model.h"  // [geometry]
+#include "sim/propulsion/body_propulsion.h"
+#include "sim/propulsion/spring.h"           // springs
+#include "sim/dynamics/geometry_model.h"
 
 namespace sepsim::sim {
 
@@ -60,26 +62,24 @@ struct EnvironmentModel {
   WindParams wind;
 };
 
+/// A body: mass, inverse inertia and whether it is diagonal (BuildBody; I_B v and I_B⁻¹ v
+/// per axis then, InertiaTimes, InverseInertiaTimes) in RigidBodyInertia, the joint
+/// solver's view of it (sim/mechanics/joint_solver.h).
 template <typename T>
-struct BodyModel {
+struct BodyModel : RigidBodyInertia<T> {
   std::string name;
-  T mass{1.0};                  ///< [kg]
   Matrix3<T> I_B;               ///< [kg m^2] inertia about the CG, body axes
-  Matrix3<T> I_inv_B;           ///< [1/(kg m^2)]
-  /// [perf] No products of inertia (values and derivatives exactly 0; BuildBody): I_B v and
-  /// I_B⁻¹ v per axis (InertiaTimes, InverseInertiaTimes).
-  bool inertia_diagonal = false;
   Vector3<T> p_RefCg_Ref;       ///< [m] CG in the vehicle reference coords (station, BL, WL)
-  BodyPropulsionModel<T> propulsion;  ///< [propulsion] engines, throttle, thrusters
+  BodyPropulsionModel<T> propulsion;  ///< engines, throttle, thrusters
   AeroReference<T> aero_ref;
   ConstantAeroModel<T> aero;
-  DatabaseAeroModel aero_db;  ///< [aero database] table / DAVE-ML model (enabled instead of aero)
-  std::vector<InterferenceModel<T>> interference;  ///< [interference] proximity increments
+  DatabaseAeroModel aero_db;  ///< table / DAVE-ML model (enabled instead of aero)
+  std::vector<InterferenceModel<T>> interference;  ///< proximity increments
 };
 
 /// I_B v and I_B⁻¹ v of a body (body axes). A diagonal inertia takes one product per
 /// axis: the same values, bit for bit (the general product only adds exact zeros).
-/// [perf] Flattened: for a Jet, g++ otherwise calls out of line for each Jet product here.
+/// Flattened: for a Jet, g++ otherwise calls out of line for each Jet product here.
 template <typename T>
 SEPSIM_FLATTEN Vector3<T> InertiaTimes(const BodyModel<T>& body, const Vector3<T>& v) {
   if (body.inertia_diagonal)
@@ -100,10 +100,10 @@ struct EventModel {
   double threshold = 0.0; ///< [SI]
   EventDirection direction = EventDirection::kEither;
   bool stop = true;
-  int recontact_monitor = -1;  ///< [geometry] armed only after this pair's release (else −1)
+  int recontact_monitor = -1;  ///< armed only after this pair's release (else −1)
 };
 
-/// [propulsion] A spring between two bodies (sim/propulsion/spring.h).
+/// A spring between two bodies (sim/propulsion/spring.h).
 template <typename T>
 struct BodySpringModel {
   std::string name;
@@ -118,19 +118,19 @@ struct Model {
   std::vector<BodyModel<T>> bodies;
   std::vector<EventModel> events;
   MechanismModel<T> mechanism;  ///< joints between the bodies (sim/mechanics)
-  GeometryModel geometry;       ///< [geometry] outlines, clearance monitors, pilot stations
+  GeometryModel geometry;       ///< outlines, clearance monitors, pilot stations
   T start_time{0.0};       ///< [s]
   double stop_time = 0.0;  ///< [s]
   VectorX<T> x0;           ///< initial state
   IntegratorOptions integrator;
   OutputProblem::Units output_units = OutputProblem::Units::kSi;
 
-  /// [propulsion/control] states after the bodies': throttle levels, then controller
+  /// States after the bodies': throttle levels, then controller
   /// states (sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.
   int extra_state_size = 0;
   std::vector<BodySpringModel<T>> springs;       ///< [propulsion]
   std::vector<ControllerModel<T>> controllers;   ///< [control]
-  /// [propulsion/control] named events that start cutoffs, thrusters, throttle schedules
+  /// Named events that start cutoffs, thrusters, throttle schedules
   /// and controllers; Data<T>::triggers holds their state.
   std::vector<TriggerModel<T>> triggers;
   /// Trigger events with a delay (t = event time + delay) get an event function each, so
@@ -161,9 +161,11 @@ bool NormalizeDriftedAttitudes(const Model<T>& model, VectorX<T>* x) {
 }
 
 /// Per-body quantities computed by the right-hand side (and by the output functions).
+/// R_WB (rotation body → W), a_W [m/s^2] (acceleration of the CG, joint reactions
+/// included) and alpha_B [rad/s^2] (angular acceleration, body axes) are in
+/// RigidBodyMotion, the joint solver's view of a body (sim/mechanics/joint_solver.h).
 template <typename T>
-struct BodyData {
-  Matrix3<T> R_WB;            ///< rotation body → W
+struct BodyData : RigidBodyMotion<T> {
   Vector3<T> p_E;             ///< [m] position in Earth-fixed axes (W for flat)
   T latitude{0}, longitude{0}, altitude{0};  ///< [rad, rad, m] geodetic
   Matrix3<T> R_WN;            ///< rotation local NED → W
@@ -178,15 +180,25 @@ struct BodyData {
   bool environment_constants = false;
   AeroInputs<T> aero_in;
   AeroCoefficients<T> aero_coeff;
-  AeroWorkspace<T> aero_ws;  ///< [aero database] DAVE-ML slots, allocated once
+  AeroWorkspace<T> aero_ws;  ///< DAVE-ML slots, allocated once
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
-  T interference_weight{0.0};     ///< [interference] Σ blend weights of the entries [-]
-  int interference_active = 0;    ///< [interference] 1-based entry of largest weight, 0: none
-  BodyPropulsionLoads<T> propulsion;  ///< [propulsion] engines + thrusters, body axes
+  T interference_weight{0.0};     ///< Σ blend weights of the entries [-]
+  int interference_active = 0;    ///< 1-based entry of largest weight, 0: none
+  BodyPropulsionLoads<T> propulsion;  ///< engines + thrusters, body axes
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
-  Vector3<T> a_W;                 ///< [m/s^2] acceleration of the CG (joint reactions included)
-  Vector3<T> alpha_B;             ///< [rad/s^2] angular acceleration, body axes
+};
+
+/// The bodies of a Model and a Data as the joint solver sees them (JointBodiesOf,
+/// sim/dynamics/joints.h), and the storage those views were formed from: formed again
+/// only when that changes (another model, a copied Data).
+template <typename T>
+struct JointBodiesCache {
+  std::vector<JointBody<T>> records;  ///< one per body (room made by Data's constructor)
+  JointBodies<T> bodies;
+  const BodyModel<T>* model_bodies = nullptr;
+  std::size_t count = 0;
+  const BodyData<T>* data_bodies = nullptr;
 };
 
 /// Workspace: everything the right-hand side writes, allocated once.
@@ -198,14 +210,16 @@ struct Data {
         springs(model.springs.size()),
         controllers(model.controllers.size()),
         triggers(model.triggers.size()) {
-    for (size_t b = 0; b < bodies.size(); ++b)  // [aero database]
+    joint_bodies.records.reserve(model.bodies.size());
+    for (size_t b = 0; b < bodies.size(); ++b)
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
-  std::vector<SpringLoads<T>> springs;          ///< [propulsion] per spring, last evaluation
-  std::vector<ControllerData<T>> controllers;   ///< [control] per controller
-  /// [propulsion/control] per trigger: fired, and its time (a Jet time carries the event's
+  JointBodiesCache<T> joint_bodies;  ///< the joint solver's views of the bodies
+  std::vector<SpringLoads<T>> springs;          ///< per spring, last evaluation
+  std::vector<ControllerData<T>> controllers;   ///< per controller
+  /// Per trigger: fired, and its time (a Jet time carries the event's
   /// derivatives). The discrete state of the run, like the joint phases.
   std::vector<TriggerState<T>> triggers;
 };
@@ -224,7 +238,8 @@ int FindTrigger(const Model<T>& model, const std::string& event) {
 template <typename T>
 Model<T> BuildModel(const Problem& problem, const Parameters<T>& params);
 
-extern template Model<double> BuildModel(const Problem&, const Parameters<double>&);
-extern template Model<Jet8> BuildModel(const Problem&, const Parameters<Jet8>&);
+#define SEPSIM_DECLARE_BUILD_MODEL(T) \
+  extern template Model<T> BuildModel(const Problem&, const Parameters<T>&);
+SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_BUILD_MODEL)
 
 }  // namespace sepsim::sim

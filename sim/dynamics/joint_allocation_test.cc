@@ -1,4 +1,4 @@
-// The right-hand side with joints allocates nothing (issue 3): MultibodySystem::Derivative
+// The right-hand side with joints allocates nothing: MultibodySystem::Derivative
 // of a core with two hinged auxiliaries (10 constraint rows), in double and Jet8, called
 // repeatedly; every call after the first must leave the heap allocation count unchanged.
 // malloc, calloc and realloc are interposed (glibc only, not under AddressSanitizer, which
@@ -14,9 +14,9 @@
 #include <vector>
 
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
-#include "sim/core/test_malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
+#include "testing/malloc_counter.h"  // g_mallocs, SEPSIM_COUNT_MALLOC
 
 namespace sepsim {
 namespace {

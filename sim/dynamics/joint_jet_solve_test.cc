@@ -1,4 +1,4 @@
-// The Jet multipliers of the joint solver (joint_reactions_impl.h step 4): λ is solved with
+// The Jet multipliers of the joint solver (joint_schur_impl.h step 4): λ is solved with
 // an LDLᵀ of the value part of G M⁻¹ Gᵀ only, and its derivatives by substitution,
 // S₀ λₖ = bₖ − Sₖ λ₀. Checked against central differences of the double solve in each
 // seeded parameter (masses, inertias, joint points, hinge rate ...) of a core with two
@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "sim/dynamics/multibody_system.h"
-#include "sim/mechanics/test_cluster_system.h"
+#include "testing/cluster_system.h"
 
 namespace sepsim {
 namespace {
