@@ -61,13 +61,13 @@ nlohmann::json RunSummary(const sim::Model<double>& model, const sim::Simulation
                      {"rhs_evaluations", st.evaluations},
                      {"events", st.events},
                      {"wall_time_s", r.wall_time}};
-  // [mechanics] how drift was controlled (mechanism.drift: auto resolves by the method)
+  // how drift was controlled (mechanism.drift: auto resolves by the method)
   if (!model.mechanism.joints.empty()) {
     s["integrator"]["joint_drift"] = model.mechanism.project ? "projection" : "baumgarte";
     if (!model.mechanism.project)
       s["integrator"]["baumgarte_rate_per_s"] = model.mechanism.baumgarte_alpha;
   }
-  s.update(SeparationSummary(model, r));  // [geometry] release, clearance, loads, pilots
+  s.update(SeparationSummary(model, r));  // release, clearance, loads, pilots
   return s;
 }
 

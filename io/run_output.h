@@ -21,7 +21,7 @@ void WriteTimeHistoryCsv(const sim::Trajectory<double>& trajectory, sim::OutputP
 nlohmann::json RunSummary(const sim::Model<double>& model, const sim::SimulationResult<double>& result,
                           const std::string& tool_version);
 
-/// [geometry] Separation figures (release times, minimum clearances, peak loads, α/β,
+/// Separation figures (release times, minimum clearances, peak loads, α/β,
 /// pilot acceleration, recontact), merged into RunSummary (README "What a run reports").
 nlohmann::json SeparationSummary(const sim::Model<double>& model,
                                  const sim::SimulationResult<double>& result);

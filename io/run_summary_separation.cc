@@ -1,4 +1,4 @@
-// [geometry] The separation figures of the run summary (README "What a run reports"),
+// The separation figures of the run summary (README "What a run reports"),
 // computed from the recorded samples (output times plus the event times, where the
 // trajectory has a sample before and after each event).
 #include <cmath>

@@ -2,7 +2,7 @@
 // overrides; and the resolved problem written back out (JSON, SI) so that a run records
 // exactly what it ran. The schema is documented key by key in io/SCENARIO.md.
 //
-// Loading is all-or-nothing (DESIGN.md §2): every error of the file and of the overrides is
+// Loading is all-or-nothing (docs/ARCHITECTURE.md): every error of the file and of the overrides is
 // collected and thrown together as a LoadError ("file:line:column: message" per line);
 // nothing runs on invalid input.
 #pragma once

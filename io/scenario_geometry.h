@@ -1,4 +1,4 @@
-// [geometry] Scenario keys bodies.<b>.geometry and clearance: (io/SCENARIO.md, "Geometry
+// Scenario keys bodies.<b>.geometry and clearance: (io/SCENARIO.md, "Geometry
 // and clearance") → sim::GeometryProblem / sim::ClearanceProblem, and back to resolved JSON.
 #pragma once
 

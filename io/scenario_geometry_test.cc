@@ -1,4 +1,4 @@
-// [geometry] bodies.<b>.geometry and clearance: parsing, units, errors with
+// bodies.<b>.geometry and clearance: parsing, units, errors with
 // file:line:column, and the resolved JSON round trip.
 #include "io/scenario_geometry.h"
 

@@ -1,4 +1,4 @@
-// [interference] Scenario keys bodies.<b>.aero.interference.<name> (io/SCENARIO.md
+// Scenario keys bodies.<b>.aero.interference.<name> (io/SCENARIO.md
 // "Proximity (interference) increments"): reading, checks after all bodies are read, and
 // the resolved JSON. Hooked into io/scenario.cc by one call each.
 #pragma once

@@ -13,7 +13,7 @@
 // degR = 5/9 K. Affine temperature scales (degC, degF) are deliberately absent.
 //
 // A bare number is SI, except that a quantity whose dimension is exactly an angle is in
-// degrees (DESIGN.md §2). Angular rates are not angles: a bare rate is rad/s.
+// degrees (docs/ARCHITECTURE.md). Angular rates are not angles: a bare rate is rad/s.
 #pragma once
 
 #include <array>

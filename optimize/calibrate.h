@@ -1,5 +1,5 @@
 // Calibration: find the values of uncertain inputs (by dotted path) that make the simulator
-// reproduce measurements, and say how sure we are (DESIGN.md §6, issue 6).
+// reproduce measurements, and say how sure we are (docs/ARCHITECTURE.md).
 //
 // Problem (weighted nonlinear least squares, maximum likelihood under Gaussian noise):
 //   minimise ½ Σ_i ρ_i(r_i(x)²) over the unknowns x (bounds l ≤ x ≤ u), with

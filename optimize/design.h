@@ -1,4 +1,4 @@
-// Design optimization (issue 7): choose inputs of a scenario (any numeric input, by dotted
+// Design optimization: choose inputs of a scenario (any numeric input, by dotted
 // path, within bounds) to minimise or maximise a figure of the run subject to constraints on
 // other figures, with NLopt.
 //

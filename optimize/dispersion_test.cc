@@ -108,7 +108,7 @@ dispersions:
                                    Scenario);
   ASSERT_EQ(spec.dispersions.size(), 3u);
   EXPECT_TRUE(spec.dispersions[0].relative_to_nominal);
-  // A bare number for an angle path is in degrees (DESIGN.md §2).
+  // A bare number for an angle path is in degrees (docs/ARCHITECTURE.md).
   const auto& u = std::get<UniformDistribution>(spec.dispersions[1].distribution);
   EXPECT_DOUBLE_EQ(u.upper, 0.5 * kDeg);
   for (uint64_t i = 0; i < 100; ++i) {

@@ -19,7 +19,7 @@
 // cluster run. SEPSIM_FLATTEN on a small function of pure arithmetic inlines
 // everything it calls; SEPSIM_ALWAYS_INLINE forces one helper into its callers;
 // SEPSIM_NOINLINE keeps a small kernel called many times out of line (code size: the
-// level-1 instruction cache, joint_reactions_impl.h). SEPSIM_NO_FORCED_INLINING (set by
+// level-1 instruction cache, sim/mechanics/joint_rows_impl.h). SEPSIM_NO_FORCED_INLINING (set by
 // the sanitizer build, which is for finding faults, not for speed) leaves every inlining
 // decision to the compiler: forced inlining multiplies the instrumented code and its
 // compile time and memory, and changes no result.

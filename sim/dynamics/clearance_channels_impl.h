@@ -1,4 +1,4 @@
-// [geometry] Building the geometry model and its output channels (clearances, pilot
+// Building the geometry model and its output channels (clearances, pilot
 // specific force) and the recontact arming. Included by build_model_impl.h and
 // channels_impl.h (one definition per scalar type through their .cc files).
 //

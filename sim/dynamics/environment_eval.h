@@ -31,7 +31,7 @@ void EvaluateEnvironment(const EnvironmentModel& env, const T& t, const Vector3<
                          const Vector3<T>& v_W, BodyData<T>* bd) {
   using std::atan2;
   using std::sqrt;
-  // [perf] What this environment keeps constant is written on a BodyData's first
+  // What this environment keeps constant is written on a BodyData's first
   // evaluation only (bd->environment_constants; the environment of a Data never changes):
   // re-writing R_WN, the zero wind, a constant g and an absent atmosphere's air state as
   // Jets took ≈ 4 % of a Jet8 vacuum cluster run.

@@ -1,4 +1,4 @@
-// [geometry] The geometry part of Model<T>: compiled outlines, named points, plumes and
+// The geometry part of Model<T>: compiled outlines, named points, plumes and
 // pilot stations per body (body axes from the CG), and the monitored clearances with their
 // recontact arming. Shapes are double (derivatives are w.r.t. the poses, GEOMETRY.md).
 // Built by BuildGeometryModel (clearance_channels_impl.h) from problem.h's

@@ -1,4 +1,4 @@
-// [interference] Step 4a of the right-hand side: the proximity increments of a body
+// Step 4a of the right-hand side: the proximity increments of a body
 // (sim/aero/interference.h) added to its aerodynamic coefficients and loads.
 //
 // The other body's placement and attitude are read from the state x (so the order of the

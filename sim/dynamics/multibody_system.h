@@ -103,7 +103,7 @@ class MultibodySystem final : public OdeSystem<T> {
   /// mechanism.drift: projection, the attached joints' constraints (ProjectOntoJoints).
   RhsStatus Project(const T& t, VectorX<T>* x, bool* changed) override;
   std::string StateName(int i) const override;
-  /// [mechanics/propulsion] The next knot after t of a time schedule: L1DD(t) profiles,
+  /// The next knot after t of a time schedule: L1DD(t) profiles,
   /// throttle commands, thruster histories (once fired) and engine cutoffs (once
   /// commanded), each at its start time plus its table's times.
   double NextDiscontinuity(double t) const override;

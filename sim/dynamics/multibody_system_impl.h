@@ -117,7 +117,6 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
     const RhsStatus s = ApplyInterference(model, b, x, &bd);
     if (!s.ok) return s;
   }
-  // [/interference]
   // 4b. engines (ambient pressure of step 2, throttle level from its state)
   //     and thrusters, after aerodynamics.
   const BodyPropulsionModel<T>& prop = body.propulsion;

@@ -7,12 +7,12 @@
 // reserved for the expected number of rows is one allocation, reused by the allocator from
 // run to run.
 //
-// [perf] The buffer of a destroyed table is kept as this thread's spare (the largest one, up
+// The buffer of a destroyed table is kept as this thread's spare (the largest one, up
 // to kMaxSpareBytes) and taken by the next table that reserves no more than it holds: runs in
 // a loop (Monte Carlo, benchmarks, calibration) then reuse one buffer instead of handing
 // ~0.2–2 MB back to the allocator after every run. glibc trims its heap when such a free
 // leaves more than its trim threshold on top, and the next run page-faults the memory in
-// again: a third of a 1 ms cluster run (perf; BENCHMARKS.md, 2026-12-15 session 4).
+// again: a third of a 1 ms cluster run (BENCHMARKS.md).
 //
 // Reading looks like std::vector<std::vector<T>>: samples.size(), samples[k][c],
 // samples.back()[0], for (const auto& row : samples). A row converts to std::vector<T> when

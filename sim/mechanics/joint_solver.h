@@ -1,4 +1,4 @@
-// The joint solver of the maximal-coordinate bodies (DESIGN.md §3; the second paper's
+// The joint solver of the maximal-coordinate bodies (docs/ARCHITECTURE.md; the second paper's
 // Constraint Force Equation method): solve for the multipliers λ and add M⁻¹ Gᵀ λ to the
 // bodies' accelerations. Called by the equations of motion after the unconstrained
 // accelerations are known (sim/dynamics/multibody_system.h, step 6, through the Model/Data
@@ -45,7 +45,7 @@
 //
 // PROJECTION (mechanism.drift: projection; what the default `auto` means with the explicit
 // integrators — Baumgarte is then used with CVODE only, or on request). The alternative
-// DESIGN.md §3 names: no feedback terms (α = β = 0), and after every accepted step the
+// docs/ARCHITECTURE.md names: no feedback terms (α = β = 0), and after every accepted step the
 // integrator lets the system put the state back on the constraints (ProjectOntoJoints,
 // through OdeSystem::Project): the drift never accumulates beyond one step's error, and the
 // error estimate sees only the motion, so a vacuum or captive phase takes the steps its
@@ -144,7 +144,7 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
 template <typename T>
 void JointLoadsFromMultipliers(const MechanismModel<T>& mech, MechanismData<T>* md);
 
-/// Drift control by projection (mechanism.drift: projection; DESIGN.md §3): moves the
+/// Drift control by projection (mechanism.drift: projection; docs/ARCHITECTURE.md): moves the
 /// state x onto the constraints of the joints in their current phases — first positions
 /// and attitudes (c = 0, one Gauss–Newton step), then, at the corrected positions,
 /// velocities and rates (ċ = 0, exact: ċ is linear in them). Each correction is the

@@ -1,5 +1,5 @@
 // Joints between bodies: the constant description (MechanismModel) and the workspace
-// (MechanismData) of the maximal-coordinate constraint solver (DESIGN.md §3; the second
+// (MechanismData) of the maximal-coordinate constraint solver (docs/ARCHITECTURE.md; the second
 // paper's Constraint Force Equation method; the first paper's mechanisms, Figure 3).
 //
 // Every joint connects a parent (the core) and a child (an auxiliary) through two frames:
