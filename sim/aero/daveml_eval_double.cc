@@ -4,9 +4,6 @@
 
 namespace sepsim::sim {
 
-#define SEPSIM_DEFINE_DAVEML_EVAL(T)   \
-  template struct DavemlWorkspace<T>; \
-  template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>*) const;
 SEPSIM_DEFINE_DAVEML_EVAL(double)
 #undef SEPSIM_DEFINE_DAVEML_EVAL
 

@@ -344,3 +344,9 @@ DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>* ws) const {
 }
 
 }  // namespace sepsim::sim
+
+// Instantiation of the evaluation for one scalar type (daveml_eval_double.cc,
+// daveml_eval_jet.cc).
+#define SEPSIM_DEFINE_DAVEML_EVAL(T)   \
+  template struct DavemlWorkspace<T>; \
+  template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>*) const;

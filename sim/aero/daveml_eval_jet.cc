@@ -4,9 +4,6 @@
 
 namespace sepsim::sim {
 
-#define SEPSIM_DEFINE_DAVEML_EVAL(T)   \
-  template struct DavemlWorkspace<T>; \
-  template DavemlStatus DavemlModel::Evaluate(DavemlWorkspace<T>*) const;
 SEPSIM_FOR_EACH_JET_SCALAR(SEPSIM_DEFINE_DAVEML_EVAL)
 #undef SEPSIM_DEFINE_DAVEML_EVAL
 

@@ -6,13 +6,6 @@
 
 namespace sepsim::sim::internal {
 
-#define SEPSIM_DEFINE_EXPLICIT_RK(T)                                                          \
-  template class ExplicitRkStepper<T>;                                                       \
-  template std::unique_ptr<Stepper<T>> MakeExplicitRkStepper<T>(                             \
-      OdeSystem<T>&, const IntegratorOptions&, IntegratorStats*);                            \
-  template IntegrationResult<T> RunDriver<T>(OdeSystem<T>&, Stepper<T>&, IntegratorStats*, \
-                                             const T&, const VectorX<T>&, double,          \
-                                             const IntegratorOptions&);
 SEPSIM_DEFINE_EXPLICIT_RK(double)
 #undef SEPSIM_DEFINE_EXPLICIT_RK
 

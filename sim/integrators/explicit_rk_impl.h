@@ -362,3 +362,13 @@ std::unique_ptr<Stepper<T>> MakeExplicitRkStepper(OdeSystem<T>& system,
 }
 
 }  // namespace sepsim::sim::internal
+
+// Instantiation of the stepper and the driver for one scalar type (explicit_rk_double.cc,
+// explicit_rk_jet.cc).
+#define SEPSIM_DEFINE_EXPLICIT_RK(T)                                                          \
+  template class ExplicitRkStepper<T>;                                                       \
+  template std::unique_ptr<Stepper<T>> MakeExplicitRkStepper<T>(                             \
+      OdeSystem<T>&, const IntegratorOptions&, IntegratorStats*);                            \
+  template IntegrationResult<T> RunDriver<T>(OdeSystem<T>&, Stepper<T>&, IntegratorStats*, \
+                                             const T&, const VectorX<T>&, double,          \
+                                             const IntegratorOptions&);
