@@ -47,11 +47,15 @@ TEST(ScalarList, Jet4RunEqualsTheJet8RunOnAHingedRelease) {
   ASSERT_EQ(x8.size(), xd.size());
   int nonzero = 0;
   for (int k = 0; k < xd.size(); ++k) {
-    // Values: the same operations on the value parts, so the same doubles.
-    EXPECT_EQ(x4[k].a, xd[k]) << "state " << k;
+    // Values: both Jet runs do the same operations on the value parts, so the same doubles.
+    // The double run takes value-only paths (a different order of the same sums in the joint
+    // solver), so it agrees to rounding: 4e-14 relative at most here, the same steps taken.
+    EXPECT_EQ(x4[k].a, x8[k].a) << "state " << k;
+    EXPECT_NEAR(x4[k].a, xd[k], 1e-12 * (1.0 + std::abs(xd[k]))) << "state " << k;
     for (int i = 0; i < 4; ++i) {
       // Derivatives: each slot is computed lane by lane with the same operations in both
-      // widths; only a different vectorisation of a reduction could change the last bits.
+      // widths (bit for bit here); only a different vectorisation of a reduction could
+      // change the last bits.
       EXPECT_NEAR(x4[k].v[i], x8[k].v[i], 1e-12 * (1.0 + std::abs(x8[k].v[i])))
           << paths[i] << ", state " << k;
       if (x8[k].v[i] != 0.0) ++nonzero;
