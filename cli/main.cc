@@ -1,4 +1,6 @@
 // sepsim — command-line front end. Thin: parse arguments, call the libraries.
+#include <cstdio>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -17,7 +19,25 @@
 #include "cli/sweep_command.h"
 #include "cli/report_command.h"
 
+namespace {
+int Main(int argc, char** argv);
+}  // namespace
+
+// Every command reports its own errors (file:line:column, exit 2; a failed run, exit 1). What
+// still escapes — a fault nothing anticipated — ends here in one line, never in an abort.
 int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sepsim: internal error: %s\n", e.what());
+  } catch (...) {
+    std::fprintf(stderr, "sepsim: internal error (an exception of unknown type)\n");
+  }
+  return 1;
+}
+
+namespace {
+int Main(int argc, char** argv) {
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = 1;  // warnings and errors only, unless -v
   google::InitGoogleLogging(argv[0]);
@@ -142,3 +162,4 @@ int main(int argc, char** argv) {
   if (*report_cmd) return sepsim::cli::ReportCommand(report);
   return 2;
 }
+}  // namespace

@@ -62,6 +62,10 @@ std::string Quote(const std::string& s) {
 }  // namespace
 
 sim::TableSet ReadAeroTableString(const std::string& text, const std::string& file) {
+  if (std::optional<Utf8Fault> f = FindInvalidUtf8(text)) {
+    throw AeroTableError(file + ":" + std::to_string(f->line) + ":" + std::to_string(f->column) +
+                         ": " + f->Message("a table file"));
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -13,6 +13,7 @@
 #include "io/scenario_interference.h"
 #include "io/scenario_propulsion.h"
 #include "io/scenario_sections.h"
+#include "io/text.h"
 #include "sim/aero/aero_model.h"
 #include "sim/integrators/integrator.h"
 
@@ -419,6 +420,14 @@ void ReadAero(MapReader m, AeroProblem* a) {
   }
 }
 
+// The largest initial altitude (or flat-Earth coordinate) sepsim accepts: 100,000 km, past
+// geostationary orbit. Beyond it nothing in the Earth, gravity or atmosphere models is
+// meant to hold, and near 1e308 the state arithmetic itself overflows.
+constexpr double kMaxAltitude = 1e8;  // [m]
+constexpr char kAltitudeRangeMessage[] =
+    ": is above 100,000 km; sepsim's Earth, gravity and atmosphere models are for flight near "
+    "the Earth";
+
 void ReadInitial(MapReader m, const EarthProblem& earth, sim::InitialStateProblem* s) {
   const bool round = earth.shape != EarthProblem::Shape::kFlat;
   const std::string& p = m.path();
@@ -453,6 +462,8 @@ void ReadInitial(MapReader m, const EarthProblem& earth, sim::InitialStateProble
     }
     if (s->altitude <= -0.5 * earth.equatorial_radius) {
       m.Error("altitude", ChildPath(p, "altitude") + ": is below half the Earth radius");
+    } else if (s->altitude > kMaxAltitude) {
+      m.Error("altitude", ChildPath(p, "altitude") + kAltitudeRangeMessage);
     }
   } else {
     for (const char* key : {"latitude", "longitude"}) {
@@ -469,9 +480,20 @@ void ReadInitial(MapReader m, const EarthProblem& earth, sim::InitialStateProble
     if (pos) {
       s->position_W = *pos;
       s->altitude = -(*pos)[2];
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs((*pos)[i]) > kMaxAltitude) {
+          m.Error("position", ChildPath(p, "position") + "[" + std::to_string(i) +
+                                  "]: is beyond 100,000 km from the frame origin; sepsim's "
+                                  "Earth, gravity and atmosphere models are for flight near "
+                                  "the Earth");
+        }
+      }
     } else {
       s->altitude = alt.value_or(0.0);
       s->position_W = {0.0, 0.0, -s->altitude};
+    }
+    if (!pos && std::abs(s->altitude) > kMaxAltitude) {
+      m.Error("altitude", ChildPath(p, "altitude") + kAltitudeRangeMessage);
     }
   }
   if (std::abs(s->euler[1]) > 90.0 * kDeg * (1 + 1e-15)) {
@@ -702,6 +724,9 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
 sim::Problem LoadScenarioFromString(const std::string& text, const std::string& file_name,
                                     const std::vector<std::string>& overrides) {
   ReadContext context(file_name);
+  if (std::optional<Utf8Fault> f = FindInvalidUtf8(text)) {
+    throw LoadError({Diagnostic{file_name, f->line, f->column, f->Message("a scenario file")}});
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

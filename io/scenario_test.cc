@@ -1,4 +1,5 @@
 #include "io/scenario.h"
+#include "io/text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -387,6 +388,76 @@ TEST(ScenarioErrors, Events) {
                           "(angle)"));
   EXPECT_TRUE(Contains(e, "test.yaml:13:72: events[0].direction: unknown direction 'down' "
                           "(choose rising, falling, either)"));
+}
+
+}  // namespace
+}  // namespace sepsim::io
+
+namespace sepsim::io {
+namespace {
+
+// ------------------------------------------------------------------------ bytes and ranges
+TEST(Utf8, WellFormedTextPassesAndEachKindOfFaultIsLocated) {
+  EXPECT_FALSE(FindInvalidUtf8("plain ascii\nline two\n"));
+  EXPECT_FALSE(FindInvalidUtf8("name: \xC3\xA9tage \xE2\x82\xAC \xF0\x9F\x9A\x80\n"));  // é € 🚀
+  struct Case {
+    std::string text;
+    int line, column;
+    unsigned char byte;
+  };
+  const Case cases[] = {
+      {"a\nbc\xFF", 2, 3, 0xFF},                 // never valid
+      {"\xC0\x80", 1, 1, 0xC0},                  // overlong NUL
+      {"x\xE0\x80\x80", 1, 2, 0xE0},             // overlong 3-byte form
+      {"\xED\xA0\x80", 1, 1, 0xED},              // a surrogate (U+D800)
+      {"\xF4\x90\x80\x80", 1, 1, 0xF4},          // above U+10FFFF
+      {"ok\n\xE2\x82", 2, 1, 0xE2},              // cut short by the end of the text
+      {"\xC3(", 1, 1, 0xC3},                     // a lead byte without its continuation
+  };
+  for (const Case& c : cases) {
+    const std::optional<Utf8Fault> f = FindInvalidUtf8(c.text);
+    ASSERT_TRUE(f) << c.text;
+    EXPECT_EQ(f->line, c.line) << c.text;
+    EXPECT_EQ(f->column, c.column) << c.text;
+    EXPECT_EQ(f->byte, c.byte) << c.text;
+  }
+  EXPECT_EQ((Utf8Fault{1, 1, 0xFF}.Message("a scenario file")),
+            "invalid UTF-8 (byte 0xFF): a scenario file must be UTF-8 text");
+}
+
+TEST(ScenarioErrors, TextThatIsNotUtf8IsRefusedWhereItStands) {
+  // A name with bytes that are not UTF-8 would reach summary.json, which must be UTF-8.
+  EXPECT_EQ(OnlyError(Replace(kBase, "name: t\n", "name: t\xFF\xFE\n")),
+            "test.yaml:1:8: invalid UTF-8 (byte 0xFF): a scenario file must be UTF-8 text");
+  EXPECT_EQ(OnlyError(Replace(kBase, "  ball:\n", "  ba\xC3ll:\n")),
+            "test.yaml:3:5: invalid UTF-8 (byte 0xC3): a scenario file must be UTF-8 text")
+      << "a body name (a map key) too";
+  const std::vector<std::string> e = Errors(kBase, {"name=t\xFF"});
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_NE(e[0].find("invalid UTF-8 (byte 0xFF): an override must be UTF-8 text"),
+            std::string::npos)
+      << e[0];
+  EXPECT_EQ(e[0].rfind("--set name=t", 0), 0u) << e[0];
+}
+
+TEST(ScenarioErrors, AltitudeBeyondTheModelsIsRefused) {
+  // 1e308 ft used to overflow the atmosphere's table index (a crash); anything past
+  // 100,000 km is outside what the Earth, gravity and atmosphere models are for.
+  const std::string flat = OnlyError(Replace(kBase, "altitude: 1000 m", "altitude: 1e308 ft"));
+  EXPECT_EQ(flat.rfind("test.yaml:7:17: bodies.ball.initial.altitude: is above 100,000 km", 0), 0u)
+      << flat;
+  const std::string round = OnlyError(
+      Replace(kBase, "altitude: 1000 m", "altitude: 2e8 m\nearth:\n  shape: sphere"));
+  EXPECT_EQ(round.rfind("test.yaml:7:17: bodies.ball.initial.altitude: is above 100,000 km", 0),
+            0u)
+      << round;
+  const std::string position =
+      OnlyError(Replace(kBase, "altitude: 1000 m", "position: [0, 1e300 m, -1000 m]"));
+  EXPECT_NE(position.find("bodies.ball.initial.position[1]: is beyond 100,000 km"),
+            std::string::npos)
+      << position;
+  EXPECT_NO_THROW(LoadScenarioFromString(Replace(kBase, "altitude: 1000 m", "altitude: 99999 km"),
+                                         "test.yaml"));
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <fstream>
 #include <sstream>
 
 #include "io/text.h"
@@ -77,10 +78,15 @@ std::optional<Override> ParseOverride(const std::string& assignment, std::string
 }
 
 YAML::Node LoadYamlFile(const std::string& file, const std::string& what) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw LoadError({Diagnostic{file, 0, 0, "cannot open " + what}});
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (std::optional<Utf8Fault> f = FindInvalidUtf8(text.str())) {
+    throw LoadError({Diagnostic{file, f->line, f->column, f->Message(what)}});
+  }
   try {
-    return YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw LoadError({Diagnostic{file, 0, 0, "cannot open " + what}});
+    return YAML::Load(text.str());
   } catch (const YAML::ParserException& e) {
     throw LoadError({Diagnostic{file, e.mark.line + 1, e.mark.column + 1, e.msg}});
   }
@@ -438,6 +444,10 @@ bool ApplyOverride(YAML::Node& root, const Override& o, ReadContext* context) {
   std::optional<std::vector<PathSegment>> segments = ParsePath(o.path, &error);
   if (!segments) {
     context->OverrideError(o, error);
+    return false;
+  }
+  if (std::optional<Utf8Fault> f = FindInvalidUtf8(o.path + "=" + o.value)) {
+    context->OverrideError(o, f->Message("an override"));
     return false;
   }
   YAML::Node value;

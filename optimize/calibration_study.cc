@@ -396,10 +396,16 @@ StudyFile ReadStudyFile(const std::string& path) {
   s.file = path;
   Reader r(path);
   YAML::Node root;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw StudyError(path + ": cannot open the study file");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (std::optional<io::Utf8Fault> f = io::FindInvalidUtf8(text.str())) {
+    throw StudyError(path + ":" + std::to_string(f->line) + ":" + std::to_string(f->column) +
+                     ": " + f->Message("a study file"));
+  }
   try {
-    root = YAML::LoadFile(path);
-  } catch (const YAML::BadFile&) {
-    throw StudyError(path + ": cannot open the study file");
+    root = YAML::Load(text.str());
   } catch (const YAML::ParserException& e) {
     throw StudyError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": YAML syntax error: " + e.msg);

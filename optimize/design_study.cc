@@ -346,6 +346,9 @@ class StudyReader {
 DesignStudy LoadDesignStudyFromString(const std::string& text, const std::string& file,
                                       const std::vector<std::string>& scenario_overrides) {
   io::ReadContext cx(file);
+  if (std::optional<io::Utf8Fault> f = io::FindInvalidUtf8(text)) {
+    throw io::LoadError({io::Diagnostic{file, f->line, f->column, f->Message("a study file")}});
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -66,9 +66,11 @@ const LayerBases& Bases() {
 template <typename T>
 T MolecularWeightRatio(const T& z) {
   const double zv = ValueOf(z);
-  if (zv <= kRatioStart) return T(1.0);
+  if (!(zv > kRatioStart)) return T(1.0);  // below the table (and NaN: no index from it)
   const int last = static_cast<int>(kMolecularWeightRatio.size()) - 1;
-  int i = static_cast<int>((zv - kRatioStart) / kRatioStep);
+  // Compared in double before the cast: an altitude far above the table has no int index.
+  if (zv >= kRatioStart + last * kRatioStep) return T(kMolecularWeightRatio[last]);
+  const int i = static_cast<int>((zv - kRatioStart) / kRatioStep);
   if (i >= last) return T(kMolecularWeightRatio[last]);
   const T s = (z - (kRatioStart + i * kRatioStep)) / kRatioStep;
   return kMolecularWeightRatio[i] + s * (kMolecularWeightRatio[i + 1] - kMolecularWeightRatio[i]);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <functional>
 #include <string>
@@ -330,6 +331,23 @@ TEST(ExponentialAtmosphereTest, DynamicPressureMatching) {
   params.reference_density = ReferenceDensityForDynamicPressure(q0, v0);
   const double rho = ExponentialAtmosphere(45000.0, params).density;
   EXPECT_NEAR(0.5 * rho * v0 * v0, q0, 1e-10 * q0);
+}
+
+TEST(Us1976Test, AnyAltitudeExtrapolatesWithoutATableIndexOutOfRange) {
+  // Far above 86 km the extrapolation is isothermal (pressure → 0) and the molecular-weight
+  // ratio is the table's last value; an altitude whose index does not fit an int (1e308 m)
+  // or is NaN must give that, not an out-of-range read.
+  bool in_range = true;
+  const AtmosphereState<double> top = Us1976(1.0e6, Us1976OutOfRange::kExtrapolate, &in_range);
+  EXPECT_FALSE(in_range);
+  const AtmosphereState<double> far = Us1976(1.0e308, Us1976OutOfRange::kExtrapolate, &in_range);
+  EXPECT_FALSE(in_range);
+  EXPECT_EQ(far.pressure, 0.0);
+  EXPECT_EQ(far.temperature, top.temperature);  // the last molecular-weight ratio, same T_M
+  const AtmosphereState<double> nan =
+      Us1976(std::numeric_limits<double>::quiet_NaN(), Us1976OutOfRange::kExtrapolate, &in_range);
+  EXPECT_FALSE(in_range);
+  EXPECT_TRUE(std::isnan(nan.pressure));
 }
 
 }  // namespace
