@@ -423,7 +423,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
 // The largest initial altitude (or flat-Earth coordinate) sepsim accepts: 100,000 km, past
 // geostationary orbit. Beyond it nothing in the Earth, gravity or atmosphere models is
 // meant to hold, and near 1e308 the state arithmetic itself overflows.
-constexpr double kMaxAltitude = 1e8;  // [m]
+constexpr double kMaxAltitude = 1e8;  // metres
 constexpr char kAltitudeRangeMessage[] =
     ": is above 100,000 km; sepsim's Earth, gravity and atmosphere models are for flight near "
     "the Earth";
