@@ -45,6 +45,7 @@
 
 #include <Eigen/Core>
 
+#include "io/calibration_study_spec.h"
 #include "optimize/gradient.h"
 #include "sim/core/scalar.h"
 #include "sim/problem/parameters.h"
@@ -52,39 +53,14 @@
 
 namespace sepsim::optimize {
 
-/// A Gaussian prior on an unknown, added as the residual (x − value)/sigma.
-struct Prior {
-  double value = 0.0;  ///< [SI]
-  double sigma = 1.0;  ///< [SI] > 0
-};
-
-/// An unknown of the calibration: any numeric input by dotted path.
-struct Unknown {
-  std::string path;                   ///< e.g. "bodies.aux1.aero.coefficients.CD"
-  double initial = 0.0;               ///< [SI] start value of the solver
-  std::optional<double> lower, upper; ///< [SI] bounds
-  std::optional<Prior> prior;
-  std::string origin;                 ///< where it was declared ("study.yaml:12"), for messages
-  /// Scenario key: the unknown is read only by the data sets of that scenario (e.g. the
-  /// auxiliary's mass, which differs between two scenarios whose bodies share a name);
-  /// empty: by every data set whose scenario reads the path (one value for all of them).
-  std::string scenario;
-};
+using io::Prior;
+using io::Unknown;
 
 /// "scenario:path" for a scenario-qualified unknown, else the path (reports, outputs).
 std::string UnknownLabel(const Unknown& u);
 
-/// Robust loss of a data set; the scale is in units of the normalized residual (σ).
-struct RobustLoss {
-  enum class Kind { kNone, kHuber, kCauchy } kind = Kind::kNone;
-  double scale = 1.0;  ///< [σ] Huber: quadratic below, linear above; Cauchy: ρ = a² log(1 + s/a²)
-};
-
-/// A channel used from a data file and its measurement standard deviation.
-struct ChannelSigma {
-  std::string name;    ///< column name = simulator channel name (captive) or increment name
-  double sigma = 1.0;  ///< [SI unit of the channel; rad for angles] > 0
-};
+using io::ChannelSigma;
+using io::RobustLoss;
 
 /// Captive-trajectory data: time histories of output channels of one scenario.
 struct CaptiveTrajectoryData {

@@ -1,8 +1,7 @@
-// Calibration study files (YAML) for `sepsim calibrate` and `sepsim synth`: which
-// scenarios, which unknowns (dotted paths, `[*]` expands to every index), which data sets
-// (captive trajectories and traverses, CSV), the solver settings, and optionally how to
-// make synthetic data (truth values, seeded noise, sample times and traverse grids).
-// Schema: optimize/STUDY.md. Errors name "file:line:column" (study) or "file:line" (data).
+// Calibration studies as optimize/ runs them: the study file read by
+// io/calibration_study_reader.h into io::CalibrationStudySpec, its data files loaded
+// (LoadStudy) and synthetic data made (Synthesize). Schema: optimize/STUDY.md. Errors name
+// "file:line:column" (study) or "file:line" (data).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "io/calibration_study_spec.h"
 #include "optimize/calibrate.h"
 #include "sim/problem/problem.h"
 
@@ -21,51 +21,15 @@ class StudyError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-struct DataSetSpec {
-  std::string name;
-  bool captive = true;           ///< type: captive | traverse
-  std::string scenario;          ///< key into StudyFile::scenarios
-  std::string file;              ///< resolved data file
-  std::vector<ChannelSigma> channels;
-  std::vector<std::string> placement;  ///< traverse: placement columns
-  std::string body, entry;             ///< traverse: interference entry
-  RobustLoss loss;
-  std::string origin;            ///< "study.yaml:line:col"
-  /// Where the study names the data file, each channel and each placement column
-  /// ("study.yaml:line:col"), for the errors about the file: it does not open, a column
-  /// is not in its header.
-  std::string file_origin;
-  std::vector<std::string> channel_origins;    ///< parallel to channels
-  std::vector<std::string> placement_origins;  ///< parallel to placement
-};
+using io::DataSetSpec;
+using io::SynthCaptive;
+using io::SynthSpec;
+using io::SynthTraverse;
+using StudyFile = io::CalibrationStudySpec;
 
-struct SynthCaptive {
-  double start = 0.0, stop = 0.0, step = 0.0;  ///< [s] sample times start, start+step, … ≤ stop
-};
-struct SynthTraverse {
-  std::vector<std::map<std::string, double>> points;  ///< SI (rad); the grid's product
-};
-struct SynthSpec {
-  bool present = false;
-  uint64_t seed = 1;
-  std::map<std::string, double> truth;  ///< path → SI value (the rest: scenario values)
-  std::map<std::string, SynthCaptive> captive;    ///< by data set name
-  std::map<std::string, SynthTraverse> traverse;  ///< by data set name
-};
-
-struct StudyFile {
-  std::string file;
-  std::string name;
-  std::map<std::string, std::string> scenario_files;  ///< key → resolved scenario file
-  std::map<std::string, sim::Problem> scenarios;      ///< key → loaded scenario
-  std::vector<Unknown> unknowns;
-  std::vector<DataSetSpec> data;
-  SolverSettings solver;
-  SynthSpec synth;
-};
-
-/// Reads and checks a study file and its scenarios (not the data files).
-/// @throws StudyError with every error, one "file:line:column: message" per line
+/// Reads a study file and its scenarios (io/calibration_study_reader.h, not the data
+/// files) and checks that each traverse's interference entry makes a model.
+/// @throws io::LoadError with every error, one "file:line:column: message" per line
 StudyFile ReadStudyFile(const std::string& path);
 
 /// Loads the data files into a CalibrationStudy.
