@@ -27,7 +27,7 @@ const sim::Problem& Case9() {
 
 sim::Problem WithMethod(const std::string& method, double tol) {
   sim::Problem p = Case9();
-  p.integrator.method = method;
+  p.integrator.method = sim::IntegratorMethodFromName(method);
   p.integrator.rtol = tol;
   p.integrator.atol = tol;
   return p;

@@ -61,16 +61,6 @@ const std::vector<std::pair<std::string, EventProblem::Direction>> kDirections =
     {"rising", EventProblem::Direction::kRising},
     {"falling", EventProblem::Direction::kFalling},
     {"either", EventProblem::Direction::kEither}};
-// The integrator's own names (sim::IntegratorMethodName), so that there is one name table;
-// the problem carries the name, which the model builder parses.
-const std::vector<std::pair<std::string, std::string>> kMethods = [] {
-  std::vector<std::pair<std::string, std::string>> names;
-  for (sim::IntegratorMethod m : {sim::IntegratorMethod::kDopri5, sim::IntegratorMethod::kMerson,
-                                  sim::IntegratorMethod::kRk4, sim::IntegratorMethod::kCvode}) {
-    names.emplace_back(sim::IntegratorMethodName(m), sim::IntegratorMethodName(m));
-  }
-  return names;
-}();
 const std::vector<std::pair<std::string, OutputProblem::Units>> kUnits = {
     {"si", OutputProblem::Units::kSi}, {"us", OutputProblem::Units::kUs}};
 const std::vector<std::pair<std::string, bool>> kRateFrames = {{"inertial", false},
@@ -644,7 +634,7 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
 }
 
 void ReadIntegrator(MapReader m, IntegratorProblem* in) {
-  in->method = m.Enum("method", kMethods, in->method);
+  in->method = m.Enum("method", sim::IntegratorMethodNames(), in->method);
   in->rtol = m.Quantity("rtol", dim::kDimensionless, in->rtol);
   in->atol = m.Quantity("atol", dim::kDimensionless, in->atol);
   in->fixed_step = m.Quantity("fixed_step", dim::kTime, in->fixed_step);
@@ -856,7 +846,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"stop", e.stop}});
   }
   j["events"] = events;
-  j["integrator"] = {{"method", p.integrator.method},
+  j["integrator"] = {{"method", sim::IntegratorMethodName(p.integrator.method)},
                      {"rtol", p.integrator.rtol},
                      {"atol", p.integrator.atol},
                      {"fixed_step", p.integrator.fixed_step},

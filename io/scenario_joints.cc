@@ -30,18 +30,17 @@ using Kind = JointConditionProblem::Kind;
 
 constexpr double kPi = 3.14159265358979323846;
 
-// The mechanism's own names (sim::JointTypeName), so that there is one name table; the
-// problem carries the name, which the mechanism builder parses. Listed in this order in errors.
-const std::vector<std::pair<std::string, std::string>> kJointTypes = [] {
-  using sim::JointType;
-  std::vector<std::pair<std::string, std::string>> names;
-  for (JointType t : {JointType::kFixed, JointType::kRevolute, JointType::kSpherical,
-                      JointType::kPrismatic, JointType::kPlanar, JointType::kDistance,
-                      JointType::kLinkage, JointType::kFree}) {
-    names.emplace_back(sim::JointTypeName(t), sim::JointTypeName(t));
-  }
+// The mechanism's name table (sim::JointTypeNames), in its order in errors; nullopt: the
+// `type` key had an error.
+const std::vector<std::pair<std::string, std::optional<sim::JointType>>> kJointTypes = [] {
+  std::vector<std::pair<std::string, std::optional<sim::JointType>>> names;
+  for (const auto& [name, type] : sim::JointTypeNames()) names.emplace_back(name, type);
   return names;
 }();
+
+std::optional<sim::JointType> ReadJointType(MapReader& m) {
+  return m.Enum("type", kJointTypes, std::optional<sim::JointType>());
+}
 
 const std::vector<std::pair<std::string, std::string>> kLoads = {
     {"force_x", "force_x"},   {"force_y", "force_y"},   {"force_z", "force_z"},
@@ -90,12 +89,7 @@ YAML::Node Find(const YAML::Node& map, const std::string& key) {
   return YAML::Node(YAML::NodeType::Undefined);
 }
 
-int Rows(const std::string& type) {
-  sim::JointType t;
-  return sim::ParseJointType(type, &t) ? sim::RowCount(t) : 0;
-}
-
-bool IsLink(const std::string& type) { return type == "distance" || type == "linkage"; }
+std::string Name(sim::JointType type) { return sim::JointTypeName(type); }
 
 /// A list of quantities of any length ≥ 1 (elements at path[k]).
 std::optional<std::vector<double>> QuantityList(ReadContext* c, const YAML::Node& v,
@@ -230,8 +224,8 @@ bool ReadPhase(MapReader pm, bool last, JointReadState* st, JointPhaseProblem* p
     pm.MissingKey("type");
     ok = false;
   } else {
-    phase->type = pm.Enum("type", kJointTypes, std::string());
-    if (phase->type.empty()) ok = false;
+    if (const std::optional<sim::JointType> t = ReadJointType(pm)) phase->type = *t;
+    else ok = false;
   }
   YAML::Node until = pm.Node("until");
   const std::string until_path = ChildPath(path, "until");
@@ -350,7 +344,6 @@ bool ReadPhases(MapReader& m, JointReadState* st, JointProblem* j) {
     bool ok = true;
     for (size_t p = 0; p < phases.size(); ++p) {
       JointPhaseProblem phase;
-      phase.type.clear();
       if (phases[p].IsNull()) {
         const std::string ph = pp + "[" + std::to_string(p) + "]";
         c->Error(phases[p].Mark(), ph, ph + ": empty phase (e.g. {type: revolute, until: [...]})");
@@ -363,12 +356,13 @@ bool ReadPhases(MapReader& m, JointReadState* st, JointProblem* j) {
     }
     // Phases may only loosen: more rows would need an impulse at the switch.
     for (size_t p = 1; ok && p < j->phases.size(); ++p) {
-      if (Rows(j->phases[p].type) > Rows(j->phases[p - 1].type)) {
+      if (sim::RowCount(j->phases[p].type) > sim::RowCount(j->phases[p - 1].type)) {
         const std::string tp = pp + "[" + std::to_string(p) + "].type";
         c->Error(Find(phases[p], "type").Mark(), tp,
-                 tp + ": a " + j->phases[p].type + " phase (" + std::to_string(Rows(j->phases[p].type)) +
-                     " constraints) cannot follow a " + j->phases[p - 1].type + " phase (" +
-                     std::to_string(Rows(j->phases[p - 1].type)) +
+                 tp + ": a " + Name(j->phases[p].type) + " phase (" +
+                     std::to_string(sim::RowCount(j->phases[p].type)) + " constraints) cannot follow a " +
+                     Name(j->phases[p - 1].type) + " phase (" +
+                     std::to_string(sim::RowCount(j->phases[p - 1].type)) +
                      "): joints may only loosen (tightening would need an impulse)");
         ok = false;
       }
@@ -382,12 +376,13 @@ bool ReadPhases(MapReader& m, JointReadState* st, JointProblem* j) {
   }
   // One phase `type`, or the shorthand type + release_angle → [type until angle, free].
   JointPhaseProblem phase;
-  phase.type = m.Enum("type", kJointTypes, std::string());
-  if (phase.type.empty()) return false;
+  const std::optional<sim::JointType> type = ReadJointType(m);
+  if (!type) return false;
+  phase.type = *type;
   if (has_release) {
     std::optional<double> a = m.Quantity("release_angle", dim::kAngle);
     if (!a) return false;
-    if (phase.type == "free") {
+    if (phase.type == sim::JointType::kFree) {
       m.Error("release_angle", ChildPath(path, "release_angle") +
                                    ": a free joint holds nothing, so there is nothing to release");
       return false;
@@ -398,7 +393,7 @@ bool ReadPhases(MapReader& m, JointReadState* st, JointProblem* j) {
     phase.until.push_back(cond);
     j->phases.push_back(phase);
     JointPhaseProblem free;
-    free.type = "free";
+    free.type = sim::JointType::kFree;
     j->phases.push_back(free);
   } else {
     j->phases.push_back(phase);
@@ -465,8 +460,8 @@ void ReadJoint(MapReader& m, JointReadState* st, const std::vector<sim::BodyProb
   // Conditions that need a link; link keys that need a link phase.
   bool any_link = false, any_linkage = false;
   for (const JointPhaseProblem& ph : j->phases) {
-    any_link = any_link || IsLink(ph.type);
-    any_linkage = any_linkage || ph.type == "linkage";
+    any_link = any_link || sim::IsLinkType(ph.type);
+    any_linkage = any_linkage || ph.type == sim::JointType::kLinkage;
   }
   const YAML::Node phases_node = m.Node("phases");
   for (size_t p = 0; p < j->phases.size(); ++p) {
@@ -478,16 +473,16 @@ void ReadJoint(MapReader& m, JointReadState* st, const std::vector<sim::BodyProb
         if (u.IsSequence() && k < u.size()) mark = u[k].Mark();
       }
       const std::string cp = path + ".phases[" + std::to_string(p) + "].until[" + std::to_string(k) + "]";
-      const std::string& type = j->phases[p].type;
+      const sim::JointType type = j->phases[p].type;
       const bool needs_link = cond.kind == Kind::kLinkLength ||
                               (cond.kind == Kind::kLoad && (cond.load == "t1" || cond.load == "t2"));
       const bool needs_linkage = cond.kind == Kind::kLoad && cond.load == "t2";
-      if ((needs_link && !IsLink(type)) || (needs_linkage && type != "linkage")) {
+      if ((needs_link && !sim::IsLinkType(type)) || (needs_linkage && type != sim::JointType::kLinkage)) {
         c->SubtreeError(mark, cp,
                         cp + ": a " + std::string(cond.kind == Kind::kLoad ? "load " + cond.load
                                                                           : "link_length") +
                             " condition needs a " + (needs_linkage ? "linkage" : "distance or linkage") +
-                            " phase (this phase is " + type + ")");
+                            " phase (this phase is " + Name(type) + ")");
       }
     }
   }
@@ -547,7 +542,7 @@ void ReadJoint(MapReader& m, JointReadState* st, const std::vector<sim::BodyProb
   const bool driven = !j->l1dd_times.empty() || j->l1_rate != 0.0;
   if (!driven) {
     for (const JointPhaseProblem& ph : j->phases) {
-      if (ph.type != "linkage") continue;
+      if (ph.type != sim::JointType::kLinkage) continue;
       for (const JointConditionProblem& cond : ph.until)
         if (cond.kind == Kind::kAngle && cond.threshold > hi) hi = cond.threshold;
       break;
@@ -570,7 +565,7 @@ void CheckEventConditions(JointReadState* st, const std::vector<JointProblem>& j
     bool has_free = false;
     for (size_t p = 1; p < j.phases.size(); ++p) {
       names.push_back(j.name + ".phase" + std::to_string(p));
-      has_free = has_free || j.phases[p].type == "free";
+      has_free = has_free || j.phases[p].type == sim::JointType::kFree;
     }
     if (has_free) names.push_back(j.name + ".released");
   }
@@ -781,8 +776,8 @@ void WriteJointsJson(const sim::Problem& p, nlohmann::ordered_json* json) {
     }
     bool any_link = false, any_linkage = false;
     for (const JointPhaseProblem& ph : j.phases) {
-      any_link = any_link || IsLink(ph.type);
-      any_linkage = any_linkage || ph.type == "linkage";
+      any_link = any_link || sim::IsLinkType(ph.type);
+      any_linkage = any_linkage || ph.type == sim::JointType::kLinkage;
     }
     if (any_link) {
       o["l1"] = j.l1;
@@ -796,7 +791,7 @@ void WriteJointsJson(const sim::Problem& p, nlohmann::ordered_json* json) {
     }
     ordered_json phases = ordered_json::array();
     for (const JointPhaseProblem& ph : j.phases) {
-      ordered_json phase = {{"type", ph.type}};
+      ordered_json phase = {{"type", Name(ph.type)}};
       if (!ph.until.empty()) {
         ordered_json until = ordered_json::array();
         for (const JointConditionProblem& cond : ph.until) {

@@ -149,8 +149,8 @@ TEST(ScenarioJoints, EveryKeyInSi) {
   EXPECT_DOUBLE_EQ(l.la, 20 * kFt);
   EXPECT_EQ(l.lc, 0.0);
   ASSERT_EQ(l.phases.size(), 2u);
-  EXPECT_EQ(l.phases[0].type, "linkage");
-  EXPECT_EQ(l.phases[1].type, "free");
+  EXPECT_STREQ(sim::JointTypeName(l.phases[0].type), "linkage");
+  EXPECT_STREQ(sim::JointTypeName(l.phases[1].type), "free");
   EXPECT_TRUE(l.phases[1].until.empty());
   const std::vector<sim::JointConditionProblem>& u = l.phases[0].until;
   ASSERT_EQ(u.size(), 6u);
@@ -175,11 +175,11 @@ TEST(ScenarioJoints, EveryKeyInSi) {
 TEST(ScenarioJoints, ReleaseAngleShorthandExpands) {
   const sim::JointProblem h = Load(kBase).joints[0];
   ASSERT_EQ(h.phases.size(), 2u);
-  EXPECT_EQ(h.phases[0].type, "revolute");
+  EXPECT_STREQ(sim::JointTypeName(h.phases[0].type), "revolute");
   ASSERT_EQ(h.phases[0].until.size(), 1u);
   EXPECT_EQ(h.phases[0].until[0].kind, sim::JointConditionProblem::Kind::kAngle);
   EXPECT_DOUBLE_EQ(h.phases[0].until[0].threshold, 20 * kDeg);
-  EXPECT_EQ(h.phases[1].type, "free");
+  EXPECT_STREQ(sim::JointTypeName(h.phases[1].type), "free");
   EXPECT_TRUE(h.phases[1].until.empty());
   // The same joint written out in full gives the same problem.
   const std::string full = Replace(kBase, "    type: revolute\n    release_angle: 20 deg\n",
@@ -192,7 +192,7 @@ TEST(ScenarioJoints, ReleaseAngleShorthandExpands) {
                    "{event: hinge.released}", "{time: 4 s}"))
           .joints[0];
   ASSERT_EQ(fixed.phases.size(), 1u);
-  EXPECT_EQ(fixed.phases[0].type, "fixed");
+  EXPECT_STREQ(sim::JointTypeName(fixed.phases[0].type), "fixed");
 }
 
 TEST(ScenarioJoints, DefaultsWithoutMechanismSection) {
@@ -209,7 +209,7 @@ TEST(ScenarioJoints, OverrideThetaRByNameAndIndex) {
   // The shorthand joint: the same path works (it is expanded before the override) ...
   p = Load(kBase, {"joints.hinge.phases[0].until[0].threshold=25deg"});
   EXPECT_DOUBLE_EQ(p.joints[0].phases[0].until[0].threshold, 25 * kDeg);
-  EXPECT_EQ(p.joints[0].phases[1].type, "free");
+  EXPECT_STREQ(sim::JointTypeName(p.joints[0].phases[1].type), "free");
   // ... and so does the shorthand key itself.
   p = Load(kBase, {"joints.hinge.release_angle=0.5 rad"});
   EXPECT_DOUBLE_EQ(p.joints[0].phases[0].until[0].threshold, 0.5);

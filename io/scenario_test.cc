@@ -131,7 +131,7 @@ TEST(Scenario, EveryNescFileLoads) {
     EXPECT_EQ(p.stop_time, 30.0);
     EXPECT_DOUBLE_EQ(p.output.interval, 0.1);
     EXPECT_EQ(p.output.units, sim::OutputProblem::Units::kUs);
-    EXPECT_EQ(p.integrator.method, "dopri5");
+    EXPECT_EQ(p.integrator.method, sim::IntegratorMethod::kDopri5);
     EXPECT_EQ(p.integrator.rtol, 1e-10);
     EXPECT_EQ(p.atmosphere.model, sim::AtmosphereProblem::Model::kUs1976);
     EXPECT_DOUBLE_EQ(p.earth.mu, 3.986004418e14);

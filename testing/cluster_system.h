@@ -66,13 +66,13 @@ inline sim::JointProblem Hinge(const std::string& name, const std::string& paren
   j.parent_point = p_ref;
   j.child_point = q_ref;
   sim::JointPhaseProblem hinge;
-  hinge.type = "revolute";
+  hinge.type = sim::JointType::kRevolute;
   sim::JointConditionProblem c;
   c.kind = sim::JointConditionProblem::Kind::kAngle;
   c.threshold = theta_r;
   hinge.until.push_back(c);
   sim::JointPhaseProblem free;
-  free.type = "free";
+  free.type = sim::JointType::kFree;
   j.phases = {hinge, free};
   return j;
 }

@@ -282,13 +282,13 @@ TEST(ClearanceRun, RecontactAfterReleaseAndReleaseTime) {
   j.parent_point = {-D, 0.0, 0.0};  // station −D: D ahead of the core's CG (x = −station)
   j.child_point = {0.0, 0.0, 0.0};
   sim::JointPhaseProblem fixed;
-  fixed.type = "fixed";
+  fixed.type = sim::JointType::kFixed;
   sim::JointConditionProblem at;
   at.kind = sim::JointConditionProblem::Kind::kTime;
   at.threshold = tr;
   fixed.until.push_back(at);
   sim::JointPhaseProblem free_phase;
-  free_phase.type = "free";
+  free_phase.type = sim::JointType::kFree;
   j.phases = {fixed, free_phase};
   p.joints.push_back(j);
   p.stop_time = 3.0;

@@ -133,7 +133,7 @@ void CheckActuatedLinkage(sim::DriftControl drift) {
                                        testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
                                        testing::RefFromBody(lk.p_AoQ1_A[0], 0.0, lk.p_AoQ1_A[1]),
                                        pc.theta_r);
-  j.phases[0].type = "linkage";
+  j.phases[0].type = sim::JointType::kLinkage;
   j.l1 = lk.l1_0;
   j.l1_rate = lk.l1d_0;
   j.l1dd_times = {0.0};
@@ -211,7 +211,7 @@ sim::Problem LinkageGradientProblem(sim::DriftControl drift) {
   sim::JointProblem j = testing::Hinge("link", "core", "aux", 0.0,
                                        testing::RefFromBody(pc.c[0], 0.0, pc.c[1]),
                                        testing::RefFromBody(-12.0, 0.0, 3.5), pc.theta_r);
-  j.phases[0].type = "linkage";
+  j.phases[0].type = sim::JointType::kLinkage;
   j.l1 = 2.4;
   j.l1dd_times = {0.0};
   j.l1dd_values = {2.0};

@@ -216,7 +216,7 @@ class Gradients : public ::testing::TestWithParam<const char*> {};
 // no such noise (the Jet gives the exact derivative of the same discrete map).
 TEST_P(Gradients, FinalStateMatchesCentralDifferences) {
   Problem p = DampedBrick();
-  p.integrator.method = GetParam();
+  p.integrator.method = sim::IntegratorMethodFromName(GetParam());
   p.integrator.rtol = p.integrator.atol = 1e-13;
   p.integrator.fixed_step = 1e-3;
   p.stop_time = 2.0;  // long enough for aero and tumbling to couple, short of chaos

@@ -21,11 +21,11 @@ class IntegratorAgreement : public ::testing::TestWithParam<Agreement> {};
 TEST_P(IntegratorAgreement, FinalStateMatchesTightDopri5) {
   const Agreement& a = GetParam();
   sim::Problem p = testing::LoadProblem(std::string("nesc/") + a.scenario);
-  p.integrator.method = "dopri5";
+  p.integrator.method = sim::IntegratorMethod::kDopri5;
   p.integrator.rtol = p.integrator.atol = 1e-13;
   const auto truth = sim::Simulate(sim::BuildModel(p, sim::Parameters<double>()));
   ASSERT_TRUE(truth.ok()) << truth.integration.message;
-  p.integrator.method = a.method;
+  p.integrator.method = sim::IntegratorMethodFromName(a.method);
   p.integrator.rtol = p.integrator.atol = a.rtol;
   p.integrator.fixed_step = 1e-3;
   const auto r = sim::Simulate(sim::BuildModel(p, sim::Parameters<double>()));

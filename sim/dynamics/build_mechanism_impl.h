@@ -54,7 +54,7 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
   MechanismModel<T>& mech = m->mechanism;
   mech.joints.clear();
   // auto: projection wherever it can run (explicit methods), Baumgarte for CVODE.
-  const bool cvode = problem.integrator.method == "cvode";
+  const bool cvode = problem.integrator.method == IntegratorMethod::kCvode;
   mech.project = problem.mechanism.drift == DriftControl::kProjection ||
                  (problem.mechanism.drift == DriftControl::kAuto && !cvode);
   const double wn = mech.project ? 0.0 : problem.mechanism.stabilization;
@@ -88,8 +88,8 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
     // phase: L1; a linkage phase: L2, LA, LC), so the parameter list is what the model uses.
     bool any_link = false, any_linkage = false;
     for (const JointPhaseProblem& php : jp.phases) {
-      any_link = any_link || php.type == "distance" || php.type == "linkage";
-      any_linkage = any_linkage || php.type == "linkage";
+      any_link = any_link || IsLinkType(php.type);
+      any_linkage = any_linkage || php.type == JointType::kLinkage;
     }
     auto link = [&](bool used, const std::string& key, double nominal) {
       return used ? P.Get(path + "." + key, nominal) : T(nominal);
@@ -110,7 +110,7 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
     for (std::size_t p = 0; p < jp.phases.size(); ++p) {
       const JointPhaseProblem& php = jp.phases[p];
       JointPhase<T> ph;
-      if (!ParseJointType(php.type, &ph.type)) fail("unknown joint type '" + php.type + "'");
+      ph.type = php.type;
       for (std::size_t c = 0; c < php.until.size(); ++c) {
         const JointConditionProblem& cp = php.until[c];
         JointCondition<T> cond;

@@ -315,8 +315,7 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
 
   // Integrator settings.
   const IntegratorProblem& ip = problem.integrator;
-  if (!ParseIntegratorMethod(ip.method, &m.integrator.method))
-    throw std::invalid_argument("unknown integrator method '" + ip.method + "'");
+  m.integrator.method = ip.method;
   m.integrator.rtol = ip.rtol;
   m.integrator.atol = ip.atol;
   m.integrator.fixed_step = ip.fixed_step;

@@ -48,7 +48,7 @@ sim::Problem TypedCluster(const std::string& type) {
     sim::JointProblem j = testing::Hinge(
         name + "_joint", "core", name, roll, testing::RolledCorePoint(roll, -18.0, -4.0),
         testing::RefFromBody(-12.0, 0.0, type == "linkage" ? -5.0 * seta : 3.5), 1e9);
-    j.phases[0].type = type;
+    j.phases[0].type = sim::JointTypeFromName(type);
     j.phases.resize(1);
     j.phases[0].until.clear();
     if (type != "fixed" && type != "prismatic") {
@@ -207,7 +207,7 @@ INSTANTIATE_TEST_SUITE_P(AllTypes, ProjectionTest,
 
 TEST(Projection, ReleasedJointsAreLeftAlone) {
   sim::Problem p = TypedCluster("revolute");
-  for (sim::JointProblem& j : p.joints) j.phases[0].type = "free";
+  for (sim::JointProblem& j : p.joints) j.phases[0].type = sim::JointType::kFree;
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   VectorX<double> x = m.x0 + Perturbation(m);
   const VectorX<double> x_off = x;
@@ -223,24 +223,24 @@ TEST(Projection, IsTheDefaultWithExplicitIntegrators) {
   sim::Problem p = TypedCluster("revolute");
   EXPECT_EQ(p.mechanism.drift, sim::DriftControl::kAuto);
   for (const char* method : {"dopri5", "merson", "rk4"}) {
-    p.integrator.method = method;
+    p.integrator.method = sim::IntegratorMethodFromName(method);
     const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
     EXPECT_TRUE(m.mechanism.project) << method;
     EXPECT_EQ(m.mechanism.baumgarte_alpha, 0.0) << method;
   }
-  p.integrator.method = "cvode";
+  p.integrator.method = sim::IntegratorMethod::kCvode;
   const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
   EXPECT_FALSE(m.mechanism.project);
   EXPECT_EQ(m.mechanism.baumgarte_alpha, p.mechanism.stabilization);
   p.mechanism.drift = sim::DriftControl::kBaumgarte;
-  p.integrator.method = "dopri5";
+  p.integrator.method = sim::IntegratorMethod::kDopri5;
   EXPECT_FALSE(sim::BuildModel(p, sim::Parameters<double>()).mechanism.project);
 }
 
 TEST(Projection, NeedsAnExplicitIntegrator) {
   sim::Problem p = TypedCluster("revolute");
   p.mechanism.drift = sim::DriftControl::kProjection;
-  p.integrator.method = "cvode";
+  p.integrator.method = sim::IntegratorMethod::kCvode;
   try {
     sim::BuildModel(p, sim::Parameters<double>());
     ADD_FAILURE() << "no error";

@@ -197,7 +197,7 @@ StaticCase SymmetricCluster(const std::string& type) {
                                 i * M_PI, testing::RolledCorePoint(i * M_PI, -18.0, -4.0),
                                 RefFromBody(-12.0, 0.0, 3.5),
                                 1e9);
-    j.phases[0].type = type;
+    j.phases[0].type = sim::JointTypeFromName(type);
     j.phases[0].until.clear();
     j.phases.resize(1);
     p.joints.push_back(j);

@@ -9,35 +9,6 @@
 
 namespace sepsim::sim {
 
-bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method) {
-  if (name == "dopri5") {
-    *method = IntegratorMethod::kDopri5;
-  } else if (name == "merson") {
-    *method = IntegratorMethod::kMerson;
-  } else if (name == "rk4") {
-    *method = IntegratorMethod::kRk4;
-  } else if (name == "cvode") {
-    *method = IntegratorMethod::kCvode;
-  } else {
-    return false;
-  }
-  return true;
-}
-
-std::string IntegratorMethodName(IntegratorMethod method) {
-  switch (method) {
-    case IntegratorMethod::kDopri5:
-      return "dopri5";
-    case IntegratorMethod::kMerson:
-      return "merson";
-    case IntegratorMethod::kRk4:
-      return "rk4";
-    case IntegratorMethod::kCvode:
-      return "cvode";
-  }
-  return "unknown";
-}
-
 namespace internal {
 
 std::string FormatTime(double t) {

@@ -31,15 +31,10 @@
 
 #include "sim/core/default_scalars.h"
 #include "sim/core/scalar.h"
+#include "sim/integrators/integrator_method.h"
 #include "sim/integrators/ode_system.h"
 
 namespace sepsim::sim {
-
-enum class IntegratorMethod { kDopri5, kMerson, kRk4, kCvode };
-
-/// Parse "dopri5", "merson", "rk4", "cvode"; returns false for anything else.
-bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method);
-std::string IntegratorMethodName(IntegratorMethod method);
 
 /// Norm of the weighted local error e_i·w_i / (atol + rtol·max(|x_i|, |x_i,new|)) over the
 /// components with ErrorWeight w_i > 0: root mean square (Hairer's DOPRI5, the default) or

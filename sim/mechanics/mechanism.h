@@ -39,29 +39,9 @@
 
 #include "sim/core/eigen_types.h"
 #include "sim/core/scalar.h"
+#include "sim/mechanics/joint_type.h"
 
 namespace sepsim::sim {
-
-enum class JointType { kFree, kFixed, kRevolute, kSpherical, kPrismatic, kPlanar, kDistance, kLinkage };
-
-/// Number of rows of G a joint of this type adds.
-inline int RowCount(JointType type) {
-  switch (type) {
-    case JointType::kFree: return 0;
-    case JointType::kFixed: return 6;
-    case JointType::kRevolute: return 5;
-    case JointType::kSpherical: return 3;
-    case JointType::kPrismatic: return 5;
-    case JointType::kPlanar: return 3;
-    case JointType::kDistance: return 1;
-    case JointType::kLinkage: return 5;
-  }
-  return 0;
-}
-
-const char* JointTypeName(JointType type);
-/// "fixed", "revolute", …; false for an unknown name.
-bool ParseJointType(const std::string& name, JointType* type);
 
 /// Which joint load a kLoad condition watches. Forces and moments are those of the
 /// parent on the child, at the child joint point Jc, in the parent joint frame Jp

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "sim/mechanics/joint_type.h"
+
 namespace sepsim::sim {
 
 /// A condition ending a joint phase.
@@ -23,7 +25,7 @@ struct JointConditionProblem {
 };
 
 struct JointPhaseProblem {
-  std::string type = "revolute";  ///< fixed revolute spherical prismatic planar distance linkage free
+  JointType type = JointType::kRevolute;
   std::vector<JointConditionProblem> until;  ///< any ends the phase; the last phase: none
 };
 

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/integrators/integrator_method.h"
 #include "sim/problem/joint_problem.h"
 #include "sim/problem/propulsion_problem.h"
 #include "sim/problem/interference_problem.h"
@@ -147,7 +148,7 @@ struct EventProblem {
 };
 
 struct IntegratorProblem {
-  std::string method = "dopri5";
+  IntegratorMethod method = IntegratorMethod::kDopri5;
   double rtol = 1e-9;
   double atol = 1e-9;
   double fixed_step = 1e-3;   ///< [s]
