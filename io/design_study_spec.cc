@@ -4,13 +4,14 @@
 #include <utility>
 
 #include "io/text.h"
+#include "sim/core/name_table.h"
 
 namespace sepsim::io {
 
 namespace {
 
-const std::vector<std::pair<std::string, DesignAlgorithm>>& AlgorithmTable() {
-  static const std::vector<std::pair<std::string, DesignAlgorithm>> table = {
+const NameTable<DesignAlgorithm>& AlgorithmTable() {
+  static const NameTable<DesignAlgorithm> table = {
       {"slsqp", DesignAlgorithm::kSlsqp},         {"mma", DesignAlgorithm::kMma},
       {"cobyla", DesignAlgorithm::kCobyla},       {"nelder_mead", DesignAlgorithm::kNelderMead},
       {"direct_l", DesignAlgorithm::kDirectL},    {"isres", DesignAlgorithm::kIsres},
@@ -20,20 +21,9 @@ const std::vector<std::pair<std::string, DesignAlgorithm>>& AlgorithmTable() {
 
 }  // namespace
 
-std::string AlgorithmName(DesignAlgorithm a) {
-  for (const auto& [name, value] : AlgorithmTable())
-    if (value == a) return name;
-  return "?";
-}
+std::string AlgorithmName(DesignAlgorithm a) { return NameOf(AlgorithmTable(), a); }
 
-bool ParseAlgorithm(const std::string& name, DesignAlgorithm* a) {
-  for (const auto& [n, value] : AlgorithmTable())
-    if (n == name) {
-      *a = value;
-      return true;
-    }
-  return false;
-}
+bool ParseAlgorithm(const std::string& name, DesignAlgorithm* a) { return ParseName(AlgorithmTable(), name, a); }
 
 std::vector<std::string> AlgorithmNames() {
   std::vector<std::string> names;

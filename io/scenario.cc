@@ -14,6 +14,7 @@
 #include "io/scenario_propulsion.h"
 #include "io/scenario_sections.h"
 #include "io/text.h"
+#include "sim/core/name_table.h"
 #include "sim/aero/aero_model.h"
 #include "sim/integrators/integrator.h"
 
@@ -65,14 +66,6 @@ const std::vector<std::pair<std::string, OutputProblem::Units>> kUnits = {
     {"si", OutputProblem::Units::kSi}, {"us", OutputProblem::Units::kUs}};
 const std::vector<std::pair<std::string, bool>> kRateFrames = {{"inertial", false},
                                                                {"earth", true}};
-
-template <typename E>
-std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
-  for (const auto& [name, v] : table) {
-    if (v == value) return name;
-  }
-  return "?";
-}
 
 // Dimension of a channel's threshold, from the quantity name after the last '.'; nullopt
 // for names this loader does not know (the threshold is then taken as SI, unchecked).

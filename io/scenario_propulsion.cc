@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include "sim/core/name_table.h"
+
 namespace sepsim::io {
 
 namespace {
@@ -31,13 +33,6 @@ const std::vector<std::pair<std::string, ControllerProblem::Effector>> kEffector
     {"gimbal", ControllerProblem::Effector::kGimbal},
     {"surfaces", ControllerProblem::Effector::kSurfaces}};
 const char* kAxes[3] = {"roll", "pitch", "yaw"};
-
-template <typename E>
-std::string NameOf(const std::vector<std::pair<std::string, E>>& table, E value) {
-  for (const auto& [name, v] : table)
-    if (v == value) return name;
-  return "?";
-}
 
 std::string Format(double v) {
   std::ostringstream s;

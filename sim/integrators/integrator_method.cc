@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "sim/core/name_table.h"
+
 
 namespace sepsim::sim {
 
@@ -16,26 +18,18 @@ const std::vector<std::pair<std::string, IntegratorMethod>>& IntegratorMethodNam
 }
 
 std::string IntegratorMethodName(IntegratorMethod method) {
-  for (const auto& [name, m] : IntegratorMethodNames())
-    if (m == method) return name;
-  return "unknown";
+  return NameOf(IntegratorMethodNames(), method, "unknown");
 }
 
 bool ParseIntegratorMethod(const std::string& name, IntegratorMethod* method) {
-  for (const auto& [n, m] : IntegratorMethodNames())
-    if (name == n) {
-      *method = m;
-      return true;
-    }
-  return false;
+  return ParseName(IntegratorMethodNames(), name, method);
 }
 
 IntegratorMethod IntegratorMethodFromName(const std::string& name) {
   IntegratorMethod method;
   if (ParseIntegratorMethod(name, &method)) return method;
-  std::string list;
-  for (const auto& [n, m] : IntegratorMethodNames()) list += (list.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown integrator method '" + name + "' (choose " + list + ")");
+  throw std::invalid_argument("unknown integrator method '" + name + "' (choose " +
+                              NameList(IntegratorMethodNames()) + ")");
 }
 
 }  // namespace sepsim::sim

@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "sim/core/name_table.h"
+
 namespace sepsim::sim {
 
 const std::vector<std::pair<std::string, JointType>>& JointTypeNames() {
@@ -16,25 +18,19 @@ const std::vector<std::pair<std::string, JointType>>& JointTypeNames() {
 
 const char* JointTypeName(JointType type) {
   for (const auto& [name, t] : JointTypeNames())
-    if (t == type) return name.c_str();
+    if (t == type) return name.c_str();  // the table's own string: lives as long as the program
   return "unknown";
 }
 
 bool ParseJointType(const std::string& name, JointType* type) {
-  for (const auto& [n, t] : JointTypeNames())
-    if (name == n) {
-      *type = t;
-      return true;
-    }
-  return false;
+  return ParseName(JointTypeNames(), name, type);
 }
 
 JointType JointTypeFromName(const std::string& name) {
   JointType type;
   if (ParseJointType(name, &type)) return type;
-  std::string list;
-  for (const auto& [n, t] : JointTypeNames()) list += (list.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown joint type '" + name + "' (choose " + list + ")");
+  throw std::invalid_argument("unknown joint type '" + name + "' (choose " + NameList(JointTypeNames()) +
+                              ")");
 }
 
 }  // namespace sepsim::sim
