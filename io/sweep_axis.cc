@@ -43,7 +43,7 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
   }
   const std::string where = "--vary " + text;
   if (axis.path.empty() || parts.size() != 3) {
-    *error = where + ": expected PATH=START:STOP:STEP (e.g. 'joints.aux_hinge.release_angle=10 deg:30 deg:5 deg')";
+    *error = where + ": expected PATH=START:STOP:STEP (e.g. 'joints.aux_hinge.phases[0].until[0].threshold=10 deg:30 deg:5 deg')";
     return std::nullopt;
   }
   double number[3];
@@ -96,6 +96,14 @@ std::optional<SweepAxis> ParseSweepAxis(const std::string& text, const PathLooku
       std::optional<PathInfo> info = lookup(p);
       if (!info) {
         *error = where + ": '" + p + "' is not a parameter of the scenario (see sepsim params)";
+        // The scenario's shorthand `release_angle: A` is the first phase's angle condition.
+        const std::string shorthand = ".release_angle";
+        if (p.size() > shorthand.size() &&
+            p.compare(p.size() - shorthand.size(), shorthand.size(), shorthand) == 0) {
+          const std::string threshold = p.substr(0, p.size() - shorthand.size()) + ".phases[0].until[0].threshold";
+          if (lookup(threshold))
+            *error += "; the shorthand release_angle is the parameter '" + threshold + "'";
+        }
         return std::nullopt;
       }
       if (u && info->dimension && *info->dimension != u->dimension) {
