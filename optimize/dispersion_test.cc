@@ -234,8 +234,17 @@ dispersions:
 TEST(DrawSample, RelativeEntryNeedsNominal) {
   DispersionSpec spec = Read("dispersions:\n  p: {normal: {mean_delta: 0, sigma: 1}}\n");
   EXPECT_THROW(DrawSample(spec, 1, 0), std::invalid_argument);
+  // The draw is the nominal plus the stream's first N(0, 1) value, to rounding: two
+  // nominals 1000 apart give draws 1000 apart, and the offset is the replayed normal
+  // (|N(0, 1)| < 6, so neither check holds if the nominal is dropped or added twice).
+  const double z = Stream(1, StreamId("p"), 0).Normal(0.0, 1.0);
   spec.nominal["p"] = 5.0;
-  EXPECT_NEAR(DrawSample(spec, 1, 0).at("p"), 5.0, 6.0);
+  const double at5 = DrawSample(spec, 1, 0).at("p");
+  spec.nominal["p"] = 1005.0;
+  const double at1005 = DrawSample(spec, 1, 0).at("p");
+  EXPECT_NEAR(at5, 5.0 + z, 1e-14);
+  EXPECT_NEAR(at1005, 1005.0 + z, 1e-12);
+  EXPECT_NEAR(at1005 - at5, 1000.0, 1e-12);
 }
 
 TEST(DrawSample, TruncatedRedrawLimitIsASamplingError) {

@@ -360,39 +360,99 @@ TEST(MonteCarlo, AnIntegrationFailureIsRecordedAsTheSamplesOutcome) {
   }
 }
 
+// The table's column `name` (samples.csv as written: index, status, inputs, figures,
+// reason; no field of this study holds a comma).
+std::vector<double> TableColumn(const fs::path& table, const std::string& name) {
+  std::ifstream in(table);
+  std::string line;
+  std::getline(in, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  const size_t k = std::find(header.begin(), header.end(), name) - header.begin();
+  EXPECT_LT(k, header.size()) << name;
+  std::vector<double> values;
+  while (std::getline(in, line)) values.push_back(std::strtod(split(line).at(k).c_str(), nullptr));
+  return values;
+}
+
+// The statistics the study writes, against values computed here from samples.csv by other
+// methods: two-pass long-double moments (not Welford), order statistics by nth_element,
+// the Wilson limits as roots of their quadratic (p̂ − p)² = z² p (1 − p)/n with z from
+// tables, Spearman's ρ by 1 − 6Σd²/(n(n² − 1)) (valid without ties, checked). Only the
+// order of the sums differs: 1e-12 relative.
 TEST(MonteCarlo, StatisticsAgreeWithTheTable) {
   const fs::path dir = TempDir("stats");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(80)).string());
   const MonteCarloResult r = RunStudy(s, dir / "out", 2);
-  const nlohmann::json stats = StudyStatistics(s, r.records);
-  // Recomputed directly from the records: the same numbers (same algorithms, same order).
-  const size_t k_time = s.inputs.size() +
-                        (std::find(s.figures.begin(), s.figures.end(), "events.ground.time_s") -
-                         s.figures.begin());
-  std::vector<double> t, cd;
-  size_t early = 0;
-  for (const auto& [i, rec] : r.records) {
-    t.push_back(rec.values[k_time]);
-    cd.push_back(rec.values[1]);
-    early += rec.values[k_time] < 62.0;
-  }
+  ASSERT_EQ(r.records.size(), 80u);
+  const nlohmann::json stats = nlohmann::json::parse(ReadBytes(dir / "out/statistics.json"));
+  const std::vector<double> t = TableColumn(dir / "out/samples.csv", "events.ground.time_s");
+  const std::vector<double> cd =
+      TableColumn(dir / "out/samples.csv", "bodies.ball.aero.coefficients.CD");
+  ASSERT_EQ(t.size(), 80u);
+  ASSERT_EQ(cd.size(), 80u);
+  const double n = 80.0;
+
+  long double sum = 0.0L;
+  for (double v : t) sum += v;
+  const double mean = static_cast<double>(sum / 80.0L);
+  long double squares = 0.0L;
+  for (double v : t) squares += (v - static_cast<long double>(mean)) * (v - static_cast<long double>(mean));
+  const double sigma = std::sqrt(static_cast<double>(squares / 79.0L));
+  // Type 7 at p = 0.5 and 0.9 with n = 80: h = 39.5 and 71.1 (0-based order statistics).
+  auto order = [&](size_t k) {
+    std::vector<double> v = t;
+    std::nth_element(v.begin(), v.begin() + k, v.end());
+    return v[k];
+  };
+  const double p50 = 0.5 * (order(39) + order(40));
+  const double p90 = order(71) + 0.1 * (order(72) - order(71));
+
   const nlohmann::json& f = stats["figures"]["events.ground.time_s"];
   EXPECT_EQ(f["count"].get<size_t>(), 80u);
-  EXPECT_EQ(f["mean"].get<double>(), Mean(t));
-  EXPECT_EQ(f["sigma"].get<double>(), StandardDeviation(t));
-  EXPECT_EQ(f["percentiles"]["p50"].get<double>(), Percentile(t, 0.5));
+  EXPECT_NEAR(f["mean"].get<double>(), mean, 1e-12 * mean);
+  EXPECT_NEAR(f["sigma"].get<double>(), sigma, 1e-12 * sigma);
+  EXPECT_GT(sigma, 0.1) << "a dispersed flight time";
+  EXPECT_NEAR(f["percentiles"]["p50"].get<double>(), p50, 1e-12 * p50);
+  EXPECT_NEAR(f["percentiles"]["p90"].get<double>(), p90, 1e-12 * p90);
+
+  // Probability of an early landing and its 95 % Wilson interval.
+  const size_t early = std::count_if(t.begin(), t.end(), [](double v) { return v < 62.0; });
+  ASSERT_GT(early, 0u);  // all 80 with this seed: then the roots are n/(n + z²) and 1
   EXPECT_EQ(stats["probabilities"]["early"]["events"].get<size_t>(), early);
-  const ProbabilityEstimate w = WilsonInterval(early, 80);
-  EXPECT_EQ(stats["probabilities"]["early"]["wilson_95"][0].get<double>(), w.lower);
-  // Physics sanity: more drag → shorter flight, so the rank correlation of the flight time
-  // with CD is clearly negative (CD varies ±20 %, the other inputs less than ±2 %).
+  const double z = 1.959963984540054, ph = early / n;
+  const double qa = 1.0 + z * z / n, qb = -(2.0 * ph + z * z / n), qc = ph * ph;
+  const double root = std::sqrt(qb * qb - 4.0 * qa * qc);
+  EXPECT_NEAR(stats["probabilities"]["early"]["wilson_95"][0].get<double>(), (-qb - root) / (2.0 * qa), 1e-12);
+  EXPECT_NEAR(stats["probabilities"]["early"]["wilson_95"][1].get<double>(), (-qb + root) / (2.0 * qa), 1e-12);
+
+  // Spearman's ρ of the flight time with CD. Physics: more drag, shorter flight, so it is
+  // clearly negative (CD varies ±20 %, the other inputs less than ±2 %).
+  auto ranks = [](const std::vector<double>& v) {
+    std::vector<size_t> idx(v.size());
+    for (size_t i = 0; i < v.size(); ++i) idx[i] = i;
+    std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return v[a] < v[b]; });
+    std::vector<double> rank(v.size());
+    for (size_t k = 0; k < idx.size(); ++k) rank[idx[k]] = static_cast<double>(k + 1);
+    for (size_t k = 1; k < idx.size(); ++k) EXPECT_NE(v[idx[k]], v[idx[k - 1]]) << "a tie";
+    return rank;
+  };
+  const std::vector<double> rt = ranks(t), rc = ranks(cd);
+  double d2 = 0.0;
+  for (size_t i = 0; i < rt.size(); ++i) d2 += (rt[i] - rc[i]) * (rt[i] - rc[i]);
+  const double rho_direct = 1.0 - 6.0 * d2 / (n * (n * n - 1.0));
   const double rho = f["spearman"]["bodies.ball.aero.coefficients.CD"].get<double>();
-  EXPECT_EQ(rho, SpearmanCorrelation(cd, t));
+  EXPECT_NEAR(rho, rho_direct, 1e-12);
   EXPECT_LT(rho, -0.5);
   // The running mean ends at the full-sample mean.
   const nlohmann::json& conv = stats["convergence"]["figures"]["events.ground.time_s"];
   EXPECT_EQ(conv["count"].back().get<size_t>(), 80u);
-  EXPECT_NEAR(conv["mean"].back().get<double>(), Mean(t), 1e-12 * std::abs(Mean(t)));
+  EXPECT_NEAR(conv["mean"].back().get<double>(), mean, 1e-12 * mean);
   for (const char* name : {"statistics.csv", "probabilities.csv", "sensitivity.csv", "convergence.csv"})
     EXPECT_GT(fs::file_size(dir / "out" / name), 50u) << name;
 }

@@ -1,15 +1,11 @@
 // Tests of the statistics against hand values, published values and their own theory.
 #include "optimize/statistics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
 #include <gtest/gtest.h>
-
-#if __has_include(<boost/math/special_functions/beta.hpp>)
-#include <boost/math/special_functions/beta.hpp>
-#define SEPSIM_HAVE_BOOST_MATH 1
-#endif
 
 #include "optimize/random.h"
 
@@ -77,26 +73,72 @@ TEST(ClopperPearson, PublishedValues) {
   EXPECT_NEAR(e.lower + e.upper, 1.0, 1e-12);  // symmetric at k = n/2
 }
 
+// I_x(a, b) by finite sums for integer a and b (binomial tail) or where one of them is ½
+// and the other an integer or ½ (Student t of even degrees of freedom, arcsine): an
+// evaluation that shares nothing with the continued fraction under test.
+double FiniteSumIncompleteBeta(double a, double b, double x) {
+  const auto is_integer = [](double v) { return v == std::floor(v); };
+  if (a == 0.5 && b == 0.5) return 2.0 / M_PI * std::asin(std::sqrt(x));
+  if (a == 0.5) return 1.0 - FiniteSumIncompleteBeta(b, a, 1.0 - x);
+  if (b == 0.5) {
+    EXPECT_TRUE(is_integer(a));
+    double c = 1.0, power = 1.0, sum = 0.0;  // C(2k, k)/4^k and y^k
+    for (int k = 0; k < static_cast<int>(a); ++k) {
+      sum += c * power;
+      c *= (2.0 * k + 1.0) / (2.0 * k + 2.0);
+      power *= x;
+    }
+    return 1.0 - std::sqrt(1.0 - x) * sum;
+  }
+  EXPECT_TRUE(is_integer(a) && is_integer(b));
+  // Terms t_j = C(n, j) x^j (1 − x)^(n − j), n = a + b − 1, relative to the mode's.
+  const int n = static_cast<int>(a + b) - 1, k = static_cast<int>(a);
+  const int mode = std::clamp(static_cast<int>(std::floor((n + 1) * x)), 0, n);
+  const double ratio = x / (1.0 - x);
+  std::vector<double> t(n + 1, 0.0);
+  t[mode] = 1.0;
+  for (int j = mode; j < n; ++j) t[j + 1] = t[j] * (n - j) / (j + 1.0) * ratio;
+  for (int j = mode; j > 0; --j) t[j - 1] = t[j] * j / ((n - j + 1.0) * ratio);
+  double head = 0.0, tail = 0.0;  // j < a and j ≥ a; the smaller one is used
+  for (int j = 0; j < k; ++j) head += t[j];
+  for (int j = n; j >= k; --j) tail += t[j];
+  return tail <= head ? tail / (head + tail) : 1.0 - head / (head + tail);
+}
+
 TEST(IncompleteBeta, SpecialCasesAndReference) {
   // I_x(1, 1) = x; I_x(a, 1) = x^a; I_x(1, b) = 1 − (1 − x)^b.
   EXPECT_NEAR(RegularizedIncompleteBeta(1, 1, 0.3), 0.3, 1e-15);
   EXPECT_NEAR(RegularizedIncompleteBeta(3.5, 1, 0.7), std::pow(0.7, 3.5), 1e-14);
   EXPECT_NEAR(RegularizedIncompleteBeta(1, 4, 0.2), 1 - std::pow(0.8, 4), 1e-14);
   EXPECT_NEAR(InverseRegularizedIncompleteBeta(3.5, 1, std::pow(0.7, 3.5)), 0.7, 1e-14);
-#ifdef SEPSIM_HAVE_BOOST_MATH
-  // Boost.Math ibeta (header-only, used only here) as an independent reference; our
-  // continued fraction is good to ~1e-13 absolute over these parameters (measured 7e-13
-  // at a = 1000, b = 900), hence 2e-12.
+  // Two references computed by finite sums, with neither the continued fraction nor lgamma:
+  // * integer a, b: I_x(a, b) = P(Binomial(a + b − 1, x) ≥ a) (Abramowitz & Stegun 26.5.24),
+  //   the binomial terms by their ratio from the mode, normalised by their own sum;
+  // * integer a, b = ½: I_y(a, ½) = 1 − √(1 − y) Σ_{k<a} C(2k, k)/4^k y^k, the Student t
+  //   distribution of even degrees of freedom 2a at y = ν/(ν + t²) (A&S 26.7.3, 26.7.1),
+  //   a = ½ by symmetry I_x(a, b) = 1 − I_{1−x}(b, a), and I_x(½, ½) = (2/π) asin √x.
+  // Both are accurate to ~1e-15·√(terms). Our continued fraction is good to ~1e-13 absolute
+  // over these parameters (7e-13 at a = 1000, b = 900), hence 2e-12.
   for (double a : {0.5, 1.0, 3.0, 10.0, 100.0, 1000.0}) {
     for (double b : {0.5, 2.0, 7.0, 50.0, 900.0}) {
       for (int i = 1; i < 20; ++i) {
         const double x = i / 20.0;
-        EXPECT_NEAR(RegularizedIncompleteBeta(a, b, x), boost::math::ibeta(a, b, x), 2e-12)
+        EXPECT_NEAR(RegularizedIncompleteBeta(a, b, x), FiniteSumIncompleteBeta(a, b, x), 2e-12)
             << a << " " << b << " " << x;
       }
     }
   }
-#endif
+  // Published quantiles of Student's t (two-sided 5 %: t = 12.7062047361747 for 1 degree
+  // of freedom, 2.22813885198627 for 10, 1.98397151852355 for 100): P(|T| > t) =
+  // I_{ν/(ν+t²)}(ν/2, ½) = 0.05, odd ν included (a = 0.5, 50, where the sums above do not go).
+  EXPECT_NEAR(RegularizedIncompleteBeta(0.5, 0.5, 1.0 / (1.0 + 12.7062047361747 * 12.7062047361747)),
+              0.05, 1e-13);
+  EXPECT_NEAR(RegularizedIncompleteBeta(5.0, 0.5, 10.0 / (10.0 + 2.22813885198627 * 2.22813885198627)),
+              0.05, 1e-13);
+  EXPECT_NEAR(RegularizedIncompleteBeta(50.0, 0.5, 100.0 / (100.0 + 1.98397151852355 * 1.98397151852355)),
+              0.05, 1e-13);
+  EXPECT_NEAR(RegularizedIncompleteBeta(1.5, 0.5, 3.0 / (3.0 + 3.18244630528371 * 3.18244630528371)),
+              0.05, 1e-13);  // ν = 3
 }
 
 TEST(ChiSquareAndKs, TailProbabilities) {
