@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -227,37 +228,52 @@ TEST(SampleLog, RefusesTheLogOfAnotherStudyAndRestartsATornHeader) {
   std::remove(path.c_str());
 }
 
-// A real SIGKILL: a child process appends records on four threads until the parent kills
-// it; the resumed study equals the uninterrupted one byte for byte.
+// A real SIGKILL: a child process appends records on four threads and is killed while it
+// is still running; the resumed study equals the uninterrupted one byte for byte. The
+// child cannot finish first: its sample 150 never returns (so its batch never ends), and
+// the parent kills it only after the child has said, through a pipe, that 40 records are
+// on disk — the other threads keep appending meanwhile, so the kill may land in a write.
 TEST(SampleLog, SurvivesSigkill) {
   const std::string reference = UninterruptedTable();
   const std::string path = TempPath("sigkill.log");
+  constexpr uint64_t kNeverReturns = 150;
+  int ready[2];
+  ASSERT_EQ(::pipe(ready), 0);
   const pid_t child = ::fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
+    ::close(ready[0]);
     SampleLog log(path, kColumns, kFingerprint, {FsyncPolicy::kNever, 0.0});
+    std::atomic<int> appended{0};
     BatchOptions options;
     options.threads = 4;
     options.on_record = [&](const SampleRecord& r) {
       log.Append(r);
+      if (++appended == 40 && ::write(ready[1], "x", 1) != 1) ::_exit(3);
       std::this_thread::sleep_for(std::chrono::microseconds(500));
     };
-    RunBatch(PendingIndices(kSamples, log), Simulate, options);
-    ::_exit(0);
+    RunBatch(PendingIndices(kSamples, log),
+             [](uint64_t index) {
+               for (;;) {
+                 if (index != kNeverReturns) return Simulate(index);
+                 ::pause();
+               }
+             },
+             options);
+    ::_exit(2);  // not reached
   }
-  // Kill once some (not all) records are on disk: wait for ~1 kB of log.
-  for (int k = 0; k < 20000; ++k) {
-    struct stat st {};
-    if (::stat(path.c_str(), &st) == 0 && st.st_size > 1500) break;
-    std::this_thread::sleep_for(std::chrono::microseconds(100));
-  }
+  ::close(ready[1]);
+  char byte = 0;
+  const ssize_t got = ::read(ready[0], &byte, 1);  // blocks until 40 records are written
+  ::close(ready[0]);
   ::kill(child, SIGKILL);
   int status = 0;
   ::waitpid(child, &status, 0);
-  ASSERT_TRUE(WIFSIGNALED(status)) << "the child finished before it was killed";
+  ASSERT_EQ(got, 1) << "the child ended before writing 40 records (status " << status << ")";
+  ASSERT_TRUE(WIFSIGNALED(status)) << "status " << status;
   LogReadReport report;
   EXPECT_EQ(ResumeAndFinish(path, 2, &report), reference);
-  EXPECT_GT(report.records, 0u);
+  EXPECT_GE(report.records, 40u);
   EXPECT_LT(report.records, kSamples);
   std::remove(path.c_str());
 }
