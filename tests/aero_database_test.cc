@@ -1,6 +1,6 @@
 // A body flying on a DAVE-ML aerodynamic model from a scenario file: the loads the
-// simulator applies equal an independent evaluation of the model (stability-axis lift and
-// drag resolved into body axes by hand), the HL-20 trims where its Cm vanishes, and bad
+// simulator applies equal NASA's published check-case coefficients of the model
+// (stability-axis lift and drag resolved into body axes by hand), the HL-20 trims where its Cm vanishes, and bad
 // database entries are reported at the scenario's line.
 #include <unistd.h>
 
@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -110,26 +112,77 @@ double Eval(const sim::DavemlModel& m, const Hl20State& s, const std::string& ou
   return ws.slots[m.FindVariable(out)];
 }
 
+// One row of NASA's HL-20 check data (../shared/data/hl20/HL20_aero_checkcases.csv, the
+// model's own staticShots): column name without its unit → value.
+std::map<std::string, double> Hl20CheckCase(const std::string& name) {
+  std::ifstream in(testing::SharedDataDir() / "hl20" / "HL20_aero_checkcases.csv");
+  std::string line;
+  std::vector<std::string> header;
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    return cells;
+  };
+  std::map<std::string, double> row;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (header.empty()) {
+      header = split(line);
+      for (std::string& h : header) h = h.substr(0, h.find('['));
+      continue;
+    }
+    const std::vector<std::string> cells = split(line);
+    if (cells.empty() || cells[0] != "\"" + name + "\"") continue;
+    for (size_t k = 1; k < cells.size() && k < header.size(); ++k) row[header[k]] = std::stod(cells[k]);
+  }
+  EXPECT_FALSE(row.empty()) << "no check case " << name;
+  return row;
+}
+
+// The loads the simulator applies equal NASA's published coefficients of the HL-20 check
+// cases "subsonic" (α 10.3°, β 0, Mach 0.8, 20,000 ft, no rates or deflections) and
+// "Positive sideslip" (β 3.2°), resolved into body axes by hand — values computed by the
+// model's authors, not by our DAVE-ML evaluator. The body flies at those conditions: pitch
+// α and yaw −β with the velocity north (3-2-1 angles: α = θ, β = −ψ), the speed 0.8 times
+// the speed of sound the simulator reports there, the altitude the check case's height.
 TEST(AeroDatabase, DavemlLoadsEqualIndependentEvaluation) {
   SEPSIM_REQUIRE_SHARED_DATA();
-  const Hl20State s = Evaluate(8.0);
-  const sim::DavemlModel m = io::ReadDavemlFile(Hl20Path());
-  const double alpha = s.Get("hl20.alpha"), qbar = s.Get("hl20.qbar");
-  EXPECT_NEAR(alpha, 8.0 * kDeg, 1e-12);  // level flight, pitch 8°: α = 8°
-  const double S = 286.45 * kFt * kFt, c = 28.24 * kFt;
-  const double CL = Eval(m, s, "totalCoefficientOfLift");
-  const double CD = Eval(m, s, "totalCoefficientOfDrag");
-  const double Cm = Eval(m, s, "aeroBodyMomentCoefficient_Pitch");
-  // Stability axes (TM-107580): body-axis axial and normal force from lift and drag.
-  const double CA = CD * std::cos(alpha) - CL * std::sin(alpha);
-  const double CN = CL * std::cos(alpha) + CD * std::sin(alpha);
-  // Same double arithmetic up to the order of operations: 1e-12 relative.
-  const double F = qbar * S;
-  EXPECT_NEAR(s.Get("hl20.aero_fx"), -F * CA, 1e-12 * F);
-  EXPECT_NEAR(s.Get("hl20.aero_fz"), -F * CN, 1e-12 * F);
-  EXPECT_NEAR(s.Get("hl20.aero_fy"), 0.0, 1e-12 * F);
-  EXPECT_NEAR(s.Get("hl20.aero_m"), F * c * Cm, 1e-12 * F * c);
-  EXPECT_GT(CL, 0.2);  // a lifting body at 8°: the evaluation is not trivially zero
+  for (const char* name : {"subsonic", "Positive sideslip"}) {
+    SCOPED_TRACE(name);
+    const std::map<std::string, double> cc = Hl20CheckCase(name);
+    ASSERT_FALSE(cc.empty());
+    for (const char* zero : {"bodyAngularRate_Roll", "bodyAngularRate_Pitch", "bodyAngularRate_Yaw",
+                             "upperLeftBodyFlapDeflection", "lowerRightBodyFlapDeflection",
+                             "leftWingFlapDeflection", "rudderDeflection", "landingGearExtension"})
+      ASSERT_EQ(cc.at(zero), 0.0) << zero;
+    sim::Problem p = Hl20Problem();
+    p.bodies[0].initial.altitude = cc.at("heightOfCgWrtRwy") * kFt;
+    p.bodies[0].initial.euler = {0.0, cc.at("angleOfAttack") * kDeg, -cc.at("angleOfSideslip") * kDeg};
+    const double a = EvaluateProblem(p).Get("hl20.speed_of_sound");
+    p.bodies[0].initial.velocity_ned = {cc.at("mach") * a, 0.0, 0.0};
+    const Hl20State s = EvaluateProblem(p);
+    const double alpha = s.Get("hl20.alpha"), qbar = s.Get("hl20.qbar");
+    ASSERT_NEAR(alpha, cc.at("angleOfAttack") * kDeg, 1e-12);
+    ASSERT_NEAR(s.Get("hl20.beta"), cc.at("angleOfSideslip") * kDeg, 1e-12);
+    ASSERT_NEAR(s.Get("hl20.mach"), cc.at("mach"), 1e-12);
+    const double S = 286.45 * kFt * kFt, c = 28.24 * kFt, b = 13.89 * kFt;
+    const double CL = cc.at("totalCoefficientOfLift"), CD = cc.at("totalCoefficientOfDrag");
+    // TM-107580: lift and drag in stability axes (rotated by α only), side force in body axes.
+    const double CA = CD * std::cos(alpha) - CL * std::sin(alpha);
+    const double CN = CL * std::cos(alpha) + CD * std::sin(alpha);
+    // The check data's own tolerance, 1e-6 of a coefficient (the printed digits are not
+    // all significant: our loads meet them to 3e-8 of q̄S); a mis-resolved axis, a missing
+    // component or a wrong input unit is 1e-3 … 1e-1.
+    const double F = qbar * S, tol = 1e-6 * F;
+    EXPECT_NEAR(s.Get("hl20.aero_fx"), -F * CA, tol);
+    EXPECT_NEAR(s.Get("hl20.aero_fy"), F * cc.at("aeroBodyForceCoefficient_Y"), tol);
+    EXPECT_NEAR(s.Get("hl20.aero_fz"), -F * CN, tol);
+    EXPECT_NEAR(s.Get("hl20.aero_l"), F * b * cc.at("aeroBodyMomentCoefficient_Roll"), tol * b);
+    EXPECT_NEAR(s.Get("hl20.aero_m"), F * c * cc.at("aeroBodyMomentCoefficient_Pitch"), tol * c);
+    EXPECT_NEAR(s.Get("hl20.aero_n"), F * b * cc.at("aeroBodyMomentCoefficient_Yaw"), tol * b);
+    EXPECT_GT(CL, 0.2);  // a lifting body at 10°: the loads are not trivially zero
+  }
 }
 
 // An input bound to a number outside its minValue/maxValue is limited by the model, also
