@@ -19,6 +19,7 @@
 
 #include "optimize/calibrate.h"
 #include "optimize/calibration_study.h"
+#include "optimize/statistics.h"
 #include "sim/aero/table.h"
 #include "testing/scenario_support.h"
 
@@ -71,38 +72,83 @@ TEST(CalibrateStudy, CaptiveRecoveryOfEightUnknownsWithinThreeSigma) {
   EXPECT_LT(r.chi2_per_dof, 1.3);
 }
 
-TEST(CalibrateStudy, CaptiveCoverageOfTwoSigmaIntervalsOverFiftySeeds) {
-  // 50 noise seeds of the captive study. If the linearised covariance is right, each ±2σ
-  // interval holds the truth with probability 0.9545. One unknown per seed (j = seed mod
-  // 8) keeps the 50 trials independent: X ~ Binomial(50, 0.9545) under the hypothesis;
-  // reject when the two-sided exact binomial p < 0.001. (All 400 intervals are printed
-  // too, pooled, for information: they are correlated within a seed.)
-  const int seeds = 50;
-  int inside = 0, pooled = 0;
+// x with P(χ²_dof > x) = tail, by bisection on the survival function.
+double ChiSquareUpperQuantile(double tail, double dof) {
+  double lo = 0.0, hi = dof + 100.0 * std::sqrt(2.0 * dof) + 100.0;
+  for (int i = 0; i < 200; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (optimize::ChiSquareSurvival(mid, dof) > tail ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+// Whether the reported covariance, scaled by `sigma_scale`², is consistent with the errors:
+// T = Σ_seeds eᵀ C⁻¹ e / sigma_scale², e = estimate − truth, is χ² with 8 per seed if C is
+// right (independent seeds, Gaussian noise, linear near the solution); accept inside the
+// two-sided band of false-alarm rate `alpha`.
+struct CoverageCheck {
+  double statistic, lower, upper;
+  bool accepted;
+};
+CoverageCheck CheckCoverage(const std::vector<double>& mahalanobis, double sigma_scale, double alpha) {
+  double t = 0.0;
+  for (double d2 : mahalanobis) t += d2;
+  t /= sigma_scale * sigma_scale;
+  const double dof = 8.0 * static_cast<double>(mahalanobis.size());
+  const double lower = ChiSquareUpperQuantile(1.0 - 0.5 * alpha, dof);
+  const double upper = ChiSquareUpperQuantile(0.5 * alpha, dof);
+  return {t, lower, upper, lower <= t && t <= upper};
+}
+
+// Coverage of the linearised covariance over 100 noise seeds of the captive study, with the
+// Cmq prior removed (a prior centred off the truth biases the estimate, so its posterior
+// intervals would not be frequentist intervals around the fixed truth). The 8-dimensional
+// error of each seed, normalised by the reported covariance, is pooled as T ~ χ²_800
+// (every interval used, the correlations within a seed accounted for). False-alarm rate
+// 1e-3, two-sided: band [674.9, 938.2]. Power: σ all 20 % too large gives T ~ χ²_800/1.44,
+// rejected with probability P(χ²_800 < 1.44·674.9) > 0.9999; 20 % too small, P(χ²_800 >
+// 0.64·938.2) > 0.9999 (computed and asserted below; 50 seeds would give only 0.96 against
+// σ too large). The check is run on the same fits with σ scaled by 1.2 and 0.8 on purpose:
+// both must fail. Measured: T = 845.6 (8.46 per seed against 8). Cost: 100 calibrations,
+// 4.5 s in the release build (the 50-seed count it replaces took 2 s).
+TEST(CalibrateStudy, CaptiveCoverageRejectsSigmaMisScaledByTwentyPercent) {
+  const int seeds = 100;
+  const double alpha = 1e-3;
+  std::vector<double> mahalanobis;
+  int pooled = 0;
   const auto start = std::chrono::steady_clock::now();
   for (int seed = 1; seed <= seeds; ++seed) {
-    const optimize::StudyFile s = Fresh("captive_study.yaml", "coverage", 1000 + seed);
+    optimize::StudyFile s = Fresh("captive_study.yaml", "coverage", 1000 + seed);
+    int priors = 0;
+    for (optimize::Unknown& u : s.unknowns) priors += u.prior.has_value(), u.prior.reset();
+    ASSERT_EQ(priors, 1) << "the shipped study has one prior (Cmq); the target assumes none";
     const optimize::CalibrationResult r = optimize::Calibrate(optimize::LoadStudy(s));
-    ASSERT_TRUE(r.covariance_ok);
+    ASSERT_TRUE(r.covariance_ok) << r.covariance_message;
+    ASSERT_TRUE(r.converged) << "seed " << seed << ": " << r.termination;
+    Eigen::VectorXd e(8);
     for (int j = 0; j < 8; ++j) {
-      const bool in = std::abs(r.estimate[j] - s.synth.truth.at(r.unknowns[j].path)) <= 2.0 * r.unknowns[j].sigma;
-      pooled += in;
-      if (j == seed % 8) inside += in;
+      ASSERT_FALSE(r.unknowns[j].at_bound) << "seed " << seed << " " << r.unknowns[j].path;
+      e[j] = r.estimate[j] - s.synth.truth.at(r.unknowns[j].path);
+      pooled += std::abs(e[j]) <= 2.0 * r.unknowns[j].sigma;
     }
+    mahalanobis.push_back(e.dot(r.covariance.ldlt().solve(e)));
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const double p = 0.954499736103642;
-  auto pmf = [&](int k) {
-    return std::exp(std::lgamma(seeds + 1.0) - std::lgamma(k + 1.0) - std::lgamma(seeds - k + 1.0) + k * std::log(p) +
-                    (seeds - k) * std::log(1 - p));
-  };
-  double lower = 0, upper = 0;
-  for (int k = 0; k <= inside; ++k) lower += pmf(k);
-  for (int k = inside; k <= seeds; ++k) upper += pmf(k);
-  const double p_two = std::min(1.0, 2.0 * std::min(lower, upper));
-  std::printf("captive coverage: %d of %d inside ±2σ (expected %.1f), binomial p = %.3g; pooled %d of %d; %.1f s\n",
-              inside, seeds, seeds * p, p_two, pooled, 8 * seeds, seconds);
-  EXPECT_GT(p_two, 1e-3);
+  const CoverageCheck right = CheckCoverage(mahalanobis, 1.0, alpha);
+  const CoverageCheck too_large = CheckCoverage(mahalanobis, 1.2, alpha);
+  const CoverageCheck too_small = CheckCoverage(mahalanobis, 0.8, alpha);
+  const double dof = 8.0 * seeds;
+  const double power_large = 1.0 - optimize::ChiSquareSurvival(1.44 * right.lower, dof);
+  const double power_small = optimize::ChiSquareSurvival(0.64 * right.upper, dof);
+  std::printf("captive coverage: T = %.1f for chi2_%d, band [%.1f, %.1f] at false alarm %g; sigma x1.2: T = %.1f, "
+              "x0.8: T = %.1f; power at 20 %%: %.6f / %.6f; pooled +-2 sigma: %d of %d (expected %.1f); %.1f s\n",
+              right.statistic, 8 * seeds, right.lower, right.upper, alpha, too_large.statistic,
+              too_small.statistic, power_large, power_small, pooled, 8 * seeds, 8 * seeds * 0.9545, seconds);
+  EXPECT_GT(power_large, 0.9999);
+  EXPECT_GT(power_small, 0.9999);
+  EXPECT_TRUE(right.accepted) << "the reported covariance does not describe the errors";
+  EXPECT_FALSE(too_large.accepted) << "σ 20 % too large passes: the check has no power";
+  EXPECT_FALSE(too_small.accepted) << "σ 20 % too small passes: the check has no power";
 }
 
 TEST(CalibrateStudy, CaptiveJacobianFromJetsMatchesCentralDifferences) {
