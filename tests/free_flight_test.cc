@@ -257,12 +257,25 @@ TEST_P(Gradients, FinalStateMatchesCentralDifferences) {
       return sim::Simulate(sim::BuildModel(p, dp)).integration.x_final;
     };
     const VectorX<double> fd = (final_state(v0 + h) - final_state(v0 - h)) / (2 * h);
-    for (int k = 0; k < xj.size(); ++k) {
-      // 1e-6 relative (of the largest derivative of this state's block) — central
-      // differences with h = 1e-5 have truncation ~h² ≈ 1e-10 and integration noise
-      // ~rtol/h ≈ 1e-7; the scale floor keeps near-zero entries from dominating.
-      const double scale = std::max(1.0, fd.cwiseAbs().maxCoeff());
-      EXPECT_NEAR(xj[k].v[i], fd[k], 1e-6 * scale) << paths[i] << " state " << k;
+    ASSERT_EQ(xj.size(), 13) << "one body: position, velocity, quaternion, rates";
+    // Each quantity at its own scale: position [m], velocity [m/s], quaternion [-] and body
+    // rates [rad/s] per unit of the input differ by orders of magnitude. Per block, 1e-6 of
+    // the block's largest derivative (central differences with h = 1e-5 of the value have
+    // truncation ~h² ≈ 1e-10 and integration noise ~rtol·|x|/h ≈ 1e-8 relative), plus a
+    // floor for that noise on entries of a block whose derivatives are all near zero:
+    // 1e-13·max|x_block|/h (rtol times the block's size, differenced over 2h).
+    const VectorX<double> x0 = jr.integration.x_final.unaryExpr([](const Jet8& j) { return j.a; });
+    const struct { const char* name; int first, size; } blocks[] = {
+        {"position", 0, 3}, {"velocity", 3, 3}, {"quaternion", 6, 4}, {"rates", 10, 3}};
+    for (const auto& b : blocks) {
+      const double scale = fd.segment(b.first, b.size).cwiseAbs().maxCoeff();
+      const double noise = 1e-13 * x0.segment(b.first, b.size).cwiseAbs().maxCoeff() / h;
+      double worst = 0.0;
+      for (int k = b.first; k < b.first + b.size; ++k) {
+        EXPECT_NEAR(xj[k].v[i], fd[k], 1e-6 * scale + noise) << paths[i] << " " << b.name << " state " << k;
+        worst = std::max(worst, std::abs(xj[k].v[i] - fd[k]) / (scale + noise));
+      }
+      std::printf("%-40s %-10s scale %9.3g  worst |jet - fd| / scale %.2g\n", paths[i].c_str(), b.name, scale, worst);
     }
   }
 }
