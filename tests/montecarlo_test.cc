@@ -1,12 +1,15 @@
 // End-to-end tests of `sepsim montecarlo`, `sepsim run --sample` and `sepsim sweep` through
 // the command-line binary: the per-sample table of `mpirun -np 2` is byte-identical to one
-// thread; replaying sample i reproduces its table row exactly; a 3 × 2 sweep gives 6 rows.
+// thread; so are those of the three-element study on one and two threads, two ranks and
+// after a resume; replaying sample i reproduces its table row exactly; a 3 × 2 sweep gives 6 rows.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -83,6 +86,63 @@ TEST(MonteCarloCli, MpirunTwoRanksGivesTheTableOfOneThread) {
   ASSERT_FALSE(one.empty());
   EXPECT_EQ(one, ReadBytes(dir / "mpi/samples.csv"));
   EXPECT_EQ(ReadBytes(dir / "one/statistics.json"), ReadBytes(dir / "mpi/statistics.json"));
+}
+
+// The three-element study (problems/examples/montecarlo_shuttle.yaml: three bodies, two
+// linkages with release events and projection, the HL-20 DAVE-ML model shared by every
+// thread), 40 samples: one thread, two threads, two MPI ranks (when mpirun is there) and a
+// study killed after 25 samples with its last log record torn, then resumed to 40, all
+// write the same samples.csv and statistics.json bytes. Cost: five runs of 40 samples
+// (≈ 0.1 s of simulation each, the model's parsing ≈ 0.5 s per process), ≈ 4 s.
+TEST(MonteCarloCli, ShuttleStudyIsByteIdenticalForThreadsRanksAndResume) {
+  SEPSIM_REQUIRE_SHARED_DATA();
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  const fs::path dir = TempDir("shuttle");
+  const fs::path study = fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/montecarlo_shuttle.yaml";
+  const std::string base = Binary().string() + " montecarlo " + study.string();
+  ASSERT_EQ(Shell(base + " --samples 40 --threads 1 --out " + (dir / "one").string()), 0);
+  const std::string table = ReadBytes(dir / "one/samples.csv");
+  const std::string stats = ReadBytes(dir / "one/statistics.json");
+  // 40 rows, every sample ok, the figures dispersed (not one value repeated).
+  std::istringstream rows(table);
+  std::string line;
+  std::getline(rows, line);
+  std::set<std::string> release_times;
+  int n = 0;
+  const std::vector<std::string> header = Split(line);
+  const size_t k = std::find(header.begin(), header.end(), "release_times[0].time_s") - header.begin();
+  ASSERT_LT(k, header.size()) << line;
+  while (std::getline(rows, line)) {
+    const std::vector<std::string> cells = Split(line);
+    ASSERT_EQ(cells.size(), header.size()) << line;
+    EXPECT_EQ(cells[1], "ok") << line;
+    release_times.insert(cells[k]);
+    ++n;
+  }
+  EXPECT_EQ(n, 40);
+  EXPECT_GT(release_times.size(), 30u);
+
+  ASSERT_EQ(Shell(base + " --samples 40 --threads 2 --out " + (dir / "two").string()), 0);
+  EXPECT_EQ(ReadBytes(dir / "two/samples.csv"), table) << "two threads";
+  EXPECT_EQ(ReadBytes(dir / "two/statistics.json"), stats) << "two threads";
+
+  ASSERT_EQ(Shell(base + " --samples 25 --threads 2 --out " + (dir / "resumed").string()), 0);
+  const fs::path log = dir / "resumed/samples.log";
+  const uintmax_t size = fs::file_size(log);
+  ASSERT_GT(size, 40u);
+  fs::resize_file(log, size - 20);  // the last record torn, as a kill mid-write leaves it
+  ASSERT_EQ(Shell(base + " --resume --samples 40 --threads 2 --out " + (dir / "resumed").string()), 0);
+  EXPECT_EQ(ReadBytes(dir / "resumed/samples.csv"), table) << "resumed";
+  EXPECT_EQ(ReadBytes(dir / "resumed/statistics.json"), stats) << "resumed";
+
+  if (std::system("command -v mpirun > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "mpirun is absent (scripts/setup.sh installs openmpi-bin): ranks not compared";
+  ASSERT_EQ(Shell("mpirun --allow-run-as-root --oversubscribe -np 2 " + base + " --samples 40 --out " +
+                  (dir / "mpi").string()),
+            0);
+  EXPECT_TRUE(fs::exists(dir / "mpi/samples.rank1.log"));
+  EXPECT_EQ(ReadBytes(dir / "mpi/samples.csv"), table) << "two ranks";
+  EXPECT_EQ(ReadBytes(dir / "mpi/statistics.json"), stats) << "two ranks";
 }
 
 TEST(MonteCarloCli, RunSampleReplaysTheTableRowExactly) {
