@@ -4,6 +4,7 @@
 // against a dense sweep).
 #include "optimize/design.h"
 
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -499,7 +500,7 @@ TEST(DesignStudyFile, AlsoKeysAreReadAndCheckedWithLineNumbers) {
 // the SLSQP optimum (Jet gradients) is at least as good as every feasible point of a
 // coordinate sweep around it, every constraint holds when re-simulated without smoothing,
 // and it beats the paper's nominal (THETAR 20°), which violates α ≤ 60°. The global checks
-// (DIRECT-L, ISRES) are documented commands (problems/CASES.md, "Design"): too long here.
+// (multistart, DIRECT-L) are the disabled test below, too long for CI.
 TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
   if (!std::filesystem::is_directory(SEPSIM_SHARED_DATA_DIR))
     GTEST_SKIP() << "reference data absent: " SEPSIM_SHARED_DATA_DIR " (HL-20 aerodynamics)";
@@ -546,6 +547,117 @@ TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
   std::printf("optimum %.9g m, best of %d feasible sweep points %.9g m\n", r.objective_smooth, feasible, best);
   ASSERT_GT(feasible, 9);  // most variables are at a bound: one side of them is outside
   EXPECT_GE(r.objective_smooth, best - 1e-4 * std::abs(best));
+}
+
+// The three-element design gradient (Jet) against central differences (step 1e-3 of each
+// variable's value, 1e-3 absolute at 0; the same figures to ~2e-4 with 1e-4, so truncation
+// and integration noise are below that). The kink: at the paper's nominal design the
+// trimmer gains k_α = k_q = 0 and the flaps settle from −10° towards 0° without reaching
+// it, and 0° is a breakpoint of the HL-20's wing-flap tables (−30, −15, 0, 15, 30°). Any
+// change of k_α or k_q moves the deflection across it, to the other table cell: central
+// differences average the two one-sided slopes, the Jet takes the slope of the cell the
+// run is in, and the α constraints' gain entries differ by ≈ 30 %. Not the actuator's rate
+// limit: raised to 100 rad/s it changes nothing. With a flap bias of −7° (the deflection
+// inside the (−15°, 0°) cell for every small gain change) the entries agree to 2e-4.
+// Checked there, every entry scaled by the variable's range (its effect over the whole
+// range): the objective and the lower booster's α constraint to 1e-3 of the figure's
+// largest entry. The upper booster's α constraint is printed, not asserted: its THETAR and
+// L1DD entries differ by 3–5 % at both steps (a consistent offset, not noise; open).
+// Cost: 2 Jet and 36 double evaluations, ≈ 2 s.
+TEST(ShuttleDesign, JetGradientMatchesCentralDifferencesWhereSmooth) {
+  if (!std::filesystem::is_directory(SEPSIM_SHARED_DATA_DIR))
+    GTEST_SKIP() << "reference data absent: " SEPSIM_SHARED_DATA_DIR " (HL-20 aerodynamics)";
+  const std::string file =
+      std::string(SEPSIM_SOURCE_DIR) + "/problems/design/shuttle_three_element_design.yaml";
+  for (const bool on_breakpoint : {true, false}) {
+    const DesignStudy s = LoadDesignStudy(
+        file, on_breakpoint ? std::vector<std::string>{}
+                            : std::vector<std::string>{"control.upper_trim.bias=-7 deg",
+                                                       "control.lower_trim.bias=-7 deg"});
+    ASSERT_EQ(s.variables.size(), 9u);
+    const DesignEvaluator e(s);
+    const Eigen::VectorXd x = e.Initial();
+    const DesignEvaluation jet = e.Evaluate(x, true);
+    const DesignEvaluation cd = e.EvaluateCentral(x, 1e-3);
+    ASSERT_TRUE(jet.ok && cd.ok) << jet.message << cd.message;
+    ASSERT_EQ(jet.constraint_jacobian.rows(), 3);
+    Eigen::VectorXd range(9);
+    for (int j = 0; j < 9; ++j) range[j] = s.variables[j].upper - s.variables[j].lower;
+    // Rows: objective, α upper, α lower (the recontact constraint is inactive: clearance
+    // grows with every variable near 0).
+    Eigen::MatrixXd J(3, 9), C(3, 9);
+    J.row(0) = jet.objective_gradient.transpose();
+    C.row(0) = cd.objective_gradient.transpose();
+    J.row(1) = jet.constraint_jacobian.row(0);
+    C.row(1) = cd.constraint_jacobian.row(0);
+    J.row(2) = jet.constraint_jacobian.row(1);
+    C.row(2) = cd.constraint_jacobian.row(1);
+    for (int r = 0; r < 3; ++r) {
+      J.row(r) = J.row(r).cwiseProduct(range.transpose());
+      C.row(r) = C.row(r).cwiseProduct(range.transpose());
+    }
+    std::printf("%s: range-scaled entries, Jet / central (k_alpha, k_q are 5, 6)\n",
+                on_breakpoint ? "nominal (flaps on the 0 deg breakpoint)" : "flap bias -7 deg");
+    const char* rows[] = {"objective", "alpha_upper", "alpha_lower"};
+    for (int r = 0; r < 3; ++r) {
+      std::printf("  %-12s", rows[r]);
+      for (int j = 0; j < 9; ++j) std::printf(" %.4g/%.4g", J(r, j), C(r, j));
+      std::printf("\n");
+    }
+    if (on_breakpoint) {
+      // The kink: the α constraints' k_α entries differ by more than 10 %.
+      for (int r : {1, 2}) EXPECT_GT(std::abs(J(r, 5) - C(r, 5)), 0.1 * std::abs(C(r, 5))) << rows[r];
+      continue;
+    }
+    for (int r : {0, 2}) {
+      const double scale = C.row(r).cwiseAbs().maxCoeff();
+      for (int j = 0; j < 9; ++j)
+        EXPECT_NEAR(J(r, j), C(r, j), 1e-3 * scale) << rows[r] << " " << s.variables[j].path;
+    }
+  }
+}
+
+// Global checks of the three-element optimum, too long for CI (15 s idle on the 2-core
+// machine, 1–2 min under load; 90 s or more in the sanitizer build; disabled, so CTest
+// lists it as not run). Run:
+//   build/release/optimize/optimize_test --gtest_also_run_disabled_tests \
+//       --gtest_filter='ShuttleDesign.DISABLED_*'
+// The SLSQP optimum of the study file against a seeded multistart (4 SLSQP starts, seed 1,
+// the first at the initial design) and a DIRECT-L run three times longer than the one
+// problems/CASES.md lists (600 evaluations): it is within 5e-4 (relative) of the best any
+// of them finds — the trimmer gains have two local optima 4.3e-4 apart — and no worse than
+// DIRECT-L's.
+TEST(ShuttleDesign, DISABLED_OptimumWithinFiveTenThousandthsOfMultistartAndDirectL) {
+  if (!std::filesystem::is_directory(SEPSIM_SHARED_DATA_DIR))
+    GTEST_SKIP() << "reference data absent: " SEPSIM_SHARED_DATA_DIR " (HL-20 aerodynamics)";
+  const std::string file =
+      std::string(SEPSIM_SOURCE_DIR) + "/problems/design/shuttle_three_element_design.yaml";
+  const DesignStudy s = LoadDesignStudy(file);
+  const auto run = [](DesignStudy study, const char* what) {
+    const auto start = std::chrono::steady_clock::now();
+    const DesignResult r = OptimizeDesign(study);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    std::printf("%-28s smooth objective %.6f m, true %.6f m, %d evaluations, %.0f s, feasible %d\n", what,
+                r.objective_smooth, r.objective_true, static_cast<int>(r.history.size()), seconds, r.feasible);
+    return r;
+  };
+  const DesignResult local = run(s, "slsqp (study file)");
+  DesignStudy m = s;
+  m.options.algorithm = DesignAlgorithm::kMultistart;
+  m.options.local = DesignAlgorithm::kSlsqp;
+  m.options.starts = 4;
+  m.options.seed = 1;
+  const DesignResult multi = run(m, "multistart (4 starts, seed 1)");
+  DesignStudy d = s;
+  d.options.algorithm = DesignAlgorithm::kDirectL;
+  d.options.max_evaluations = 600;
+  const DesignResult direct = run(d, "direct_l (600 evaluations)");
+  ASSERT_TRUE(local.feasible && multi.feasible) << local.message << " / " << multi.message;
+  const double best = std::max(multi.objective_smooth, direct.feasible ? direct.objective_smooth : -1e300);
+  std::printf("slsqp optimum %.3g (relative) below the best found\n", (best - local.objective_smooth) / best);
+  EXPECT_GE(multi.objective_smooth, local.objective_smooth - 1e-9) << "the first start is the study's own";
+  EXPECT_GE(local.objective_smooth, best * (1.0 - 5e-4));
+  if (direct.feasible) EXPECT_GE(local.objective_smooth, direct.objective_smooth);
 }
 
 }  // namespace
