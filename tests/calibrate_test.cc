@@ -1,6 +1,7 @@
 // Calibration end to end: the study files of data/calibration (YAML reader), synthetic
 // data made by Synthesize (what `sepsim synth` runs), recovery of 8 unknowns from captive
-// trajectories within 3σ with the residual RMS at the injected noise, the traverse study
+// trajectories within 3σ with the residual RMS at the injected noise, the coverage of the
+// reported covariance over 100 noise seeds (a check that rejects σ mis-scaled by 20 %), the traverse study
 // (70 table values, linear) against its closed form, Jacobians of the captive residuals
 // vs central differences, and the command line (`sepsim calibrate`, `--help`). The
 // hinge-release study (the first paper's abort and staging scenarios, 9 unknowns, the
