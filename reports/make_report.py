@@ -68,7 +68,7 @@ def main(argv):
     out = args.out or os.path.join(src, "report")
     os.makedirs(out, exist_ok=True)
     for f in os.listdir(out):  # a stale figure must not survive into a new report
-        if f.endswith((".png", ".gif")) or f == "report.html":
+        if f.endswith((".png", ".gif")) or f in ("report.html", "replay.html", "replay.js", "replay_data.js"):
             os.remove(os.path.join(out, f))
     try:
         page = {"run": run_report, "sweep": sweep_report, "montecarlo": montecarlo_report,

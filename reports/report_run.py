@@ -5,6 +5,7 @@ import os
 from report_common import (History, Page, body_names, load_json, pair_bodies, run_events, scenario_name,
                            time_figure, tool_version)
 from report_outlines import Outlines, make_gif, stills_figures
+from report_replay import replay_section
 
 
 def summary_table(summary):
@@ -60,6 +61,7 @@ def run_report(src, outdir, version):
     joints = sorted({n.rsplit(".", 1)[0] for n in hist.names if n.endswith(".theta") and n.count(".") == 1})
     page.section("Summary")
     page.raw(summary_table(summary) if summary else "<p>No summary.json.</p>")
+    replay_section(page, hist, resolved, summary)
     page.section("Time histories")
     if others:
         who = ", ".join(others)

@@ -6,16 +6,22 @@
 // Skipped when Debian's /usr/bin/python3 or its matplotlib is missing (the report needs them).
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "testing/scenario_support.h"
 
@@ -141,6 +147,97 @@ TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
   EXPECT_TRUE(figures.count("clearance.png"));
   EXPECT_TRUE(figures.count("timelapse.png"));
   EXPECT_EQ(ReadBytes(dir / "report/report.html").find("No outline geometry"), std::string::npos);
+}
+
+// history.csv as columns by name (the unit dropped), numbers only.
+std::map<std::string, std::vector<double>> ReadHistory(const fs::path& path) {
+  std::istringstream in(ReadBytes(path));
+  std::string line, cell;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::istringstream h(line); std::getline(h, cell, ',');) names.push_back(cell.substr(0, cell.find(" {")));
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    std::istringstream r(line);
+    for (size_t i = 0; i < names.size() && std::getline(r, cell, ','); ++i) cols[names[i]].push_back(std::strtod(cell.c_str(), nullptr));
+  }
+  return cols;
+}
+
+Eigen::Matrix3d Rot321(double roll, double pitch, double yaw) {
+  return (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()))
+      .toRotationMatrix();
+}
+
+// The replay's scene data (replay_data.js) of the hinged run: each body's world pose is
+// the core's composed with the pair channels; it must equal the body's own position and
+// Euler-angle channels (an independent record of the same state). The joint glyph holds
+// until the release and not after. With no page script built, the report says so and
+// writes no replay.
+TEST(ReportCli, ReplaySceneDataAgreesWithEachBodysOwnChannels) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  const fs::path dir = TempDir("replay");
+  ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(SimpleHinge()) + " -o " + Quote(dir / "out")), 0);
+  std::ofstream(dir / "bundle.js") << "/* the page script */\n";
+  ASSERT_EQ(Shell("SEPSIM_REPLAY_BUNDLE=" + Quote(dir / "bundle.js") + " " + Quote(Binary()) + " report " +
+                  Quote(dir / "out") + " --out " + Quote(dir / "report")),
+            0);
+  EXPECT_NE(ReadBytes(dir / "report/report.html").find("href='replay.html'"), std::string::npos);
+  const std::string page = ReadBytes(dir / "report/replay.html");
+  EXPECT_NE(page.find("<script src=\"replay_data.js\"></script>"), std::string::npos);
+  EXPECT_NE(page.find("<script src=\"replay.js\"></script>"), std::string::npos);
+  EXPECT_EQ(page.find("http"), std::string::npos) << "nothing on the page names a network address";
+  EXPECT_EQ(ReadBytes(dir / "report/replay.js"), ReadBytes(dir / "bundle.js")) << "the script is copied beside the page";
+  std::string js = ReadBytes(dir / "report/replay_data.js");
+  const std::string prefix = "window.SEPSIM_REPLAY_DATA = ";
+  ASSERT_EQ(js.rfind(prefix, 0), 0u);
+  js = js.substr(prefix.size(), js.rfind(';') - prefix.size());
+  const nlohmann::json d = nlohmann::json::parse(js);
+  ASSERT_EQ(d["frame"], "north-east-down");
+  const auto h = ReadHistory(dir / "out/history.csv");
+  constexpr double kFt = 0.3048, kDeg = M_PI / 180;
+  const std::vector<double> t = d["t"].get<std::vector<double>>();
+  ASSERT_EQ(t.size(), h.at("time").size()) << "a short run keeps every sample";
+  ASSERT_EQ(d["bodies"].size(), 2u);
+  for (const auto& b : d["bodies"]) {
+    const std::string n = b["name"];
+    const std::vector<double> p = b["position"].get<std::vector<double>>(), q = b["quaternion"].get<std::vector<double>>();
+    double worst_m = 0, worst_rad = 0;
+    for (size_t k = 0; k < t.size(); ++k) {
+      for (int c = 0; c < 3; ++c) {
+        const std::string axis(1, "xyz"[c]);
+        const double own = (h.at(n + "." + axis)[k] - h.at("core." + axis)[0]) * kFt;
+        worst_m = std::max(worst_m, std::abs(p[3 * k + c] - own));
+      }
+      const Eigen::Quaterniond qd(q[4 * k], q[4 * k + 1], q[4 * k + 2], q[4 * k + 3]);
+      const Eigen::Matrix3d own = Rot321(h.at(n + ".roll")[k] * kDeg, h.at(n + ".pitch")[k] * kDeg, h.at(n + ".yaw")[k] * kDeg);
+      worst_rad = std::max(worst_rad, Eigen::AngleAxisd(qd.toRotationMatrix().transpose() * own).angle());
+    }
+    // Positions are written to 0.1 mm and quaternions to 1e-6; the channels to 12 digits.
+    EXPECT_LT(worst_m, 1e-4) << n;
+    EXPECT_LT(worst_rad, 5e-6) << n;
+  }
+  ASSERT_EQ(d["joints"].size(), 1u);
+  double released = NAN;
+  for (const auto& e : d["events"])
+    if (e["name"] == "aux_hinge.released") released = e["t"];
+  ASSERT_TRUE(std::isfinite(released));
+  const std::vector<int> held = d["joints"][0]["held"].get<std::vector<int>>();
+  // At an instant written twice (before and after the event) the later sample is the state
+  // from then on (the page shows the last sample at or before its time).
+  for (size_t k = 0; k < t.size(); ++k)
+    if (k + 1 == t.size() || t[k + 1] > t[k]) {
+      EXPECT_EQ(held[k], t[k] < released ? 1 : 0) << "t = " << t[k];
+    }
+  EXPECT_EQ(std::count(t.begin(), t.end(), released), 2) << "both samples of the release carry its time";
+  // No page script: no replay, and the report says why.
+  ASSERT_EQ(Shell("SEPSIM_REPLAY_BUNDLE=/nonexistent/replay.js " + Quote(Binary()) + " report " + Quote(dir / "out") +
+                  " --out " + Quote(dir / "report")),
+            0);
+  EXPECT_FALSE(fs::exists(dir / "report/replay.html")) << "a stale replay does not survive";
+  EXPECT_NE(ReadBytes(dir / "report/report.html").find("needs node and npm"), std::string::npos);
 }
 
 TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
