@@ -71,6 +71,9 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "writes REPORTDIR/report.html (default OUTDIR/report/)");
   cmd->add_option("outdir", opt->out_dir, "Folder written by sepsim run, sweep or montecarlo")->required();
   cmd->add_option("-o,--out", opt->report_dir, "Report folder (created; default OUTDIR/report)");
+  cmd->add_option("--run", opt->run, "A sweep's run (its number K, folder run_K) shown in the 3-D replay\n"
+                                     "(default: the first that completed)")
+      ->check(CLI::NonNegativeNumber);
   cmd->footer(
       "The kind of folder is detected: history.csv (run), sweep.csv (sweep), samples.csv +\n"
       "statistics.json (Monte Carlo). A run's report: relative position, angle of attack,\n"
@@ -82,6 +85,10 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "and after, residuals in units of sigma, the correlation matrix of the estimates.\n"
       "A design optimization's (result.json + history.csv): convergence history, the variables,\n"
       "initial vs optimized clearances, angle of attack and link loads, stills of the optimum.\n"
+      "A run's and a sweep's report also write replay.html, an interactive 3-D replay (opens\n"
+      "from disk: bodies, joints, plumes, trails, time slider, camera presets; a sweep's shows\n"
+      "the trails of every run, --run K replayed); it needs the page script that\n"
+      "scripts/setup.sh builds with node and npm, and the report says so without it.\n"
       "Needs Debian's /usr/bin/python3 with matplotlib and numpy (python3-pil for the GIF;\n"
       "scripts/setup.sh installs them). Environment: SEPSIM_REPORT_SCRIPT (the script,\n"
       "default SOURCE/reports/make_report.py), SEPSIM_REPORT_PYTHON (the interpreter).\n"
@@ -126,6 +133,10 @@ int ReportCommand(const ReportOptions& opt) {
   }
   std::vector<std::string> args = {python, script, opt.out_dir, "--kind", kind,
                                    "--version", std::string("sepsim ") + SEPSIM_VERSION};
+  if (opt.run >= 0) {
+    args.push_back("--run");
+    args.push_back(std::to_string(opt.run));
+  }
   if (!opt.report_dir.empty()) {
     args.push_back("--out");
     args.push_back(opt.report_dir);

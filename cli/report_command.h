@@ -11,6 +11,7 @@ namespace sepsim::cli {
 struct ReportOptions {
   std::string out_dir;     ///< folder written by sepsim run / sweep / montecarlo
   std::string report_dir;  ///< where report.html goes (default OUTDIR/report)
+  int run = -1;            ///< a sweep's run replayed in 3-D (-1: the first that completed)
 };
 
 /// What kind of output folder `dir` is: "run" (history.csv), "sweep" (sweep.csv),

@@ -42,6 +42,10 @@ def montecarlo_report(src, outdir, version):
                   f"95 % Wilson {p.get('wilson_95')}: {p.get('condition', '')}")
     page.note(f"{stats.get('samples')} samples, {stats.get('ok')} ok, {stats.get('failed')} failed; "
               f"seed {stats.get('seed')}; study {stats.get('study')}.")
+    page.note("A Monte Carlo folder keeps no time histories of its samples, so this report has no 3-D "
+              "replay and no overlaid trails: replay a sample with `sepsim run "
+              f"{os.path.join(src, 'study.yaml')} --sample I --out RUN` and `sepsim report RUN`; a sweep "
+              "(`sepsim sweep`) keeps every run and its report overlays their trails in the replay.")
 
     def column(n):
         key = n if n in cols else re.sub(r"\s*\{.*\}$", "", n)

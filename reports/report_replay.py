@@ -308,7 +308,7 @@ PAGE = """<!DOCTYPE html>
 <html><head><meta charset="utf-8">
 <title>{title} — sepsim 3-D replay</title>
 <style>
-html,body{{margin:0;height:100%;font-family:sans-serif;background:#f4f4f4}}
+html,body{{margin:0;height:100%;overflow:hidden;font-family:sans-serif;background:#f4f4f4}}
 #view{{position:absolute;left:0;top:0;right:0;bottom:84px;background:#fff}}
 #view canvas{{display:block}}
 #bar{{position:absolute;left:0;right:0;bottom:0;height:84px;padding:2px 8px;box-sizing:border-box;
@@ -344,7 +344,7 @@ replay.js and the data replay_data.js must be beside this page)</div></div>
 """
 
 
-def write_replay(outdir, scene, runs=None):
+def write_replay(outdir, scene, runs=None, selected=0):
     """Writes replay.html, replay_data.js and copies replay.js into outdir. Returns None when
     written, else the reason it was not (the page's script is not built)."""
     bundle = bundle_path()
@@ -352,7 +352,7 @@ def write_replay(outdir, scene, runs=None):
         return ("3-D replay (replay.html): its script reports/replay/dist/replay.js is not built — "
                 "it needs node and npm; scripts/setup.sh builds it when they are installed")
     if runs:
-        scene = dict(scene, runs=runs)
+        scene = dict(scene, runs=runs, selected_run=selected)
     with open(os.path.join(outdir, "replay_data.js"), "w") as f:
         f.write("window.SEPSIM_REPLAY_DATA = ")
         json.dump(scene, f, separators=(",", ":"), allow_nan=False)
@@ -364,17 +364,17 @@ def write_replay(outdir, scene, runs=None):
     return None
 
 
-def replay_section(page, hist, resolved, summary, runs=None, note=""):
+def replay_section(page, hist, resolved, summary, runs=None, selected=0, note=""):
     """The report's link to the replay (or why there is none)."""
     scene = scene_data(hist, resolved, summary, page.scenario, page.version)
-    why = write_replay(page.outdir, scene, runs)
+    why = write_replay(page.outdir, scene, runs, selected)
     page.section("3-D replay")
     if why:
         page.note(why + ".")
         page.miss(why)
         return False
     n = len(scene["t"])
-    page.raw("<p><a href='replay.html'><b>Open the interactive 3-D replay</b></a> (replay.html, opens from "
+    page.raw("<p id='replay-link'><a href='replay.html'><b>Open the interactive 3-D replay</b></a> (replay.html, opens from "
              f"disk): every body from its outline, joints while they hold, plumes while thrusting, CG trails, "
              f"the closest approach; time slider, events, camera presets. {n} samples, interpolated. "
              "An address such as <code>replay.html#t=2.5</code>, <code>#t=end</code> or "

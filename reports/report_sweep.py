@@ -5,11 +5,12 @@ import os
 
 import numpy as np
 
+from report_replay import replay_section, trails_of
 from report_common import (History, Page, body_names, label, load_json, nice_interval, pair_bodies, plt,
                            read_csv_table, sample_indices, scenario_name, tool_version)
 
 
-def sweep_report(src, outdir, version):
+def sweep_report(src, outdir, version, replay_run=None):
     names, units, cols = read_csv_table(os.path.join(src, "sweep.csv"))
     resolved = load_json(os.path.join(src, "resolved.json")) if os.path.exists(
         os.path.join(src, "resolved.json")) else {}
@@ -65,6 +66,21 @@ def sweep_report(src, outdir, version):
     bodies = body_names(resolved, first)
     core = bodies[0] if bodies else None
     others = pair_bodies(first, core) if core else []
+    if core:
+        statuses = dict(zip(runs, cols.get("status", [])))
+        ok = [k for k in hists if statuses.get(k) != "failed"] or list(hists)
+        if replay_run is not None and replay_run not in hists:
+            raise ValueError(f"--run {replay_run}: the sweep has no run_{replay_run}/history.csv "
+                             f"(runs: {', '.join(str(k) for k in hists)})")
+        sel = replay_run if replay_run is not None else ok[0]
+        order = [k for k in runs if k in hists]
+        trails = [trails_of(hists[k], core, run_label(runs.index(k), k)) for k in order]
+        p = os.path.join(src, f"run_{sel}", "summary.json")
+        summ = load_json(p) if os.path.exists(p) else {}
+        replay_section(page, hists[sel], resolved, summ, runs=trails, selected=order.index(sel),
+                       note=f"It replays run {sel} ({run_label(runs.index(sel), sel)}; another with "
+                            "<code>sepsim report DIR --run K</code>) and draws the core-relative "
+                            "trails of every run, the selected one highlighted.")
     page.section("Overlaid trajectories per varied value")
     cmap = plt.get_cmap("viridis")
     if others:

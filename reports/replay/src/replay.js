@@ -140,12 +140,13 @@ function start() {
     ctx.fillRect(0, 0, c.width, c.height);
     ctx.fillStyle = color;
     ctx.fillText(text, 6, 28);
-    const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false }));
+    const s = new THREE.Sprite(new THREE.SpriteMaterial({ map: new THREE.CanvasTexture(c), depthTest: false, sizeAttenuation: false }));
     s.userData.aspect = c.width / c.height;
     s.renderOrder = 10;
     return s;
   }
-  const labelScale = size * 0.035;
+  const glyph = Math.max(size, reach * 0.6); // scale of labels and markers when outlines are small or absent
+  const labelScale = 0.02; // of the view's height (the labels keep their size on the screen)
   function setLabelSize(s, k = 1) {
     s.scale.set(labelScale * k * s.userData.aspect, labelScale * k, 1);
   }
@@ -161,7 +162,14 @@ function start() {
       const m = primitiveMesh(p, mat);
       if (m) g.add(m);
     }
-    if (!b.outline.length) g.add(new THREE.AxesHelper(size * 0.1)); // no outline: its axes at the CG
+    if (!b.outline.length) { // no outline: a ball at the CG and the body axes
+      const ball = new THREE.Mesh(new THREE.SphereGeometry(glyph * 0.02, 16, 8), mat);
+      ball.name = "cg";
+      g.add(ball);
+      const ax = new THREE.AxesHelper(glyph * 0.12);
+      ax.name = "axes";
+      g.add(ax);
+    }
     for (const p of b.points) {
       const m = new THREE.Mesh(p.kind === "pilot" ? new THREE.OctahedronGeometry(size * 0.012)
         : new THREE.SphereGeometry(size * 0.007, 12, 8),
@@ -425,7 +433,7 @@ function start() {
     for (const r of bodies) {
       r.label.visible = labelsOn;
       const top = new THREE.Vector3(0, 0, 0).applyMatrix4(r.group.matrixWorld);
-      r.label.position.copy(top).addScaledVector(camera.up, size * 0.08);
+      r.label.position.copy(top).addScaledVector(camera.up, glyph * 0.08);
     }
     for (const jr of joints) {
       const j = jr.data;
