@@ -51,6 +51,27 @@ for entry in "${SWEEPS[@]}"; do
     failed+=("$name")
   fi
 done
+# The 3-D replay: screenshots (side view at the start and the end, end view, inertial view)
+# taken by the browser test in Debian's chromium, with its checks; the replay pages
+# themselves are not kept in the gallery (their script is built at set-up, not committed).
+REPLAY_SHOTS=("five_auxiliary_cluster:clock" "shuttle_three_element:")
+for entry in "${REPLAY_SHOTS[@]}"; do
+  IFS=':' read -r name flags <<<"$entry"
+  [ -f "$GALLERY/$name/replay.html" ] || continue
+  if command -v node >/dev/null && [ -x /usr/bin/chromium ] && [ -d reports/replay/node_modules/ws ]; then
+    echo "== $name: replay screenshots"
+    node reports/replay/test/browser_test.mjs --shots "$GALLERY/$name" "$GALLERY/$name:$name:$flags" ||
+      failed+=("$name (replay)")
+  else
+    skipped+=("$name replay screenshots (needs node, chromium and scripts/setup.sh)")
+  fi
+done
+for d in "$GALLERY"/*/; do
+  rm -f "$d/replay.html" "$d/replay.js" "$d/replay_data.js"
+  if [ -f "$d/report.html" ]; then
+    sed -i "s|<p id='replay-link'>.*</p>|<p id='replay-link'>The interactive 3-D replay (replay.html) is written by <code>sepsim report</code> beside this page; the gallery keeps only its screenshots (replay_*.png where present).</p>|" "$d/report.html"
+  fi
+done
 echo "gallery: made ${#made[@]}: ${made[*]:-}"
 [ ${#skipped[@]} -eq 0 ] || printf 'skipped: %s\n' "${skipped[@]}"
 [ ${#failed[@]} -eq 0 ] || { printf 'FAILED: %s\n' "${failed[@]}"; exit 1; }
