@@ -273,3 +273,74 @@ def body_names(resolved, hist):
 def pair_bodies(hist, core):
     return [n[len(core) + 1:-3] for n in hist.names
             if n.startswith(core + ".") and n.endswith(".dx") and n.count(".") == 2]
+
+
+# --------------------------------------------------------------------------------------
+# Names of summary figures and study inputs in words, with their units
+
+_UNIT_SUFFIX = {"m": "m", "s": "s", "deg": "deg", "N": "N", "N_m": "N·m", "g": "g"}
+_QUANTITY = {"peak_abs_t1": "peak |link load t1|", "peak_abs_t2": "peak |link load t2|",
+             "peak_hinge_force": "peak hinge force", "peak_hinge_moment": "peak hinge moment",
+             "peak_abs_alpha": "peak |angle of attack|", "peak_abs_beta": "peak |sideslip|"}
+_INPUT_UNITS = [(r"\.mass$", "kg"), (r"\.cg\[\d\]$|_point\[\d\]$|\.position\[\d\]$|\.exit\[\d\]$|\.l[12ac]$", "m"),
+                (r"thrust$", "N"), (r"\.rates\.[pqr]$|theta_rate$", "rad/s"), (r"\.inertia\.", "kg·m²"),
+                (r"\.velocity_ned\[\d\]$|_rate$", "m/s"), (r"\.altitude$", "m"), (r"\.roll$|\.theta$", "rad"),
+                (r"\.l1dd\.values\[\d+\]$", "m/s²")]
+
+
+def figure_words(name):
+    """(words, unit) of a summary figure named by its path in summary.json, e.g.
+    `min_clearance.upper.lower.clearance.min_m` → ("minimum clearance upper–lower", "m");
+    unknown shapes keep the path, with the unit its name says (`{deg}`, `_s`) or SI."""
+    m = re.match(r"^(.*?)\s*\{(.*)\}$", name)
+    if m:
+        base, unit = m.group(1), m.group(2)
+        if base.startswith("final."):
+            return f"final {base[6:]}", unit
+        return base, unit
+    p = name.split(".")
+    last = p[-1]
+    unit = None
+    for suf, u in _UNIT_SUFFIX.items():
+        if last == suf or last.endswith("_" + suf):
+            unit = u
+    time_of = last == "time_s"
+    if p[0] == "min_clearance" and len(p) >= 5:
+        ch, kind = p[1:-2], p[-2]
+        if kind == "plume_clearance" and len(ch) == 3:
+            what = f"minimum clearance of {ch[0]}'s plume {ch[1]} to {ch[2]}"
+        elif len(ch) == 3:
+            what = f"minimum clearance of {ch[0]}'s point {ch[1]} to {ch[2]}"
+        else:
+            what = "minimum clearance " + "–".join(ch)
+        return (("time of the " + what) if time_of else what), ("s" if time_of else "m")
+    if p[0] == "events" and len(p) >= 3 and time_of:
+        return f"time of event {'.'.join(p[1:-1])}", "s"
+    if name == "final_time_s":
+        return "final time", "s"
+    mr = re.match(r"^release_times\[(\d+)\]\.time_s$", name)
+    if mr:
+        return f"time of joint phase change {int(mr.group(1)) + 1} (in time order)", "s"
+    if p[0] in ("peak_loads", "peak_alpha_beta") and len(p) == 4:
+        q = _QUANTITY.get(p[2], p[2].replace("_", " "))
+        return (f"time of {q} of {p[1]}" if time_of else f"{q} of {p[1]}"), unit or "SI"
+    if p[0] == "peak_pilot_acceleration" and len(p) >= 4:
+        st = ".".join(p[1:-1])
+        return (f"time of peak pilot acceleration |n| at {st}" if time_of
+                else f"peak pilot acceleration |n| at {st}"), unit or "SI"
+    if p[0] == "recontact":
+        return "recontact (1 = yes)", "–"
+    return name, unit or "SI"
+
+
+def figure_label(name):
+    words, unit = figure_words(name)
+    return f"{words} [{unit}]"
+
+
+def input_label(path):
+    """A study input (dotted path, SI in samples.csv) with its SI unit where the path says it."""
+    for pattern, unit in _INPUT_UNITS:
+        if re.search(pattern, path):
+            return f"{path} [{unit}]"
+    return f"{path} [SI]"

@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 
-from report_common import Page, load_json, plt, read_csv_table, tool_version
+from report_common import Page, figure_label, figure_words, input_label, load_json, plt, read_csv_table, tool_version
 
 
 def montecarlo_report(src, outdir, version):
@@ -23,16 +23,24 @@ def montecarlo_report(src, outdir, version):
         return (0 if "clearance" in f else 1 if f.startswith(("events.", "peak", "recontact")) else 2,
                 -(s.get("sigma") or 0) / (abs(s.get("mean") or 0) + 1e-30))
 
-    chosen = [f for f in sorted(figs, key=prio) if (figs[f].get("sigma") or 0) > 0][:6]
+    def constant(f):
+        # The same in every sample (to 1e-9 of its size): a number, not a distribution.
+        s = figs[f]
+        lo, hi = s.get("min"), s.get("max")
+        return isinstance(lo, (int, float)) and isinstance(hi, (int, float)) and \
+            hi - lo <= 1e-9 * max(abs(lo), abs(hi), 1e-300)
+
+    chosen = [f for f in sorted(figs, key=prio) if (figs[f].get("sigma") or 0) > 0 and not constant(f)][:6]
+    same = [f for f in sorted(figs, key=prio) if constant(f)]
     page.section("Statistics")
     e = html.escape
-    rows = ["<table><tr><th>figure</th><th>count</th><th>mean</th><th>σ</th><th>min</th><th>p50</th>"
+    rows = ["<table><tr><th>figure</th><th>in words [unit]</th><th>count</th><th>mean</th><th>σ</th><th>min</th><th>p50</th>"
             "<th>max</th></tr>"]
     for f in sorted(figs, key=prio)[:20]:
         s = figs[f]
         vals = [s.get("count"), s.get("mean"), s.get("sigma"), s.get("min"),
                 (s.get("percentiles") or {}).get("p50"), s.get("max")]
-        rows.append(f"<tr><td style='text-align:left'>{e(f)}</td>" +
+        rows.append(f"<tr><td style='text-align:left'>{e(f)}</td><td style='text-align:left'>{e(figure_label(f))}</td>" +
                     "".join(f"<td>{v:.5g}</td>" if isinstance(v, (int, float)) else "<td>–</td>" for v in vals)
                     + "</tr>")
     rows.append("</table>")
@@ -52,6 +60,9 @@ def montecarlo_report(src, outdir, version):
         return np.array([v if isinstance(v, float) else np.nan for v in cols.get(key, [])])
 
     page.section("Histograms")
+    if same:
+        page.note("The same in every sample (no histogram): " + "; ".join(
+            f"{figure_words(f)[0]} = {figs[f]['min']:.6g} {figure_words(f)[1]}" for f in same) + ".")
     if chosen:
         ncol = 2
         nrow = int(math.ceil(len(chosen) / ncol))
@@ -63,8 +74,8 @@ def montecarlo_report(src, outdir, version):
             x = x[np.isfinite(x)]
             a.hist(x, bins=min(40, max(5, int(len(x) ** 0.5))), color="C0", alpha=0.8, label=f"{len(x)} samples")
             a.axvline(figs[f]["mean"], color="k", ls="--", label="mean")
-            u = re.search(r"\{(.*)\}", f)
-            a.set_xlabel(f if u else (f + " [SI]"), fontsize=7)
+            a.set_xlabel(figure_label(f), fontsize=7)
+            a.set_title(figure_words(f)[0], fontsize=8)
             a.set_ylabel("samples", fontsize=7)
             a.legend(fontsize=6)
             a.tick_params(labelsize=6)
@@ -77,19 +88,19 @@ def montecarlo_report(src, outdir, version):
     target = next((f for f in chosen if "clearance" in f), chosen[0] if chosen else None)
     if target and figs[target].get("spearman"):
         if "clearance" not in target:
-            page.note("No clearance figure in this study: the scatter uses " + target + ".")
+            page.note("No varying clearance figure in this study: the scatter uses " + figure_label(target) + ".")
         sp = figs[target]["spearman"]
         top = sorted((k for k in sp if isinstance(sp[k], (int, float))), key=lambda k: -abs(sp[k]))[:3]
         fig, axes = plt.subplots(1, len(top), figsize=(3.3 * len(top), 3.4), squeeze=False)
         y = column(target)
         for a, inp in zip(axes[0], top):
             a.plot(column(inp), y, ".", ms=3, label=f"Spearman ρ = {sp[inp]:.3f}")
-            a.set_xlabel(inp + " [SI]", fontsize=7)
-            a.set_ylabel(target if "{" in target else target + " [SI]", fontsize=7)
+            a.set_xlabel(input_label(inp), fontsize=7)
+            a.set_ylabel(figure_label(target), fontsize=7)
             a.legend(fontsize=6)
             a.tick_params(labelsize=6)
             a.grid(alpha=0.3)
-        fig.suptitle(f"{target} against the most influential inputs — {page.scenario}", fontsize=9)
+        fig.suptitle(f"{figure_words(target)[0]} against the most influential inputs — {page.scenario}", fontsize=9)
         fig.tight_layout(rect=(0, 0.02, 1, 0.93))
         page.save(fig, "mc_scatter.png", "Scatter of the figure against the three inputs of largest |Spearman ρ|.")
     else:
@@ -106,7 +117,7 @@ def montecarlo_report(src, outdir, version):
             a.fill_between(n, m - 1.96 * s / np.sqrt(n), m + 1.96 * s / np.sqrt(n), alpha=0.3,
                            label="± 1.96 σ/√N")
             a.set_xscale("log")
-            a.set_ylabel(f if "{" in f else f + " [SI]", fontsize=7)
+            a.set_ylabel(figure_label(f), fontsize=7)
             a.legend(fontsize=6)
             a.grid(alpha=0.3)
         axes[-1, 0].set_xlabel("samples N")

@@ -240,6 +240,27 @@ TEST(ReportCli, ReplaySceneDataAgreesWithEachBodysOwnChannels) {
   EXPECT_NE(ReadBytes(dir / "report/report.html").find("needs node and npm"), std::string::npos);
 }
 
+// A Monte Carlo report of the three-element study (12 samples): figures are named in words
+// with their unit, and the minima that are the mated gap at t = 0 in every sample are said
+// to be constant instead of drawn as a one-bar histogram.
+TEST(ReportCli, MonteCarloReportNamesFiguresInWordsAndSaysWhatIsConstant) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  SKIP_WITHOUT_MATPLOTLIB();
+  if (testing::SharedDataDir().empty() || !fs::exists(testing::SharedDataDir() / "hl20/HL20_aero.dml"))
+    GTEST_SKIP() << "../shared/data/hl20/HL20_aero.dml is absent: the three-element study flies on the HL-20 model";
+  const fs::path dir = TempDir("montecarlo");
+  const fs::path study = fs::path(SEPSIM_SOURCE_DIR) / "problems/examples/montecarlo_shuttle.yaml";
+  ASSERT_EQ(Shell(Quote(Binary()) + " montecarlo " + Quote(study) + " --samples 12 --threads 2 --out " + Quote(dir / "out")), 0);
+  ASSERT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --out " + Quote(dir / "report")), 0);
+  CheckReportFolder(dir / "report", "shuttle_three_element");
+  const std::string html = ReadBytes(dir / "report/report.html");
+  EXPECT_NE(html.find("The same in every sample (no histogram): minimum clearance core–lower = "), std::string::npos);
+  EXPECT_NE(html.find("peak |angle of attack| of upper [deg]"), std::string::npos);
+  EXPECT_NE(html.find("time of joint phase change 1 (in time order) [s]"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "report/mc_histograms.png"));
+  EXPECT_NE(html.find("keeps no time histories"), std::string::npos) << "says how to replay a sample";
+}
+
 TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
   ASSERT_TRUE(fs::exists(Binary())) << Binary();
   SKIP_WITHOUT_MATPLOTLIB();
