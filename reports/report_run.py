@@ -1,14 +1,75 @@
 """Report of a run (`sepsim run SCENARIO -o DIR`): history.csv, summary.json, resolved.json."""
 import html
+import math
 import os
 
-from report_common import (History, Page, body_names, load_json, pair_bodies, run_events, scenario_name,
+from report_common import (LENGTH_FACTORS, History, Page, body_names, load_json, pair_bodies, run_events, scenario_name,
                            time_figure, tool_version)
 from report_outlines import Outlines, make_gif, stills_figures
 from report_replay import replay_section
 
 
-def summary_table(summary):
+def pair_release_times(resolved, summary, a, b):
+    """The time from which the pair (a, b) is released: all joints between them free; for a
+    pair not joined to each other, all joints of either body free (both have left the
+    cluster). None if such a joint is never released; -inf if neither has a joint."""
+    last = {}
+    for r in (summary or {}).get("release_times", []) or []:
+        if r.get("released") and isinstance(r.get("time_s"), (int, float)):
+            last[r.get("joint")] = max(last.get(r.get("joint"), -math.inf), float(r["time_s"]))
+    joints = [j for j in (resolved or {}).get("joints", []) or [] if isinstance(j, dict)]
+    between = [j for j in joints if {j.get("parent"), j.get("child")} == {a, b}]
+    chosen = between or [j for j in joints if {j.get("parent"), j.get("child")} & {a, b}]
+    if not chosen:
+        return -math.inf
+    times = [last.get(j.get("name")) for j in chosen]
+    return None if any(t is None for t in times) else max(times)
+
+
+def min_after(t, v, t_from):
+    """(minimum, time) of samples v at t >= t_from, an interior sampled minimum refined by
+    the parabola through it and its neighbours (kept only if lower), as the run summary does."""
+    idx = [k for k in range(len(t)) if t[k] >= t_from and math.isfinite(v[k])]
+    if not idx:
+        return None
+    k = min(idx, key=lambda i: v[i])
+    best, when = float(v[k]), float(t[k])
+    if k - 1 in idx and k + 1 < len(t) and k + 1 in idx and t[k - 1] < t[k] < t[k + 1]:
+        x0, x1, x2, y0, y1, y2 = t[k - 1], t[k], t[k + 1], v[k - 1], v[k], v[k + 1]
+        den = (x0 - x1) * (x0 - x2) * (x1 - x2)
+        a = (x2 * (y1 - y0) + x1 * (y0 - y2) + x0 * (y2 - y1)) / den
+        b = (x2 * x2 * (y0 - y1) + x1 * x1 * (y2 - y0) + x0 * x0 * (y1 - y2)) / den
+        if a > 0:
+            xm = -b / (2 * a)
+            if x0 < xm < x2:
+                ym = y1 + (xm - x1) * (b + a * (xm + x1))
+                if ym < best:
+                    best, when = float(ym), float(xm)
+    return best, when
+
+
+def clearance_after_release_rows(hist, resolved, summary):
+    """Rows: each pair clearance's minimum after the pair's release, in the run's unit."""
+    rows = []
+    if hist is None:
+        return rows
+    for n in hist.names:
+        parts = n.split(".")
+        if len(parts) != 3 or parts[2] != "clearance":
+            continue
+        t_rel = pair_release_times(resolved, summary, parts[0], parts[1])
+        if t_rel == -math.inf:
+            continue  # never joined: the whole-run minimum is the figure
+        if t_rel is None:
+            rows.append((f"min {n} after release", "not released"))
+            continue
+        m = min_after(hist.t, hist.data[n] / LENGTH_FACTORS.get(hist.unit(n) or "m", 1.0), t_rel)
+        rows.append((f"min {n} after release (t ≥ {t_rel:.4g} s)",
+                     "—" if m is None else f"{m[0]:.4g} m at {m[1]:.4g} s"))
+    return rows
+
+
+def summary_table(summary, hist=None, resolved=None):
     e = html.escape
     rows = []
     for key in ("status", "message", "final_time_s"):
@@ -18,7 +79,8 @@ def summary_table(summary):
         rows.append((f"release {r.get('joint')} → {r.get('to_type')}", f"{r.get('time_s', 0):.4g} s"))
     for ch, m in (summary.get("min_clearance") or {}).items():
         if m:
-            rows.append((f"min {ch}", f"{m.get('min_m', float('nan')):.4g} m at {m.get('time_s', 0):.4g} s"))
+            rows.append((f"min {ch} (whole run)", f"{m.get('min_m', float('nan')):.4g} m at {m.get('time_s', 0):.4g} s"))
+    rows += clearance_after_release_rows(hist, resolved, summary)
     for j, v in (summary.get("peak_loads") or {}).items():
         for k2, p in v.items():
             if isinstance(p, dict):
@@ -36,7 +98,7 @@ def summary_table(summary):
         rows.append(("recontact", "none" if rc is None else f"{rc.get('pair')} at {rc.get('time_s'):.4g} s"))
     for ev in summary.get("events", []) or []:
         rows.append((f"event {ev.get('name')}", f"{ev.get('time_s', 0):.6g} s"))
-    out = ["<table><tr><th>figure</th><th>value (SI)</th></tr>"]
+    out = ["<table><tr><th>figure</th><th>value (SI unless it says)</th></tr>"]
     out += [f"<tr><td style='text-align:left'>{e(str(a))}</td><td>{e(str(b))}</td></tr>" for a, b in rows]
     out.append("</table>")
     return "\n".join(out)
@@ -60,7 +122,7 @@ def run_report(src, outdir, version):
     events = run_events(summary)
     joints = sorted({n.rsplit(".", 1)[0] for n in hist.names if n.endswith(".theta") and n.count(".") == 1})
     page.section("Summary")
-    page.raw(summary_table(summary) if summary else "<p>No summary.json.</p>")
+    page.raw(summary_table(summary, hist, resolved) if summary else "<p>No summary.json.</p>")
     replay_section(page, hist, resolved, summary)
     page.section("Time histories")
     if others:

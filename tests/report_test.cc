@@ -125,6 +125,8 @@ TEST(ReportCli, RunReportHasValidReferencedFigures) {
   EXPECT_TRUE(fs::exists(dir / "out/report/report.html"));
 }
 
+std::map<std::string, std::vector<double>> ReadHistory(const fs::path& path);
+
 // The same scenario with outlines (capsules around each CG, body axes): the clearance
 // channels exist, so the clearance figure must appear and the stills draw outlines.
 TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
@@ -147,6 +149,42 @@ TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
   EXPECT_TRUE(figures.count("clearance.png"));
   EXPECT_TRUE(figures.count("timelapse.png"));
   EXPECT_EQ(ReadBytes(dir / "report/report.html").find("No outline geometry"), std::string::npos);
+  // The pair's minimum after its release, beside the whole-run one: the sampled minimum of
+  // the history from the release on (the page may refine it by a parabola, only lower, and
+  // prints 4 digits).
+  const std::string html = ReadBytes(dir / "report/report.html");
+  const std::regex row(R"(min core\.aux\.clearance after release \(t ≥ ([0-9.e+-]+) s\)</td><td>([0-9.e+-]+) m at)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(html, m, row)) << "the row of the minimum after release";
+  const auto h = ReadHistory(dir / "out/history.csv");
+  const nlohmann::json summary = nlohmann::json::parse(ReadBytes(dir / "out/summary.json"));
+  const double released = summary["release_times"][0]["time_s"];
+  EXPECT_NEAR(std::stod(m[1]), released, 5e-4 * released);
+  // Independently: the sampled minimum from the release on and the vertex of the parabola
+  // through it and its two neighbours (Lagrange form), kept if lower.
+  const std::vector<double>& t = h.at("time");
+  const std::vector<double>& c = h.at("core.aux.clearance");
+  size_t k = 0;
+  double sampled = INFINITY;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= released && c[i] < sampled) sampled = c[k = i];
+  double expected = sampled;
+  if (k > 0 && k + 1 < t.size() && t[k - 1] >= released && t[k - 1] < t[k] && t[k] < t[k + 1]) {
+    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    const double d0 = (c[k] - c[k - 1]) / h0, d1 = (c[k + 1] - c[k]) / h1;
+    const double curvature = (d1 - d0) / (h0 + h1);  // a of a t^2 + b t + c
+    if (curvature > 0) {
+      const double slope_at_k = d0 + curvature * h0;  // derivative of the parabola at t[k]
+      const double dt = -slope_at_k / (2 * curvature);
+      if (t[k] + dt > t[k - 1] && t[k] + dt < t[k + 1])
+        expected = std::min(sampled, c[k] + slope_at_k * dt + curvature * dt * dt);
+    }
+  }
+  expected *= 0.3048;  // history in ft, the page in m
+  const double shown = std::stod(m[2]);
+  EXPECT_NEAR(shown, expected, 5e-4 * std::abs(expected) + 1e-4) << "4 significant digits";
+  EXPECT_GT(expected, summary["min_clearance"]["core.aux.clearance"]["min_m"].get<double>() - 1e-9)
+      << "no lower than the whole-run minimum";
 }
 
 // history.csv as columns by name (the unit dropped), numbers only.
