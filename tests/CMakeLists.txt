@@ -21,9 +21,10 @@ if(cross_tests)
   add_dependencies(validation_test sepsim)
 endif()
 
-# The 3-D replay page in Debian's chromium (headless): about 40 s on an idle 2-core machine,
-# so only in the release pass of CI, not under the sanitizers (the page and its test are
-# JavaScript; sepsim only runs the three cases). Skipped (exit 77) without node or chromium.
+# The 3-D replay page in Debian's chromium (headless): about 20 s of CPU (93 s of wall time
+# measured at load average 11), so only in the release pass of CI, not under the sanitizers
+# (the page and its test are JavaScript; sepsim only runs the three cases). Skipped
+# (exit 77, with the reason) without node, chromium, the built page script or ../shared/data.
 if(NOT SEPSIM_SANITIZE)
   add_test(NAME replay_browser_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser_test.sh $<TARGET_FILE:sepsim>)
   set_tests_properties(replay_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
