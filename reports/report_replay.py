@@ -241,7 +241,16 @@ def scene_data(hist, resolved, summary, scenario, version):
     if not names:
         raise ValueError("no bodies in resolved.json or history.csv")
     core = names[0]
-    ks = thin_indices(hist.t)
+    pos_c, rot_c = world_core(hist, core, resolved)
+    rels = {b: relative(hist, core, b) for b in names if b != core}
+    # Samples where every pose is finite (a failed run may end in NaN).
+    finite = np.isfinite(pos_c).all(axis=1) & np.isfinite(rot_c).all(axis=(1, 2))
+    for rel in rels.values():
+        if rel is not None:
+            finite &= np.isfinite(rel[0]).all(axis=1) & np.isfinite(rel[1]).all(axis=(1, 2))
+    ks = [k for k in thin_indices(hist.t) if finite[k]]
+    if not ks:
+        raise ValueError("no sample with finite poses")
     events = event_list(summary)
     # The samples written at an event carry its time to the output's precision: they take
     # the summary's (full-precision) time, so that the page changes state exactly there.
@@ -249,13 +258,12 @@ def scene_data(hist, resolved, summary, scenario, version):
     for e in events:
         near = np.abs(times - e["t"]) <= 1e-6 * max(1.0, abs(e["t"]))
         times[near] = e["t"]
-    pos_c, rot_c = world_core(hist, core, resolved)
     bodies = []
     for i, b in enumerate(names):
         if b == core:
             d, R = np.zeros((len(hist.t), 3)), np.repeat(np.eye(3)[None], len(hist.t), axis=0)
         else:
-            rel = relative(hist, core, b)
+            rel = rels[b]
             if rel is None:
                 continue  # no pair channels: the body cannot be placed
             d, R = rel
@@ -265,7 +273,8 @@ def scene_data(hist, resolved, summary, scenario, version):
             if np.dot(q[k], q[k - 1]) < 0:
                 q[k] = -q[k]
         outline, points, plumes = body_geometry(bodies_resolved.get(b))
-        thrust = hist.data[f"{b}.thrust"][ks] if hist.has(f"{b}.thrust") else np.zeros(len(ks))
+        thrust = np.nan_to_num(hist.data[f"{b}.thrust"][ks], nan=0.0) if hist.has(f"{b}.thrust") \
+            else np.zeros(len(ks))
         bodies.append({"name": b, "color": COLORS[i % len(COLORS)], "outline": outline, "points": points,
                        "plumes": plumes, "position": _r(pos[ks], 4), "quaternion": _r(np.array(q), 6),
                        "relative": _r(d[ks], 4), "thrust": _r(thrust, 1),
@@ -366,9 +375,12 @@ def write_replay(outdir, scene, runs=None, selected=0):
 
 def replay_section(page, hist, resolved, summary, runs=None, selected=0, note=""):
     """The report's link to the replay (or why there is none)."""
-    scene = scene_data(hist, resolved, summary, page.scenario, page.version)
-    why = write_replay(page.outdir, scene, runs, selected)
     page.section("3-D replay")
+    try:
+        scene = scene_data(hist, resolved, summary, page.scenario, page.version)
+        why = write_replay(page.outdir, scene, runs, selected)
+    except (ValueError, KeyError, TypeError, IndexError) as e:
+        why = f"3-D replay (replay.html): its scene could not be made from this run's outputs ({e})"
     if why:
         page.note(why + ".")
         page.miss(why)
