@@ -89,7 +89,28 @@ function send(method, params = {}, sessionId = undefined) {
   ws.send(JSON.stringify({ id, method, params, sessionId }));
   return new Promise((resolve, reject) => pending.set(id, { resolve, reject }));
 }
+// CPU seconds (user + system) used so far by chromium and its helper processes (Linux /proc).
+function chromiumCpuSeconds() {
+  const stat = {};
+  for (const d of fs.readdirSync("/proc")) {
+    if (!/^\d+$/.test(d)) continue;
+    try {
+      const f = fs.readFileSync(`/proc/${d}/stat`, "utf8").split(") ")[1].split(" ");
+      stat[d] = { ppid: f[1], cpu: Number(f[11]) + Number(f[12]) + Number(f[13]) + Number(f[14]) };
+    } catch { /* gone */ }
+  }
+  const tree = new Set([String(browser.pid)]);
+  for (let grew = true; grew;) {
+    grew = false;
+    for (const [p, v] of Object.entries(stat)) if (!tree.has(p) && tree.has(v.ppid)) { tree.add(p); grew = true; }
+  }
+  let ticks = 0;
+  for (const p of tree) ticks += stat[p] ? stat[p].cpu : 0;
+  return ticks / 100; // USER_HZ
+}
+
 async function cleanup() {
+  try { console.log(`chromium: ${chromiumCpuSeconds().toFixed(1)} s of CPU`); } catch { /* no /proc */ }
   // Browser.close lets chromium end its own processes; SIGKILL only if it has not in 10 s.
   const gone = new Promise((r) => { if (browser.exitCode !== null) r(); else browser.once("exit", r); });
   if (ws.readyState === WebSocket.OPEN) send("Browser.close").catch(() => {});
