@@ -21,8 +21,9 @@ if(cross_tests)
   add_dependencies(validation_test sepsim)
 endif()
 
-# The 3-D replay page in Debian's chromium (headless): about 20 s of CPU (93 s of wall time
-# measured at load average 11), so only in the release pass of CI, not under the sanitizers
+# The 3-D replay page in Debian's chromium (headless): about 40 s of CPU (18 s of it in
+# chromium; 90-100 s of wall time measured at load average 10), so only in the release pass
+# of CI, not under the sanitizers
 # (the page and its test are JavaScript; sepsim only runs the three cases). Skipped
 # (exit 77, with the reason) without node, chromium, the built page script or ../shared/data.
 if(NOT SEPSIM_SANITIZE)
