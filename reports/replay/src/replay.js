@@ -209,12 +209,14 @@ function start() {
     const g = new THREE.Group();
     g.name = "joint:" + j.name;
     g.userData = { kind: "joint", joint: j.name };
-    const mat = new THREE.MeshBasicMaterial({ color: 0xb8860b });
+    // Drawn over the bodies (the pivots are on or inside their outlines).
+    const mat = new THREE.MeshBasicMaterial({ color: 0xffb000, depthTest: false });
     const rod = new THREE.Mesh(new THREE.CylinderGeometry(1, 1, 1, 12), mat);
     rod.name = "link";
-    const axis = new THREE.Mesh(new THREE.CylinderGeometry(size * 0.006, size * 0.006, size * 0.08, 12), mat);
+    const axis = new THREE.Mesh(new THREE.CylinderGeometry(size * 0.008, size * 0.008, size * 0.14, 12), mat);
     axis.name = "hinge_axis";
-    const ball = new THREE.Mesh(new THREE.SphereGeometry(size * 0.01, 12, 8), mat);
+    const ball = new THREE.Mesh(new THREE.SphereGeometry(size * 0.015, 12, 8), mat);
+    for (const m of [rod, axis, ball]) m.renderOrder = 8;
     g.add(rod, axis, ball);
     world.add(g);
     joints.push({ data: j, group: g, rod, axis, ball });
@@ -445,7 +447,7 @@ function start() {
       const b = v3(j.child_point).applyMatrix4(C.matrix);
       const len = a.distanceTo(b);
       jr.rod.visible = len > size * 1e-4;
-      jr.rod.scale.set(size * 0.004, Math.max(len, 1e-6), size * 0.004);
+      jr.rod.scale.set(size * 0.006, Math.max(len, 1e-6), size * 0.006);
       alongSegment(jr.rod, a, b);
       jr.ball.position.copy(b);
       const ax = v3(j.axis).applyQuaternion(P.quaternion);
