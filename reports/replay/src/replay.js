@@ -374,7 +374,9 @@ function start() {
     if (name === "end") target.set(0, 0, 0);
     let eye;
     if (name === "side") { eye = new THREE.Vector3(0, d, 0); camera.up.set(0, 0, -1); }
-    else if (name === "end") { eye = new THREE.Vector3(box.min.x - size / 2 - radial * 5, 0, 0); camera.up.set(0, 0, -1); }
+    // The end view frames the cluster around the core's axis (a body that drifts far aft
+    // later may pass the camera: zoom out with the wheel).
+    else if (name === "end") { eye = new THREE.Vector3(-(size / 2 + radial * 4.5), 0, 0); camera.up.set(0, 0, -1); }
     else if (name === "top") { eye = new THREE.Vector3(0, 0, -d); camera.up.set(1, 0, 0); }
     else { eye = new THREE.Vector3(-d * 0.7, d * 0.7, -d * 0.45); camera.up.set(0, 0, -1); }
     eye.add(target);
