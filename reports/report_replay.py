@@ -209,8 +209,16 @@ def event_list(summary):
     change (JOINT.phaseN), recontacts (recontact.A.B) and database exits."""
     out, seen = [], set()
 
-    def add(name, t):
-        if isinstance(t, (int, float)) and math.isfinite(t) and name not in seen:
+    def add(name, t, repeat=False):
+        """repeat: a second instant of the same kind gets .2, .3, ... (database exits)."""
+        if not (isinstance(t, (int, float)) and math.isfinite(t)):
+            return
+        if name in seen and repeat:
+            n = 2
+            while f"{name}.{n}" in seen:
+                n += 1
+            name = f"{name}.{n}"
+        if name not in seen:
             seen.add(name)
             out.append({"name": name, "t": float(t)})
 
@@ -220,10 +228,10 @@ def event_list(summary):
         else:
             add(f"{r.get('joint')}.phase{r.get('to_phase')}", r.get("time_s"))
     for r in (summary or {}).get("recontacts", []) or []:
-        add(f"recontact.{r.get('pair')}", r.get("time_s"))
+        add(f"recontact.{r.get('pair')}", r.get("time_s"), repeat=True)
     for r in (summary or {}).get("proximity_database_exits", []) or []:
         if isinstance(r, dict):
-            add(f"database_exit.{r.get('body', '')}", r.get("time_s"))
+            add(f"database_exit.{r.get('body', '')}", r.get("time_s"), repeat=True)
     for name, t in run_events(summary):
         add(name, t)
     out.sort(key=lambda e: e["t"])
