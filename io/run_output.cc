@@ -52,6 +52,30 @@ nlohmann::json RunSummary(const sim::Model<double>& model, const sim::Simulation
   json ev = json::array();
   for (const auto& e : r.integration.events) ev.push_back({{"name", e.name}, {"time_s", e.time}});
   s["events"] = ev;
+  // Propellant tanks: initial and final propellant, and the burnout (depletion) time.
+  if (!model.tanks.empty()) {
+    json tanks = json::array();
+    for (const sim::TankModel<double>& tank : model.tanks) {
+      json t = {{"tank", tank.name},
+                {"body", model.bodies[tank.body].name},
+                {"propellant_initial_kg", tank.initial}};
+      const std::string channel = tank.name + ".propellant";
+      if (!r.trajectory.samples.empty())
+        for (size_t c = 0; c < r.trajectory.channels.size(); ++c)
+          if (r.trajectory.channels[c].name == channel)
+            t["propellant_final_kg"] = r.trajectory.samples.back()[c];
+      t["depleted"] = false;
+      t["burnout_time_s"] = nullptr;
+      for (const auto& e : r.integration.events)
+        if (e.name == tank.name + ".depleted") {
+          t["depleted"] = true;
+          t["burnout_time_s"] = e.time;
+          break;
+        }
+      tanks.push_back(t);
+    }
+    s["burnout"] = tanks;
+  }
   const auto& st = r.integration.stats;
   s["integrator"] = {{"method", sim::IntegratorMethodName(model.integrator.method)},
                      {"rtol", model.integrator.rtol},

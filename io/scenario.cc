@@ -111,6 +111,8 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       // body propulsion, springs, controllers (sim/control/WIRING.md)
       {"thrust", dim::kForce},       {"thruster_thrust", dim::kForce},
       {"throttle", dim::kDimensionless},
+      {"mass", dim::kMass},          {"propellant", dim::kMass},
+      {"mass_flow", dim::kMassFlow},
       {"prop_fx", dim::kForce},      {"prop_fy", dim::kForce},      {"prop_fz", dim::kForce},
       {"prop_l", dim::kEnergy},      {"prop_m", dim::kEnergy},      {"prop_n", dim::kEnergy},
       {"aero_fx", dim::kForce},      {"aero_fy", dim::kForce},      {"aero_fz", dim::kForce},
@@ -711,6 +713,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadEvents(context, top.Node("events"), problem.bodies, problem.joints,
              PropulsionChannelPrefixes(problem), &problem.events);
   CheckPropulsionEvents(root, problem, context);  // after events, joints
+  CheckTanks(root, problem, context);             // after joints, springs, control
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();

@@ -583,8 +583,8 @@ void CheckEventConditions(JointReadState* st, const std::vector<JointProblem>& j
         }))
       continue;
     std::string message = e.path + ": no event '" + e.event +
-                          "' (a name of events, or <joint>.released / <joint>.phase<k> of a "
-                          "joint that has that phase)";
+                          "' (a name of events, <tank>.depleted, or <joint>.released / "
+                          "<joint>.phase<k> of a joint that has that phase)";
     const std::string guess = ClosestMatch(e.event, names);
     if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
     st->c->Error(e.mark, e.path, message);
@@ -665,6 +665,8 @@ void ReadJoints(MapReader& top, sim::Problem* problem) {
       YAML::Node n = Find(events[i], "name");
       if (n.IsScalar()) st.model_events.push_back(n.Scalar());
     }
+  for (const sim::BodyProblem& b : problem->bodies)  // <tank>.depleted (propellant tanks)
+    for (const sim::TankProblem& t : b.tanks) st.model_events.push_back(t.name + ".depleted");
 
   std::set<std::string> seen;
   std::vector<YAML::Node> nodes;

@@ -459,12 +459,12 @@ TEST(ScenarioJointsErrors, Conditions) {
   t = Replace(kBase, "{event: hinge.released}", "{event: hinge.relased}");
   EXPECT_EQ(OnlyError(t), Loc(t, "hinge.relased") +
                               ": joints.link2.phases[0].until[4].event: no event 'hinge.relased' (a "
-                              "name of events, or <joint>.released / <joint>.phase<k> of a joint "
+                              "name of events, <tank>.depleted, or <joint>.released / <joint>.phase<k> of a joint "
                               "that has that phase) (did you mean 'hinge.released'?)");
   t = Replace(kBase, "{event: stop_here}", "{event: link2.phase2}");
   EXPECT_EQ(OnlyError(t), Loc(t, "link2.phase2") +
                               ": joints.link2.phases[0].until[5].event: no event 'link2.phase2' (a "
-                              "name of events, or <joint>.released / <joint>.phase<k> of a joint "
+                              "name of events, <tank>.depleted, or <joint>.released / <joint>.phase<k> of a joint "
                               "that has that phase) (did you mean 'link2.phase1'?)");
   // A link condition on a joint without links.
   t = Replace(kBase, "release_angle: 20 deg", "phases_placeholder");

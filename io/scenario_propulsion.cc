@@ -6,6 +6,8 @@
 #include <set>
 #include <sstream>
 
+#include <Eigen/Eigenvalues>
+
 namespace sepsim::io {
 
 namespace {
@@ -19,6 +21,7 @@ using sim::SpringProblem;
 using sim::TableProblem;
 using sim::ThrottleScheduleProblem;
 using sim::ThrusterProblem;
+using sim::TankProblem;
 
 const std::vector<std::pair<std::string, EngineProblem::Cutoff>> kCutoffs = {
     {"none", EngineProblem::Cutoff::kNone},
@@ -164,6 +167,31 @@ EngineProblem ReadEngine(MapReader m) {
   e.throttled = m.Bool("throttled", e.throttled);
   e.gimbal = m.Vector<2>("gimbal", dim::kAngle, e.gimbal);
   e.gimbal_gain = m.Vector<2>("gimbal_gain", dim::kDimensionless, e.gimbal_gain);
+  // Propellant: a vacuum Isp and the tanks it draws from (a name or a list, in order).
+  std::optional<double> isp = m.Quantity("isp", dim::kTime);
+  if (isp) {
+    e.isp = *isp;
+    Positive(m, "isp", *isp);
+  }
+  if (m.Has("tank")) {
+    const YAML::Node t = m.Node("tank");
+    const std::string path = ChildPath(m.path(), "tank");
+    if (t.IsScalar() && !t.Scalar().empty()) {
+      e.tanks.push_back(t.Scalar());
+    } else if (t.IsSequence() && t.size() > 0) {
+      for (size_t i = 0; i < t.size(); ++i) {
+        if (t[i].IsScalar() && !t[i].Scalar().empty()) e.tanks.push_back(t[i].Scalar());
+        else m.context()->Error(t[i].Mark(), Indexed(path, i), Indexed(path, i) + ": expected a tank name");
+      }
+    } else {
+      m.Error("tank", path + ": expected a tank name or a list of tank names");
+    }
+  }
+  if (isp && !m.Has("tank"))
+    m.Error("isp", ChildPath(m.path(), "isp") + ": an engine with an isp needs a tank to draw from");
+  if (m.Has("tank") && !isp)
+    m.Error("tank", ChildPath(m.path(), "tank") + ": an engine that draws from a tank needs its "
+                    "vacuum isp (e.g. isp: 450 s)");
   MapReader c = m.Map("cutoff");
   if (c.present()) {
     e.cutoff = c.Enum("type", kCutoffs, EngineProblem::Cutoff::kExponential);
@@ -413,9 +441,77 @@ void ReadNamedMap(MapReader m, const std::string& what, const Problem& problem,
   }
 }
 
+TankProblem ReadTank(MapReader m) {
+  TankProblem t;
+  std::optional<std::string> name = m.RequiredString("name");
+  if (name) {
+    t.name = *name;
+    if (!IsIdentifier(*name))
+      m.Error("name", ChildPath(m.path(), "name") + ": tank name '" + *name +
+                          "' must be letters, digits and '_' (not first a digit)");
+  }
+  std::optional<double> capacity = m.RequiredQuantity("capacity", dim::kMass);
+  if (capacity) {
+    t.capacity = *capacity;
+    Positive(m, "capacity", *capacity);
+  }
+  t.propellant = m.Quantity("propellant", dim::kMass, t.capacity);
+  NonNegative(m, "propellant", t.propellant);
+  if (capacity && t.propellant > t.capacity)
+    m.Error("propellant", ChildPath(m.path(), "propellant") + ": " + Format(t.propellant) +
+                              " kg is more than the capacity (" + Format(t.capacity) + " kg)");
+  m.CheckUnknownKeys();
+  return t;
+}
+
+// bodies.<b>.empty: cg and inertia with the tanks empty (defaults: the full values).
+void ReadEmpty(MapReader m, BodyProblem* b) {
+  sim::EmptyMassProblem& e = b->empty;
+  e.cg_reference = b->cg_reference;
+  e.Ixx = b->Ixx, e.Iyy = b->Iyy, e.Izz = b->Izz, e.Ixy = b->Ixy, e.Ixz = b->Ixz, e.Iyz = b->Iyz;
+  if (!m.present()) return;
+  e.cg_reference = m.Vector<3>("cg", dim::kLength, e.cg_reference);
+  MapReader in = m.Map("inertia");
+  if (in.present()) {
+    e.Ixx = in.Quantity("xx", dim::kInertia, e.Ixx);
+    e.Iyy = in.Quantity("yy", dim::kInertia, e.Iyy);
+    e.Izz = in.Quantity("zz", dim::kInertia, e.Izz);
+    e.Ixy = in.Quantity("xy", dim::kInertia, e.Ixy);
+    e.Ixz = in.Quantity("xz", dim::kInertia, e.Ixz);
+    e.Iyz = in.Quantity("yz", dim::kInertia, e.Iyz);
+    in.CheckUnknownKeys();
+    // Positive definite, as the full inertia (io/scenario.cc); the interpolated inertia is
+    // then positive definite too (a convex combination).
+    Eigen::Matrix3d I;
+    I << e.Ixx, -e.Ixy, -e.Ixz, -e.Ixy, e.Iyy, -e.Iyz, -e.Ixz, -e.Iyz, e.Izz;
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> solver(I);
+    const Eigen::Vector3d principal = solver.eigenvalues();
+    if (!(principal(0) > 1e-9 * std::abs(I.trace())))
+      in.context()->SubtreeError(in.mark(), in.path(),
+                                 in.path() + ": inertia is not positive definite (principal "
+                                             "moments " + Format(principal(0)) + ", " +
+                                     Format(principal(1)) + ", " + Format(principal(2)) +
+                                     " kg*m^2)");
+  }
+  m.CheckUnknownKeys();
+}
+
 }  // namespace
 
 void ReadBodyPropulsion(MapReader& m, BodyProblem* b) {
+  // Tanks first: the empty mass properties default to the full ones.
+  ReadList(m, "tanks", "tanks", [&](MapReader t, size_t) { b->tanks.push_back(ReadTank(t)); });
+  if (m.Has("empty") && b->tanks.empty())
+    m.Error("empty", ChildPath(m.path(), "empty") + ": empty mass properties need tanks");
+  ReadEmpty(m.Map("empty"), b);
+  if (!b->tanks.empty()) {
+    double capacity = 0.0;
+    for (const TankProblem& t : b->tanks) capacity += t.capacity;
+    if (!(capacity < b->mass))
+      m.Error("tanks", ChildPath(m.path(), "tanks") + ": the tanks hold " + Format(capacity) +
+                           " kg, not less than the body's mass " + Format(b->mass) +
+                           " kg (mass is the mass with every tank full)");
+  }
   ReadList(m, "engines", "engines", [&](MapReader e, size_t) { b->engines.push_back(ReadEngine(e)); });
   ReadThrottle(m.Map("throttle"), &b->throttle);
   ReadList(m, "thrusters", "thrusters",
@@ -455,12 +551,101 @@ std::vector<std::string> PropulsionChannelPrefixes(const Problem& problem) {
   std::vector<std::string> names;
   for (const SpringProblem& s : problem.springs) names.push_back(s.name);
   for (const ControllerProblem& c : problem.controllers) names.push_back(c.name);
+  for (const BodyProblem& b : problem.bodies)
+    for (const TankProblem& t : b.tanks) names.push_back(t.name);
   return names;
+}
+
+void CheckTanks(const YAML::Node& root, const Problem& problem, ReadContext* context) {
+  auto child = [](const YAML::Node& n, const std::string& key) {
+    return n.IsDefined() && n.IsMap() ? n[key] : YAML::Node();
+  };
+  auto item = [](const YAML::Node& n, size_t i) {
+    return n.IsDefined() && n.IsSequence() && i < n.size() ? n[i] : YAML::Node();
+  };
+  auto mark = [](const YAML::Node& n) { return n.IsDefined() ? n.Mark() : YAML::Mark::null_mark(); };
+  const YAML::Node bodies = child(root, "bodies");
+  // Names: unique, and not a body's, spring's or controller's (channels <name>.propellant).
+  std::map<std::string, std::string> owner;  // tank → body
+  std::vector<std::string> names;
+  for (const BodyProblem& b : problem.bodies) {
+    for (size_t i = 0; i < b.tanks.size(); ++i) {
+      const std::string& n = b.tanks[i].name;
+      if (n.empty()) continue;
+      const std::string path = Indexed("bodies." + b.name + ".tanks", i) + ".name";
+      const YAML::Node node = child(item(child(child(bodies, b.name), "tanks"), i), "name");
+      const bool clash = FindBody(problem, n) != nullptr ||
+                         std::any_of(problem.springs.begin(), problem.springs.end(),
+                                     [&](const SpringProblem& s) { return s.name == n; }) ||
+                         std::any_of(problem.controllers.begin(), problem.controllers.end(),
+                                     [&](const ControllerProblem& c) { return c.name == n; });
+      if (clash) {
+        context->Error(mark(node), path, path + ": tank name '" + n + "' is already a body's, "
+                                         "spring's or controller's name (channels are named "
+                                         "<name>.<quantity>: choose another)");
+      } else if (!owner.emplace(n, b.name).second) {
+        context->Error(mark(node), path, path + ": duplicate tank name '" + n + "' (also on body '" +
+                                             owner[n] + "'; tank names are unique in a scenario)");
+      }
+      names.push_back(n);
+    }
+  }
+  // Engines' tanks: known, and a tank on another body needs a joint between the two.
+  for (const BodyProblem& b : problem.bodies) {
+    const YAML::Node en = child(child(bodies, b.name), "engines");
+    for (size_t i = 0; i < b.engines.size(); ++i) {
+      const std::string path = Indexed("bodies." + b.name + ".engines", i) + ".tank";
+      const YAML::Node tn = child(item(en, i), "tank");
+      for (size_t k = 0; k < b.engines[i].tanks.size(); ++k) {
+        const std::string& n = b.engines[i].tanks[k];
+        const YAML::Node node = tn.IsSequence() ? item(tn, k) : tn;
+        const std::string where = tn.IsSequence() ? Indexed(path, k) : path;
+        const auto it = owner.find(n);
+        if (it == owner.end()) {
+          std::string message = where + ": no tank '" + n + "'";
+          const std::string guess = ClosestMatch(n, names);
+          if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
+          else if (names.empty()) message += " (no body has tanks:)";
+          context->Error(mark(node), where, message);
+          continue;
+        }
+        if (it->second == b.name) continue;
+        const bool linked = std::any_of(
+            problem.joints.begin(), problem.joints.end(), [&](const sim::JointProblem& j) {
+              return (j.parent == b.name && j.child == it->second) ||
+                     (j.parent == it->second && j.child == b.name);
+            });
+        if (!linked)
+          context->Error(mark(node), where,
+                         where + ": tank '" + n + "' is on body '" + it->second +
+                             "': a cross-feed needs a joint between '" + it->second + "' and '" +
+                             b.name + "' (the line is open while the joint is attached)");
+      }
+    }
+  }
+  // A moving CG is held only on bodies without joints, springs or geometry.
+  for (const BodyProblem& b : problem.bodies) {
+    if (b.tanks.empty() || b.empty.cg_reference == b.cg_reference) continue;
+    std::string what;
+    for (const sim::JointProblem& j : problem.joints)
+      if (what.empty() && (j.parent == b.name || j.child == b.name)) what = "joint '" + j.name + "'";
+    for (const SpringProblem& s : problem.springs)
+      if (what.empty() && (s.body_a == b.name || s.body_b == b.name)) what = "spring '" + s.name + "'";
+    if (what.empty() && !b.geometry.empty()) what = "geometry";
+    if (what.empty()) continue;
+    const std::string path = "bodies." + b.name + ".empty.cg";
+    context->Error(mark(child(child(child(bodies, b.name), "empty"), "cg")), path,
+                   path + ": the CG may move with the propellant only on a body without joints, "
+                          "springs or geometry (this body has " + what +
+                          "); give the empty CG equal to the full one");
+  }
 }
 
 void CheckPropulsionEvents(const YAML::Node& root, const Problem& problem, ReadContext* context) {
   std::vector<std::string> known;
   for (const sim::EventProblem& e : problem.events) known.push_back(e.name);
+  for (const BodyProblem& b : problem.bodies)
+    for (const TankProblem& t : b.tanks) known.push_back(t.name + ".depleted");
   for (const sim::JointProblem& j : problem.joints) {
     known.push_back(j.name + ".released");
     for (size_t k = 1; k < j.phases.size(); ++k) known.push_back(j.name + ".phase" + std::to_string(k));
@@ -468,7 +653,8 @@ void CheckPropulsionEvents(const YAML::Node& root, const Problem& problem, ReadC
   auto check = [&](const YAML::Node& node, const std::string& path, const std::string& name) {
     if (name.empty() || std::find(known.begin(), known.end(), name) != known.end()) return;
     std::string message = path + ": no event '" + name +
-                          "' (model events by name, <joint>.released, <joint>.phase<k>)";
+                          "' (model events by name, <joint>.released, <joint>.phase<k>, "
+                          "<tank>.depleted)";
     const std::string guess = ClosestMatch(name, known);
     if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
     context->Error(node.IsDefined() ? node.Mark() : YAML::Mark::null_mark(), path, message);
@@ -516,6 +702,17 @@ ordered_json Table(const TableProblem& t, const std::string& x_key) {
 }  // namespace
 
 void AddBodyPropulsionJson(const BodyProblem& b, ordered_json* body) {
+  if (!b.tanks.empty()) {
+    ordered_json tanks = ordered_json::array();
+    for (const TankProblem& t : b.tanks)
+      tanks.push_back({{"name", t.name}, {"capacity", t.capacity}, {"propellant", t.propellant}});
+    (*body)["tanks"] = tanks;
+    const sim::EmptyMassProblem& e = b.empty;
+    (*body)["empty"] = {{"cg", Vec(e.cg_reference)},
+                        {"inertia",
+                         {{"xx", e.Ixx}, {"yy", e.Iyy}, {"zz", e.Izz}, {"xy", e.Ixy},
+                          {"xz", e.Ixz}, {"yz", e.Iyz}}}};
+  }
   if (!b.engines.empty()) {
     ordered_json engines = ordered_json::array();
     for (const EngineProblem& e : b.engines) {
@@ -533,6 +730,10 @@ void AddBodyPropulsionJson(const BodyProblem& b, ordered_json* body) {
         else c["event"] = e.cutoff_event;
         c["time_constant"] = e.cutoff_time_constant;
         j["cutoff"] = c;
+      }
+      if (!e.tanks.empty()) {
+        j["isp"] = e.isp;
+        j["tank"] = e.tanks;
       }
       engines.push_back(j);
     }

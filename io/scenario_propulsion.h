@@ -15,7 +15,7 @@
 
 namespace sepsim::io {
 
-/// Reads engines, throttle and thrusters of one body section (ReadBody, before its
+/// Reads tanks, empty mass properties, engines, throttle and thrusters of one body section (ReadBody, before its
 /// CheckUnknownKeys).
 void ReadBodyPropulsion(MapReader& body, sim::BodyProblem* b);
 
@@ -31,6 +31,12 @@ std::vector<std::string> PropulsionChannelPrefixes(const sim::Problem& problem);
 /// (<joint>.released, <joint>.phase<k>). Call after events and joints are read.
 void CheckPropulsionEvents(const YAML::Node& root, const sim::Problem& problem,
                            ReadContext* context);
+
+/// Checks the tanks against the whole scenario: names unique and distinct from bodies,
+/// springs and controllers; every engine's tanks known; a tank on another body reachable
+/// through a joint (cross-feed); a moving CG only on a body without joints, springs or
+/// geometry. Call after joints, springs and control are read.
+void CheckTanks(const YAML::Node& root, const sim::Problem& problem, ReadContext* context);
 
 /// Resolved output (SI, radians): the body's engines / throttle / thrusters keys, added to
 /// `body`; the springs and control sections (empty objects when there are none).

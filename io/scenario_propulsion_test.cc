@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/run_output.h"
 #include "io/scenario.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/simulate.h"
@@ -197,10 +198,10 @@ TEST(ScenarioPropulsionErrors, BodyNamesWithSuggestion) {
 TEST(ScenarioPropulsionErrors, EventNamesChecked) {
   EXPECT_EQ(OnlyError(Replace(kBase, "        fire_event: sep\n", "        fire_event: sepp\n")),
             "test.yaml:28:21: bodies.aux.thrusters[0].fire_event: no event 'sepp' (model events "
-            "by name, <joint>.released, <joint>.phase<k>) (did you mean 'sep'?)");
+            "by name, <joint>.released, <joint>.phase<k>, <tank>.depleted) (did you mean 'sep'?)");
   EXPECT_EQ(OnlyError(Replace(kBase, "    enable_event: sep\n", "    enable_event: hinge.released\n")),
             "test.yaml:45:19: control.tvc.enable_event: no event 'hinge.released' (model events "
-            "by name, <joint>.released, <joint>.phase<k>)");
+            "by name, <joint>.released, <joint>.phase<k>, <tank>.depleted)");
 }
 
 TEST(ScenarioPropulsionErrors, DirectionsTablesAndValues) {
@@ -281,6 +282,112 @@ TEST(ScenarioPropulsion, ExampleGimbalPitchHoldRuns) {
   EXPECT_LT(worst, 1e-4);
   ASSERT_EQ(r.integration.events.size(), 1u);
   EXPECT_NEAR(r.integration.events[0].time, 25.0, 1e-9);
+}
+
+// Bad tank input: located errors (file:line:column), nothing runs.
+const char* kTankScenario =
+    "name: tanks\n"                                                         // 1
+    "atmosphere: {model: none}\n"                                           // 2
+    "gravity: {g0: 0}\n"                                                    // 3
+    "bodies:\n"                                                             // 4
+    "  stage:\n"                                                            // 5
+    "    mass: 10000 kg\n"                                                  // 6
+    "    inertia: {xx: 2e4 kg*m^2, yy: 5e4 kg*m^2, zz: 5e4 kg*m^2}\n"        // 7
+    "    tanks:\n"                                                          // 8
+    "      - {name: main, capacity: 6000 kg, propellant: 6000 kg}\n"        // 9
+    "    empty: {cg: [0 m, 0 m, 0 m], inertia: {xx: 1e4 kg*m^2, yy: 2e4 kg*m^2, zz: 2e4 kg*m^2}}\n"  // 10
+    "    engines:\n"                                                        // 11
+    "      - {vacuum_thrust: 2e5 N, isp: 300 s, tank: main}\n"              // 12
+    "stop_time: 100 s\n";                                                   // 13
+
+std::vector<std::string> TankErrors(const std::string& text) {
+  std::vector<std::string> out;
+  try {
+    LoadScenarioFromString(text, "test.yaml");
+  } catch (const LoadError& e) {
+    for (const Diagnostic& d : e.diagnostics()) out.push_back(d.ToString());
+  }
+  return out;
+}
+
+std::string ReplaceOnce(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  return text.replace(at, from.size(), to);
+}
+
+// Burnout: P g0 Isp / T (tests/variable_mass_test.cc proves the model).
+TEST(ScenarioTanks, BadTankInputGivesLocatedErrors) {
+  // The good file loads and runs to the burnout.
+  const sim::Problem p = LoadScenarioFromString(kTankScenario, "test.yaml");
+  ASSERT_EQ(p.bodies[0].tanks.size(), 1u);
+  EXPECT_EQ(p.bodies[0].engines[0].tanks, std::vector<std::string>{"main"});
+  EXPECT_DOUBLE_EQ(p.bodies[0].engines[0].isp, 300.0);
+  const auto r = sim::Simulate(sim::BuildModel(p, sim::Parameters<double>()));
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  ASSERT_EQ(r.integration.events.size(), 1u);
+  EXPECT_NEAR(r.integration.events[0].time, 6000.0 * 9.80665 * 300.0 / 2.0e5, 1e-9);
+
+  struct Bad {
+    std::string from, to, expected;
+  };
+  const Bad bad[] = {
+      {"propellant: 6000 kg}", "propellant: 7000 kg}",
+       "test.yaml:9:"},  // more than the capacity
+      {"capacity: 6000 kg", "capacity: 6000 s", "test.yaml:9:"},  // wrong unit
+      {"tank: main}", "tank: mian}", "test.yaml:12:"},            // unknown tank
+      {"isp: 300 s, tank: main", "tank: main", "test.yaml:12:"},   // no isp
+      {"isp: 300 s", "isp: -300 s", "test.yaml:12:"},              // negative isp
+      {"capacity: 6000 kg, propellant: 6000 kg", "capacity: 12000 kg, propellant: 6000 kg",
+       "test.yaml:9:"},  // no empty mass left
+      {"name: main,", "name: stage,", "test.yaml:9:"},  // a body's name
+      {"yy: 2e4 kg*m^2, zz: 2e4", "yy: -2e4 kg*m^2, zz: 2e4", "test.yaml:10:"},  // not pos. def.
+  };
+  for (const Bad& b : bad) {
+    const std::vector<std::string> errors = TankErrors(ReplaceOnce(kTankScenario, b.from, b.to));
+    ASSERT_FALSE(errors.empty()) << b.to;
+    EXPECT_EQ(errors[0].rfind(b.expected, 0), 0u) << b.to << " → " << errors[0];
+    std::printf("%s → %s\n", b.to.c_str(), errors[0].c_str());
+  }
+  // A cross-feed without a joint between the bodies.
+  const std::string two = ReplaceOnce(kTankScenario, "stop_time: 100 s\n",
+                                  "  upper:\n"
+                                  "    mass: 1000 kg\n"
+                                  "    inertia: {xx: 1e3 kg*m^2, yy: 1e3 kg*m^2, zz: 1e3 kg*m^2}\n"
+                                  "    engines:\n"
+                                  "      - {vacuum_thrust: 1e4 N, isp: 300 s, tank: main}\n"
+                                  "stop_time: 100 s\n");
+  const std::vector<std::string> errors = TankErrors(two);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].rfind("test.yaml:17:", 0), 0u) << errors[0];
+  EXPECT_NE(errors[0].find("cross-feed needs a joint"), std::string::npos) << errors[0];
+}
+
+// The example burns the LGBB booster's propellant to depletion: the burnout in the summary
+// at P Isp / T_vac (English units: lbm · s / lbf, g0 cancels), the final mass the dry mass.
+TEST(ScenarioTanks, ExampleBoosterBurnReportsBurnout) {
+  const sim::Problem p = LoadScenario(std::string(SEPSIM_SOURCE_DIR) +
+                                      "/problems/examples/lgbb_booster_vacuum_burn.yaml");
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  const sim::SimulationResult<double> r = sim::Simulate(m);
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  const nlohmann::json s = RunSummary(m, r, "test");
+  ASSERT_TRUE(s.contains("burnout"));
+  ASSERT_EQ(s["burnout"].size(), 1u);
+  const nlohmann::json& b = s["burnout"][0];
+  EXPECT_EQ(b["tank"], "main");
+  EXPECT_EQ(b["body"], "booster");
+  EXPECT_TRUE(b["depleted"].get<bool>());
+  const double t_b = 2319994.0 * 453.5 / 4446469.0;  // 236.6 s
+  EXPECT_NEAR(b["burnout_time_s"].get<double>(), t_b, 1e-8);
+  EXPECT_EQ(b["propellant_final_kg"].get<double>(), 0.0);
+  EXPECT_NEAR(b["propellant_initial_kg"].get<double>(), 2319994.0 * 0.45359237, 1e-6);
+  EXPECT_NEAR(s["final"]["booster.mass {kg}"].get<double>(), 435728.0 * 0.45359237, 1e-6);
+  // Δv = Isp g0 ln(GLOW / dry) along the axis (attitude zero: body x = W x). The file
+  // runs at the default rtol = atol = 1e-9, whose global error over the burn is ~1e-8
+  // relative (1.2e-8 measured): 1e-7 (tests/variable_mass_test.cc holds 1e-9 at 1e-11).
+  const double dv = 453.5 * 9.80665 * std::log(2755722.0 / 435728.0);
+  EXPECT_NEAR(r.integration.x_final[3], dv, 1e-7 * dv);
 }
 
 }  // namespace

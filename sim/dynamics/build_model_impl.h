@@ -226,6 +226,106 @@ void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
   }
 }
 
+/// Tanks (states from extra_base + extra_state_size on), the variable mass properties of
+/// the bodies that carry them and the engines' feeds. Paths (prefix bodies.<name>.):
+/// tanks[i].capacity, .propellant; empty.cg[k], empty.inertia.xx … yz; engines[i].isp
+/// (body_propulsion.cc).
+template <typename T>
+void BuildTanks(const Problem& problem, const Parameters<T>& P, int extra_base, Model<T>* m) {
+  for (size_t b = 0; b < problem.bodies.size(); ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    if (bp.tanks.empty()) continue;
+    const std::string pre = "bodies." + bp.name;
+    BodyModel<T>& body = m->bodies[b];
+    MassPropertiesModel<T>& mm = body.mass_model;
+    mm.enabled = true;
+    mm.capacity = T(0.0);
+    for (size_t i = 0; i < bp.tanks.size(); ++i) {
+      const TankProblem& tp = bp.tanks[i];
+      const std::string p = Path(pre + ".tanks", static_cast<int>(i));
+      TankModel<T> tank;
+      tank.name = tp.name;
+      tank.body = static_cast<int>(b);
+      tank.state = extra_base + m->extra_state_size++;
+      tank.capacity = P.Get(p + ".capacity", tp.capacity);
+      tank.initial = P.Get(p + ".propellant", tp.propellant);
+      if (!(ValueOf(tank.capacity) > 0.0))
+        throw std::invalid_argument(p + ".capacity: must be positive");
+      if (!(ValueOf(tank.initial) >= 0.0 && ValueOf(tank.initial) <= ValueOf(tank.capacity)))
+        throw std::invalid_argument(p + ".propellant: must be within [0, capacity]");
+      for (const TankModel<T>& other : m->tanks)
+        if (other.name == tank.name)
+          throw std::invalid_argument(p + ": duplicate tank name '" + tank.name + "'");
+      mm.capacity += tank.capacity;
+      mm.tanks.push_back(static_cast<int>(m->tanks.size()));
+      m->tanks.push_back(tank);
+    }
+    mm.empty_mass = body.mass - mm.capacity;
+    if (!(ValueOf(mm.empty_mass) > 0.0))
+      throw std::invalid_argument(pre + ": the tanks' capacity leaves no empty mass (mass " +
+                                  std::to_string(ValueOf(body.mass)) + " kg)");
+    mm.I_full_B = body.I_B;
+    const std::string in = pre + ".empty.inertia";
+    const EmptyMassProblem& e = bp.empty;
+    const T Ixx = P.Get(in + ".xx", e.Ixx), Iyy = P.Get(in + ".yy", e.Iyy),
+            Izz = P.Get(in + ".zz", e.Izz), Ixy = P.Get(in + ".xy", e.Ixy),
+            Ixz = P.Get(in + ".xz", e.Ixz), Iyz = P.Get(in + ".yz", e.Iyz);
+    mm.I_empty_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
+    mm.inertia_diagonal = body.inertia_diagonal && IsExactlyZero(Ixy) && IsExactlyZero(Ixz) &&
+                          IsExactlyZero(Iyz);
+    mm.cg_empty_B = BodyFromReference(Vec3(P, pre + ".empty.cg", e.cg_reference), body.p_RefCg_Ref);
+    mm.cg_moves = ValueOf(mm.cg_empty_B.norm()) > 0.0;
+    if (mm.cg_moves) {
+      // Joint, spring and outline points are held from the full CG (model.h).
+      for (const JointProblem& jp : problem.joints)
+        if (jp.parent == bp.name || jp.child == bp.name)
+          throw std::invalid_argument(pre + ".empty.cg: a moving CG is not supported on a body "
+                                      "with joints (joint '" + jp.name + "'); give the full CG");
+      for (const SpringProblem& sp : problem.springs)
+        if (sp.body_a == bp.name || sp.body_b == bp.name)
+          throw std::invalid_argument(pre + ".empty.cg: a moving CG is not supported on a body "
+                                      "with springs (spring '" + sp.name + "')");
+      if (!bp.geometry.empty())
+        throw std::invalid_argument(pre + ".empty.cg: a moving CG is not supported on a body "
+                                    "with geometry");
+    }
+  }
+  // Engine feeds: tank names in order of use; a tank on another body needs a joint between
+  // the two bodies (the cross-feed line is open while one of them is attached).
+  for (size_t b = 0; b < problem.bodies.size(); ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    bool any = false;
+    for (const EngineProblem& ep : bp.engines) any = any || !ep.tanks.empty();
+    if (!any) continue;
+    BodyModel<T>& body = m->bodies[b];
+    body.engine_feeds.resize(bp.engines.size());
+    for (size_t i = 0; i < bp.engines.size(); ++i) {
+      const std::string p = Path("bodies." + bp.name + ".engines", static_cast<int>(i)) + ".tank";
+      for (const std::string& name : bp.engines[i].tanks) {
+        EngineFeed feed;
+        for (size_t k = 0; k < m->tanks.size(); ++k)
+          if (m->tanks[k].name == name) feed.tank = static_cast<int>(k);
+        if (feed.tank < 0) throw std::invalid_argument(p + ": no tank '" + name + "'");
+        const int tb = m->tanks[feed.tank].body;
+        if (tb != static_cast<int>(b)) {
+          const std::string& other = problem.bodies[tb].name;
+          for (size_t j = 0; j < problem.joints.size(); ++j) {
+            const JointProblem& jp = problem.joints[j];
+            if ((jp.parent == bp.name && jp.child == other) ||
+                (jp.parent == other && jp.child == bp.name))
+              feed.joints.push_back(static_cast<int>(j));
+          }
+          if (feed.joints.empty())
+            throw std::invalid_argument(p + ": tank '" + name + "' is on body '" + other +
+                                        "': a cross-feed needs a joint between '" + other +
+                                        "' and '" + bp.name + "'");
+        }
+        body.engine_feeds[i].push_back(feed);
+      }
+    }
+  }
+}
+
 }  // namespace build_detail
 
 template <typename T>
@@ -271,6 +371,8 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   }
   for (size_t k = 0; k < m.triggers.size(); ++k)
     if (ValueOf(m.triggers[k].delay) != 0.0) m.delayed_triggers.push_back(static_cast<int>(k));
+  // Tanks (states after the controllers'), variable mass properties, engine feeds.
+  build_detail::BuildTanks(problem, P, extra_base, &m);
   m.x0.resize(m.StateSize());
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
@@ -280,6 +382,7 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
       m.x0[body.propulsion.throttle_state] = body.propulsion.throttle.initial_level;
   for (const ControllerModel<T>& c : m.controllers)
     if (c.state >= 0) ControllerInitialStates(c, m.x0.data() + c.state);
+  for (const TankModel<T>& tank : m.tanks) m.x0[tank.state] = tank.initial;
   // Joints; the children's initial states are assembled from their parents'.
   BuildMechanism(problem, P, &m);
   // Attitude references from the (assembled) initial state: the initial attitude,

@@ -18,6 +18,7 @@ inline constexpr double kLbf = 1.0 / 4.4482216152605;
 inline constexpr double kPsf = 0.3048 * 0.3048 / 4.4482216152605;
 inline constexpr double kSlugPerFt3 = 0.3048 * 0.3048 * 0.3048 / 14.593902937206364;
 inline constexpr double kRankine = 1.8;
+inline constexpr double kLbm = 1.0 / 0.45359237;
 }  // namespace channel_units
 
 template <typename T>
@@ -64,7 +65,16 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
       for (const char* a : {"prop_fx", "prop_fy", "prop_fz"}) add(a, "N", 1.0, "lbf", kLbf);
       for (const char* a : {"prop_l", "prop_m", "prop_n"}) add(a, "N*m", 1.0, "ft*lbf", kLbf * kFt);
     }
+    // Variable mass: current mass and propellant on board; the engines' propellant flow.
+    if (body.mass_model.enabled) {
+      add("mass", "kg", 1.0, "lbm", kLbm);
+      add("propellant", "kg", 1.0, "lbm", kLbm);
+    }
+    if (!body.engine_feeds.empty()) add("mass_flow", "kg/s", 1.0, "lbm/s", kLbm);
   }
+  // Per tank: its propellant.
+  for (const TankModel<T>& tank : model.tanks)
+    c.push_back({tank.name + ".propellant", "kg", 1.0, "lbm", kLbm});
   // Per spring: compression (+ when compressed), force (+ pushing apart),
   // stored energy.
   for (const BodySpringModel<T>& sp : model.springs) {
@@ -182,7 +192,13 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.F_B[i];
       for (int i = 0; i < 3; ++i) out[k++] = bd.propulsion.M_B[i];
     }
+    if (model.bodies[b].mass_model.enabled) {
+      out[k++] = bd.mass_now.mass;
+      out[k++] = bd.propellant;
+    }
+    if (!model.bodies[b].engine_feeds.empty()) out[k++] = bd.propulsion.total_mass_flow;
   }
+  for (const TankModel<T>& tank : model.tanks) out[k++] = x[tank.state];
   // Springs (every body's R_WB is current).
   if (!model.springs.empty()) EvaluateSprings(model, x, data);
   for (size_t s = 0; s < model.springs.size(); ++s) {

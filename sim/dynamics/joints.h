@@ -23,7 +23,11 @@ SEPSIM_NOINLINE void FormJointBodies(const Model<T>& model, Data<T>* data) {
   const std::size_t n = model.bodies.size();
   c.records.resize(n);
   for (std::size_t b = 0; b < n; ++b)
-    c.records[b] = JointBody<T>{&model.bodies[b].name, &model.bodies[b], &data->bodies[b]};
+    c.records[b] = JointBody<T>{&model.bodies[b].name,
+                                model.bodies[b].mass_model.enabled
+                                    ? &data->bodies[b].mass_now  // variable mass: current
+                                    : static_cast<const RigidBodyInertia<T>*>(&model.bodies[b]),
+                                &data->bodies[b]};
   c.bodies = JointBodies<T>(c.records.data(), static_cast<int>(n));
   c.model_bodies = model.bodies.data();
   c.count = model.bodies.size();

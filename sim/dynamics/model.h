@@ -9,8 +9,33 @@
 //   w_WB_B [rad/s] (3) inertial angular velocity, body axes
 // W is inertial: the flat non-rotating local frame (x north, y east, z down, origin at
 // altitude 0) or ECI (coincident with ECEF at t = 0) for round Earths.
-// After the bodies' states: the throttle levels, then the controllers' states
-// (extra_state_size in all; sim/control/WIRING.md).
+// After the bodies' states: the throttle levels, then the controllers' states, then the
+// tanks' propellant masses [kg] (extra_state_size in all; sim/control/WIRING.md).
+//
+// VARIABLE MASS (bodies with tanks; Model::tanks, MassPropertiesModel). Per tank k the
+// propellant mass m_k is a state, ṁ_k = −Σ ṁ_i over the engines i it feeds now
+// (sim/propulsion/body_propulsion.h). A body with tanks has, at each evaluation,
+//   m   = m_empty + P,                       P = Σ m_k over its tanks, f = P / P_full
+//   c   = c_empty + f (c_full − c_empty)     (CG, reference coordinates)
+//   I   = I_empty + f (I_full − I_empty)     (about the current CG, body axes)
+// with m_empty = m_full − P_full. The body's reference frame (the structure) is fixed; the
+// CG moves in it, and the state's position and velocity are those of the current CG. The
+// equations of motion are those of an instantaneous rigid body with the current mass
+// properties and the thrust as an external force:
+//   m v̇ = F + m g,     I ω̇ = M − ω × I ω        (M about the current CG)
+// Kept: the thrust (which already contains the exhaust momentum flux: the Isp is the
+// effective exhaust velocity / g0), the mass-flow bookkeeping and the current m, c, I in
+// every right-hand side (and in the joint solver, which reads them through its views of the
+// bodies, sim/dynamics/joints.h). Dropped: jet damping (−ṁ r_e × (ω × r_e), r_e the nozzle
+// from the CG), the İ ω term, the Coriolis and relative-acceleration terms of the
+// propellant's flow inside the body (2 ω × ṁ ċ-type terms and m c̈). These are of order
+// ṁ l² ω against I ω̇ and vanish at zero rate; İ ω and jet damping are of the same order and
+// opposite sense (keeping İ ω alone would spin up a burning body whose exhaust carries its
+// angular momentum away — unphysical), so both are left out together; at the rates of an
+// ascent or a separation (a few deg/s) their moment is below 1 % of the control moments.
+// A depletion is an event (<tank>.depleted): the tank's mass is set to exactly 0 and it
+// feeds nothing more. A moving CG (c_empty ≠ c_full) is refused on a body with joints,
+// springs or geometry (their attachment points are held relative to the full CG).
 #pragma once
 
 #include <string>
@@ -65,6 +90,38 @@ struct EnvironmentModel {
 /// A body: mass, inverse inertia and whether it is diagonal (BuildBody; I_B v and I_B⁻¹ v
 /// per axis then, InertiaTimes, InverseInertiaTimes) in RigidBodyInertia, the joint
 /// solver's view of it (sim/mechanics/joint_solver.h).
+/// A propellant tank: its mass [kg] is the state x[state] (Model::tanks).
+template <typename T>
+struct TankModel {
+  std::string name;      ///< events <name>.depleted, channel <name>.propellant
+  int body = -1;         ///< the body that carries it
+  int state = -1;        ///< index of its propellant mass in the state
+  T capacity{0.0};       ///< [kg] full
+  T initial{0.0};        ///< [kg] at the start
+};
+
+/// Where an engine draws from, in order of use (BodyModel::engine_feeds): a tank, and for a
+/// tank on another body the joints between the two bodies; the cross-feed line is open
+/// while one of them is attached (in a phase other than free). Released, it is cut for
+/// good: the engine draws from its next tank, or is starved.
+struct EngineFeed {
+  int tank = -1;            ///< index into Model::tanks
+  std::vector<int> joints;  ///< cross-feed: joints linking the engine's and the tank's body
+};
+
+/// The variable mass properties of a body with tanks (model.h file comment).
+template <typename T>
+struct MassPropertiesModel {
+  bool enabled = false;        ///< the body has tanks
+  bool cg_moves = false;       ///< c_empty ≠ c_full (values)
+  std::vector<int> tanks;      ///< indices into Model::tanks
+  T empty_mass{0.0};           ///< [kg] m_full − P_full
+  T capacity{0.0};             ///< [kg] P_full
+  Matrix3<T> I_full_B, I_empty_B;  ///< [kg m^2] about the respective CGs, body axes
+  Vector3<T> cg_empty_B = Vector3<T>::Zero();  ///< [m] empty CG from the full CG, body axes
+  bool inertia_diagonal = false;   ///< both inertias diagonal
+};
+
 template <typename T>
 struct BodyModel : RigidBodyInertia<T> {
   std::string name;
@@ -75,6 +132,11 @@ struct BodyModel : RigidBodyInertia<T> {
   ConstantAeroModel<T> aero;
   DatabaseAeroModel aero_db;  ///< table / DAVE-ML model (enabled instead of aero)
   std::vector<InterferenceModel<T>> interference;  ///< proximity increments
+  /// Variable mass (tanks); when enabled the current values are in BodyData (mass_now).
+  MassPropertiesModel<T> mass_model;
+  /// Per engine, its feeds in order of use (empty: no engine of the body draws from a tank;
+  /// an engine without tanks has no feed and is always fed).
+  std::vector<std::vector<EngineFeed>> engine_feeds;
 };
 
 /// I_B v and I_B⁻¹ v of a body (body axes). A diagonal inertia takes one product per
@@ -136,6 +198,9 @@ struct Model {
   /// Trigger events with a delay (t = event time + delay) get an event function each, so
   /// the integrator steps exactly to them: indices into triggers.
   std::vector<int> delayed_triggers;
+  /// Propellant tanks (states after the controllers'); their depletion events follow the
+  /// delayed triggers' in the event list.
+  std::vector<TankModel<T>> tanks;
 
   int StateSize() const {
     return kBodyStateSize * static_cast<int>(bodies.size()) + extra_state_size;
@@ -185,6 +250,17 @@ struct BodyData : RigidBodyMotion<T> {
   T interference_weight{0.0};     ///< Σ blend weights of the entries [-]
   int interference_active = 0;    ///< 1-based entry of largest weight, 0: none
   BodyPropulsionLoads<T> propulsion;  ///< engines + thrusters, body axes
+  /// Variable mass (BodyModel::mass_model enabled): current mass and inverse inertia (the
+  /// joint solver's view of such a body), inertia, CG from the full CG in body axes, and
+  /// propellant on board.
+  RigidBodyInertia<T> mass_now;
+  Matrix3<T> I_B_now;
+  Vector3<T> cg_shift_B = Vector3<T>::Zero();
+  T propellant{0.0};                ///< [kg] Σ of its tanks
+  /// Per engine (BodyModel::engine_feeds non-empty): the tank it draws from now (−1:
+  /// starved, or no tank) and whether it is fed (PropulsionCommands::engine_fed).
+  std::vector<int> engine_tank;
+  std::vector<char> engine_fed;
   Vector3<T> F_total_W;           ///< [N] non-gravitational force, W
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
 };
@@ -211,8 +287,18 @@ struct Data {
         controllers(model.controllers.size()),
         triggers(model.triggers.size()) {
     joint_bodies.records.reserve(model.bodies.size());
-    for (size_t b = 0; b < bodies.size(); ++b)
+    for (size_t b = 0; b < bodies.size(); ++b) {
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
+      const size_t ne = model.bodies[b].engine_feeds.size();
+      if (ne > 0) {
+        bodies[b].engine_tank.assign(ne, -1);
+        bodies[b].engine_fed.assign(ne, 1);
+        bodies[b].propulsion.mass_flow.assign(ne, T(0.0));
+      }
+    }
+    tank_dry.resize(model.tanks.size());
+    for (size_t k = 0; k < model.tanks.size(); ++k)
+      tank_dry[k] = ValueOf(model.tanks[k].initial) <= 0.0 ? 1 : 0;
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace
@@ -222,6 +308,8 @@ struct Data {
   /// Per trigger: fired, and its time (a Jet time carries the event's
   /// derivatives). The discrete state of the run, like the joint phases.
   std::vector<TriggerState<T>> triggers;
+  /// Per tank: it ran dry (its depletion event was handled, or it started empty).
+  std::vector<char> tank_dry;
 };
 
 /// The first trigger listening for `event`, or −1.

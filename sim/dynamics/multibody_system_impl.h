@@ -43,6 +43,56 @@ SEPSIM_FLATTEN Vector3<T> ForceToWorld(const Matrix3<T>& R_WB, const Vector3<T>&
   return R_WB * F_B;
 }
 
+/// The current mass, inertia and CG of a body with tanks from its tanks' propellant in x
+/// (model.h, VARIABLE MASS): linear in the propellant fraction f = P / P_full.
+template <typename T>
+SEPSIM_FLATTEN void UpdateMassProperties(const Model<T>& model, const BodyModel<T>& body,
+                                         const VectorX<T>& x, BodyData<T>* bd) {
+  const MassPropertiesModel<T>& mm = body.mass_model;
+  T propellant(0.0);
+  for (const int k : mm.tanks) propellant += x[model.tanks[k].state];
+  bd->propellant = propellant;
+  const T f = propellant / mm.capacity;
+  bd->mass_now.mass = mm.empty_mass + propellant;
+  bd->mass_now.inertia_diagonal = mm.inertia_diagonal;
+  if (mm.inertia_diagonal) {
+    bd->I_B_now.setZero();
+    bd->mass_now.I_inv_B.setZero();
+    for (int i = 0; i < 3; ++i) {
+      bd->I_B_now(i, i) = mm.I_empty_B(i, i) + f * (mm.I_full_B(i, i) - mm.I_empty_B(i, i));
+      bd->mass_now.I_inv_B(i, i) = T(1.0) / bd->I_B_now(i, i);
+    }
+  } else {
+    bd->I_B_now = mm.I_empty_B + f * (mm.I_full_B - mm.I_empty_B);
+    bd->mass_now.I_inv_B = bd->I_B_now.inverse();
+  }
+  // c − c_full = (1 − f)(c_empty − c_full), body axes.
+  if (mm.cg_moves) bd->cg_shift_B = (T(1.0) - f) * mm.cg_empty_B;
+}
+
+/// Which tank each engine of body b draws from now: its first feed whose tank is not dry
+/// and, for a cross-feed, whose line is open (one of its joints attached).
+template <typename T>
+void UpdateEngineFeeds(const Model<T>& model, const BodyModel<T>& body, const Data<T>& data,
+                       BodyData<T>* bd) {
+  for (size_t i = 0; i < body.engine_feeds.size(); ++i) {
+    const std::vector<EngineFeed>& feeds = body.engine_feeds[i];
+    int tank = -1;
+    for (const EngineFeed& feed : feeds) {
+      if (data.tank_dry[feed.tank]) continue;
+      bool open = feed.joints.empty();
+      for (const int j : feed.joints)
+        open = open || data.mechanism.joints[j].type != JointType::kFree;
+      if (!open) continue;
+      tank = feed.tank;
+      break;
+    }
+    bd->engine_tank[i] = tank;
+    bd->engine_fed[i] = feeds.empty() || tank >= 0 ? 1 : 0;
+  }
+  (void)model;
+}
+
 }  // namespace multibody_detail
 
 template <typename T>
@@ -66,6 +116,11 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   const Vector4<T> q_WB = x.template segment<4>(o + 6);
   const Vector3<T> w_B = x.template segment<3>(o + 10);
 
+  // 0. Variable mass: current mass properties and engine feeds (bodies with tanks or
+  //    engines that draw from them only).
+  if (body.mass_model.enabled) multibody_detail::UpdateMassProperties(model, body, x, &bd);
+  if (!body.engine_feeds.empty()) multibody_detail::UpdateEngineFeeds(model, body, *data, &bd);
+
   // 1–2. Kinematics and environment at the body.
   bd.R_WB = RotationFromQuaternion(q_WB);
   EvaluateEnvironment(model.env, t, p_W, v_W, &bd);
@@ -82,6 +137,7 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   //     the aerodynamics (surfaces) and the propulsion (gimbal) of this evaluation.
   PropulsionCommands<T> commands;
   commands.triggers = data->triggers.empty() ? nullptr : data->triggers.data();
+  if (!body.engine_feeds.empty()) commands.engine_fed = bd.engine_fed.data();
   for (size_t c = 0; c < model.controllers.size(); ++c) {
     const ControllerModel<T>& cm = model.controllers[c];
     if (cm.body != b) continue;
@@ -123,6 +179,12 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   if (!prop.empty()) {
     const T level = prop.throttle_state >= 0 ? T(x[prop.throttle_state]) : T(1.0);
     EvaluateBodyPropulsion(prop, t, level, bd.pressure, &bd.propulsion, commands);
+  }
+  // 4c'. A moving CG: the models' moment arms are from the full CG; about the current
+  //      one, M = M_full − s × F with s the current CG from the full CG.
+  if (body.mass_model.cg_moves) {
+    bd.M_aero_B -= bd.cg_shift_B.cross(bd.F_aero_B);
+    if (!prop.empty()) bd.propulsion.M_B -= bd.cg_shift_B.cross(bd.propulsion.F_B);
   }
   bd.F_total_W = multibody_detail::ForceToWorld(
       bd.R_WB, prop.empty() ? bd.F_aero_B : Vector3<T>(bd.F_aero_B + bd.propulsion.F_B));
@@ -173,6 +235,14 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.direction = EventDirection::kRising;
     event_specs_.push_back(spec);
   }
+  // One falling event function per tank (its propellant mass), after the delayed
+  // triggers': the depletion.
+  for (const TankModel<T>& tank : model.tanks) {
+    EventSpec spec;
+    spec.name = tank.name + ".depleted";
+    spec.direction = EventDirection::kFalling;
+    event_specs_.push_back(spec);
+  }
   phases_before_.resize(model.mechanism.joints.size());
   if (!model.mechanism.joints.empty() && model.x0.size() == model.StateSize())
     SettleJoints(model.start_time, model.x0, {});
@@ -203,6 +273,12 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
     const BodyModel<T>& body = model.bodies[b];
     BodyData<T>& bd = data->bodies[b];
     const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(b) + 10);
+    if (body.mass_model.enabled) {  // the current mass properties (UpdateMassProperties)
+      bd.a_W = bd.F_total_W / bd.mass_now.mass + bd.g_W;
+      const Vector3<T> h_B = bd.I_B_now * w_B;
+      bd.alpha_B = bd.mass_now.I_inv_B * Vector3<T>(bd.M_total_B - w_B.cross(h_B));
+      continue;
+    }
     bd.a_W = bd.F_total_W / body.mass + bd.g_W;
     const Vector3<T> h_B = InertiaTimes(body, w_B);
     bd.alpha_B = InverseInertiaTimes(body, Vector3<T>(bd.M_total_B - w_B.cross(h_B)));
@@ -272,6 +348,8 @@ std::string MultibodySystem<T>::StateName(int i) const {
       return c.name + "." +
              (c.law == ControllerProblem::Law::kThreeAxis ? kThreeAxis[i - c.state] : "delta");
     }
+  for (const TankModel<T>& tank : model_.tanks)
+    if (tank.state == i) return tank.name + ".propellant";
   if (b < 0 || b >= static_cast<int>(model_.bodies.size())) return "x[" + std::to_string(i) + "]";
   return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
 }
@@ -371,6 +449,16 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
           prop, t, T(x[prop.throttle_state]),
           data_.triggers.empty() ? nullptr : data_.triggers.data());
   }
+  // 7d. propellant: each tank loses the flow of the engines it feeds now (any body).
+  if (!model_.tanks.empty()) {
+    for (const TankModel<T>& tank : model_.tanks) (*xdot)[tank.state] = T(0.0);
+    for (int b = 0; b < n; ++b) {
+      const BodyData<T>& bd = data_.bodies[b];
+      for (size_t i = 0; i < bd.engine_tank.size(); ++i)
+        if (bd.engine_tank[i] >= 0)
+          (*xdot)[model_.tanks[bd.engine_tank[i]].state] -= bd.propulsion.mass_flow[i];
+    }
+  }
   // 7c. controller states (inputs sensed in step 3b).
   for (size_t c = 0; c < model_.controllers.size(); ++c) {
     const ControllerModel<T>& cm = model_.controllers[c];
@@ -412,6 +500,11 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
     const TriggerState<T>& s = data_.triggers[model_.delayed_triggers[d]];
     (*g)[nm + ne + static_cast<int>(d)] = s.fired ? T(t - s.time) : T(-1.0);
   }
+  // Tanks: the propellant mass while not dry, +1 after.
+  const int nd = static_cast<int>(model_.delayed_triggers.size());
+  for (size_t k = 0; k < model_.tanks.size(); ++k)
+    (*g)[nm + ne + nd + static_cast<int>(k)] =
+        data_.tank_dry[k] ? T(1.0) : T(x[model_.tanks[k].state]);
 }
 
 template <typename T>
@@ -421,7 +514,14 @@ RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) 
   const bool normalized = NormalizeDriftedAttitudes(model_, x);
   *changed = false;
   RhsStatus status;
-  if (model_.mechanism.project) status = ProjectOntoJoints(model_, t, x, &data_, changed);
+  if (model_.mechanism.project) {
+    // The joint solver's masses of the bodies with tanks at this state (joints.h).
+    for (const BodyModel<T>& body : model_.bodies)
+      if (body.mass_model.enabled)
+        multibody_detail::UpdateMassProperties(model_, body, *x,
+                                               &data_.bodies[&body - model_.bodies.data()]);
+    status = ProjectOntoJoints(model_, t, x, &data_, changed);
+  }
   *changed = *changed || normalized;
   return status;
 }
@@ -438,6 +538,18 @@ EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
     if (!model_.mechanism.joints.empty() && SettleJoints(t, *x, {model_.events[k].name}) > 0)
       return EventAction::kRestart;
     return fired > 0 ? EventAction::kRestart : EventAction::kContinue;
+  }
+  // A tank ran dry: exactly empty from now on, its engines draw from their next tank or
+  // are starved; what listens for <tank>.depleted starts (triggers, joint phases).
+  const int nd = static_cast<int>(model_.delayed_triggers.size());
+  if (k >= nm + ne + nd) {
+    const int tank = k - nm - ne - nd;
+    data_.tank_dry[tank] = 1;
+    (*x)[model_.tanks[tank].state] = T(0.0);
+    const std::string name = model_.tanks[tank].name + ".depleted";
+    FireTriggers(name, t);
+    if (!model_.mechanism.joints.empty()) SettleJoints(t, *x, {name});
+    return EventAction::kRestart;
   }
   // A delayed trigger's time: the right-hand side switches there.
   if (k >= nm + ne) return EventAction::kRestart;

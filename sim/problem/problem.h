@@ -134,6 +134,10 @@ struct BodyProblem {
   std::vector<EngineProblem> engines;
   ThrottleScheduleProblem throttle;
   std::vector<ThrusterProblem> thrusters;
+  /// Propellant tanks (bodies.<name>.tanks[i]…) and, with tanks, the empty mass properties
+  /// (bodies.<name>.empty…; propulsion_problem.h). Without tanks the mass is constant.
+  std::vector<TankProblem> tanks;
+  EmptyMassProblem empty;
   GeometryProblem geometry;  ///< [geometry] bodies.<name>.geometry (geometry_problem.h)
 };
 

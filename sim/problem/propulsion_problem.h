@@ -37,6 +37,29 @@ struct EngineProblem {
   /// aft of the CG): .gimbal_gain[0..1]; the controller is the body's controller.
   std::array<double, 2> gimbal_gain{-1.0, -1.0};
   std::array<double, 2> gimbal{0.0, 0.0};  ///< [rad] fixed gimbal (pitch, yaw): .gimbal[0..1]
+  /// [s] vacuum specific impulse: .isp. With tanks: mass flow ṁ = n τ m_c T_vac / (g0 Isp),
+  /// g0 = 9.80665 m/s² (0: an engine without propellant bookkeeping, the default).
+  double isp = 0.0;
+  /// The tanks it draws from, by name (TankProblem::name, any body), in order of use: the
+  /// next one once a tank is dry or its cross-feed line is cut (empty: no tank).
+  std::vector<std::string> tanks;
+};
+
+/// A propellant tank of a body: bodies.<body>.tanks[i].… Its propellant mass is a state.
+struct TankProblem {
+  std::string name;             ///< unique in the scenario; channel <name>.propellant
+  double capacity = 0.0;        ///< [kg] propellant when full: .capacity
+  double propellant = 0.0;      ///< [kg] propellant at the start: .propellant
+};
+
+/// Mass properties of a body with every tank of it empty: bodies.<body>.empty.… (the body's
+/// mass, cg and inertia are those with every tank full; the empty mass is the full mass
+/// less the tanks' capacities). CG and inertia are interpolated linearly in the propellant
+/// fraction f = Σ propellant / Σ capacity of the body's tanks.
+struct EmptyMassProblem {
+  std::array<double, 3> cg_reference{0.0, 0.0, 0.0};  ///< [m] .cg[0..2], reference coords
+  /// [kg m^2] .inertia.xx … (sign convention of BodyProblem)
+  double Ixx = 1.0, Iyy = 1.0, Izz = 1.0, Ixy = 0.0, Ixz = 0.0, Iyz = 0.0;
 };
 
 /// The throttle schedule of a body (all its throttled engines): bodies.<body>.throttle.…

@@ -18,14 +18,25 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
   EngineInputs<T> in;
   in.time = t;
   in.ambient_pressure = ambient_pressure;
+  const bool flows = !model.flow_per_thrust.empty();
+  if (flows) {
+    out->mass_flow.resize(model.engines.size());  // allocates on the first call only
+    out->total_mass_flow = T(0.0);
+  }
   for (size_t i = 0; i < model.engines.size(); ++i) {
+    if (cmd.engine_fed != nullptr && !cmd.engine_fed[i]) {  // starved: no thrust, no flow
+      if (flows) out->mass_flow[i] = T(0.0);
+      continue;
+    }
     in.throttle = model.throttled[i] ? out->throttle : T(1.0);
     in.gimbal_pitch = model.gimbal[i][0] + model.gimbal_gain[i][0] * cmd.gimbal_pitch;
     in.gimbal_yaw = model.gimbal[i][1] + model.gimbal_gain[i][1] * cmd.gimbal_yaw;
     const int k = model.cutoff_trigger[i];
     ThrustLoads<T> l;
+    T cutoff_factor(1.0);
     if (k < 0) {
       l = EvaluateEngine(model.engines[i], in);
+      if (flows) cutoff_factor = CutoffFactor(model.engines[i].cutoff, t);
     } else {
       // Cutoff at the trigger's time; no cutoff before it fired (a stack copy: no heap).
       EngineModel<T> e = model.engines[i];
@@ -33,6 +44,14 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
       if (!fired) e.cutoff.kind = CutoffModel<T>::Kind::kNone;
       else e.cutoff.cutoff_time = cmd.triggers[k].time;
       l = EvaluateEngine(e, in);
+      if (flows) cutoff_factor = CutoffFactor(e.cutoff, t);
+    }
+    if (flows) {
+      // ṁ = n m_c τ T_vac / (g0 Isp) (file comment of body_propulsion.h).
+      const EngineModel<T>& e = model.engines[i];
+      out->mass_flow[i] = T(static_cast<double>(e.count)) * cutoff_factor * in.throttle *
+                          e.vacuum_thrust * model.flow_per_thrust[i];
+      out->total_mass_flow += out->mass_flow[i];
     }
     out->engine_thrust += T(static_cast<double>(model.engines[i].count)) * l.thrust;
     out->F_B += l.F_B;
@@ -130,6 +149,23 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
     m.gimbal_gain.push_back({P.Get(Path(p + ".gimbal_gain", 0), ep.gimbal_gain[0]),
                              P.Get(Path(p + ".gimbal_gain", 1), ep.gimbal_gain[1])});
     m.cutoff_trigger.push_back(-1);
+  }
+  // Engines that draw from tanks carry their flow per thrust, 1 / (g0 Isp).
+  bool any_tank = false;
+  for (const EngineProblem& ep : body.engines) any_tank = any_tank || !ep.tanks.empty();
+  if (any_tank) {
+    constexpr double kStandardGravity = 9.80665;  // [m/s^2] the definition of Isp
+    for (size_t i = 0; i < body.engines.size(); ++i) {
+      const EngineProblem& ep = body.engines[i];
+      const std::string p = Path(b + ".engines", static_cast<int>(i));
+      if (ep.tanks.empty()) {
+        m.flow_per_thrust.push_back(T(0.0));
+        continue;
+      }
+      const T isp = P.Get(p + ".isp", ep.isp);
+      if (!(ValueOf(isp) > 0.0)) throw std::invalid_argument(p + ".isp: must be positive");
+      m.flow_per_thrust.push_back(T(1.0) / (kStandardGravity * isp));
+    }
   }
   const ThrottleScheduleProblem& tp = body.throttle;
   if (tp.enabled) {

@@ -6,6 +6,11 @@
 //   F_B = Σ_engines n_i F_i d_i + Σ_thrusters F_j d_j,   M_B = Σ p_i × F_i   (engine.h,
 //   thruster.h), F_i = max(0, m_c (T_vac τ − p_a A_e)) with τ the body's throttle level
 //   for throttled engines and 1 for the others, p_a the ambient pressure at the CG.
+// Propellant flow of an engine that draws from a tank (EngineProblem::isp, tanks):
+//   ṁ_i = n_i m_c τ T_vac / (g0 Isp),   g0 = 9.80665 m/s² (the definition of Isp)
+// — the vacuum thrust sets the flow; the back-pressure loss p_a A_e lowers the thrust, not
+// the flow. An engine whose tanks are all dry (or cut off by a released cross-feed) is
+// starved: no thrust and no flow (PropulsionCommands::engine_fed; sim/dynamics decides).
 // Ambient pressure at the CG rather than at the nozzle: the nozzles are within tens of
 // metres of the CG, where the pressure differs by < 1 % at any separation altitude.
 //
@@ -41,6 +46,9 @@ struct BodyPropulsionModel {
   std::vector<int> cutoff_trigger;  ///< per engine: cutoff commanded by a trigger
   std::vector<int> fire_trigger;    ///< per thruster: fired by a trigger
   int start_trigger = -1;           ///< throttle schedule started by a trigger
+  /// [kg/(N s)] per engine: 1 / (g0 Isp), 0 for an engine without a tank; empty when no
+  /// engine of the body has one (then nothing of the flow is computed).
+  std::vector<T> flow_per_thrust;
 
   bool empty() const { return engines.empty() && thrusters.empty(); }
 };
@@ -52,6 +60,10 @@ struct BodyPropulsionLoads {
   T thruster_thrust{0.0};               ///< [N] Σ F_j
   Vector3<T> F_B = Vector3<T>::Zero();  ///< [N] body axes
   Vector3<T> M_B = Vector3<T>::Zero();  ///< [N m] about the CG, body axes
+  /// [kg/s] per engine entry (all n engines of it), when the body's engines draw from tanks
+  /// (sized on first use: Data<T> sizes it up front); and their sum.
+  std::vector<T> mass_flow;
+  T total_mass_flow{0.0};
 };
 
 /// What the rest of the simulation supplies to the propulsion at each evaluation.
@@ -62,6 +74,8 @@ struct PropulsionCommands {
   /// [rad] the body's controller deflections (pitch, yaw) for the gimbal (sim/control/
   /// WIRING.md); each engine adds gimbal_gain · deflection to its fixed gimbal.
   T gimbal_pitch{0.0}, gimbal_yaw{0.0};
+  /// Per engine: 1 fed, 0 starved (its tanks dry); nullptr: every engine fed.
+  const char* engine_fed = nullptr;
 };
 
 /// Sum of the body's engine and thruster loads at time t [s], throttle level τ [-] (1 when
@@ -82,7 +96,8 @@ T ThrottleLevelRate(const BodyPropulsionModel<T>& model, const T& t, const T& le
 ///   engines[i].position[k], .direction[k], .vacuum_thrust, .exit_area, .gimbal[k],
 ///   .cutoff.time, .cutoff.time_constant; throttle.initial_level, .start_time,
 ///   .command.values[k], .rate_limit, .time_constant, .min_level, .max_level;
-///   thrusters[j].position[k], .direction[k], .thrust.values[k], .fire_time.
+///   thrusters[j].position[k], .direction[k], .thrust.values[k], .fire_time;
+///   engines[i].isp for an engine with tanks.
 /// throttle_state is left −1 (the caller assigns state indices).
 /// @throws std::invalid_argument naming the path of an unusable entry.
 template <typename T>
