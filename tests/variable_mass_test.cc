@@ -338,5 +338,61 @@ TEST(VariableMass, JetDerivativesOfVelocityAndBurnoutTimeThroughDepletion) {
   }
 }
 
+// Staging on depletion: the cross-feed stack whose joint ends on `booster_main.depleted`;
+// the orbiter's engine then draws from its own tank (tank: [booster_main, orbiter_main]).
+// A two-stage rocket: stage 1 is the stack, m0 = 8e3 + 3e3, m1 = 3e3 + 3e3 kg; stage 2 the
+// orbiter alone from 3e3 to 1e3 kg, after which it coasts. The booster coasts from the
+// staging at the stage-1 velocity. Tolerances as the single stage's (same smoothness, same
+// integrator settings; each stage is one smooth burn between located events).
+TEST(VariableMass, StagingOnDepletionReleasesTheJointAndTheOrbiterBurnsItsOwnTank) {
+  Problem p = CrossFeedProblem(false, 0.0);
+  sim::BodyProblem& orbiter = p.bodies[1];
+  orbiter.mass = 3.0e3;
+  sim::TankProblem t;
+  t.name = "orbiter_main";
+  t.capacity = 2.0e3;
+  t.propellant = 2.0e3;
+  orbiter.tanks.push_back(t);
+  orbiter.empty.cg_reference = orbiter.cg_reference;
+  orbiter.empty.Ixx = 2.0e3, orbiter.empty.Iyy = 4.0e3, orbiter.empty.Izz = 4.0e3;
+  orbiter.engines[0].tanks = {"booster_main", "orbiter_main"};
+  sim::ThrusterProblem marker;  // fires at the release: its trigger time is the staging
+  marker.thrust.breakpoints = {0.0, 1.0};
+  marker.thrust.values = {0.0, 0.0};
+  marker.fire_event = "attach.released";
+  orbiter.thrusters.push_back(marker);
+  sim::JointConditionProblem c;
+  c.kind = sim::JointConditionProblem::Kind::kEvent;
+  c.event = "booster_main.depleted";
+  p.joints[0].phases[0].until = {c};
+  sim::JointPhaseProblem free;
+  free.type = "free";
+  p.joints[0].phases.push_back(free);
+  p.stop_time = 300.0;
+  const sim::Model<double> m = sim::BuildModel(p, Parameters<double>());
+  sim::MultibodySystem<double> sys(m);
+  const auto r = sim::Integrate(sys, m.start_time, m.x0, m.stop_time, m.integrator);
+  ASSERT_NE(r.status, sim::IntegrationStatus::kFailed) << r.message;
+  const double mdot = 1.0e5 / (kG0 * 400.0);
+  const double t1 = 5.0e3 / mdot, t2 = t1 + 2.0e3 / mdot;
+  ASSERT_EQ(r.events.size(), 2u);
+  EXPECT_EQ(r.events[0].name, "booster_main.depleted");
+  EXPECT_EQ(r.events[1].name, "orbiter_main.depleted");
+  EXPECT_NEAR(r.events[0].time, t1, m.integrator.event_tolerance);
+  EXPECT_NEAR(r.events[1].time, t2, 2 * m.integrator.event_tolerance);
+  ASSERT_TRUE(sys.data().triggers[0].fired);
+  EXPECT_EQ(sys.data().triggers[0].time, r.events[0].time);  // released at the depletion
+  EXPECT_EQ(sys.data().mechanism.joints[0].type, sim::JointType::kFree);
+  const double c_e = 400.0 * kG0;
+  const double v1 = c_e * std::log(11.0e3 / 6.0e3), v2 = v1 + c_e * std::log(3.0e3 / 1.0e3);
+  std::printf("staging at %.9f s: booster %.9f m/s (%.9f), orbiter %.9f m/s (%.9f)\n",
+              r.events[0].time, r.x_final[3], v1, r.x_final[m.BodyOffset(1) + 3], v2);
+  EXPECT_NEAR(r.x_final[3], v1, 1e-9 * v1);
+  EXPECT_NEAR(r.x_final[m.BodyOffset(1) + 3], v2, 1e-9 * v2);
+  const auto& tr = sys.trajectory();
+  EXPECT_EQ(tr.samples.back()[ChannelIndex(tr, "orbiter.mass")], 1.0e3);
+  EXPECT_EQ(tr.samples.back()[ChannelIndex(tr, "booster.mass")], 3.0e3);
+}
+
 }  // namespace
 }  // namespace sepsim

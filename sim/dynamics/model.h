@@ -265,6 +265,30 @@ struct BodyData : RigidBodyMotion<T> {
   Vector3<T> M_total_B;           ///< [N m] about the CG, body axes
 };
 
+/// The current mass properties of a body with tanks carrying `propellant` [kg] on board
+/// (model.h, VARIABLE MASS): linear in the propellant fraction f = P / P_full.
+template <typename T>
+SEPSIM_FLATTEN void SetMassProperties(const MassPropertiesModel<T>& mm, const T& propellant,
+                                      BodyData<T>* bd) {
+  bd->propellant = propellant;
+  const T f = propellant / mm.capacity;
+  bd->mass_now.mass = mm.empty_mass + propellant;
+  bd->mass_now.inertia_diagonal = mm.inertia_diagonal;
+  if (mm.inertia_diagonal) {
+    bd->I_B_now.setZero();
+    bd->mass_now.I_inv_B.setZero();
+    for (int i = 0; i < 3; ++i) {
+      bd->I_B_now(i, i) = mm.I_empty_B(i, i) + f * (mm.I_full_B(i, i) - mm.I_empty_B(i, i));
+      bd->mass_now.I_inv_B(i, i) = T(1.0) / bd->I_B_now(i, i);
+    }
+  } else {
+    bd->I_B_now = mm.I_empty_B + f * (mm.I_full_B - mm.I_empty_B);
+    bd->mass_now.I_inv_B = bd->I_B_now.inverse();
+  }
+  // c − c_full = (1 − f)(c_empty − c_full), body axes.
+  if (mm.cg_moves) bd->cg_shift_B = (T(1.0) - f) * mm.cg_empty_B;
+}
+
 /// The bodies of a Model and a Data as the joint solver sees them (JointBodiesOf,
 /// sim/dynamics/joints.h), and the storage those views were formed from: formed again
 /// only when that changes (another model, a copied Data).
@@ -299,6 +323,15 @@ struct Data {
     tank_dry.resize(model.tanks.size());
     for (size_t k = 0; k < model.tanks.size(); ++k)
       tank_dry[k] = ValueOf(model.tanks[k].initial) <= 0.0 ? 1 : 0;
+    // Bodies with tanks: their mass properties at the tanks' initial loads, for whatever
+    // reads them before the first evaluation (the joint solver's assembly and settling).
+    for (size_t b = 0; b < bodies.size(); ++b) {
+      const MassPropertiesModel<T>& mm = model.bodies[b].mass_model;
+      if (!mm.enabled) continue;
+      T propellant(0.0);
+      for (const int k : mm.tanks) propellant += model.tanks[k].initial;
+      SetMassProperties(mm, propellant, &bodies[b]);
+    }
   }
   std::vector<BodyData<T>> bodies;
   MechanismData<T> mechanism;  ///< joint rows, multipliers, Schur complement workspace

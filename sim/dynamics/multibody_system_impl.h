@@ -44,30 +44,13 @@ SEPSIM_FLATTEN Vector3<T> ForceToWorld(const Matrix3<T>& R_WB, const Vector3<T>&
 }
 
 /// The current mass, inertia and CG of a body with tanks from its tanks' propellant in x
-/// (model.h, VARIABLE MASS): linear in the propellant fraction f = P / P_full.
+/// (SetMassProperties, model.h).
 template <typename T>
 SEPSIM_FLATTEN void UpdateMassProperties(const Model<T>& model, const BodyModel<T>& body,
                                          const VectorX<T>& x, BodyData<T>* bd) {
-  const MassPropertiesModel<T>& mm = body.mass_model;
   T propellant(0.0);
-  for (const int k : mm.tanks) propellant += x[model.tanks[k].state];
-  bd->propellant = propellant;
-  const T f = propellant / mm.capacity;
-  bd->mass_now.mass = mm.empty_mass + propellant;
-  bd->mass_now.inertia_diagonal = mm.inertia_diagonal;
-  if (mm.inertia_diagonal) {
-    bd->I_B_now.setZero();
-    bd->mass_now.I_inv_B.setZero();
-    for (int i = 0; i < 3; ++i) {
-      bd->I_B_now(i, i) = mm.I_empty_B(i, i) + f * (mm.I_full_B(i, i) - mm.I_empty_B(i, i));
-      bd->mass_now.I_inv_B(i, i) = T(1.0) / bd->I_B_now(i, i);
-    }
-  } else {
-    bd->I_B_now = mm.I_empty_B + f * (mm.I_full_B - mm.I_empty_B);
-    bd->mass_now.I_inv_B = bd->I_B_now.inverse();
-  }
-  // c − c_full = (1 − f)(c_empty − c_full), body axes.
-  if (mm.cg_moves) bd->cg_shift_B = (T(1.0) - f) * mm.cg_empty_B;
+  for (const int k : body.mass_model.tanks) propellant += x[model.tanks[k].state];
+  SetMassProperties(body.mass_model, propellant, bd);
 }
 
 /// Which tank each engine of body b draws from now: its first feed whose tank is not dry
