@@ -196,14 +196,14 @@ Problem CrossFeedProblem(bool release, double t_release) {
   j.parent_point = testing::RefFromBody(5.0, 0.0, 0.0);
   j.child_point = testing::RefFromBody(-5.0, 0.0, 0.0);
   sim::JointPhaseProblem fixed;
-  fixed.type = "fixed";
+  fixed.type = sim::JointType::kFixed;
   if (release) {
     sim::JointConditionProblem c;
     c.kind = sim::JointConditionProblem::Kind::kTime;
     c.threshold = t_release;
     fixed.until.push_back(c);
     sim::JointPhaseProblem free;
-    free.type = "free";
+    free.type = sim::JointType::kFree;
     j.phases = {fixed, free};
   } else {
     j.phases = {fixed};
@@ -366,7 +366,7 @@ TEST(VariableMass, StagingOnDepletionReleasesTheJointAndTheOrbiterBurnsItsOwnTan
   c.event = "booster_main.depleted";
   p.joints[0].phases[0].until = {c};
   sim::JointPhaseProblem free;
-  free.type = "free";
+  free.type = sim::JointType::kFree;
   p.joints[0].phases.push_back(free);
   p.stop_time = 300.0;
   const sim::Model<double> m = sim::BuildModel(p, Parameters<double>());
