@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_write.h"
 #include "io/aero_table_file.h"
 #include "optimize/calibrate.h"
 #include "optimize/calibration_study.h"
@@ -137,7 +138,8 @@ std::vector<std::string> WriteFitCsvs(const optimize::StudyFile& s, const optimi
         }
     }
     const std::string file = (fs::path(dir) / ("fit_" + f.name + ".csv")).string();
-    std::ofstream o(file);
+    io::AtomicOutputFile o_file(file);
+    std::ostream& o = o_file.stream();
     o << "# data set '" << f.name << "' (" << (f.captive ? "captive trajectory" : "traverse") << ", " << f.file
       << ") of study " << s.file << "\n"
       << "# measured values and the model at the initial unknowns and at the estimate, SI units (angles rad)\n";
@@ -165,6 +167,7 @@ std::vector<std::string> WriteFitCsvs(const optimize::StudyFile& s, const optimi
       o << "\n";
     }
     files.push_back(file);
+    o_file.Commit();
   }
   return files;
 }
@@ -226,15 +229,20 @@ int CalibrateCommand(const CalibrateOptions& opt) {
     fs::create_directories(opt.out_dir);
     const std::vector<std::string> comments = {"study " + s.file, r.ceres_report};
     {
-      std::ofstream f(fs::path(opt.out_dir) / "estimates.csv");
+      io::AtomicOutputFile f_file(fs::path(opt.out_dir) / "estimates.csv");
+      std::ostream& f = f_file.stream();
       optimize::WriteEstimatesCsv(r, f, comments);
+      f_file.Commit();
     }
     if (r.covariance_ok) {
-      std::ofstream f(fs::path(opt.out_dir) / "covariance.csv");
+      io::AtomicOutputFile f_file(fs::path(opt.out_dir) / "covariance.csv");
+      std::ostream& f = f_file.stream();
       optimize::WriteCovarianceCsv(r, f, comments);
+      f_file.Commit();
     }
     {
-      std::ofstream f(fs::path(opt.out_dir) / "fit.json");
+      io::AtomicOutputFile f_file(fs::path(opt.out_dir) / "fit.json");
+      std::ostream& f = f_file.stream();
       nlohmann::ordered_json j = FitJson(r);
       j["study"] = s.file;
       j["name"] = s.name;
@@ -258,11 +266,14 @@ int CalibrateCommand(const CalibrateOptions& opt) {
       }
       j["events_at_estimate"] = events;
       f << j.dump(2) << "\n";
+      f_file.Commit();
     }
     {
-      std::ofstream f(fs::path(opt.out_dir) / "overrides.txt");
+      io::AtomicOutputFile f_file(fs::path(opt.out_dir) / "overrides.txt");
+      std::ostream& f = f_file.stream();
       f << "# calibrated values as PATH=VALUE (parameter paths; SI, angles with their unit)\n";
       for (const std::string& l : optimize::CalibratedOverrides(r, StudyUnitOf(s))) f << l << "\n";
+      f_file.Commit();
     }
     if (s.scenarios.size() > 1 && r.covariance_ok) {
       // covariance.KEY.csv: the unknowns that apply to scenario KEY, by their plain paths,
@@ -283,15 +294,18 @@ int CalibrateCommand(const CalibrateOptions& opt) {
           sub.unknowns.back().path = study.unknowns[keep[a]].path;
           for (size_t b = 0; b < keep.size(); ++b) sub.covariance(a, b) = r.covariance(keep[a], keep[b]);
         }
-        std::ofstream f(fs::path(opt.out_dir) / ("covariance." + key + ".csv"));
+        io::AtomicOutputFile f_file(fs::path(opt.out_dir) / ("covariance." + key + ".csv"));
+        std::ostream& f = f_file.stream();
         optimize::WriteCovarianceCsv(sub, f, {"study " + s.file + ", the unknowns of scenario '" + key + "'", r.ceres_report});
+        f_file.Commit();
       }
     }
     if (s.scenarios.size() > 1) {
       // One file per scenario: the lines that apply to it, without the "KEY:" qualifier,
       // ready for `sepsim run SCENARIO --set LINE`.
       for (const auto& [key, file] : s.scenario_files) {
-        std::ofstream f(fs::path(opt.out_dir) / ("overrides." + key + ".txt"));
+        io::AtomicOutputFile f_file(fs::path(opt.out_dir) / ("overrides." + key + ".txt"));
+        std::ostream& f = f_file.stream();
         f << "# calibrated values for scenario '" << key << "' (" << file << ") as PATH=VALUE for\n"
           << "# `sepsim run SCENARIO --set LINE`; interference table values (…values[k]) cannot be set\n"
           << "# one by one: point the scenario's table at BODY.ENTRY.calibrated.yaml beside this file\n";
@@ -304,12 +318,15 @@ int CalibrateCommand(const CalibrateOptions& opt) {
             f << l.substr(colon + 1) << "\n";
           }
         }
+        f_file.Commit();
       }
     }
     const std::string report = optimize::FormatReport(r);
     {
-      std::ofstream f(fs::path(opt.out_dir) / "report.txt");
+      io::AtomicOutputFile f_file(fs::path(opt.out_dir) / "report.txt");
+      std::ostream& f = f_file.stream();
       f << report;
+      f_file.Commit();
     }
     for (const std::string& t : WriteCalibratedTables(s, r, opt.out_dir)) std::cout << "wrote " << t << "\n";
     WriteFitCsvs(s, study, r, opt.out_dir);

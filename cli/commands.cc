@@ -7,6 +7,7 @@
 #include <glog/logging.h>
 
 #include "cli/montecarlo_command.h"
+#include "io/atomic_write.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
 #include "optimize/montecarlo_study.h"
@@ -51,29 +52,20 @@ int RunCommand(const RunOptions& opt) {
     return 2;
   }
   namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(opt.out_dir, ec);
-  if (ec) {
-    std::cerr << opt.out_dir << ": cannot create the output folder: " << ec.message() << "\n";
+  try {
+    io::BeginRunOutputs(opt.out_dir, &problem);
+    if (opt.sample) io::WriteFileAtomic(fs::path(opt.out_dir) / "sample.json", sample.dump(2) + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
     return 2;
-  }
-  {
-    std::ofstream resolved(fs::path(opt.out_dir) / "resolved.json");
-    io::WriteResolvedScenario(problem, resolved);
-  }
-  if (opt.sample) {
-    std::ofstream js(fs::path(opt.out_dir) / "sample.json");
-    js << sample.dump(2) << "\n";
   }
   LOG(INFO) << "running " << opt.scenario;
   const sim::SimulationResult<double> result = sim::Simulate(model);
-  {
-    std::ofstream csv(fs::path(opt.out_dir) / "history.csv");
-    io::WriteTimeHistoryCsv(result.trajectory, model.output_units, csv);
-  }
-  {
-    std::ofstream js(fs::path(opt.out_dir) / "summary.json");
-    js << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
+  try {
+    io::FinishRunOutputs(opt.out_dir, model, result, SEPSIM_VERSION);
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return 1;
   }
   const fs::path out = fs::absolute(opt.out_dir);
   if (!result.ok()) {

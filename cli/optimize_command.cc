@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <sstream>
 
+#include "io/atomic_write.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
 #include "optimize/design.h"
@@ -55,17 +56,8 @@ bool WriteDesignRun(const optimize::DesignStudy& study, const sim::Problem& reso
     }
     const sim::Model<double> model = sim::BuildModel(study.problem, params);
     const sim::SimulationResult<double> result = sim::Simulate(model);
-    std::filesystem::create_directories(dir);
-    {
-      std::ofstream f(dir / "resolved.json");
-      io::WriteResolvedScenario(resolved, f);
-    }
-    {
-      std::ofstream f(dir / "history.csv");
-      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, f);
-    }
-    std::ofstream f(dir / "summary.json");
-    f << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
+    io::BeginRunOutputs(dir, &resolved);
+    io::FinishRunOutputs(dir, model, result, SEPSIM_VERSION);
     return true;
   } catch (const std::exception& e) {
     std::cerr << dir.string() << ": " << e.what() << "\n";
@@ -103,19 +95,27 @@ int OptimizeCommand(const OptimizeOptions& opt) {
     return 2;
   }
   const fs::path out(opt.out_dir);
-  {
-    std::ofstream f(out / "history.csv");
-    optimize::WriteDesignHistoryCsv(result, f);
-  }
-  {
-    std::ofstream f(out / "result.json");
-    f << optimize::DesignResultJson(result) << "\n";
-  }
-  {
-    std::ofstream f(out / "optimum_overrides.txt");
-    f << "# " << (result.feasible ? "optimum" : "least-infeasible design") << " of " << opt.study
-      << " (parameter paths; pass each line to sepsim run --set)\n";
-    for (const std::string& o : result.overrides) f << o << "\n";
+  try {
+    {
+      io::AtomicOutputFile f(out / "history.csv");
+      optimize::WriteDesignHistoryCsv(result, f.stream());
+      f.Commit();
+    }
+    {
+      std::ostringstream f;
+      f << optimize::DesignResultJson(result) << "\n";
+      io::WriteFileAtomic(out / "result.json", f.str());
+    }
+    {
+      io::AtomicOutputFile f(out / "optimum_overrides.txt");
+      f.stream() << "# " << (result.feasible ? "optimum" : "least-infeasible design") << " of " << opt.study
+                 << " (parameter paths; pass each line to sepsim run --set)\n";
+      for (const std::string& o : result.overrides) f.stream() << o << "\n";
+      f.Commit();
+    }
+  } catch (const std::exception& e) {
+    std::cerr << "sepsim optimize: writing the outputs: " << e.what() << "\n";
+    return 1;
   }
   // The optimized scenario, when every variable is a scenario key that --set can reach.
   bool scenario_written = false;
@@ -134,8 +134,9 @@ int OptimizeCommand(const OptimizeOptions& opt) {
                std::abs(it->second - result.x_optimum[i]) <= 1e-9 * std::max(1.0, std::abs(result.x_optimum[i]));
       }
       if (same) {
-        std::ofstream f(out / "optimized_scenario.json");
-        io::WriteResolvedScenario(optimized, f);
+        io::AtomicOutputFile f(out / "optimized_scenario.json");
+        io::WriteResolvedScenario(optimized, f.stream());
+        f.Commit();
         scenario_written = true;
       }
     }

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/atomic_write.h"
 #include "io/daveml_reader.h"
 #include "io/text.h"
 
@@ -168,11 +169,11 @@ std::string AeroTableToString(const sim::TableSet& set) {
 }
 
 void WriteAeroTableFile(const sim::TableSet& set, const std::string& path) {
-  const std::string text = AeroTableToString(set);
-  std::ofstream out(path);
-  if (!out) throw AeroTableError(path + ": cannot write the file");
-  out << text;
-  if (!out) throw AeroTableError(path + ": write failed");
+  try {
+    WriteFileAtomic(path, AeroTableToString(set));
+  } catch (const std::runtime_error& e) {
+    throw AeroTableError(e.what());
+  }
 }
 
 namespace {

@@ -5,6 +5,10 @@
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <system_error>
+
+#include "io/atomic_write.h"
+#include "io/scenario.h"
 
 namespace sepsim::io {
 
@@ -25,6 +29,28 @@ void WriteTimeHistoryCsv(const sim::Trajectory<double>& trajectory, sim::OutputP
     }
     out << "\n";
   }
+}
+
+void BeginRunOutputs(const std::filesystem::path& dir, const sim::Problem* resolved) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir.string() + ": cannot create the output folder: " + ec.message());
+  std::filesystem::remove(dir / "summary.json", ec);
+  if (ec) throw std::runtime_error((dir / "summary.json").string() + ": cannot remove the earlier run's: " + ec.message());
+  if (resolved) WriteFileAtomic(dir / "resolved.json", ResolvedScenarioJson(*resolved) + "\n");
+}
+
+nlohmann::json FinishRunOutputs(const std::filesystem::path& dir, const sim::Model<double>& model,
+                                const sim::SimulationResult<double>& result,
+                                const std::string& tool_version) {
+  {
+    AtomicOutputFile csv(dir / "history.csv");
+    WriteTimeHistoryCsv(result.trajectory, model.output_units, csv.stream());
+    csv.Commit();
+  }
+  nlohmann::json summary = RunSummary(model, result, tool_version);
+  WriteFileAtomic(dir / "summary.json", summary.dump(2) + "\n");
+  return summary;
 }
 
 nlohmann::json RunSummary(const sim::Model<double>& model, const sim::SimulationResult<double>& r,

@@ -26,6 +26,19 @@ nlohmann::json RunSummary(const sim::Model<double>& model, const sim::Simulation
 nlohmann::json SeparationSummary(const sim::Model<double>& model,
                                  const sim::SimulationResult<double>& result);
 
+/// Starts the outputs of a run in `dir` (created when missing): removes the summary.json of
+/// an earlier run there (summary.json is written last and says that the run finished, so a
+/// run killed part way never leaves one beside its own files) and, when `resolved` is given,
+/// writes resolved.json. Every file goes through a temporary file and a rename
+/// (io/atomic_write.h). @throws std::runtime_error naming the file or folder
+void BeginRunOutputs(const std::filesystem::path& dir, const sim::Problem* resolved);
+
+/// Ends the outputs of a run in `dir`: history.csv, then summary.json, each through a
+/// temporary file and a rename. Returns the summary. @throws std::runtime_error naming the file
+nlohmann::json FinishRunOutputs(const std::filesystem::path& dir, const sim::Model<double>& model,
+                                const sim::SimulationResult<double>& result,
+                                const std::string& tool_version);
+
 /// Read a CSV written by WriteTimeHistoryCsv (or any CSV with a header row of names
 /// `name {unit}` or bare names): column names (without units), units, and rows.
 struct CsvTable {

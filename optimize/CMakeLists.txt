@@ -1,7 +1,7 @@
 # sepsim::optimize — calibration (Ceres), design optimization (NLopt), Monte Carlo, and the
 # gradient driver that runs the simulator with Jets in ceil(P/N) passes.
 # Files by concern: calibration (calibrate, calibration_*, interference_traverse), design
-# (design, design_study), Monte Carlo (montecarlo_*, sample_store, atomic_write, mpi_rank),
+# (design, design_study), Monte Carlo (montecarlo_*, sample_store, mpi_rank),
 # sweeps (sweep), and the shared parts (batch, gradient, dispersion, random, statistics,
 # elapsed.h).
 find_package(NLopt REQUIRED)

@@ -11,6 +11,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "io/atomic_write.h"
 #include "io/measurement_table.h"
 #include "io/scenario.h"
 #include "io/text.h"
@@ -501,8 +502,8 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
     for (const auto& [p, v] : truth_here) truth.Set(p, v);
     const std::string file = out_dir.empty() ? d.file : (fs::path(out_dir) / fs::path(d.file).filename()).string();
     if (!out_dir.empty()) fs::create_directories(out_dir);
-    std::ofstream out(file);
-    if (!out) throw StudyError(file + ": cannot write");
+    io::AtomicOutputFile out_file(file);
+    std::ostream& out = out_file.stream();
     out << "# SYNTHETIC data set '" << d.name << "' made by `sepsim synth " << fs::path(s.file).filename().string()
         << "` (optimize/study.h Synthesize)\n";
     out << "# scenario '" << d.scenario << "': " << fs::path(s.scenario_files.at(d.scenario)).filename().string() << "\n";
@@ -575,6 +576,7 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
         out << "\n";
       }
     }
+    out_file.Commit();
     written.push_back(file);
   }
   return written;

@@ -4,7 +4,7 @@
 #include <string>
 
 #include "io/text.h"
-#include "optimize/atomic_write.h"
+#include "io/atomic_write.h"
 #include "optimize/montecarlo_study.h"
 
 namespace sepsim::optimize {
@@ -24,7 +24,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
   const fs::path dir(out_dir);
   WriteSampleTable((dir / "samples.csv").string(), study.Columns(), records);
   const nlohmann::json s = StudyStatistics(study, records);
-  WriteFileAtomic(dir / "statistics.json", s.dump(2) + "\n");
+  io::WriteFileAtomic(dir / "statistics.json", s.dump(2) + "\n");
 
   std::string csv = "kind,name,count,missing,mean,sigma,min";
   for (const auto& [name, p] : StudyPercentiles()) csv += "," + name;
@@ -38,7 +38,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
   };
   for (const std::string& p : study.inputs) row("input", p, s["inputs"][p]);
   for (const std::string& f : study.figures) row("figure", f, s["figures"][f]);
-  WriteFileAtomic(dir / "statistics.csv", csv);
+  io::WriteFileAtomic(dir / "statistics.csv", csv);
 
   std::string prob =
       "name,condition,events,trials,estimate,wilson_95_lower,wilson_95_upper,"
@@ -52,7 +52,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
   };
   prow("failed_samples", "sample failed", s["failed_samples"]);
   for (const Condition& c : study.probabilities) prow(c.name, c.text, s["probabilities"][c.name]);
-  WriteFileAtomic(dir / "probabilities.csv", prob);
+  io::WriteFileAtomic(dir / "probabilities.csv", prob);
 
   std::string sens = "figure";
   for (const std::string& p : study.inputs) sens += "," + io::CsvField(p);
@@ -62,7 +62,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
     for (const std::string& p : study.inputs) sens += "," + JsonNum(s["figures"][f]["spearman"][p]);
     sens += "\n";
   }
-  WriteFileAtomic(dir / "sensitivity.csv", sens);
+  io::WriteFileAtomic(dir / "sensitivity.csv", sens);
 
   std::string conv = "statistic,name,count,value,lower,upper\n";
   for (const std::string& f : study.figures) {
@@ -81,7 +81,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
               JsonNum(p["wilson_95_upper"][k]) + "\n";
     }
   }
-  WriteFileAtomic(dir / "convergence.csv", conv);
+  io::WriteFileAtomic(dir / "convergence.csv", conv);
 }
 
 }  // namespace sepsim::optimize

@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "optimize/atomic_write.h"
+#include "io/atomic_write.h"
 #include "optimize/montecarlo_study.h"
 
 namespace sepsim::optimize {

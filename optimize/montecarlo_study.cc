@@ -23,7 +23,7 @@
 #include "io/scenario.h"
 #include "io/text.h"
 #include "io/units.h"
-#include "optimize/atomic_write.h"
+#include "io/atomic_write.h"
 #include "optimize/gradient.h"
 #include "optimize/statistics.h"
 
@@ -498,7 +498,7 @@ SampleRecord RunSample(const Study& study, uint64_t index, nlohmann::json* summa
 }
 
 void WriteStudyCopy(const Study& study, const std::string& path) {
-  WriteFileAtomic(path, study.resolved_yaml);
+  io::WriteFileAtomic(path, study.resolved_yaml);
 }
 
 }  // namespace sepsim::optimize

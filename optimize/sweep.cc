@@ -1,19 +1,19 @@
-#include <algorithm>
-#include "io/text.h"
 #include "optimize/sweep.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <map>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
 
+#include "io/atomic_write.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/text.h"
 #include "io/units.h"
 #include "optimize/sample_store.h"
 #include "optimize/montecarlo_study.h"
@@ -158,8 +158,7 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir.string() + ": cannot create the output folder: " + ec.message());
   {
-    std::ofstream resolved(dir / "resolved.json");
-    io::WriteResolvedScenario(problem, resolved);
+    io::WriteFileAtomic(dir / "resolved.json", io::ResolvedScenarioJson(problem) + "\n");
   }
   const std::vector<std::vector<double>> grid = SweepGrid(axes);
   std::vector<std::vector<std::pair<std::string, double>>> figures(grid.size());
@@ -174,11 +173,9 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
       varied[axes[a].Column()] = grid[k][a];
     }
     const fs::path run_dir = dir / ("run_" + std::to_string(k));
-    fs::create_directories(run_dir);
-    {
-      std::ofstream out(run_dir / "parameters.json");
-      out << nlohmann::json{{"run", k}, {"varied", varied}}.dump(2) << "\n";
-    }
+    io::BeginRunOutputs(run_dir, nullptr);
+    io::WriteFileAtomic(run_dir / "parameters.json",
+                        nlohmann::json{{"run", k}, {"varied", varied}}.dump(2) + "\n");
     sim::Model<double> model;
     try {
       model = sim::BuildModel(problem, params);
@@ -189,15 +186,7 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
       return r;
     }
     const sim::SimulationResult<double> result = sim::Simulate(model);
-    {
-      std::ofstream csv(run_dir / "history.csv");
-      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, csv);
-    }
-    const nlohmann::json summary = io::RunSummary(model, result, options.tool_version);
-    {
-      std::ofstream js(run_dir / "summary.json");
-      js << summary.dump(2) << "\n";
-    }
+    const nlohmann::json summary = io::FinishRunOutputs(run_dir, model, result, options.tool_version);
     if (!result.ok()) {
       r.ok = false;
       r.reason = "integration failed: " + result.integration.message;
@@ -237,13 +226,7 @@ SweepResult RunSweep(const sim::Problem& problem, const std::vector<SweepAxis>& 
     for (double v : row) table += "," + FormatExact(v);
     table += "," + io::CsvField(r.reason) + "\n";
   }
-  const fs::path temporary = dir / "sweep.csv.tmp";
-  {
-    std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-    out << table;
-    if (!out) throw std::runtime_error(temporary.string() + ": write failed");
-  }
-  fs::rename(temporary, dir / "sweep.csv");
+  io::WriteFileAtomic(dir / "sweep.csv", table);
   return result;
 }
 
