@@ -329,17 +329,13 @@ bool ReadTruncatedNormal(ReadContext* context, EntryReader& e, const YAML::Node&
   const int mean = location[0], lower = location[1], upper = location[2];
   const int sigma = e.Scalar("sigma", true);
   TruncatedNormalDistribution t;
-  t.max_redraws = static_cast<int>(r.Integer("max_redraws", 1000));
+  t.max_redraws = static_cast<int>(r.Integer("max_redraws", 1000, 0, 1000000000));
   e.Resolve();
   t.mean = e.value(mean);
   t.sigma = e.value(sigma);
   t.lower = e.value(lower);
   t.upper = e.value(upper);
   ok = e.ok(mean) && e.ok(sigma) && e.ok(lower) && e.ok(upper);
-  if (t.max_redraws < 0) {
-    r.Error("max_redraws", params_path + ".max_redraws: must be ≥ 0");
-    ok = false;
-  }
   if (ok && !(t.sigma > 0.0)) {
     r.Error("sigma", params_path + ".sigma: must be > 0");
     ok = false;

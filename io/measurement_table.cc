@@ -1,6 +1,8 @@
 #include "io/measurement_table.h"
 
+#include <algorithm>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -15,9 +17,21 @@ int MeasurementTable::Column(const std::string& name) const {
   return -1;
 }
 
+std::string MeasurementTable::HeaderAt(int c) const {
+  const int column = c >= 0 && c < static_cast<int>(header_columns.size()) ? header_columns[c] : 1;
+  return file + ":" + std::to_string(header_line) + ":" + std::to_string(column);
+}
+
 MeasurementTable ReadMeasurementTable(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error(file + ": cannot open");
+  std::ifstream stream(file, std::ios::binary);
+  if (!stream) throw std::runtime_error(file + ": cannot open");
+  std::ostringstream text;
+  text << stream.rdbuf();
+  if (std::optional<Utf8Fault> f = FindInvalidUtf8(text.str())) {
+    throw std::runtime_error(file + ":" + std::to_string(f->line) + ":" + std::to_string(f->column) +
+                             ": " + f->Message("a data file"));
+  }
+  std::istringstream in(text.str());
   MeasurementTable t;
   t.file = file;
   std::string line;
@@ -40,7 +54,13 @@ MeasurementTable ReadMeasurementTable(const std::string& file) {
     }
     if (!header) {
       header = true;
+      t.header_line = line_no;
+      size_t at = 0;
       for (const std::string& cell : cells) {
+        // Column of the cell's first character (cells are trimmed; find from the last one).
+        const size_t found = cell.empty() ? std::string::npos : line.find(cell, at);
+        t.header_columns.push_back(static_cast<int>(found == std::string::npos ? at : found) + 1);
+        if (found != std::string::npos) at = found + cell.size();
         std::string name = cell, unit;
         const auto open = cell.find('{');
         if (open != std::string::npos && cell.back() == '}') {
@@ -48,7 +68,8 @@ MeasurementTable ReadMeasurementTable(const std::string& file) {
           unit = Trim(cell.substr(open + 1, cell.size() - open - 2));
         }
         if (name.empty())
-          throw std::runtime_error(file + ":" + std::to_string(line_no) + ": empty column name");
+          throw std::runtime_error(file + ":" + std::to_string(line_no) + ":" +
+                                   std::to_string(t.header_columns.back()) + ": empty column name");
         t.names.push_back(name);
         t.units.push_back(unit);
       }
@@ -72,14 +93,17 @@ MeasurementTable ReadMeasurementTable(const std::string& file) {
     t.rows.push_back(std::move(row));
     t.lines.push_back(line_no);
   }
-  if (!header) throw std::runtime_error(file + ": no header line");
-  if (t.rows.empty()) throw std::runtime_error(file + ": no data rows");
+  if (!header) {
+    throw std::runtime_error(file + ":" + std::to_string(std::max(line_no, 1)) +
+                             ": no header line (a line of column names, 'name {unit}')");
+  }
+  if (t.rows.empty()) throw std::runtime_error(t.HeaderAt(0) + ": no data rows after the header");
   return t;
 }
 
 std::string MissingColumnMessage(const MeasurementTable& t, const std::string& name,
                                  const std::string& what) {
-  std::string msg = t.file + ": no column '" + name + "' (" + what + ") in the header";
+  std::string msg = t.HeaderAt(0) + ": no column '" + name + "' (" + what + ") in the header";
   const std::string s = ClosestMatch(name, t.names);
   if (!s.empty()) msg += " (did you mean '" + s + "'?)";
   return msg;

@@ -16,6 +16,10 @@ struct MeasurementTable {
   std::vector<std::string> units;     ///< column units as written ("" when none)
   std::vector<std::vector<double>> rows;  ///< as written (file units); NaN kept
   std::vector<int> lines;             ///< 1-based line number of each row
+  int header_line = 0;                ///< 1-based line of the header
+  std::vector<int> header_columns;    ///< 1-based column (byte) where each name starts
+  /// "file:line:column" of column `c`'s header cell, for the errors about that column.
+  std::string HeaderAt(int c) const;
   int Column(const std::string& name) const;  ///< -1 when absent
 };
 /// @throws std::runtime_error "file:line: message" (cannot open, not a number, wrong count).

@@ -141,8 +141,8 @@ MonteCarloStudySpec ReadMonteCarloStudy(ReadContext* context, const std::string&
   const long seed = top.Integer("seed", 1);
   if (seed < 0) top.Error("seed", "seed: expected a non-negative integer");
   spec.seed = options.seed ? *options.seed : static_cast<uint64_t>(std::max(0L, seed));
-  const long samples = top.Integer("samples", 0);
-  if (samples < 0) top.Error("samples", "samples: expected a positive integer");
+  // 1e9 samples: the per-sample table alone would be ~1e11 bytes.
+  const long samples = top.Integer("samples", 0, 0, 1000000000);
   spec.samples = options.samples ? *options.samples : static_cast<uint64_t>(std::max(0L, samples));
   if (spec.samples == 0 && context->ok()) {
     top.Error("samples", "the study size is not given: 'samples: N' in the study or --samples N");

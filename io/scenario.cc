@@ -142,6 +142,20 @@ std::string Format(double v) {
   return s.str();
 }
 
+// Reports `si_value` of `key` when it is outside [lo, hi] (SI, inclusive), naming the range in
+// `unit` (SI values times `scale`) and why it is that. Returns whether the value is inside.
+bool CheckRange(MapReader& m, const std::string& key, double si_value, double lo, double hi,
+                const char* unit, const char* why) {
+  if (si_value >= lo && si_value <= hi) return true;
+  m.Error(key, ChildPath(m.path(), key) + ": must be within [" + Format(lo) + ", " + Format(hi) +
+                   "] " + unit + " (" + why + "), got " + Format(si_value) + " " + unit);
+  return false;
+}
+
+// The largest number of output samples a run may ask for: 1e7 rows of history.csv are a
+// few GB; more is a mistake in stop_time or output.interval, not a study.
+constexpr double kMaxOutputSamples = 1e7;
+
 // ----------------------------------------------------------------------- sections
 
 void ReadEarth(MapReader m, EarthProblem* e) {
@@ -164,7 +178,16 @@ void ReadEarth(MapReader m, EarthProblem* e) {
   if (e->equatorial_radius <= 0.0) {
     m.Error("equatorial_radius", ChildPath(p, "equatorial_radius") + ": must be positive");
   }
-  if (e->mu <= 0.0) m.Error("mu", ChildPath(p, "mu") + ": must be positive");
+  if (e->mu <= 0.0) {
+    m.Error("mu", ChildPath(p, "mu") + ": must be positive");
+  } else {
+    CheckRange(m, "mu", e->mu, 1e3, 1e18, "m^3/s^2", "Earth 3.986e14; the models are for a planet");
+  }
+  if (e->equatorial_radius > 0.0) {
+    CheckRange(m, "equatorial_radius", e->equatorial_radius, 1e3, 1e9, "m",
+               "Earth 6.378e6; the models are for a planet");
+  }
+  CheckRange(m, "omega", e->omega, -1e-2, 1e-2, "rad/s", "Earth 7.29e-5");
   if (e->inverse_flattening <= 1.0) {
     m.Error("inverse_flattening",
             ChildPath(p, "inverse_flattening") + ": must be greater than 1 (it is 1/f)");
@@ -188,9 +211,18 @@ void ReadGravity(MapReader m, const EarthProblem& earth, GravityProblem* g) {
     m.Error("model", ChildPath(p, "model") +
                          ": zonal harmonics need a round Earth (earth.shape sphere or wgs84)");
   }
-  if (g->g0 < 0.0) m.Error("g0", ChildPath(p, "g0") + ": must not be negative");
+  if (g->g0 < 0.0) {
+    m.Error("g0", ChildPath(p, "g0") + ": must not be negative");
+  } else {
+    CheckRange(m, "g0", g->g0, 0.0, 1e3, "m/s^2", "Earth 9.80665");
+  }
+  for (const auto& [key, j] : {std::pair<const char*, double>{"j2", g->j2}, {"j3", g->j3}, {"j4", g->j4}}) {
+    CheckRange(m, key, j, -0.1, 0.1, "", "Earth's J2 1.08e-3; a zonal series is for a near-sphere");
+  }
   if (g->reference_radius <= 0.0) {
     m.Error("reference_radius", ChildPath(p, "reference_radius") + ": must be positive");
+  } else {
+    CheckRange(m, "reference_radius", g->reference_radius, 1e3, 1e9, "m", "Earth 6.378e6");
   }
 }
 
@@ -206,12 +238,19 @@ void ReadAtmosphere(MapReader m, AtmosphereProblem* a) {
   const std::string& p = m.path();
   if (a->scale_height <= 0.0) {
     m.Error("scale_height", ChildPath(p, "scale_height") + ": must be positive");
+  } else {
+    CheckRange(m, "scale_height", a->scale_height, 1.0, 1e7, "m", "Earth about 7200");
   }
   if (a->reference_density <= 0.0) {
     m.Error("reference_density", ChildPath(p, "reference_density") + ": must be positive");
+  } else {
+    CheckRange(m, "reference_density", a->reference_density, 0.0, 1e3, "kg/m^3",
+               "sea level 1.225; a gas, not a liquid");
   }
   if (a->temperature && *a->temperature <= 0.0) {
     m.Error("temperature", ChildPath(p, "temperature") + ": must be positive (absolute)");
+  } else if (a->temperature) {
+    CheckRange(m, "temperature", *a->temperature, 0.0, 1e4, "K", "sea level 288.15");
   }
   if (a->match_dynamic_pressure) {
     if (*a->match_dynamic_pressure <= 0.0) {
@@ -231,6 +270,18 @@ void ReadWind(MapReader m, sim::WindProblem* w) {
   w->shear_reference_altitude =
       m.Quantity("shear_reference_altitude", dim::kLength, w->shear_reference_altitude);
   m.CheckUnknownKeys();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(w->steady_ned[i]) > 1e3) {
+      m.Error("steady_ned", ChildPath(m.path(), "steady_ned") + "[" + std::to_string(i) +
+                                "]: must be within [-1000, 1000] m/s (the jet stream peaks near "
+                                "100), got " + Format(w->steady_ned[i]) + " m/s");
+    }
+    if (std::abs(w->shear_ned[i]) > 10.0) {
+      m.Error("shear_ned", ChildPath(m.path(), "shear_ned") + "[" + std::to_string(i) +
+                               "]: must be within [-10, 10] 1/s (a severe shear is about 0.1), got " +
+                               Format(w->shear_ned[i]) + " 1/s");
+    }
+  }
 }
 
 void ReadInertia(MapReader m, BodyProblem* b) {
@@ -256,6 +307,20 @@ void ReadInertia(MapReader m, BodyProblem* b) {
       return;
     }
   }
+  // Limits that keep the tensor's arithmetic (eigenvalues, inverse, I·ω) well inside double
+  // range: a Saturn V is about 1e9 kg*m^2, a 1 g test mass about 1e-8.
+  bool in_range = true;
+  for (const auto& [key, value] : {std::pair<const char*, double>{"xx", b->Ixx}, {"yy", b->Iyy},
+                                   {"zz", b->Izz}}) {
+    in_range = CheckRange(m, key, value, 1e-12, 1e15, "kg*m^2", "a body, from a gram to a launcher") &&
+               in_range;
+  }
+  for (const auto& [key, value] : {std::pair<const char*, double>{"xy", b->Ixy}, {"xz", b->Ixz},
+                                   {"yz", b->Iyz}}) {
+    in_range = CheckRange(m, key, value, -1e15, 1e15, "kg*m^2", "a body, from a gram to a launcher") &&
+               in_range;
+  }
+  if (!in_range) return;
   // I = [[Ixx, −Ixy, −Ixz], [−Ixy, Iyy, −Iyz], [−Ixz, −Iyz, Izz]] (problem.h convention).
   Eigen::Matrix3d inertia;
   inertia << b->Ixx, -b->Ixy, -b->Ixz, -b->Ixy, b->Iyy, -b->Iyz, -b->Ixz, -b->Iyz, b->Izz;
@@ -447,6 +512,17 @@ void ReadInitial(MapReader m, const EarthProblem& earth, sim::InitialStateProble
   rates.CheckUnknownKeys();
   s->rate_relative_to_earth = m.Enum("rates_relative_to", kRateFrames, false);
   m.CheckUnknownKeys();
+  for (int i = 0; i < 3; ++i) {
+    if (std::abs(s->velocity_ned[i]) > 1e5) {
+      m.Error("velocity_ned", ChildPath(p, "velocity_ned") + "[" + std::to_string(i) +
+                                  "]: must be within [-1e5, 1e5] m/s (nine times the Earth's "
+                                  "escape speed), got " + Format(s->velocity_ned[i]) + " m/s");
+    }
+  }
+  for (const auto& [key, value] : {std::pair<const char*, double>{"p", s->rate_B[0]},
+                                   {"q", s->rate_B[1]}, {"r", s->rate_B[2]}}) {
+    CheckRange(rates, key, value, -1e4, 1e4, "rad/s", "about 1600 revolutions per second");
+  }
 
   if (round) {
     if (m.Has("position")) {
@@ -509,6 +585,8 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
     if (*mass <= 0.0) {
       m.Error("mass", ChildPath(m.path(), "mass") + ": mass must be positive, got '" +
                           m.Node("mass").Scalar() + "'");
+    } else {
+      CheckRange(m, "mass", *mass, 1e-6, 1e10, "kg", "a body, from a milligram to ten Saturn Vs");
     }
   }
   ReadInertia(m.RequiredMap("inertia"), b);
@@ -649,20 +727,37 @@ void ReadIntegrator(MapReader m, IntegratorProblem* in) {
   in->atol = m.Quantity("atol", dim::kDimensionless, in->atol);
   in->fixed_step = m.Quantity("fixed_step", dim::kTime, in->fixed_step);
   in->max_step = m.Quantity("max_step", dim::kTime, in->max_step);
-  in->max_steps = m.Integer("max_steps", in->max_steps);
+  in->max_steps = m.Integer("max_steps", in->max_steps, 1, 1000000000);
   in->event_tolerance = m.Quantity("event_tolerance", dim::kTime, in->event_tolerance);
   m.CheckUnknownKeys();
   const std::string& p = m.path();
-  if (in->rtol <= 0.0) m.Error("rtol", ChildPath(p, "rtol") + ": must be positive");
+  if (in->rtol <= 0.0) {
+    m.Error("rtol", ChildPath(p, "rtol") + ": must be positive");
+  } else if (in->rtol < 1e-14) {
+    // Below about 50 ulp of 1 no step can meet the tolerance: the step size collapses.
+    m.Error("rtol", ChildPath(p, "rtol") + ": must be within [1e-14, 1) (a double carries 16 "
+                                           "digits), got " + Format(in->rtol));
+  }
   if (in->rtol >= 1.0) m.Error("rtol", ChildPath(p, "rtol") + ": must be less than 1");
-  if (in->atol <= 0.0) m.Error("atol", ChildPath(p, "atol") + ": must be positive");
-  if (in->fixed_step <= 0.0) m.Error("fixed_step", ChildPath(p, "fixed_step") + ": must be positive");
+  if (in->atol <= 0.0) {
+    m.Error("atol", ChildPath(p, "atol") + ": must be positive");
+  } else {
+    CheckRange(m, "atol", in->atol, 1e-300, 1e10, "", "in the units of each state component");
+  }
+  if (in->fixed_step <= 0.0) {
+    m.Error("fixed_step", ChildPath(p, "fixed_step") + ": must be positive");
+  } else {
+    CheckRange(m, "fixed_step", in->fixed_step, 1e-9, 1e4, "s", "a nanosecond to about three hours");
+  }
   if (in->max_step < 0.0) {
     m.Error("max_step", ChildPath(p, "max_step") + ": must not be negative (0: no limit)");
   }
   if (in->max_steps <= 0) m.Error("max_steps", ChildPath(p, "max_steps") + ": must be positive");
   if (in->event_tolerance <= 0.0) {
     m.Error("event_tolerance", ChildPath(p, "event_tolerance") + ": must be positive");
+  } else {
+    CheckRange(m, "event_tolerance", in->event_tolerance, 1e-12, 1.0, "s",
+               "finer than a double resolves in time; coarser than an event");
   }
 }
 
@@ -714,9 +809,28 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
+  // A time near 1e16 s has a resolution of a second: steps would no longer advance it.
+  bool times_in_range = CheckRange(top, "start_time", problem.start_time, -1e9, 1e9, "s", "about 30 years");
+  times_in_range = CheckRange(top, "stop_time", problem.stop_time, -1e9, 1e9, "s", "about 30 years") &&
+                   times_in_range;
   if (problem.stop_time <= problem.start_time) {
     top.Error("stop_time", "stop_time: must be later than start_time (" +
                                Format(problem.start_time) + " s)");
+  } else if (times_in_range && problem.output.interval > 0.0) {
+    const double duration = problem.stop_time - problem.start_time;
+    if (duration / problem.output.interval > kMaxOutputSamples) {
+      MapReader output = top.Map("output");
+      const std::string limit = "at most " + Format(kMaxOutputSamples) +
+                                " output samples: output.interval must be at least (stop_time - "
+                                "start_time)/" + Format(kMaxOutputSamples) + " = " +
+                                Format(duration / kMaxOutputSamples) + " s, got " +
+                                Format(problem.output.interval) + " s";
+      if (output.Has("interval")) {
+        output.Error("interval", "output.interval: " + limit);
+      } else {
+        top.Error("stop_time", "stop_time: " + limit + " (the default)");
+      }
+    }
   }
   return problem;
 }

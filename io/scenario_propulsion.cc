@@ -159,8 +159,7 @@ EngineProblem ReadEngine(MapReader m) {
   }
   e.exit_area = m.Quantity("exit_area", dim::kArea, e.exit_area);
   NonNegative(m, "exit_area", e.exit_area);
-  e.count = static_cast<int>(m.Integer("count", e.count));
-  if (e.count < 1) m.Error("count", ChildPath(m.path(), "count") + ": at least 1 engine");
+  e.count = static_cast<int>(m.Integer("count", e.count, 1, 1000));
   e.throttled = m.Bool("throttled", e.throttled);
   e.gimbal = m.Vector<2>("gimbal", dim::kAngle, e.gimbal);
   e.gimbal_gain = m.Vector<2>("gimbal_gain", dim::kDimensionless, e.gimbal_gain);

@@ -460,5 +460,56 @@ TEST(ScenarioErrors, AltitudeBeyondTheModelsIsRefused) {
                                          "test.yaml"));
 }
 
+// Numbers inside their type but outside what the models can use are refused where they
+// stand, with the range. Each of these ran before (a body of 1e300 kg, a step size that
+// collapses, an output of 1e13 samples) and ended in a non-finite state, a failed step or
+// a run that did not end.
+TEST(ScenarioErrors, NumbersOutsideTheModelsRangeNameTheRange) {
+  EXPECT_EQ(OnlyError(Replace(kBase, "mass: 2 kg", "mass: 1e300 kg")),
+            "test.yaml:4:11: bodies.ball.mass: must be within [1e-06, 1e+10] kg (a body, "
+            "from a milligram to ten Saturn Vs), got 1e+300 kg");
+  // A huge moment was called "not positive definite": the tolerance scaled with it.
+  EXPECT_EQ(OnlyError(Replace(kBase, "xx: 1 kg*m^2", "xx: 1e300 kg*m^2")),
+            "test.yaml:5:19: bodies.ball.inertia.xx: must be within [1e-12, 1e+15] kg*m^2 (a "
+            "body, from a gram to a launcher), got 1e+300 kg*m^2");
+  EXPECT_NE(OnlyError(Replace(kBase, "rtol: 1e-9", "rtol: 1e-17"))
+                .find("test.yaml:11:9: integrator.rtol: must be within [1e-14, 1)"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(Replace(kBase, "rtol: 1e-9", "rtol: 1e-9\n  max_steps: 1e12"))
+                .find("integrator.max_steps: must be within [1, 1000000000], got 1000000000000"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(Replace(kBase, "rtol: 1e-9", "rtol: 1e-9\n  fixed_step: 1e-300 s"))
+                .find("integrator.fixed_step: must be within [1e-09, 10000] s"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(kBase + std::string("gravity:\n  g0: 1e300 m/s^2\n"))
+                .find("test.yaml:13:7: gravity.g0: must be within [0, 1000] m/s^2 (Earth 9.80665)"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(kBase + std::string("earth:\n  shape: sphere\n  mu: 1e300\n"))
+                .find("earth.mu: must be within [1000, 1e+18] m^3/s^2"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(Replace(kBase, "altitude: 1000 m", "altitude: 1000 m\n      rates: {q: 1e300 deg/s}"))
+                .find("bodies.ball.initial.rates.q: must be within [-10000, 10000] rad/s"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(Replace(kBase, "steady_ned: [0, 0, 0]", "steady_ned: [0, 1e300, 0]"))
+                .find("wind.steady_ned[1]: must be within [-1000, 1000] m/s"),
+            std::string::npos);
+  // Output samples: the interval where it is written, else the stop time that asks for them.
+  EXPECT_NE(OnlyError(kBase + std::string("output:\n  interval: 1e-9 s\n"))
+                .find("test.yaml:13:13: output.interval: at most 10000000 output samples: "
+                      "output.interval must be at least (stop_time - start_time)/10000000 = 3e-06 s"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(kBase + std::string("stop_time: 1e8 s\n"))
+                .find("test.yaml:12:12: stop_time: at most 10000000 output samples"),
+            std::string::npos);
+  EXPECT_NE(OnlyError(kBase + std::string("stop_time: 1e300 s\n"))
+                .find("stop_time: must be within [-1000000000, 1000000000] s"),
+            std::string::npos);
+  // The limits are far from any real case: a launcher-sized body loads.
+  EXPECT_NO_THROW(LoadScenarioFromString(
+      Replace(Replace(kBase, "mass: 2 kg", "mass: 3e6 kg"), "xx: 1 kg*m^2, yy: 1 kg*m^2, zz: 1 kg*m^2",
+              "xx: 1e7 kg*m^2, yy: 1e9 kg*m^2, zz: 1e9 kg*m^2"),
+      "test.yaml"));
+}
+
 }  // namespace
 }  // namespace sepsim::io

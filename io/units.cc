@@ -209,6 +209,12 @@ class UnitParser {
         }
         ++pos_;
       }
+      // A unit to a power beyond ±99 is a typing error, and std::stoi would overflow.
+      const std::string magnitude = digits.substr(digits[0] == '-' || digits[0] == '+' ? 1 : 0);
+      if (magnitude.size() > 2) {
+        Fail("exponent '" + digits + "' is out of range (at most 99 in size)");
+        return std::nullopt;
+      }
       const int n = std::stoi(digits);
       base->factor = std::pow(base->factor, n);
       base->dimension = base->dimension.Pow(n);

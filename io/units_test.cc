@@ -133,6 +133,12 @@ TEST(Units, BadText) {
   EXPECT_EQ(ErrorOf("1 m^0.5", dim::kLength), "exponents must be integers in unit 'm^0.5'");
   EXPECT_EQ(ErrorOf("1 m^", dim::kLength), "missing exponent after '^' in unit 'm^'");
   EXPECT_EQ(ErrorOf("1 (m", dim::kLength), "missing ')' in unit '(m'");
+  // An exponent past std::stoi's range threw std::out_of_range out of the reader.
+  EXPECT_EQ(ErrorOf("5 kg/m^92233720368568834775807", dim::kDensity),
+            "exponent '92233720368568834775807' is out of range (at most 99 in size) in unit "
+            "'kg/m^92233720368568834775807'");
+  EXPECT_EQ(ErrorOf("1 m^-100", dim::kLength),
+            "exponent '-100' is out of range (at most 99 in size) in unit 'm^-100'");
   EXPECT_EQ(ErrorOf("1 m//s", dim::kVelocity), "unexpected '/' in unit 'm//s'");
   EXPECT_EQ(ErrorOf("inf m", dim::kLength), "expected a finite number, got 'inf m'");
   EXPECT_EQ(ErrorOf("1 degC", dim::kTemperature),

@@ -331,6 +331,18 @@ long MapReader::Integer(const std::string& key, long default_value) {
   return static_cast<long>(q->value);
 }
 
+long MapReader::Integer(const std::string& key, long default_value, long lo, long hi) {
+  const size_t before = context_->diagnostics().size();
+  const long n = Integer(key, default_value);
+  if (context_->diagnostics().size() != before) return default_value;
+  if (n < lo || n > hi) {
+    Error(key, ChildPath(path_, key) + ": must be within [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "], got " + std::to_string(n));
+    return default_value;
+  }
+  return n;
+}
+
 MapReader MapReader::Map(const std::string& key) {
   YAML::Node v = Node(key);
   return MapReader(context_, v, ChildPath(path_, key));

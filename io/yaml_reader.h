@@ -169,6 +169,9 @@ class MapReader {
   bool Bool(const std::string& key, bool default_value);
   /// An integer; "1e6" is accepted when it is integral.
   long Integer(const std::string& key, long default_value);
+  /// An integer within [lo, hi]; outside, the error names the range and `default_value`
+  /// is returned.
+  long Integer(const std::string& key, long default_value, long lo, long hi);
   /// One of `choices` (name → value); an error names the choices and the closest one.
   template <typename E>
   E Enum(const std::string& key, const std::vector<std::pair<std::string, E>>& choices,

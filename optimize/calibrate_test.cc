@@ -215,7 +215,7 @@ TEST(Calibrate, BadInputsNameFileAndRow) {
   const std::string m = ErrorOf([&] {
     LoadTraverse("trav", c.file, {"dx_over_l", "dz_over_l"}, {{"dCn", 0.1}}, LinearModel());
   });
-  EXPECT_NE(m.find(c.file + ": no column 'dCn' (a measured increment) in the header (did you mean 'dCN'?)"),
+  EXPECT_NE(m.find(c.file + ":2:1: no column 'dCn' (a measured increment) in the header (did you mean 'dCN'?)"),
             std::string::npos) << m;
   // NaN in a row: file, line and row.
   const std::string f = TempFile("nan.csv", "# x\ndx_over_l,dz_over_l,dCN\n0,0.1,0.01\n0.5,nan,0.02\n");
@@ -308,7 +308,7 @@ TEST(CalibrationStudyFile, MissingDataColumnIsReportedAtTheChannelLine) {
   const StudyFile s = ReadStudyFile(study);
   const std::string e = ErrorOf([&] { LoadStudy(s); });
   EXPECT_NE(e.find(study + ":11:7: " + csv.string() +
-                   ": no column 'aux1.alpha' (a channel of the data set) in the header"),
+                   ":1:1: no column 'aux1.alpha' (a channel of the data set) in the header"),
             std::string::npos)
       << e;
 }

@@ -59,9 +59,9 @@ CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::
   if (channels.empty()) throw std::runtime_error(file + ": data set '" + name + "' uses no channels");
   const int time_col = t.Column("time");
   if (time_col < 0) throw std::runtime_error(io::MissingColumnMessage(t, "time", "the measurement time"));
-  const io::Unit time_unit = ColumnUnit(t.units[time_col], file + ": column 'time'");
+  const io::Unit time_unit = ColumnUnit(t.units[time_col], t.HeaderAt(time_col) + ": column 'time'");
   if (time_unit.dimension != io::dim::kTime)
-    throw std::runtime_error(file + ": column 'time' has unit '" + t.units[time_col] + "', not a time");
+    throw std::runtime_error(t.HeaderAt(time_col) + ": column 'time' has unit '" + t.units[time_col] + "', not a time");
   const std::vector<sim::Channel> model_channels = Channels(problem);
   std::vector<int> cols;
   std::vector<double> factor;
@@ -75,14 +75,14 @@ CaptiveTrajectoryData LoadCaptiveTrajectory(const std::string& name, const std::
     }
     if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
       throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
-    const io::Unit u = ColumnUnit(t.units[col], file + ": column '" + c.name + "'");
+    const io::Unit u = ColumnUnit(t.units[col], t.HeaderAt(col) + ": column '" + c.name + "'");
     // The column's unit must have the dimension of the channel's (SI display) unit.
     const auto mc = std::find_if(model_channels.begin(), model_channels.end(),
                                  [&](const sim::Channel& m) { return m.name == c.name; });
     if (mc != model_channels.end() && !t.units[col].empty()) {
       const io::Unit cu = ColumnUnit(mc->si_unit, "channel '" + c.name + "'");
       if (cu.dimension != u.dimension) {
-        throw std::runtime_error(file + ": column '" + c.name + "' has unit '" + t.units[col] +
+        throw std::runtime_error(t.HeaderAt(col) + ": column '" + c.name + "' has unit '" + t.units[col] +
                                  "' (" + io::DimensionName(u.dimension) + ") but the channel is " +
                                  io::DimensionName(cu.dimension) + " (" + mc->si_unit + ")");
       }
@@ -140,7 +140,7 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
       continue;
     }
     pcols.push_back(col);
-    pfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + p + "'").factor);
+    pfactor.push_back(ColumnUnit(t.units[col], t.HeaderAt(col) + ": column '" + p + "'").factor);
   }
   for (const ChannelSigma& c : channels) {
     const int col = t.Column(c.name);
@@ -151,7 +151,7 @@ TraverseData LoadTraverse(const std::string& name, const std::string& file,
     if (!(c.sigma > 0.0) || !std::isfinite(c.sigma))
       throw std::runtime_error(file + ": channel '" + c.name + "': sigma must be positive and finite");
     ccols.push_back(col);
-    cfactor.push_back(ColumnUnit(t.units[col], file + ": column '" + c.name + "'").factor);
+    cfactor.push_back(ColumnUnit(t.units[col], t.HeaderAt(col) + ": column '" + c.name + "'").factor);
     d.channels.push_back(c.name);
   }
   if (n_missing) throw std::runtime_error(missing.str());

@@ -411,7 +411,11 @@ StudyFile ReadStudyFile(const std::string& path) {
     throw StudyError(path + ":" + std::to_string(e.mark.line + 1) + ":" + std::to_string(e.mark.column + 1) +
                      ": YAML syntax error: " + e.msg);
   }
-  if (!IsMap(root)) throw StudyError(path + ": a study is a YAML map (see optimize/STUDY.md)");
+  if (!IsMap(root)) {
+    const YAML::Mark m = root.IsDefined() && !root.IsNull() ? root.Mark() : YAML::Mark();
+    throw StudyError(path + ":" + std::to_string(std::max(m.line, 0) + 1) + ":" +
+                     std::to_string(std::max(m.column, 0) + 1) + ": a study is a YAML map (see optimize/STUDY.md)");
+  }
   r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
   s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
 

@@ -296,9 +296,9 @@ class StudyReader {
     io::MapReader m = root.Map("options");
     o.local = algorithm(m, "local", DesignAlgorithm::kSlsqp);
     if (o.local == DesignAlgorithm::kMultistart) m.Error("local", "options.local: multistart of multistart");
-    o.starts = static_cast<int>(m.Integer("starts", o.starts));
+    o.starts = static_cast<int>(m.Integer("starts", o.starts, 1, 1000000));
     o.seed = static_cast<uint64_t>(m.Integer("seed", static_cast<long>(o.seed)));
-    o.max_evaluations = static_cast<int>(m.Integer("max_evaluations", o.max_evaluations));
+    o.max_evaluations = static_cast<int>(m.Integer("max_evaluations", o.max_evaluations, 1, 1000000000));
     o.xtol_rel = m.Quantity("xtol_rel", io::dim::kDimensionless, o.xtol_rel);
     o.ftol_rel = m.Quantity("ftol_rel", io::dim::kDimensionless, o.ftol_rel);
     o.constraint_tolerance = m.Quantity("constraint_tolerance", io::dim::kDimensionless, o.constraint_tolerance);
@@ -308,8 +308,6 @@ class StudyReader {
     o.phase1 = m.Bool("phase1", o.phase1);
     o.central_differences = m.Enum<bool>("gradient", {{"jet", false}, {"central", true}}, false);
     o.central_step = m.Quantity("central_step", io::dim::kDimensionless, o.central_step);
-    if (o.starts < 1) m.Error("starts", "options.starts: at least 1");
-    if (o.max_evaluations < 1) m.Error("max_evaluations", "options.max_evaluations: at least 1");
     m.CheckUnknownKeys();
   }
 
@@ -317,7 +315,7 @@ class StudyReader {
     if (!root.Has("robust")) return;
     io::MapReader m = root.Map("robust");
     RobustSpec r;
-    r.samples = static_cast<int>(m.Integer("samples", r.samples));
+    r.samples = static_cast<int>(m.Integer("samples", r.samples, 1, 10000000));
     r.seed = static_cast<uint64_t>(m.Integer("seed", static_cast<long>(r.seed)));
     if (!m.Has("dispersions")) m.MissingKey("dispersions");
     else r.dispersions = ReadDispersionSpec(cx_, m.Node("dispersions"), "robust.dispersions", {}, base_dir);
@@ -327,7 +325,6 @@ class StudyReader {
         m.Error("dispersions", "robust.dispersions: unknown parameter path '" + p + "'" +
                                    (s.empty() ? std::string() : " (did you mean '" + s + "'?)"));
       }
-    if (r.samples < 1) m.Error("samples", "robust.samples: at least 1");
     m.CheckUnknownKeys();
     study->robust = r;
   }

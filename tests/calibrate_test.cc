@@ -363,7 +363,7 @@ TEST(CalibrateStudy, BadStudiesNameFileAndLine) {
   const std::string csv = (dir / "c.csv").string();
   std::ofstream(csv) << "# x\ntime {s},aux.x {m},aux.z {m},aux.pitch {deg},core.x {m},core.z {m}\n0,1,2,3,4,5\n0.05,1,nan,3,4,5\n";
   e = ErrorOf(with("file: captive_aux_separation.csv", "file: " + csv), "bad4.yaml");
-  EXPECT_NE(e.find(csv + ": no column 'core.pitch' (a channel of the data set) in the header"), std::string::npos) << e;
+  EXPECT_NE(e.find(csv + ":2:1: no column 'core.pitch' (a channel of the data set) in the header"), std::string::npos) << e;
   std::ofstream(csv) << "# x\ntime {s},aux.x {m},aux.z {m},aux.pitch {deg},core.x {m},core.z {m},core.pitch {deg}\n0,1,2,3,4,5,6\n0.05,1,nan,3,4,5,6\n";
   e = ErrorOf(with("file: captive_aux_separation.csv", "file: " + csv), "bad5.yaml");
   EXPECT_NE(e.find(csv + ":4: column 'aux.z' is NaN (row 2 of the data)"), std::string::npos) << e;
