@@ -13,6 +13,7 @@ option(SEPSIM_BUILD_TESTS "Build the test suite" ON)
 option(SEPSIM_BUILD_BENCH "Build the benchmarks" OFF)
 option(SEPSIM_JET4 "Add ceres::Jet<double, 4> to the scalar list (sim/core/default_scalars.h)" OFF)
 option(SEPSIM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(SEPSIM_FUZZ_LIBFUZZER "Build the libFuzzer binaries of tests/fuzz (clang; every library instrumented for coverage)" OFF)
 # Instruction set: 'portable' (x86-64 baseline, the default), 'avx2', 'avx512' or 'native'.
 set(SEPSIM_ARCH "portable" CACHE STRING "Instruction set: portable, avx2, avx512, native")
 set_property(CACHE SEPSIM_ARCH PROPERTY STRINGS portable avx2 avx512 native)

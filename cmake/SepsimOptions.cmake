@@ -22,6 +22,13 @@ if(SEPSIM_SANITIZE)
   target_link_options(sepsim_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+if(SEPSIM_FUZZ_LIBFUZZER)
+  # Coverage for libFuzzer's guidance in every library; the fuzz binaries link libFuzzer.
+  target_compile_options(sepsim_options INTERFACE -fsanitize=fuzzer-no-link,address,undefined
+                         -fno-omit-frame-pointer)
+  target_link_options(sepsim_options INTERFACE -fsanitize=address,undefined)
+endif()
+
 # sepsim_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable, registered with CTest.
 function(sepsim_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})

@@ -21,7 +21,9 @@ namespace {
 [[noreturn]] void Fail(const std::string& file, const YAML::Node& n, const std::string& msg) {
   std::ostringstream os;
   os << file;
+  // Without a mark (an empty document) the error is about the file as a whole: its start.
   if (n && n.Mark().line >= 0) os << ":" << n.Mark().line + 1 << ":" << n.Mark().column + 1;
+  else os << ":1:1";
   os << ": " << msg;
   throw AeroTableError(os.str());
 }
@@ -36,8 +38,11 @@ std::string Str(const std::string& file, const YAML::Node& parent, const char* k
   return n.as<std::string>();
 }
 
-std::vector<double> Numbers(const std::string& file, const YAML::Node& n, const std::string& what) {
-  if (!n || !n.IsSequence()) Fail(file, n ? n : YAML::Node(), what + " must be a list of numbers");
+// `parent`: the section that should hold the list, where a missing list is reported.
+std::vector<double> Numbers(const std::string& file, const YAML::Node& parent, const char* key,
+                            const std::string& what) {
+  const YAML::Node n = parent[key];
+  if (!n || !n.IsSequence()) Fail(file, n && n.Mark().line >= 0 ? n : parent, what + " must be a list of numbers");
   std::vector<double> v;
   v.reserve(n.size());
   for (const YAML::Node& x : n) {
@@ -102,7 +107,7 @@ sim::TableSet ReadAeroTableString(const std::string& text, const std::string& fi
     sim::TableAxis ax;
     ax.name = Str(file, a, "name", true);
     ax.units = Str(file, a, "units", true);
-    ax.breakpoints = Numbers(file, a["breakpoints"], "axis '" + ax.name + "' breakpoints");
+    ax.breakpoints = Numbers(file, a, "breakpoints", "axis '" + ax.name + "' breakpoints");
     set.axes.push_back(ax);
   }
   const YAML::Node outs = root["outputs"];
@@ -114,7 +119,7 @@ sim::TableSet ReadAeroTableString(const std::string& text, const std::string& fi
     if (set.FindOutput(out.name) >= 0) Fail(file, o, "output '" + out.name + "' appears twice");
     try {
       out.table = sim::GriddedTable::Create(set.name + "." + out.name, set.axes,
-                                            Numbers(file, o["values"], "output '" + out.name + "' values"),
+                                            Numbers(file, o, "values", "output '" + out.name + "' values"),
                                             set.interpolation, set.out_of_range);
     } catch (const std::invalid_argument& e) {
       Fail(file, o, e.what());

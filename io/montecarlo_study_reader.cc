@@ -99,17 +99,25 @@ std::string AsRunYaml(const YAML::Node& root, const MonteCarloStudySpec& spec,
 // The scenario of the study with its overrides, and the lookup of its parameter paths.
 // @throws LoadError with the study's diagnostics so far and the scenario's
 PathLookup LoadStudyScenario(const ReadContext& context, MonteCarloStudySpec* spec) {
+  // An error about the scenario as a whole (it does not open, its model cannot be built)
+  // is located at the study's `scenario:` line.
+  const auto at_study = [&](const std::string& message) {
+    const YAML::Mark m = spec->scenario_at.mark;
+    return Diagnostic{context.file(), m.line + 1, m.column + 1,
+                      "scenario '" + spec->scenario_file + "': " + message};
+  };
   try {
     spec->problem = LoadScenario(spec->scenario_file, spec->overrides);
   } catch (const LoadError& e) {
     std::vector<Diagnostic> all = context.diagnostics();
-    all.insert(all.end(), e.diagnostics().begin(), e.diagnostics().end());
+    for (const Diagnostic& d : e.diagnostics())
+      all.push_back(d.line <= 0 && d.location == spec->scenario_file ? at_study(d.message) : d);
     throw LoadError(all);
   }
   try {
     return ScenarioPathLookup(spec->scenario_file, spec->overrides, spec->problem);
   } catch (const std::exception& e) {
-    throw LoadError({Diagnostic{spec->scenario_file, 0, 0, e.what()}});
+    throw LoadError({at_study(e.what())});
   }
 }
 

@@ -1,6 +1,7 @@
 #include "io/scenario.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -866,7 +867,9 @@ sim::Problem LoadScenarioFromString(const std::string& text, const std::string& 
 
 sim::Problem LoadScenario(const std::string& path, const std::vector<std::string>& overrides) {
   std::ifstream in(path);
-  if (!in) throw LoadError({Diagnostic{path, 0, 0, "cannot open the scenario file"}});
+  if (!in || std::filesystem::is_directory(path)) {
+    throw LoadError({Diagnostic{path, 0, 0, "cannot open the scenario file"}});
+  }
   std::ostringstream text;
   text << in.rdbuf();
   return LoadScenarioFromString(text.str(), path, overrides);

@@ -240,6 +240,14 @@ TEST(ScenarioErrors, MissingRequiredKey) {
   EXPECT_EQ(OnlyError(Replace(kBase, "zz: 1 kg*m^2", "xy: 0 kg*m^2")),
             "test.yaml:5:14: missing required key 'zz' in bodies.ball.inertia");
   EXPECT_EQ(OnlyError("name: nothing\n"), "test.yaml:1:1: missing required key 'bodies' in the top level");
+  // A required section that is absent: its keys are reported where its parent is (they had
+  // no line: the fuzzer's first find). An empty file is located at its start.
+  const std::vector<std::string> no_inertia =
+      Errors(Replace(kBase, "    inertia: {xx: 1 kg*m^2, yy: 1 kg*m^2, zz: 1 kg*m^2}\n", ""));
+  ASSERT_FALSE(no_inertia.empty());
+  EXPECT_EQ(no_inertia[0], "test.yaml:4:5: missing required key 'inertia' in bodies.ball");
+  for (const std::string& e : no_inertia) EXPECT_EQ(e.rfind("test.yaml:4:5: ", 0), 0u) << e;
+  EXPECT_EQ(OnlyError(""), "test.yaml:1:1: the scenario must be a section of key: value pairs");
 }
 
 TEST(ScenarioErrors, WrongType) {

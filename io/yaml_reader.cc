@@ -100,10 +100,10 @@ void ReadContext::Error(const YAML::Mark& mark, const std::string& path,
   }
   Diagnostic d;
   d.location = file_;
-  if (mark.line >= 0) {
-    d.line = mark.line + 1;
-    d.column = mark.column + 1;
-  }
+  // Without a mark (an empty document, a section absent up to the top) the error is about
+  // the file as a whole: located at its start.
+  d.line = mark.line >= 0 ? mark.line + 1 : 1;
+  d.column = mark.line >= 0 ? mark.column + 1 : 1;
   d.message = message;
   diagnostics_.push_back(std::move(d));
 }
@@ -211,7 +211,7 @@ bool MapReader::Has(const std::string& key) {
 
 YAML::Mark MapReader::MarkOf(const std::string& key) {
   YAML::Node v = Node(key);
-  return v.IsDefined() ? v.Mark() : mark();
+  return v.IsDefined() && v.Mark().line >= 0 ? v.Mark() : mark();
 }
 
 void MapReader::MissingKey(const std::string& key) {
@@ -345,7 +345,9 @@ long MapReader::Integer(const std::string& key, long default_value, long lo, lon
 
 MapReader MapReader::Map(const std::string& key) {
   YAML::Node v = Node(key);
-  return MapReader(context_, v, ChildPath(path_, key));
+  MapReader section(context_, v, ChildPath(path_, key));
+  section.parent_mark_ = MarkOf(key);  // an absent section's errors are located at its parent
+  return section;
 }
 
 MapReader MapReader::RequiredMap(const std::string& key) {

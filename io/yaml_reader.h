@@ -133,7 +133,7 @@ class MapReader {
   ReadContext* context() const { return context_; }
   /// Mark of the section (its first key), or of its parent key when absent.
   YAML::Mark mark() const {
-    return node_.IsDefined() ? node_.Mark() : YAML::Mark::null_mark();
+    return node_.IsDefined() && node_.Mark().line >= 0 ? node_.Mark() : parent_mark_;
   }
   /// True if the section is present in the file (or set by an override).
   bool present() const { return is_map_; }
@@ -206,6 +206,7 @@ class MapReader {
 
   ReadContext* context_;
   YAML::Node node_;
+  YAML::Mark parent_mark_ = YAML::Mark::null_mark();  ///< where the parent names this section
   std::string path_;
   bool is_map_ = false;
   std::vector<std::string> known_;

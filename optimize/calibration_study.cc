@@ -416,16 +416,22 @@ StudyFile ReadStudyFile(const std::string& path) {
     throw StudyError(path + ":" + std::to_string(std::max(m.line, 0) + 1) + ":" +
                      std::to_string(std::max(m.column, 0) + 1) + ": a study is a YAML map (see optimize/STUDY.md)");
   }
-  r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
-  s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
+  try {
+    r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
+    s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
 
-  KnownPaths known;
-  std::map<std::string, KnownPaths> known_in;
-  ReadScenarios(&r, root, path, &s, &known, &known_in);
-  ReadUnknowns(&r, root, known, known_in, &s);
-  ReadDataSets(&r, root, path, &s);
-  ReadSolver(&r, root, &s);
-  ReadSynth(&r, root, known, known_in, &s);
+    KnownPaths known;
+    std::map<std::string, KnownPaths> known_in;
+    ReadScenarios(&r, root, path, &s, &known, &known_in);
+    ReadUnknowns(&r, root, known, known_in, &s);
+    ReadDataSets(&r, root, path, &s);
+    ReadSolver(&r, root, &s);
+    ReadSynth(&r, root, known, known_in, &s);
+  } catch (const YAML::Exception& e) {
+    // A node of another shape than the reader checked for (a scalar where a map is wanted).
+    throw StudyError(path + ":" + std::to_string(std::max(e.mark.line, 0) + 1) + ":" +
+                     std::to_string(std::max(e.mark.column, 0) + 1) + ": unexpected YAML here: " + e.msg);
+  }
   r.ThrowIfErrors();
   return s;
 }

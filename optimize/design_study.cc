@@ -375,10 +375,16 @@ DesignStudy LoadDesignStudyFromString(const std::string& text, const std::string
     study.problem = io::LoadScenario(sp.string(), overrides);
   } catch (const io::LoadError& e) {
     std::vector<io::Diagnostic> all = cx.diagnostics();
-    io::Diagnostic d{file, top.MarkOf("scenario").line + 1, top.MarkOf("scenario").column + 1,
-                     "the scenario '" + sp.string() + "' has errors:"};
+    const YAML::Mark at = top.MarkOf("scenario");
+    io::Diagnostic d{file, at.line + 1, at.column + 1, "the scenario '" + sp.string() + "' has errors:"};
     all.push_back(d);
-    all.insert(all.end(), e.diagnostics().begin(), e.diagnostics().end());
+    for (io::Diagnostic s : e.diagnostics()) {
+      // An error about the scenario file as a whole (it does not open) is the study's.
+      if (s.line <= 0 && s.location == sp.string()) {
+        s = io::Diagnostic{file, at.line + 1, at.column + 1, "scenario '" + sp.string() + "': " + s.message};
+      }
+      all.push_back(s);
+    }
     throw io::LoadError(all);
   }
   std::map<std::string, double> known;
