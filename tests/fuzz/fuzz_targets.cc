@@ -357,8 +357,18 @@ void CalibrationStudyAt(const char* target, const std::string& file, Counts* cou
   if (study.captive.empty()) {
     ++counts->accepted;
     Outcome() = "accepted";
+    return;
   }
-  for (const optimize::CaptiveTrajectoryData& d : study.captive) RunBounded(d.problem, {}, counts);
+  // Every captive data set is flown; the input counts once, as its first run came out.
+  Counts runs;
+  std::string first;
+  for (const optimize::CaptiveTrajectoryData& d : study.captive) {
+    RunBounded(d.problem, {}, &runs);
+    if (first.empty()) first = Outcome();
+  }
+  Outcome() = first;
+  if (runs.model_errors) ++counts->model_errors;
+  else ++counts->accepted;
 }
 
 void Calibration(const std::string& input, Counts* counts) {
