@@ -74,6 +74,13 @@ Clearance<T> OutlineClearance(const Outline& a, const BodyPose<T>& pose_a, const
       }
     }
   }
+  if (out.primitive_a < 0) {
+    // No pair had a distance to compare (a non-finite pose makes every one NaN): the
+    // clearance is NaN, which the run reports as a non-finite value.
+    out.distance = T(std::numeric_limits<double>::quiet_NaN());
+    out.converged = false;
+    return out;
+  }
   out.distance = internal::PairDistance(best_a, pose_a, best_b, pose_b, best_result);
   out.normal_W = best_result.normal_W;
   out.point_a_W = best_result.core_a_W + best_a.primitive->core_radius * best_result.normal_W;

@@ -42,6 +42,18 @@ TEST(ClearanceTest, SphereSphere) {
   EXPECT_NEAR((c.point_b_W - Vec3(3, 0, 0)).norm(), 0.0, kFinite);
 }
 
+// A non-finite pose (a run whose state blew up) makes every pair's distance NaN: the
+// clearance is NaN and not converged, for the run to report, instead of a null witness
+// dereferenced (the fuzzer's find: a scenario whose bodies' state became NaN).
+TEST(ClearanceTest, NonFinitePoseGivesNaNNotACrash) {
+  const Outline a = testing::MakeOutline({testing::SphereP(A3(0, 0, 0), 1.0)});
+  const Outline b = testing::MakeOutline({testing::SphereP(A3(0, 0, 0), 2.0)});
+  const Clearance<double> c = OutlineClearance(a, At(Vec3::Zero()), b, At(Vec3(std::nan(""), 0, 0)));
+  EXPECT_TRUE(std::isnan(c.distance));
+  EXPECT_FALSE(c.converged);
+  EXPECT_EQ(c.primitive_a, -1);
+}
+
 TEST(ClearanceTest, CapsuleCapsuleParallelAndCrossing) {
   const Outline x = testing::MakeOutline({testing::CapsuleP(A3(-1, 0, 0), A3(1, 0, 0), 0.5)});
   const Outline y = testing::MakeOutline({testing::CapsuleP(A3(0, -1, 0), A3(0, 1, 0), 0.5)});
