@@ -298,10 +298,12 @@ int main(int argc, char** argv) {
   }
   ::signal(SIGALRM, OnSignal);
   ::signal(SIGABRT, OnSignal);
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reports SIGSEGV and SIGFPE itself (with the stack); it calls back to keep the input.
+  __sanitizer_set_death_callback(OnCrash);
+#else
   ::signal(SIGSEGV, OnSignal);
   ::signal(SIGFPE, OnSignal);
-#if defined(__SANITIZE_ADDRESS__)
-  __sanitizer_set_death_callback(OnCrash);
 #endif
   (void)&OnCrash;
   if (name == "all") {
