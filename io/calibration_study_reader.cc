@@ -403,17 +403,27 @@ CalibrationStudySpec ReadCalibrationStudy(ReadContext* context, const std::strin
   } catch (const YAML::ParserException& e) {
     throw LoadError({Diagnostic{path, e.mark.line + 1, e.mark.column + 1, "YAML syntax error: " + e.msg}});
   }
-  if (!IsMap(root)) throw LoadError({Diagnostic{path, 0, 0, "a study is a YAML map (see optimize/STUDY.md)"}});
-  r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
-  s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
+  if (!IsMap(root)) {
+    const YAML::Mark m = root.IsDefined() && !root.IsNull() ? root.Mark() : YAML::Mark();
+    throw LoadError({Diagnostic{path, std::max(m.line, 0) + 1, std::max(m.column, 0) + 1,
+                                "a study is a YAML map (see optimize/STUDY.md)"}});
+  }
+  try {
+    r.Keys(root, "the study", {"name", "description", "scenarios", "unknowns", "data", "solver", "synth"});
+    s.name = r.Text(root["name"], "name").value_or(fs::path(path).stem().string());
 
-  KnownPaths known;
-  std::map<std::string, KnownPaths> known_in;
-  ReadScenarios(&r, root, path, &s, &known, &known_in);
-  ReadUnknowns(&r, root, known, known_in, &s);
-  ReadDataSets(&r, root, path, &s);
-  ReadSolver(&r, root, &s);
-  ReadSynth(&r, root, known, known_in, &s);
+    KnownPaths known;
+    std::map<std::string, KnownPaths> known_in;
+    ReadScenarios(&r, root, path, &s, &known, &known_in);
+    ReadUnknowns(&r, root, known, known_in, &s);
+    ReadDataSets(&r, root, path, &s);
+    ReadSolver(&r, root, &s);
+    ReadSynth(&r, root, known, known_in, &s);
+  } catch (const YAML::Exception& e) {
+    // A node of another shape than the reader checked for (a scalar where a map is wanted).
+    throw LoadError({Diagnostic{path, std::max(e.mark.line, 0) + 1, std::max(e.mark.column, 0) + 1,
+                                "unexpected YAML here: " + e.msg}});
+  }
   return s;
 }
 

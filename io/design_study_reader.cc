@@ -300,9 +300,9 @@ class StudyReader {
     MapReader m = root.Map("options");
     o.local = algorithm(m, "local", DesignAlgorithm::kSlsqp);
     if (o.local == DesignAlgorithm::kMultistart) m.Error("local", "options.local: multistart of multistart");
-    o.starts = static_cast<int>(m.Integer("starts", o.starts));
+    o.starts = static_cast<int>(m.Integer("starts", o.starts, 1, 1000000));
     o.seed = static_cast<uint64_t>(m.Integer("seed", static_cast<long>(o.seed)));
-    o.max_evaluations = static_cast<int>(m.Integer("max_evaluations", o.max_evaluations));
+    o.max_evaluations = static_cast<int>(m.Integer("max_evaluations", o.max_evaluations, 1, 1000000000));
     o.xtol_rel = m.Quantity("xtol_rel", dim::kDimensionless, o.xtol_rel);
     o.ftol_rel = m.Quantity("ftol_rel", dim::kDimensionless, o.ftol_rel);
     o.constraint_tolerance = m.Quantity("constraint_tolerance", dim::kDimensionless, o.constraint_tolerance);
@@ -312,8 +312,6 @@ class StudyReader {
     o.phase1 = m.Bool("phase1", o.phase1);
     o.central_differences = m.Enum<bool>("gradient", {{"jet", false}, {"central", true}}, false);
     o.central_step = m.Quantity("central_step", dim::kDimensionless, o.central_step);
-    if (o.starts < 1) m.Error("starts", "options.starts: at least 1");
-    if (o.max_evaluations < 1) m.Error("max_evaluations", "options.max_evaluations: at least 1");
     m.CheckUnknownKeys();
   }
 
@@ -321,7 +319,7 @@ class StudyReader {
     if (!root.Has("robust")) return;
     MapReader m = root.Map("robust");
     RobustSpec r;
-    r.samples = static_cast<int>(m.Integer("samples", r.samples));
+    r.samples = static_cast<int>(m.Integer("samples", r.samples, 1, 10000000));
     r.seed = static_cast<uint64_t>(m.Integer("seed", static_cast<long>(r.seed)));
     if (!m.Has("dispersions")) m.MissingKey("dispersions");
     else r.dispersions = ReadDispersionSpec(cx_, m.Node("dispersions"), "robust.dispersions", {}, base_dir, rules_);
@@ -331,7 +329,6 @@ class StudyReader {
         m.Error("dispersions", "robust.dispersions: unknown parameter path '" + p + "'" +
                                    (s.empty() ? std::string() : " (did you mean '" + s + "'?)"));
       }
-    if (r.samples < 1) m.Error("samples", "robust.samples: at least 1");
     m.CheckUnknownKeys();
     study->robust = r;
   }
@@ -384,10 +381,16 @@ DesignStudySpec ReadDesignStudyFromString(const std::string& text, const std::st
     study.problem = LoadScenario(sp.string(), overrides);
   } catch (const LoadError& e) {
     std::vector<Diagnostic> all = cx.diagnostics();
-    Diagnostic d{file, top.MarkOf("scenario").line + 1, top.MarkOf("scenario").column + 1,
-                     "the scenario '" + sp.string() + "' has errors:"};
+    const YAML::Mark at = top.MarkOf("scenario");
+    Diagnostic d{file, at.line + 1, at.column + 1, "the scenario '" + sp.string() + "' has errors:"};
     all.push_back(d);
-    all.insert(all.end(), e.diagnostics().begin(), e.diagnostics().end());
+    for (Diagnostic s : e.diagnostics()) {
+      // An error about the scenario file as a whole (it does not open) is the study's.
+      if (s.line <= 0 && s.location == sp.string()) {
+        s = Diagnostic{file, at.line + 1, at.column + 1, "scenario '" + sp.string() + "': " + s.message};
+      }
+      all.push_back(s);
+    }
     throw LoadError(all);
   }
   std::map<std::string, double> known;

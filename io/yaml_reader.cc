@@ -100,10 +100,10 @@ void ReadContext::Error(const YAML::Mark& mark, const std::string& path,
   }
   Diagnostic d;
   d.location = file_;
-  if (mark.line >= 0) {
-    d.line = mark.line + 1;
-    d.column = mark.column + 1;
-  }
+  // Without a mark (an empty document, a section absent up to the top) the error is about
+  // the file as a whole: located at its start.
+  d.line = mark.line >= 0 ? mark.line + 1 : 1;
+  d.column = mark.line >= 0 ? mark.column + 1 : 1;
   d.message = message;
   diagnostics_.push_back(std::move(d));
 }
@@ -211,7 +211,7 @@ bool MapReader::Has(const std::string& key) {
 
 YAML::Mark MapReader::MarkOf(const std::string& key) {
   YAML::Node v = Node(key);
-  return v.IsDefined() ? v.Mark() : mark();
+  return v.IsDefined() && v.Mark().line >= 0 ? v.Mark() : mark();
 }
 
 void MapReader::MissingKey(const std::string& key) {
@@ -331,9 +331,23 @@ long MapReader::Integer(const std::string& key, long default_value) {
   return static_cast<long>(q->value);
 }
 
+long MapReader::Integer(const std::string& key, long default_value, long lo, long hi) {
+  const size_t before = context_->diagnostics().size();
+  const long n = Integer(key, default_value);
+  if (context_->diagnostics().size() != before) return default_value;
+  if (n < lo || n > hi) {
+    Error(key, ChildPath(path_, key) + ": must be within [" + std::to_string(lo) + ", " +
+                   std::to_string(hi) + "], got " + std::to_string(n));
+    return default_value;
+  }
+  return n;
+}
+
 MapReader MapReader::Map(const std::string& key) {
   YAML::Node v = Node(key);
-  return MapReader(context_, v, ChildPath(path_, key));
+  MapReader section(context_, v, ChildPath(path_, key));
+  section.parent_mark_ = MarkOf(key);  // an absent section's errors are located at its parent
+  return section;
 }
 
 MapReader MapReader::RequiredMap(const std::string& key) {
@@ -526,9 +540,12 @@ bool ApplyOverride(YAML::Node& root, const Override& o, ReadContext* context) {
         return false;
       }
       current[seg.key] = YAML::Node(YAML::NodeType::Map);
-      child = FindValue(current, seg.key);
       context->AddCreatedSection(path, index);
     }
+    // Rebind with reset: `child = …` on a yaml-cpp Node assigns into the node it refers to
+    // (here the undefined result of FindValue), which corrupted the tree a created section
+    // hangs in (the next lookup under it crashed).
+    child.reset(current[seg.key]);
     for (size_t k = 0; k < seg.indices.size(); ++k) {
       const long i = seg.indices[k];
       if (!child.IsSequence()) {

@@ -133,7 +133,7 @@ class MapReader {
   ReadContext* context() const { return context_; }
   /// Mark of the section (its first key), or of its parent key when absent.
   YAML::Mark mark() const {
-    return node_.IsDefined() ? node_.Mark() : YAML::Mark::null_mark();
+    return node_.IsDefined() && node_.Mark().line >= 0 ? node_.Mark() : parent_mark_;
   }
   /// True if the section is present in the file (or set by an override).
   bool present() const { return is_map_; }
@@ -169,6 +169,9 @@ class MapReader {
   bool Bool(const std::string& key, bool default_value);
   /// An integer; "1e6" is accepted when it is integral.
   long Integer(const std::string& key, long default_value);
+  /// An integer within [lo, hi]; outside, the error names the range and `default_value`
+  /// is returned.
+  long Integer(const std::string& key, long default_value, long lo, long hi);
   /// One of `choices` (name → value); an error names the choices and the closest one.
   template <typename E>
   E Enum(const std::string& key, const std::vector<std::pair<std::string, E>>& choices,
@@ -203,6 +206,7 @@ class MapReader {
 
   ReadContext* context_;
   YAML::Node node_;
+  YAML::Mark parent_mark_ = YAML::Mark::null_mark();  ///< where the parent names this section
   std::string path_;
   bool is_map_ = false;
   std::vector<std::string> known_;

@@ -30,3 +30,5 @@ if(NOT SEPSIM_SANITIZE)
   add_test(NAME replay_browser_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser_test.sh $<TARGET_FILE:sepsim>)
   set_tests_properties(replay_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
+
+add_subdirectory(fuzz)
