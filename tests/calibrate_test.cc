@@ -6,6 +6,8 @@
 // vs central differences, and the command line (`sepsim calibrate`, `--help`). The
 // hinge-release study (the first paper's abort and staging scenarios, 9 unknowns, the
 // release event inside both fitted windows) the same way, when the HL-20 model is there.
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,7 +34,8 @@ namespace fs = std::filesystem;
 const std::string kDir = std::string(SEPSIM_SOURCE_DIR) + "/data/calibration/";
 
 fs::path TempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sepsim_calibrate_" + name);
+  // Per process: another run of the suite on the machine must not write the same files.
+  const fs::path d = fs::temp_directory_path() / ("sepsim_calibrate_" + name + "_" + std::to_string(::getpid()));
   fs::create_directories(d);
   return d;
 }
