@@ -8,6 +8,7 @@
 #include "io/run_output.h"
 #include "io/scenario.h"
 #include "optimize/design.h"
+#include "optimize/design_outputs.h"
 #include "optimize/design_study.h"
 #include "optimize/gradient.h"
 
@@ -40,40 +41,6 @@ const char* OptimizeHelpFooter() {
          "  sepsim optimize problems/examples/design_hinge.yaml --out out/design_hinge\n";
 }
 
-namespace {
-
-// DIR/<name>/: history.csv, summary.json and resolved.json of the (nominal-sample) run at x,
-// like `sepsim run`, for `sepsim report DIR` (nominal vs optimized). Returns false, with
-// the reason on stderr, when the run cannot be made.
-bool WriteDesignRun(const optimize::DesignStudy& study, const sim::Problem& resolved,
-                    const Eigen::VectorXd& x, const std::filesystem::path& dir) {
-  try {
-    sim::Parameters<double> params;
-    for (size_t i = 0; i < study.variables.size(); ++i) {
-      params.Set(study.variables[i].path, x[i]);
-      for (const std::string& a : study.variables[i].also) params.Set(a, x[i]);
-    }
-    const sim::Model<double> model = sim::BuildModel(study.problem, params);
-    const sim::SimulationResult<double> result = sim::Simulate(model);
-    std::filesystem::create_directories(dir);
-    {
-      std::ofstream f(dir / "resolved.json");
-      io::WriteResolvedScenario(resolved, f);
-    }
-    {
-      std::ofstream f(dir / "history.csv");
-      io::WriteTimeHistoryCsv(result.trajectory, model.output_units, f);
-    }
-    std::ofstream f(dir / "summary.json");
-    f << io::RunSummary(model, result, SEPSIM_VERSION).dump(2) << "\n";
-    return true;
-  } catch (const std::exception& e) {
-    std::cerr << dir.string() << ": " << e.what() << "\n";
-    return false;
-  }
-}
-
-}  // namespace
 
 int OptimizeCommand(const OptimizeOptions& opt) {
   optimize::DesignStudy study;
@@ -103,58 +70,10 @@ int OptimizeCommand(const OptimizeOptions& opt) {
     return 2;
   }
   const fs::path out(opt.out_dir);
-  {
-    std::ofstream f(out / "history.csv");
-    optimize::WriteDesignHistoryCsv(result, f);
-  }
-  {
-    std::ofstream f(out / "result.json");
-    f << optimize::DesignResultJson(result) << "\n";
-  }
-  {
-    std::ofstream f(out / "optimum_overrides.txt");
-    f << "# " << (result.feasible ? "optimum" : "least-infeasible design") << " of " << opt.study
-      << " (parameter paths; pass each line to sepsim run --set)\n";
-    for (const std::string& o : result.overrides) f << o << "\n";
-  }
-  // The optimized scenario, when every variable is a scenario key that --set can reach.
-  bool scenario_written = false;
-  try {
-    std::vector<std::string> all = study.scenario_overrides;
-    all.insert(all.end(), result.overrides.begin(), result.overrides.end());
-    sim::Problem optimized = study.problem;
-    // Re-load through the scenario file so that the overrides are checked as keys.
-    if (!study.problem.source_file.empty()) {
-      optimized = io::LoadScenario(study.problem.source_file, all);
-      const std::map<std::string, double> known = optimize::KnownParameters(optimized);
-      bool same = true;
-      for (size_t i = 0; i < result.paths.size(); ++i) {
-        const auto it = known.find(result.paths[i]);
-        same = same && it != known.end() &&
-               std::abs(it->second - result.x_optimum[i]) <= 1e-9 * std::max(1.0, std::abs(result.x_optimum[i]));
-      }
-      if (same) {
-        std::ofstream f(out / "optimized_scenario.json");
-        io::WriteResolvedScenario(optimized, f);
-        scenario_written = true;
-      }
-    }
-  } catch (const std::exception&) {
-  }
-  // The runs of the initial and the optimized design, for the report. Shapes and every
-  // other input are the scenario's; only the variables differ (resolved.json of the
-  // optimum is the optimized scenario when it could be re-loaded, else the study's).
-  sim::Problem optimized_problem = study.problem;
-  if (scenario_written) {
-    try {
-      std::vector<std::string> all = study.scenario_overrides;
-      all.insert(all.end(), result.overrides.begin(), result.overrides.end());
-      optimized_problem = io::LoadScenario(study.problem.source_file, all);
-    } catch (const std::exception&) {
-    }
-  }
-  const bool runs = WriteDesignRun(study, study.problem, result.x_initial, out / "nominal") &&
-                    WriteDesignRun(study, optimized_problem, result.x_optimum, out / "optimum");
+  const optimize::DesignOutputs outputs =
+      optimize::WriteDesignOutputs(study, result, opt.study, opt.out_dir, SEPSIM_VERSION);
+  const bool scenario_written = outputs.scenario_written, runs = outputs.runs;
+  if (!runs) std::cerr << outputs.run_error << "\n";
   optimize::WriteDesignReport(result, std::cout);
   std::cout << "\nresults: " << (fs::absolute(out) / "history.csv").string() << "\n"
             << "         " << (fs::absolute(out) / "result.json").string() << "\n"

@@ -62,7 +62,8 @@ BatchSummary RunBatch(const std::vector<uint64_t>& indices, const SampleFunction
   };
 
   auto worker = [&]() {
-    while (!stop.load(std::memory_order_relaxed)) {
+    while (!stop.load(std::memory_order_relaxed) &&
+           !(options.cancel && options.cancel->load(std::memory_order_relaxed))) {
       const size_t k = next.fetch_add(1, std::memory_order_relaxed);
       if (k >= indices.size()) return;
       const uint64_t index = indices[k];

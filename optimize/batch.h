@@ -15,6 +15,7 @@
 // that ranks share expensive regions of the input space evenly) that a log does not hold.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
@@ -54,6 +55,10 @@ struct BatchOptions {
   double progress_interval_s = 0.25;  ///< [s] minimum time between progress calls
   uint64_t already_done = 0;          ///< samples finished before this run (resume)
   uint64_t total = 0;                 ///< study size for progress; 0 = the indices given
+  /// When given and set (from any thread), workers take no further sample: the samples
+  /// running finish and are recorded, the batch returns what it ran (a clean stop, e.g. on
+  /// Ctrl-C in the Python module).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 /// What a batch did.

@@ -102,9 +102,14 @@ MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& opti
   batch.progress = options.progress;
   batch.already_done = mine_done;
   batch.total = mine_total;
+  batch.cancel = options.cancel;
   const SampleFunction fn = [&study](uint64_t index) { return RunSample(study, index); };
   result.batch = RunBatch(pending, fn, batch);
   log.Sync();
+  if (options.cancel && options.cancel->load() && result.batch.ran < pending.size()) {
+    result.cancelled = true;
+    return result;
+  }
   if (limited || options.rank != 0) {
     result.complete = !limited && options.ranks == 1;
     return result;

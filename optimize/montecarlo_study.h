@@ -156,6 +156,9 @@ struct MonteCarloOptions {
   /// part-way, for tests.
   uint64_t limit = 0;
   std::function<void(const BatchProgress&)> progress;
+  /// Stop early when set (BatchOptions::cancel): the samples done so far stay in the log
+  /// (`resume` continues the study), no table or statistics are written.
+  const std::atomic<bool>* cancel = nullptr;
   FsyncPolicy fsync = FsyncPolicy::kPeriodic;
   /// rank 0 polls the other ranks' logs this often until the study is complete.
   double merge_poll_s = 0.1;
@@ -165,6 +168,7 @@ struct MonteCarloResult {
   BatchSummary batch;               ///< what this process computed
   uint64_t resumed = 0;             ///< samples found done on disk at the start
   bool complete = false;            ///< every sample 0..N−1 is recorded
+  bool cancelled = false;           ///< stopped by MonteCarloOptions::cancel
   bool wrote_outputs = false;       ///< the table and statistics were written (rank 0)
   std::map<uint64_t, SampleRecord> records;  ///< all records (rank 0, when complete)
 };
