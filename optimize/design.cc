@@ -193,6 +193,14 @@ T ValueAtTime(const Series<T>& s, const std::vector<size_t>& window, double time
 
 }  // namespace
 
+template <typename T>
+T FinalAtFixedTime(const sim::Trajectory<T>& trajectory, int channel) {
+  if (trajectory.samples.empty()) throw SimulationError("the run recorded no sample");
+  return FixedTimeSeries(trajectory, channel).g.back();
+}
+template double FinalAtFixedTime(const sim::Trajectory<double>&, int);
+template Jet8 FinalAtFixedTime(const sim::Trajectory<Jet8>&, int);
+
 std::string AlgorithmName(DesignAlgorithm a) {
   for (const auto& [name, value] : AlgorithmTable())
     if (value == a) return name;

@@ -310,6 +310,14 @@ class DesignEvaluator final : public DesignFunction {
   mutable bool values_checked_ = false;  ///< first Jet evaluation compared with a double run
 };
 
+/// The channel `channel` (a trajectory column) at the last sample's output time, held fixed:
+/// after an event the simulator's samples are at times that carry the event time's
+/// derivatives, so the derivative part is corrected by the channel's slope (cubic Lagrange
+/// through the nearest samples of the last event-free stretch; design.cc, FixedTimeSeries).
+/// A last sample at an event (a stop event) stays at the event. The value is the sample's.
+template <typename T>
+T FinalAtFixedTime(const sim::Trajectory<T>& trajectory, int channel);
+
 /// KS aggregate of samples: smooth max (sign +1) or min (sign −1), for double and Jet8.
 template <typename T>
 T KsAggregate(const std::vector<T>& samples, double rho, int sign);
