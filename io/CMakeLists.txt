@@ -4,7 +4,7 @@ file(GLOB io_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
 list(FILTER io_sources EXCLUDE REGEX "_test\\.cc$")
 add_library(sepsim_io ${io_sources})
 add_library(sepsim::io ALIAS sepsim_io)
-target_include_directories(sepsim_io PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sepsim_io PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(sepsim_io PUBLIC sepsim::sim yaml-cpp nlohmann_json::nlohmann_json sepsim_options pugixml)
 
 if(SEPSIM_BUILD_TESTS)

@@ -19,7 +19,7 @@ add_library(sepsim::optimize ALIAS sepsim_optimize)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/random.cc PROPERTIES
                             COMPILE_OPTIONS -ffp-contract=off)
 if(optimize_sources)
-  target_include_directories(sepsim_optimize PUBLIC ${PROJECT_SOURCE_DIR})
+  target_include_directories(sepsim_optimize PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
   target_link_libraries(sepsim_optimize PUBLIC sepsim::io sepsim::sim Ceres::ceres NLopt::nlopt
                         Threads::Threads sepsim_options)
 endif()

@@ -11,7 +11,7 @@ endforeach()
 
 add_library(sepsim_sim ${sim_sources})
 add_library(sepsim::sim ALIAS sepsim_sim)
-target_include_directories(sepsim_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(sepsim_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(sepsim_sim
   PUBLIC Eigen3::Eigen Ceres::ceres glog::glog sepsim_options
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)

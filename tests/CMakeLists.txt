@@ -20,3 +20,10 @@ if(cross_tests)
   sepsim_add_test(validation_test SOURCES ${cross_tests} LIBS sepsim::optimize sepsim::io sepsim::sim sepsim_reference)
   add_dependencies(validation_test sepsim)
 endif()
+
+# The CMake package: install into a temporary prefix, build examples/cmake_consumer against
+# it and run it (one small TU; ≈ 20 s). Not in the sanitizer build (nothing to find there).
+if(SEPSIM_BUILD_TESTS AND NOT SEPSIM_SANITIZE)
+  add_test(NAME cmake_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+endif()
