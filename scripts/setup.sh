@@ -8,7 +8,8 @@ preset="${1:-release}"
 packages=(build-essential cmake libceres-dev libeigen3-dev libnlopt-cxx-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libpugixml-dev libsundials-dev openmpi-bin libopenmpi-dev
-  python3-matplotlib python3-numpy python3-scipy python3-pil python3-pandas pybind11-dev python3-dev)
+  python3-matplotlib python3-numpy python3-scipy python3-pil python3-pandas pybind11-dev python3-dev
+  python3-nbclient python3-nbformat python3-ipykernel)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -269,7 +269,10 @@ class Calibration:
             self.fit = json.load(f)
         self.estimates = pd.read_csv(os.path.join(self.out_dir, "estimates.csv"), comment="#")
         cov = os.path.join(self.out_dir, "covariance.csv")
-        self.covariance = pd.read_csv(cov, comment="#", index_col=0) if os.path.exists(cov) else None
+        self.covariance = None
+        if os.path.exists(cov):  # a square table with a header of the paths
+            self.covariance = pd.read_csv(cov, comment="#")
+            self.covariance.index = self.covariance.columns
 
     def __repr__(self):
         return f"<sepsim.Calibration in {self.out_dir}>\n{self.report}"

@@ -103,7 +103,8 @@ class CalibrateAndOptimizeTest(unittest.TestCase):
             fit.fit.pop(k)
         self.assertEqual(cli_fit, fit.fit)
         self.assertEqual(list(fit.estimates.columns)[0], "path")
-        self.assertIsNotNone(fit.covariance)
+        self.assertEqual(list(fit.covariance.index), list(fit.estimates["path"]))
+        self.assertEqual(fit.covariance.shape, (len(fit.estimates), len(fit.estimates)))
 
     def test_design_writes_the_commands_files(self):
         study = os.path.join(SOURCE, "problems", "examples", "design_hinge.yaml")
