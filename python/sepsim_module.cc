@@ -70,6 +70,7 @@ struct RunResult {
   std::string message;
   std::string resolved_json;
   double wall_time = 0.0;
+  double core_time = 0.0;  ///< [s] the C++ work of Run: build, simulate, summary (benchmarks)
   sim::OutputProblem::Units output_units = sim::OutputProblem::Units::kSi;
 };
 
@@ -121,6 +122,7 @@ std::shared_ptr<RunResult> Run(const Scenario& sc, const std::string& units) {
   auto r = std::make_shared<RunResult>();
   {
     py::gil_scoped_release release;
+    const auto start = std::chrono::steady_clock::now();
     const sim::Model<double> model =
         Loading(sc.source, [&] { return sim::BuildModel(problem, sim::Parameters<double>()); });
     sim::SimulationResult<double> result = sim::Simulate(model);
@@ -134,6 +136,7 @@ std::shared_ptr<RunResult> Run(const Scenario& sc, const std::string& units) {
     r->output_units = model.output_units;
     r->resolved_json = io::ResolvedScenarioJson(problem);
     r->trajectory = std::move(result.trajectory);
+    r->core_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
   return r;
 }
@@ -334,6 +337,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("status", [](const RunResult& r) { return r.status; })
       .def_property_readonly("message", [](const RunResult& r) { return r.message; })
       .def_property_readonly("wall_time_s", [](const RunResult& r) { return r.wall_time; })
+      .def_property_readonly("core_time_s", [](const RunResult& r) { return r.core_time; })
       .def_property_readonly("columns",
                              [](const RunResult& r) {
                                std::vector<std::string> n;
