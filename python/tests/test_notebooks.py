@@ -4,8 +4,9 @@ nbclient or ipykernel is not installed."""
 import glob
 import os
 import unittest
+from unittest import mock
 
-from support import SOURCE
+from support import SOURCE, temp_dir
 
 NOTEBOOKS = sorted(glob.glob(os.path.join(SOURCE, "examples", "notebooks", "*.ipynb")))
 
@@ -19,6 +20,11 @@ class NotebookTest(unittest.TestCase):
         except ImportError as e:
             self.skipTest(f"notebooks not executed: {e.name} is not installed (python3-nbclient, python3-ipykernel)")
         self.assertEqual(len(NOTEBOOKS), 4)
+        # The studies' default output folders (temporary) go where this test cleans up.
+        with mock.patch.dict(os.environ, {"TMPDIR": temp_dir(self)}):
+            self.run_all(nbclient, nbformat)
+
+    def run_all(self, nbclient, nbformat):
         for path in NOTEBOOKS:
             with self.subTest(notebook=os.path.basename(path)):
                 nb = nbformat.read(path, as_version=4)
