@@ -7,10 +7,12 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <mutex>
 #include <numeric>
 #include <set>
 #include <sstream>
@@ -313,6 +315,33 @@ TEST(RunBatch, FailedSamplesAreRecordedAndTheRestComplete) {
     EXPECT_EQ(records[i].index, i);
     EXPECT_EQ(records[i].values, std::vector<double>{2.0 * i});
   }
+}
+
+// A cancel flag set from outside (here by the 10th record, as Ctrl-C in the Python module
+// sets it from another thread) stops the workers after the samples they are running: every
+// sample taken is recorded, none after, and the batch returns normally.
+TEST(RunBatch, CancelStopsAfterTheRunningSamples) {
+  std::atomic<bool> cancel{false};
+  std::mutex m;
+  std::set<uint64_t> recorded;
+  BatchOptions options;
+  options.threads = 2;
+  options.cancel = &cancel;
+  options.on_record = [&](const SampleRecord& r) {
+    std::lock_guard<std::mutex> lock(m);
+    recorded.insert(r.index);
+    if (recorded.size() == 10) cancel = true;
+  };
+  std::vector<uint64_t> indices(100000);
+  std::iota(indices.begin(), indices.end(), uint64_t{0});
+  std::atomic<uint64_t> started{0};
+  const BatchSummary summary = RunBatch(
+      indices, [&](uint64_t index) { ++started; return SampleRecord{0, true, "", {double(index)}}; },
+      options);
+  EXPECT_GE(summary.ran, 10u);
+  EXPECT_LE(summary.ran, 11u);  // the other thread's sample in flight when the flag was set
+  EXPECT_EQ(summary.ran, recorded.size());
+  EXPECT_EQ(started.load(), recorded.size());
 }
 
 TEST(RunBatch, ThreadCountDoesNotChangeTheTable) {
