@@ -184,6 +184,14 @@ T ValueAtTime(const Series<T>& s, const std::vector<size_t>& window, double time
 
 }  // namespace
 
+template <typename T>
+T FinalAtFixedTime(const sim::Trajectory<T>& trajectory, int channel) {
+  if (trajectory.samples.empty()) throw SimulationError("the run recorded no sample");
+  return FixedTimeSeries(trajectory, channel).g.back();
+}
+template double FinalAtFixedTime(const sim::Trajectory<double>&, int);
+template Jet8 FinalAtFixedTime(const sim::Trajectory<Jet8>&, int);
+
 bool UsesGradient(DesignAlgorithm a) {
   return a == DesignAlgorithm::kSlsqp || a == DesignAlgorithm::kMma;
 }

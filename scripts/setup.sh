@@ -8,7 +8,8 @@ preset="${1:-release}"
 packages=(build-essential cmake libceres-dev libeigen3-dev libnlopt-cxx-dev libgoogle-glog-dev
   libgtest-dev libgmock-dev libbenchmark-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev
   libpugixml-dev libsundials-dev openmpi-bin libopenmpi-dev
-  python3-matplotlib python3-numpy python3-scipy python3-pil)
+  python3-matplotlib python3-numpy python3-scipy python3-pil python3-pandas pybind11-dev python3-dev
+  python3-nbclient python3-nbformat python3-ipykernel)
 # The report's 3-D replay and its browser test only: node and npm (to bundle three.js into
 # reports/replay/dist/replay.js) and Debian's chromium (headless, for the test). A node
 # that is already installed (any source) is used as it is.
