@@ -7,7 +7,7 @@
 # conditions" but gives no distributions): mass properties ±1 % (1 σ), the auxiliaries' CG
 # ±1 in along the axis, thrust ±2 %, release angle 20 ± 1 deg (the paper's 20 ± 5 deg is
 # the design range, not a tolerance), the link extension ±5 % per knot, the tip-off rates.
-# rtol 1e-8 as the issue's rate target states; samples every 0.1 s (the summary figures
+# rtol 1e-8 as in the Monte Carlo rate benchmark (BENCHMARKS.md); samples every 0.1 s (figures
 # come from the samples and the event times).
 scenario: ../shuttle_three_element.yaml
 set:

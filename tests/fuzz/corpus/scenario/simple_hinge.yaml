@@ -5,8 +5,8 @@
 # nominal of its three-element study ("hinge release angle 20 ± 5°"). The paper gives no
 # pivot positions: the ones below are ours (a core of ~8 ft radius, an auxiliary of ~5 ft).
 #
-# The core's thrust (Table 3: 2 × 400,400 lb) is left out: engines are not yet read from
-# scenario files on this branch. The hinge is driven by the initial relative pitch rate
+# The core's thrust (Table 3: 2 × 400,400 lb) is left out, so that this stays a pure hinge
+# release (engines: problems/abort_mach1p63.yaml). The hinge is driven by the relative rate
 # instead (theta_rate, Table 3's 20 deg/s). Uniform gravity acts on both bodies alike, so
 # it does not change θ(t); the atmosphere is off (vacuum: no aerodynamic forces).
 #
