@@ -103,7 +103,14 @@ class Reader {
     std::ostringstream os;
     os << file_;
     if (line > 0) os << ":" << line;
-    os << ": " << message;
+    os << ": ";
+    // One line per error: a quoted name from the file may hold line breaks or tabs.
+    for (const char c : message) {
+      if (c == '\n') os << "\\n";
+      else if (c == '\r') os << "\\r";
+      else if (c == '\t') os << "\\t";
+      else os << c;
+    }
     throw DavemlError(os.str());
   }
   [[noreturn]] void Fail(const pugi::xml_node& n, const std::string& message) const {

@@ -346,6 +346,22 @@ TEST(DavemlReader, UnknownMathmlElementNamesElementAndLine) {
   }
 }
 
+// A name quoted from the file may hold a line break; the error stays one line (each line
+// of an error says where it is), the break written as \n. Found by the fuzzer.
+TEST(DavemlReader, QuotedNameWithLineBreakGivesOneLineError) {
+  std::string xml = kSmall;
+  xml.replace(xml.find("<ci>x</ci><cn>2</cn>"), 10, "<ci>z\n  z</ci>");
+  try {
+    ReadDavemlString(xml, "nl.dml");
+    FAIL() << "no error";
+  } catch (const DavemlError& e) {
+    const std::string msg = e.what();
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+    EXPECT_NE(msg.find("nl.dml:"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("unknown variable 'z\\n  z'"), std::string::npos) << msg;
+  }
+}
+
 TEST(DavemlReader, UnknownVariableAndCycleAreErrors) {
   std::string xml = kSmall;
   xml.replace(xml.find("<ci>x</ci><cn>2</cn>"), 10, "<ci>zz</ci>");
