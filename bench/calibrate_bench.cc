@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "optimize/calibrate.h"
-#include "optimize/study.h"
+#include "optimize/calibration_study.h"
 
 using namespace sepsim;
 using namespace sepsim::optimize;

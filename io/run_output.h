@@ -39,14 +39,4 @@ nlohmann::json FinishRunOutputs(const std::filesystem::path& dir, const sim::Mod
                                 const sim::SimulationResult<double>& result,
                                 const std::string& tool_version);
 
-/// Read a CSV written by WriteTimeHistoryCsv (or any CSV with a header row of names
-/// `name {unit}` or bare names): column names (without units), units, and rows.
-struct CsvTable {
-  std::vector<std::string> names;
-  std::vector<std::string> units;
-  std::vector<std::vector<double>> rows;
-  int Column(const std::string& name) const;  ///< -1 when absent
-};
-CsvTable ReadCsv(const std::filesystem::path& path);
-
 }  // namespace sepsim::io

@@ -138,7 +138,7 @@ std::vector<std::string> Synthesize(const StudyFile& s, const std::string& out_d
     io::AtomicOutputFile out_file(file);
     std::ostream& out = out_file.stream();
     out << "# SYNTHETIC data set '" << d.name << "' made by `sepsim synth " << fs::path(s.file).filename().string()
-        << "` (optimize/study.h Synthesize)\n";
+        << "` (optimize/calibration_study.h Synthesize)\n";
     out << "# scenario '" << d.scenario << "': " << fs::path(s.scenario_files.at(d.scenario)).filename().string() << "\n";
     out << "# truth (SI):";
     if (truth_here.empty()) out << " the scenario's values";

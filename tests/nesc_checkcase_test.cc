@@ -32,6 +32,7 @@
 #include <map>
 #include <sstream>
 
+#include "io/measurement_table.h"
 #include "io/run_output.h"
 #include "testing/scenario_support.h"
 
@@ -150,12 +151,12 @@ TEST_P(NescCheckCase, MatchesReferenceEnsemble) {
   const Case& c = GetParam();
   const auto dir = testing::SharedDataDir() / "nesc-checkcases" / "Atmospheric_checkcases" / c.folder;
   ASSERT_TRUE(std::filesystem::is_directory(dir)) << dir;
-  std::map<int, io::CsvTable> refs;
+  std::map<int, io::MeasurementTable> refs;
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     const std::string name = entry.path().filename().string();
     const auto pos = name.find("_sim_");
     if (pos == std::string::npos) continue;
-    refs[std::stoi(name.substr(pos + 5, 2))] = io::ReadCsv(entry.path());
+    refs[std::stoi(name.substr(pos + 5, 2))] = io::ReadMeasurementTable(entry.path().string());
   }
   ASSERT_GE(refs.size(), 2u);
   for (const Exclusion& x : c.excluded) ASSERT_TRUE(refs.count(x.sim)) << "excluded sim " << x.sim << " absent";
@@ -217,7 +218,7 @@ TEST_P(NescCheckCase, MatchesReferenceEnsemble) {
       double lo = 1e300, hi = -1e300, magnitude = std::abs(ours);
       std::vector<double> d;  // ref − ours
       for (const auto& [sim_no, k] : ens) {
-        const io::CsvTable& table = refs.at(sim_no);
+        const io::MeasurementTable& table = refs.at(sim_no);
         if (r >= table.rows.size() || excluded(sim_no, t)) continue;
         ASSERT_NEAR(table.rows[r][0], t, 1e-9) << "output times differ, sim " << sim_no;
         const double v = table.rows[r][k];

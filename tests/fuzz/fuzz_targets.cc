@@ -376,16 +376,11 @@ void Calibration(const std::string& input, Counts* counts) {
 }
 
 // The CSV data files: the captive trajectory of the shipped captive study replaced by the
-// input, read on its own (both CSV readers) and through the study.
+// input, read on its own and through the study.
 void Csv(const std::string& input, Counts* counts) {
   const std::string csv = PlaceInMirror("data/calibration/captive_aux_separation.csv", input);
   try {
     (void)io::ReadMeasurementTable(csv);
-  } catch (const std::exception& e) {
-    return Rejected("csv", e.what(), counts);
-  }
-  try {
-    (void)io::ReadCsv(csv);
   } catch (const std::exception& e) {
     Rejected("csv", e.what(), counts);
   }
