@@ -31,6 +31,14 @@ if(NOT SEPSIM_SANITIZE)
   set_tests_properties(replay_browser_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
+# A Monte Carlo rank killed with SIGKILL, then the study resumed: byte-identical tables
+# (the 4,000-sample NESC study run, killed and resumed: ≈ 6 s wall, 2.5 s of CPU). Process timing and mpirun, so
+# only in the release pass. Skipped (exit 77) without mpirun.
+if(NOT SEPSIM_SANITIZE)
+  add_test(NAME mpi_kill_resume_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_kill_resume_test.sh $<TARGET_FILE:sepsim>)
+  set_tests_properties(mpi_kill_resume_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
+
 add_subdirectory(fuzz)
 
 # The CMake package: install into a temporary prefix, build examples/cmake_consumer against

@@ -163,5 +163,22 @@ TEST(JointsYaml, SimpleHingeWithCoreThrust) {
   EXPECT_LT(c.release_ours, free_run.release_ours);
 }
 
+TEST(JointsYaml, ReleaseAtTheInstantOfAnotherEventIsRecordedWithIt) {
+  // THETAR = 10° is the threshold of the file's `half_way` event (aux_hinge.theta rising
+  // through 10°): the release and that event happen at one instant. Both must be in the
+  // run's events at that instant, and the release must come at the reference's time.
+  const sim::Problem p = testing::LoadProblem("examples/simple_hinge.yaml",
+                                              {"joints.aux_hinge.release_angle=10 deg"});
+  const sim::Model<double> model = sim::BuildModel(p, sim::Parameters<double>());
+  const sim::SimulationResult<double> r = sim::Simulate(model);
+  std::map<std::string, double> at;
+  for (const auto& e : r.integration.events) at[e.name] = e.time;
+  ASSERT_EQ(at.count("half_way"), 1u);
+  ASSERT_EQ(at.count("aux_hinge.phase0.angle"), 1u);
+  EXPECT_EQ(at["half_way"], at["aux_hinge.phase0.angle"]);
+  const Comparison c = Compare(p, FileReference(0.0, 10.0 * kDeg));
+  EXPECT_NEAR(at["half_way"], c.release_ref, kTimeTol);
+}
+
 }  // namespace
 }  // namespace sepsim

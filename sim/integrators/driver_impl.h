@@ -83,6 +83,7 @@ class Driver {
       g_.resize(m);
       g_old_.resize(m);
       g_new_.resize(m);
+      g_event_.resize(m);
     }
   }
 
@@ -103,6 +104,8 @@ class Driver {
   VectorX<T> g_;           ///< event functions (T)
   Eigen::VectorXd g_old_;  ///< values at the step start (0: disarmed)
   Eigen::VectorXd g_new_;  ///< values at the step end
+  Eigen::VectorXd g_event_;  ///< values at the located event time, before it is handled
+  std::vector<int> fired_;   ///< the events handled at one event time (earliest first)
 };
 
 template <typename T>
@@ -294,17 +297,31 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
 
     EmitOutputs(ValueOf(t_e), false);
     SkipOutputs(ValueOf(t_e));
-    EventRecord record;
-    record.index = k_fired;
-    record.name = system_.Events()[k_fired].name;
-    record.time = ValueOf(t_e);
-    events_.push_back(record);
-    ++stats_->events;
+    // Events that crossed by t_e as well: their roots lie between the earliest root t_v
+    // and t_e (within the event tolerance), so they happen at the same time and are
+    // handled there, after the earliest, in index order. Left to the next step, a
+    // crossing already past at t_e would show no sign change and be lost.
+    if (!EvalEvents(t_e, xd_, &g_event_, &msg)) return Fail(msg);
+    fired_.clear();
+    fired_.push_back(k_fired);
+    for (int j = 0; j < g_event_.size(); ++j)
+      if (j != k_fired && Fires(j, g_old_[j], g_event_[j])) fired_.push_back(j);
     const int m_before = static_cast<int>(g_.size());
 
     Output(t_e, xd_);
-    const EventAction action = system_.HandleEvent(k_fired, t_e, &xd_);
-    if (action != EventAction::kStop) {  // the joints still attached, onto their constraints
+    EventAction action = EventAction::kContinue;
+    for (const int k : fired_) {
+      // An event set changed by a handled event no longer matches the indices found.
+      if (static_cast<int>(system_.Events().size()) != m_before) break;
+      EventRecord record;
+      record.index = k;
+      record.name = system_.Events()[k].name;
+      record.time = ValueOf(t_e);
+      events_.push_back(record);
+      ++stats_->events;
+      action = system_.HandleEvent(k, t_e, &xd_);
+      if (action == EventAction::kStop) break;
+      // the joints still attached, onto their constraints
       bool projected = false;
       const RhsStatus ps = system_.Project(t_e, &xd_, &projected);
       if (!ps.ok) return Fail(ps.message);
@@ -322,7 +339,8 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
     if (!stepper_.Restart(t_e, xd_, &msg)) return Fail(msg);
     ResizeEvents();
     if (!EvalEvents(t_e, stepper_.x(), &g_old_, &msg)) return Fail(msg);
-    if (static_cast<int>(g_.size()) == m_before) g_old_[k_fired] = 0.0;  // disarm
+    if (static_cast<int>(g_.size()) == m_before)
+      for (const int k : fired_) g_old_[k] = 0.0;  // disarm
   }
 
   IntegrationResult<T> r;

@@ -2,7 +2,10 @@
 // derivatives (implicit-function theorem) and the trajectory after an event.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "sim/integrators/integrator.h"
 #include "testing/integrator_systems.h"
@@ -152,6 +155,49 @@ TEST(Events, TwoEventsInOneStepEarliestFirst) {
   EXPECT_NEAR(r.events[0].time, FallTime(100.0, 0.0, kG, 60.0), 1e-10);
   EXPECT_NEAR(r.events[1].time, FallTime(100.0, 0.0, kG, 59.0), 1e-10);
   EXPECT_LT(r.stats.steps, 8);  // one step crossed both levels
+}
+
+TEST(Events, SimultaneousEventsAreAllRecordedAndHandled) {
+  // Two events on the same level (and a third on another) cross at the same instant.
+  // Each must be located, recorded and handled once, at that instant, whichever is found
+  // first: after the first is handled, the second's function is already past its root at
+  // the restart, so it would show no sign change later. Time tolerance: the event
+  // location tolerance (1e-10 s).
+  for (EventAction action : {EventAction::kContinue, EventAction::kRestart}) {
+    Ballistic<double> sys;
+    sys.AddEvent("a", 50.0, EventDirection::kFalling);
+    sys.AddEvent("b", 50.0, EventDirection::kFalling);
+    sys.AddEvent("c", 50.0, EventDirection::kEither);
+    sys.AddEvent("later", 20.0, EventDirection::kFalling);
+    sys.action = action;
+    const IntegrationResult<double> r =
+        Integrate<double>(sys, 0.0, State(100.0, 0.0), 5.0, Options(IntegratorMethod::kDopri5));
+    ASSERT_EQ(r.status, IntegrationStatus::kReachedEnd) << r.message;
+    ASSERT_EQ(r.events.size(), 4u);
+    const double t50 = FallTime(100.0, 0.0, kG, 50.0);
+    std::vector<std::string> names;
+    for (int k = 0; k < 3; ++k) {
+      names.push_back(r.events[k].name);
+      EXPECT_NEAR(r.events[k].time, t50, 1e-10) << r.events[k].name;
+      EXPECT_EQ(r.events[k].time, r.events[0].time);  // one instant, not three
+    }
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"a", "b", "c"}));
+    EXPECT_EQ(r.events[3].name, "later");
+    EXPECT_NEAR(r.events[3].time, FallTime(100.0, 0.0, kG, 20.0), 1e-10);
+    EXPECT_EQ(sys.handled.size(), 4u);
+    EXPECT_EQ(r.stats.events, 4);
+  }
+  // A stopping event among simultaneous ones ends the run at that instant.
+  Ballistic<double> sys;
+  sys.AddEvent("a", 50.0, EventDirection::kFalling);
+  sys.AddEvent("b", 50.0, EventDirection::kFalling);
+  sys.action = EventAction::kStop;
+  const IntegrationResult<double> r =
+      Integrate<double>(sys, 0.0, State(100.0, 0.0), 4.0, Options(IntegratorMethod::kDopri5));
+  EXPECT_EQ(r.status, IntegrationStatus::kStoppedByEvent);
+  ASSERT_EQ(r.events.size(), 1u);
+  EXPECT_NEAR(r.t_final, FallTime(100.0, 0.0, kG, 50.0), 1e-10);
 }
 
 TEST(Events, BounceContinuesCorrectlyAndIsNotRedetected) {

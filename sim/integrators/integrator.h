@@ -16,7 +16,10 @@
 //   times, the only repeated time being an event's before/after pair.
 // * Events fire on a sign change, from a nonzero value, in the EventSpec direction,
 //   between step ends; the earliest of a step is located to event_tolerance (Illinois)
-//   and given its derivatives by one Newton step on the Jet event function. A fired
+//   and given its derivatives by one Newton step on the Jet event function. Every other
+//   event whose function has crossed by that time happens at the same instant: each is
+//   recorded and handled there, the located one first, then in index order (a stopping
+//   one ends the run; they share the located event's time and its derivatives). A fired
 //   event is disarmed until its function is seen nonzero at a step end. A restart
 //   (kContinue or kRestart) discards FSAL/multistep history and chooses a new first step.
 // * Adaptive methods land on the system's known discontinuities in time
