@@ -184,9 +184,7 @@ class CvodeStepper final : public Stepper<double> {
     }
     const RhsStatus status = self->system_.Derivative(t, self->xbuf_, &self->fbuf_);
     if (!status.ok) {
-      self->rhs_message_ = status.message.empty()
-                               ? "right-hand side failed at t = " + FormatTime(t) + " s"
-                               : status.message;
+      self->rhs_message_ = RhsFailureMessage(status.message, t);
       return -1;
     }
     bad = FirstNonFinite(self->fbuf_);

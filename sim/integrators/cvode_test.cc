@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "sim/integrators/integrator.h"
 #include "testing/integrator_systems.h"
@@ -158,7 +159,13 @@ TEST(Cvode, RhsFailureMessageIsPropagated) {
   const IntegrationResult<double> r =
       Integrate<double>(sys, 0.0, x0, 1.0, CvodeOptions(CvodeMethod::kBdfNewton, 1e-8));
   ASSERT_EQ(r.status, IntegrationStatus::kFailed);
-  EXPECT_EQ(r.message, "atmosphere: altitude below model range");
+  // The system's message, and when (it fails from t = 0.5 s on; the failing evaluation
+  // is at a stage time inside the step that passes 0.5 s).
+  const std::string prefix = "atmosphere: altitude below model range at t = ";
+  ASSERT_EQ(r.message.rfind(prefix, 0), 0u) << r.message;
+  const double t_fail = std::stod(r.message.substr(prefix.size()));
+  EXPECT_GE(t_fail, 0.5);
+  EXPECT_LE(t_fail, 1.0);
 }
 
 }  // namespace

@@ -252,7 +252,7 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
       g_old_.swap(g_new_);  // swaps storage, no allocation
       bool projected = false;
       const RhsStatus ps = system_.Project(stepper_.t(), stepper_.mutable_x(), &projected);
-      if (!ps.ok) return Fail(ps.message);
+      if (!ps.ok) return Fail(RhsFailureMessage(ps.message, ValueOf(stepper_.t())));
       if (t_stop < t_end_ && tb == t_stop) {  // landed on a discontinuity: f from the right
         if (!stepper_.Resume(&msg)) return Fail(msg);
       } else if (projected) {
@@ -287,7 +287,7 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
     }
     const RhsStatus st = system_.Derivative(t_vT, xd_, &fe_);
     ++stats_->evaluations;
-    if (!st.ok) return Fail(st.message);
+    if (!st.ok) return Fail(RhsFailureMessage(st.message, t_v));
     const int bad = FirstNonFinite(fe_);
     if (bad >= 0)
       return Fail("non-finite derivative of " + system_.StateName(bad) +
@@ -324,7 +324,7 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
       // the joints still attached, onto their constraints
       bool projected = false;
       const RhsStatus ps = system_.Project(t_e, &xd_, &projected);
-      if (!ps.ok) return Fail(ps.message);
+      if (!ps.ok) return Fail(RhsFailureMessage(ps.message, ValueOf(t_e)));
     }
     Output(t_e, xd_);
     if (action == EventAction::kStop) {

@@ -132,9 +132,7 @@ bool ExplicitRkStepper<T>::Eval(const T& t, const VectorX<T>& x, VectorX<T>* f,
   const RhsStatus status = system_.Derivative(t, x, f);
   ++stats_->evaluations;
   if (!status.ok) {
-    *message = status.message.empty()
-                   ? "right-hand side failed at t = " + FormatTime(ValueOf(t)) + " s"
-                   : status.message;
+    *message = RhsFailureMessage(status.message, ValueOf(t));
     return false;
   }
   bad = FirstNonFinite(*f);

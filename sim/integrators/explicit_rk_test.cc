@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 #include "sim/integrators/integrator.h"
 #include "testing/integrator_systems.h"
@@ -357,7 +358,13 @@ TEST(ExplicitRk, RhsFailureMessageIsPropagated) {
   x0 << 0.0;
   const IntegrationResult<double> r = Integrate<double>(sys, 0.0, x0, 1.0, {});
   ASSERT_EQ(r.status, IntegrationStatus::kFailed);
-  EXPECT_EQ(r.message, "atmosphere: altitude below model range");
+  // The system's message, and when (it fails from t = 0.5 s on; the failing evaluation
+  // is at a stage time inside the step that passes 0.5 s).
+  const std::string prefix = "atmosphere: altitude below model range at t = ";
+  ASSERT_EQ(r.message.rfind(prefix, 0), 0u) << r.message;
+  const double t_fail = std::stod(r.message.substr(prefix.size()));
+  EXPECT_GE(t_fail, 0.5);
+  EXPECT_LE(t_fail, 1.0);
   EXPECT_LT(r.t_final, 0.5);
 }
 
@@ -504,7 +511,11 @@ TEST(ExplicitRk, ProjectionAfterEveryStepCostsOneEvaluationAndEndsOnTheManifold)
   failing.fail_at = 3.0;
   const IntegrationResult<double> c = Integrate<double>(failing, 0.0, x0, 20.0, o);
   EXPECT_EQ(c.status, IntegrationStatus::kFailed);
-  EXPECT_EQ(c.message, "projection failed on purpose");
+  // The system's message and when: the first step end at or after t = 3 s.
+  const std::string prefix = "projection failed on purpose at t = ";
+  ASSERT_EQ(c.message.rfind(prefix, 0), 0u) << c.message;
+  EXPECT_GE(std::stod(c.message.substr(prefix.size())), 3.0);
+  EXPECT_LT(std::stod(c.message.substr(prefix.size())), 4.0) << c.message;
 }
 
 // A projection that steps across an event threshold must not hide the event: x' = 1 with

@@ -17,6 +17,12 @@ std::string FormatTime(double t) {
   return buf;
 }
 
+std::string RhsFailureMessage(const std::string& message, double t) {
+  if (message.empty()) return "right-hand side failed at t = " + FormatTime(t) + " s";
+  if (message.find(" at t = ") != std::string::npos) return message;
+  return message + " at t = " + FormatTime(t) + " s";
+}
+
 }  // namespace internal
 
 namespace {

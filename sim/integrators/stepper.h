@@ -18,6 +18,9 @@ namespace sepsim::sim::internal {
 
 /// "%.9g" of a time, for messages.
 std::string FormatTime(double t);
+/// The message of a failed right-hand side at time t: the system's own message, with
+/// " at t = … s" appended when it does not say when.
+std::string RhsFailureMessage(const std::string& message, double t);
 
 /// Index of the first component whose value is not finite, or −1.
 template <typename T>
