@@ -17,7 +17,8 @@
 // y = BL − BL_cg, z = −(WL − WL_cg)), see GEOMETRY.md.
 //
 // A plume boundary is a frustum from the nozzle exit (radius r_e) along the exhaust
-// direction, widening with half-angle θ over a length L: far radius r_e + L tan θ.
+// direction, widening with half-angle θ over a length L: far radius r_e + L tan θ. θ is
+// fixed, or follows the ambient pressure (PlumeBoundaryProblem, sim/geometry/plume.h).
 #pragma once
 
 #include <array>
@@ -56,16 +57,41 @@ struct ClearancePointProblem {
   std::array<double, 3> position_B{0.0, 0.0, 0.0};  ///< [m] body axes from the CG
 };
 
-/// The plume boundary of one nozzle, a frustum from the exit. Reported while the engine
-/// named `engine` fires (thrust > 0); the firing test belongs to the caller.
+/// How a plume's boundary half-angle is found (sim/geometry/plume.h).
+struct PlumeBoundaryProblem {
+  /// kFixedCone: the given half_angle whatever the altitude. kPrandtlMeyer: the initial
+  /// inclination of an underexpanded jet's boundary at the nozzle lip,
+  /// θ = ν(M_j) − ν(M_e) + θ_n, with M_j the Mach number of the exit flow expanded
+  /// isentropically from p_e to the ambient pressure p_a (plume.h), in [0, max_half_angle].
+  enum class Model { kFixedCone, kPrandtlMeyer } model = Model::kFixedCone;
+  double exit_mach = 0.0;          ///< [-] M_e > 1, nozzle exit Mach number
+  double exit_pressure = 0.0;      ///< [Pa] p_e > 0, nozzle exit static pressure
+  double gamma = 1.2;              ///< [-] ratio of specific heats of the exhaust, > 1
+  double nozzle_half_angle = 0.0;  ///< [rad] θ_n, nozzle wall angle at the lip, [0, 90°)
+  double max_half_angle = 1.3962634015954636;  ///< [rad] cap (default 80°), (0, 90°)
+};
+
+/// Impingement of a plume on the other bodies' outlines (sim/geometry/impingement.h).
+struct PlumeImpingementProblem {
+  bool enabled = false;  ///< default off: the plume exerts no force
+  int rings = 8;         ///< rays over the exit disc: rings × sectors, equal areas
+  int sectors = 24;
+};
+
+/// The plume boundary of one nozzle, a frustum from the exit. Reported while the firing
+/// body's engines thrust (engine < 0) or while its engine `engine` does (thrust > 0);
+/// the firing test belongs to the caller. A plume of an engine turns with the engine's
+/// gimbal about the engine's gimbal point.
 struct PlumeProblem {
   std::string name;
-  std::string engine;                                  ///< engine whose firing shows it
+  int engine = -1;  ///< index in the body's engines (−1: the body's engines as a whole)
   std::array<double, 3> exit_B{0.0, 0.0, 0.0};         ///< [m] centre of the nozzle exit
   std::array<double, 3> direction_B{-1.0, 0.0, 0.0};   ///< [-] exhaust flow direction (normalised)
   double exit_radius = 0.0;  ///< [m] r_e (0: the cone's apex is at the exit)
-  double half_angle = 0.0;   ///< [rad] θ, 0 ≤ θ < π/2
+  double half_angle = 0.0;   ///< [rad] θ, 0 ≤ θ < π/2 (kFixedCone)
   double length = 0.0;       ///< [m] L > 0
+  PlumeBoundaryProblem boundary;
+  PlumeImpingementProblem impingement;
 };
 
 /// A crewed station whose specific force (in g, body axes) is reported.
