@@ -580,7 +580,7 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
   ReadBodyPropulsion(m, b);  // engines, throttle, thrusters
-  ReadBodyGeometry(m.Map("geometry"), &b->geometry);
+  ReadBodyGeometry(m.Map("geometry"), &b->geometry, b->engines.size());
   m.CheckUnknownKeys();
 }
 

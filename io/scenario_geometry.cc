@@ -6,6 +6,7 @@
 
 #include "io/units.h"
 #include "sim/geometry/clearance.h"
+#include "sim/geometry/plume.h"
 #include "sim/geometry/primitive.h"
 
 namespace sepsim::io {
@@ -132,13 +133,17 @@ const std::vector<std::pair<std::string, GeometryProblem::Coordinates>> kCoordin
     {"body", GeometryProblem::Coordinates::kBody},
     {"reference", GeometryProblem::Coordinates::kReference}};
 
+const std::vector<std::pair<std::string, sim::PlumeBoundaryProblem::Model>> kPlumeBoundaryModels = {
+    {"fixed_cone", sim::PlumeBoundaryProblem::Model::kFixedCone},
+    {"prandtl_meyer", sim::PlumeBoundaryProblem::Model::kPrandtlMeyer}};
+
 nlohmann::ordered_json Vec(const std::array<double, 3>& v) {
   return nlohmann::ordered_json::array({v[0], v[1], v[2]});
 }
 
 }  // namespace
 
-void ReadBodyGeometry(MapReader m, GeometryProblem* g) {
+void ReadBodyGeometry(MapReader m, GeometryProblem* g, size_t engine_count) {
   if (!m.present()) return;
   g->coordinates = m.Enum<GeometryProblem::Coordinates>("coordinates", kCoordinates,
                                                         GeometryProblem::Coordinates::kBody);
@@ -172,11 +177,42 @@ void ReadBodyGeometry(MapReader m, GeometryProblem* g) {
     c.exit_B = RequiredVector3(e, "exit", dim::kLength);
     c.direction_B = e.Vector<3>("direction", dim::kDimensionless, c.direction_B);
     c.exit_radius = e.Quantity("exit_radius", dim::kLength, 0.0);
-    c.half_angle = e.RequiredQuantity("half_angle", dim::kAngle).value_or(0.0);
+    c.engine = static_cast<int>(e.Integer("engine", -1, -1, 1000));
+    if (c.engine >= 0 && static_cast<size_t>(c.engine) >= engine_count)
+      e.Error("engine", ChildPath(p, "engine") + ": engine " + std::to_string(c.engine) +
+                            " does not exist (the body has " + std::to_string(engine_count) +
+                            " engines, numbered from 0)");
+    MapReader bm = e.Map("boundary");
+    sim::PlumeBoundaryProblem& bd = c.boundary;
+    bd.model = bm.Enum<sim::PlumeBoundaryProblem::Model>("model", kPlumeBoundaryModels, bd.model);
+    const bool fixed = bd.model == sim::PlumeBoundaryProblem::Model::kFixedCone;
+    if (!fixed) {
+      bd.exit_mach = bm.RequiredQuantity("exit_mach", dim::kDimensionless).value_or(0.0);
+      bd.exit_pressure = bm.RequiredQuantity("exit_pressure", dim::kPressure).value_or(0.0);
+      bd.gamma = bm.Quantity("gamma", dim::kDimensionless, bd.gamma);
+      bd.nozzle_half_angle = bm.Quantity("nozzle_half_angle", dim::kAngle, bd.nozzle_half_angle);
+      bd.max_half_angle = bm.Quantity("max_half_angle", dim::kAngle, bd.max_half_angle);
+    }
+    bm.CheckUnknownKeys();
+    // A fixed cone needs its half-angle; a boundary from the ambient pressure finds it.
+    c.half_angle = fixed ? e.RequiredQuantity("half_angle", dim::kAngle).value_or(0.0)
+                         : e.Quantity("half_angle", dim::kAngle, 0.0);
     c.length = e.RequiredQuantity("length", dim::kLength).value_or(0.0);
+    const YAML::Node imp = e.Node("impingement");
+    if (imp.IsDefined() && imp.IsScalar()) {
+      c.impingement.enabled = e.Bool("impingement", false);
+    } else {
+      MapReader im = e.Map("impingement");
+      c.impingement.enabled = im.Bool("enabled", im.present());
+      c.impingement.rings = static_cast<int>(im.Integer("rings", c.impingement.rings, 1, 1000));
+      c.impingement.sectors = static_cast<int>(im.Integer("sectors", c.impingement.sectors, 1, 1000));
+      im.CheckUnknownKeys();
+    }
     if (e.context()->diagnostics().size() == errors_before) {
       try {
         sim::PlumeOutline(c);
+        const std::string bad = sim::ValidatePlumeBoundary(bd);
+        if (!bad.empty()) throw std::invalid_argument("plume '" + c.name + "': " + bad);
       } catch (const std::invalid_argument& ex) {
         e.context()->SubtreeError(e.mark(), p, p + ": " + ex.what());
       }
@@ -290,10 +326,23 @@ nlohmann::ordered_json GeometryJson(const GeometryProblem& g) {
     points.push_back({{"name", p.name}, {"position", Vec(p.position_B)}});
   for (const auto& p : g.shapes.pilot_stations)
     stations.push_back({{"name", p.name}, {"position", Vec(p.position_B)}});
-  for (const auto& p : g.shapes.plumes)
-    plumes.push_back({{"name", p.name}, {"exit", Vec(p.exit_B)}, {"direction", Vec(p.direction_B)},
+  for (const auto& p : g.shapes.plumes) {
+    ordered_json e = {{"name", p.name}, {"exit", Vec(p.exit_B)}, {"direction", Vec(p.direction_B)},
                       {"exit_radius", p.exit_radius}, {"half_angle", p.half_angle},
-                      {"length", p.length}});
+                      {"length", p.length}};
+    // Only what is not the default, so that the resolved JSON of a fixed cone stays as it was.
+    if (p.engine >= 0) e["engine"] = p.engine;
+    const sim::PlumeBoundaryProblem& b = p.boundary;
+    if (b.model != sim::PlumeBoundaryProblem::Model::kFixedCone)
+      e["boundary"] = {{"model", "prandtl_meyer"}, {"exit_mach", b.exit_mach},
+                       {"exit_pressure", b.exit_pressure}, {"gamma", b.gamma},
+                       {"nozzle_half_angle", b.nozzle_half_angle},
+                       {"max_half_angle", b.max_half_angle}};
+    if (p.impingement.enabled)
+      e["impingement"] = {{"enabled", true}, {"rings", p.impingement.rings},
+                          {"sectors", p.impingement.sectors}};
+    plumes.push_back(e);
+  }
   j["clearance_points"] = points;
   j["pilot_stations"] = stations;
   j["plumes"] = plumes;

@@ -12,8 +12,10 @@
 namespace sepsim::io {
 
 /// Reads bodies.<b>.geometry (absent: no geometry). Shapes are validated here
-/// (CompilePrimitive / PlumeOutline) so that errors carry file:line:col.
-void ReadBodyGeometry(MapReader m, sim::GeometryProblem* geometry);
+/// (CompilePrimitive / PlumeOutline) so that errors carry file:line:col; a plume's
+/// `engine` index is checked against the body's engine_count engines.
+void ReadBodyGeometry(MapReader m, sim::GeometryProblem* geometry,
+                      size_t engine_count = static_cast<size_t>(-1));
 
 /// Reads clearance: (absent: the defaults). Checks body, point and plume names against
 /// the bodies read before.

@@ -155,5 +155,61 @@ TEST(ScenarioGeometry, ErrorsNameFileLineAndColumn) {
   EXPECT_NE(e.find("colour"), std::string::npos) << e;
 }
 
+
+// The growing, per-engine, pushing plume: its keys in units, the resolved JSON round trip,
+// the impingement channels, and its errors at the plume's line (16).
+TEST(ScenarioGeometry, PlumeBoundaryEngineAndImpingementKeys) {
+  const std::string plume =
+      "{name: main, engine: 0, exit: [145 ft, 0 ft, 50 ft], direction: [1, 0, 0], exit_radius: 3 ft, "
+      "length: 200 ft, boundary: {model: prandtl_meyer, exit_mach: 4.7, exit_pressure: 2.7 psi, "
+      "gamma: 1.25, nozzle_half_angle: 5 deg}, impingement: {rings: 4, sectors: 8}}";
+  const std::string engines =
+      "    engines:\n      - {position: [140 ft, 0 ft, 50 ft], direction: [1, 0, 0], vacuum_thrust: 1000 lbf}\n"
+      "    geometry:\n";
+  std::string text = Replace(kScenario, "{name: main, exit: [145 ft, 0 ft, 50 ft], direction: [1, 0, 0], "
+                                        "exit_radius: 3 ft, half_angle: 12 deg, length: 200 ft}", plume);
+  text = Replace(text, "    geometry:\n", engines);  // the core's; its lines move down by 2
+  const sim::Problem p = LoadScenarioFromString(text, "g.yaml");
+  const sim::PlumeProblem& pp = p.bodies[0].geometry.shapes.plumes[0];
+  EXPECT_EQ(pp.engine, 0);
+  EXPECT_EQ(pp.boundary.model, sim::PlumeBoundaryProblem::Model::kPrandtlMeyer);
+  EXPECT_EQ(pp.boundary.exit_mach, 4.7);
+  EXPECT_NEAR(pp.boundary.exit_pressure, 2.7 * 6894.757293168361, 1e-9);
+  EXPECT_EQ(pp.boundary.gamma, 1.25);
+  EXPECT_NEAR(pp.boundary.nozzle_half_angle, 5 * kDeg, 1e-15);
+  EXPECT_NEAR(pp.boundary.max_half_angle, 80 * kDeg, 1e-15);
+  EXPECT_TRUE(pp.impingement.enabled);
+  EXPECT_EQ(pp.impingement.rings, 4);
+  EXPECT_EQ(pp.impingement.sectors, 8);
+  const sim::Problem q = LoadScenarioFromString(ResolvedScenarioJson(p), "resolved.json");
+  EXPECT_EQ(GeometryJson(q.bodies[0].geometry).dump(), GeometryJson(p.bodies[0].geometry).dump());
+  const sim::Model<double> m = sim::BuildModel(p, sim::Parameters<double>());
+  ASSERT_EQ(m.geometry.impingements.size(), 1u);
+  EXPECT_EQ(m.geometry.impingements[0].channel, "core.main.aux");
+  EXPECT_TRUE(m.geometry.bodies[0].plumes[0].varies);
+  // A bool is enough to turn it on; the fixed cone is the default and keeps its keys.
+  const sim::Problem b = LoadScenarioFromString(Replace(text, "impingement: {rings: 4, sectors: 8}", "impingement: true"), "g.yaml");
+  EXPECT_TRUE(b.bodies[0].geometry.shapes.plumes[0].impingement.enabled);
+  const sim::Problem d = LoadScenarioFromString(kScenario, "g.yaml");
+  EXPECT_FALSE(d.bodies[0].geometry.shapes.plumes[0].impingement.enabled);
+  EXPECT_EQ(d.bodies[0].geometry.shapes.plumes[0].boundary.model, sim::PlumeBoundaryProblem::Model::kFixedCone);
+  // Errors, at the plume's line (16 + 2 engine lines).
+  std::string e = AllErrors(Replace(text, "exit_mach: 4.7", "exit_mach: 0.8"));
+  EXPECT_NE(e.find("g.yaml:18:"), std::string::npos) << e;
+  EXPECT_NE(e.find("exit Mach"), std::string::npos) << e;
+  e = AllErrors(Replace(text, "engine: 0", "engine: 1"));
+  EXPECT_NE(e.find("g.yaml:18:"), std::string::npos) << e;
+  EXPECT_NE(e.find("engine 1 does not exist"), std::string::npos) << e;
+  e = AllErrors(Replace(text, "exit_pressure: 2.7 psi", "exit_pressure: 2.7 ft"));
+  EXPECT_NE(e.find("g.yaml:18:"), std::string::npos) << e;
+  e = AllErrors(Replace(text, "model: prandtl_meyer", "model: prandtl"));
+  EXPECT_NE(e.find("g.yaml:18:"), std::string::npos) << e;
+  e = AllErrors(Replace(text, ", exit_pressure: 2.7 psi", ""));
+  EXPECT_NE(e.find("exit_pressure"), std::string::npos) << e;
+  // The fixed cone still needs its half-angle.
+  e = AllErrors(Replace(kScenario, "half_angle: 12 deg, ", ""));
+  EXPECT_NE(e.find("half_angle"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace sepsim::io

@@ -23,6 +23,8 @@
 #include "sim/dynamics/multibody_system.h"
 #include "sim/geometry/clearance.h"
 #include "sim/geometry/pilot_acceleration.h"
+#include "sim/geometry/impingement.h"
+#include "sim/geometry/plume.h"
 
 namespace sepsim::sim {
 
@@ -76,7 +78,21 @@ void BuildGeometryModel(const Problem& problem, Model<T>* m) {
     const std::string where = "bodies." + bp.name + ".geometry";
     try {
       bg.outline = CompileOutline(s.outline);
-      for (const PlumeProblem& p : s.plumes) bg.plumes.push_back({p.name, PlumeOutline(p)});
+      for (const PlumeProblem& p : s.plumes) {
+        if (p.engine >= static_cast<int>(m->bodies[b].propulsion.engines.size()))
+          throw std::invalid_argument("plume '" + p.name + "': engine " + std::to_string(p.engine) +
+                                      " does not exist (the body has " +
+                                      std::to_string(m->bodies[b].propulsion.engines.size()) +
+                                      " engines)");
+        const std::string bad = ValidatePlumeBoundary(p.boundary);
+        if (!bad.empty()) throw std::invalid_argument("plume '" + p.name + "': " + bad);
+        PlumeModel pm;
+        pm.name = p.name;
+        pm.outline = PlumeOutline(p);
+        pm.problem = p;
+        pm.varies = p.engine >= 0 || p.boundary.model != PlumeBoundaryProblem::Model::kFixedCone;
+        bg.plumes.push_back(pm);
+      }
     } catch (const std::invalid_argument& e) {
       throw std::invalid_argument(where + ": " + e.what());
     }
@@ -85,6 +101,22 @@ void BuildGeometryModel(const Problem& problem, Model<T>* m) {
     for (const PilotStationProblem& p : s.pilot_stations) bg.stations.push_back({p.name, V3(p.position_B)});
     if (!bg.stations.empty()) g.has_stations = true;
   }
+  for (int a = 0; a < nb; ++a)
+    for (size_t k = 0; k < g.bodies[a].plumes.size(); ++k) {
+      const PlumeProblem& pp = g.bodies[a].plumes[k].problem;
+      if (!pp.impingement.enabled) continue;
+      for (int b = 0; b < nb; ++b) {
+        if (b == a || g.bodies[b].outline.empty()) continue;
+        ImpingementModel im;
+        im.body = a;
+        im.plume = static_cast<int>(k);
+        im.other = b;
+        im.channel = m->bodies[a].name + "." + pp.name + "." + m->bodies[b].name;
+        im.rings = pp.impingement.rings;
+        im.sectors = pp.impingement.sectors;
+        g.impingements.push_back(im);
+      }
+    }
   auto joints_between = [&](int a, int b) {
     std::vector<int> js;
     for (size_t j = 0; j < m->mechanism.joints.size(); ++j) {
@@ -185,6 +217,80 @@ void BuildGeometryModel(const Problem& problem, Model<T>* m) {
     io.max_step = io.output_interval;
 }
 
+/// True while the plume's engine (or, for a plume of no engine, the body's engines as a
+/// whole) thrusts.
+template <typename T>
+bool PlumeFires(const PlumeModel& plume, const BodyData<T>& data) {
+  const int e = plume.problem.engine;
+  if (e < 0) return ValueOf(data.propulsion.engine_thrust) > 0.0;
+  return e < static_cast<int>(data.propulsion.thrust_each.size()) &&
+         ValueOf(data.propulsion.thrust_each[e]) > 0.0;
+}
+
+/// The plume's shape now: boundary at the firing body's ambient pressure, turned with its
+/// engine's gimbal about the engine's gimbal point (sim/geometry/plume.h).
+template <typename T>
+PlumeShape<T> CurrentPlumeShape(const Model<T>& model, int body, const PlumeModel& plume,
+                                const BodyData<T>& data) {
+  const int e = plume.problem.engine;
+  if (e < 0 || e >= static_cast<int>(data.propulsion.gimbal_each.size()))
+    return PlumeShapeAt(plume.problem, data.pressure, Vector3<T>(Vector3<T>::Zero()), T(0.0), T(0.0));
+  const Vector3<T>& g = model.bodies[body].propulsion.engines[e].p_CgE_B;
+  return PlumeShapeAt(plume.problem, data.pressure, g, data.propulsion.gimbal_each[e][0],
+                      data.propulsion.gimbal_each[e][1]);
+}
+
+/// The momentum flux J [N] of a plume (impingement.h): its engine entry's thrust (all n
+/// engines of the mount), or the body's engine thrust for a plume of no engine.
+template <typename T>
+T PlumeMomentumFlux(const Model<T>& model, int body, const PlumeModel& plume, const BodyData<T>& data) {
+  const int e = plume.problem.engine;
+  if (e < 0) return data.propulsion.engine_thrust;
+  if (e >= static_cast<int>(data.propulsion.thrust_each.size())) return T(0.0);
+  return static_cast<double>(model.bodies[body].propulsion.engines[e].count) *
+         data.propulsion.thrust_each[e];
+}
+
+/// The impingement load of model.geometry.impingements[i] on its other body: force and
+/// moment about that body's CG, its body axes (zero while the plume does not fire).
+template <typename T>
+ImpingementLoads<T> EvaluateImpingement(const Model<T>& model, const VectorX<T>& x,
+                                        const Data<T>& data, int i) {
+  const ImpingementModel& im = model.geometry.impingements[i];
+  const PlumeModel& pm = model.geometry.bodies[im.body].plumes[im.plume];
+  const BodyData<T>& fd = data.bodies[im.body];
+  if (!PlumeFires(pm, fd)) return ImpingementLoads<T>();
+  auto pose = [&](int b) {
+    BodyPose<T> p;
+    p.R_WB = data.bodies[b].R_WB;
+    p.p_WB = x.template segment<3>(model.BodyOffset(b));
+    return p;
+  };
+  ImpingementOptions options;
+  options.rings = im.rings;
+  options.sectors = im.sectors;
+  ImpingementLoads<T> l = PlumeImpingement(CurrentPlumeShape(model, im.body, pm, fd), pose(im.body),
+                                           PlumeMomentumFlux(model, im.body, pm, fd),
+                                           model.geometry.bodies[im.other].outline, pose(im.other),
+                                           options);
+  // A moving CG: the outline is in axes from the full CG (as the other models' arms).
+  if (model.bodies[im.other].mass_model.cg_moves)
+    l.M_B -= data.bodies[im.other].cg_shift_B.cross(l.F_B);
+  return l;
+}
+
+/// Adds every plume's impingement load to the bodies it pushes (after each body's own
+/// loads: it needs the firing bodies' thrust, gimbal and ambient pressure).
+template <typename T>
+void ApplyPlumeImpingement(const Model<T>& model, const VectorX<T>& x, Data<T>* data) {
+  for (size_t i = 0; i < model.geometry.impingements.size(); ++i) {
+    const ImpingementLoads<T> l = EvaluateImpingement(model, x, *data, static_cast<int>(i));
+    BodyData<T>& bd = data->bodies[model.geometry.impingements[i].other];
+    bd.F_total_W += bd.R_WB * l.F_B;
+    bd.M_total_B += l.M_B;
+  }
+}
+
 /// True once every joint connecting the monitored pair is free (at once if none does).
 template <typename T>
 bool RecontactArmed(const Model<T>& model, const Data<T>& data, int monitor) {
@@ -225,6 +331,13 @@ void AppendGeometryChannels(const Model<T>& model, std::vector<Channel>* c) {
     for (const NamedPointModel& s : model.geometry.bodies[b].stations)
       for (const char* a : {"pilot_nx", "pilot_ny", "pilot_nz"})
         c->push_back({model.bodies[b].name + "." + s.name + "." + a, "g", 1.0, "g", 1.0});
+  const double kLbf = 1.0 / 4.4482216152605;
+  for (const ImpingementModel& im : model.geometry.impingements) {
+    for (const char* a : {"impingement_fx", "impingement_fy", "impingement_fz"})
+      c->push_back({im.channel + "." + a, "N", 1.0, "lbf", kLbf});
+    for (const char* a : {"impingement_l", "impingement_m", "impingement_n"})
+      c->push_back({im.channel + "." + a, "N*m", 1.0, "ft*lbf", kLbf * kFt});
+  }
 }
 
 /// Evaluates the geometry channels into out (after the other channels; data->bodies
@@ -252,25 +365,37 @@ void ComputeGeometryChannels(const Model<T>& model, const T& t, const VectorX<T>
         out[k++] = PointClearance(ga.points[mon.feature].p_B, pose(mon.body), gb.outline,
                                   pose(mon.other)).distance;
         break;
-      case ClearanceMonitorModel::Kind::kPlume:
-        if (ValueOf(data->bodies[mon.body].propulsion.engine_thrust) > 0.0)
-          out[k++] = OutlineClearance(gb.outline, pose(mon.other), ga.plumes[mon.feature].outline,
-                                      pose(mon.body)).distance;
-        else
+      case ClearanceMonitorModel::Kind::kPlume: {
+        const PlumeModel& pm = ga.plumes[mon.feature];
+        const BodyData<T>& fd = data->bodies[mon.body];
+        if (!PlumeFires(pm, fd)) {
           out[k++] = T(std::numeric_limits<double>::infinity());
+        } else if (!pm.varies) {
+          out[k++] = OutlineClearance(gb.outline, pose(mon.other), pm.outline, pose(mon.body)).distance;
+        } else {
+          out[k++] = PlumeClearance(gb.outline, pose(mon.other), CurrentPlumeShape(model, mon.body, pm, fd),
+                                    pose(mon.body)).distance;
+        }
         break;
+      }
     }
   }
-  if (!g.has_stations) return;
-  if (model.mechanism.joints.empty()) EvaluateAccelerations(model, t, x, data);
-  for (size_t b = 0; b < g.bodies.size(); ++b) {
-    if (g.bodies[b].stations.empty()) continue;
-    const BodyData<T>& bd = data->bodies[b];
-    const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(static_cast<int>(b)) + 10);
-    for (const NamedPointModel& s : g.bodies[b].stations) {
-      const Vector3<T> n = PilotSpecificForce(bd.a_W, bd.alpha_B, w_B, bd.g_W, bd.R_WB, s.p_B);
-      for (int i = 0; i < 3; ++i) out[k++] = n[i];
+  if (g.has_stations) {
+    if (model.mechanism.joints.empty()) EvaluateAccelerations(model, t, x, data);
+    for (size_t b = 0; b < g.bodies.size(); ++b) {
+      if (g.bodies[b].stations.empty()) continue;
+      const BodyData<T>& bd = data->bodies[b];
+      const Vector3<T> w_B = x.template segment<3>(model.BodyOffset(static_cast<int>(b)) + 10);
+      for (const NamedPointModel& s : g.bodies[b].stations) {
+        const Vector3<T> n = PilotSpecificForce(bd.a_W, bd.alpha_B, w_B, bd.g_W, bd.R_WB, s.p_B);
+        for (int i = 0; i < 3; ++i) out[k++] = n[i];
+      }
     }
+  }
+  for (size_t i = 0; i < g.impingements.size(); ++i) {
+    const ImpingementLoads<T> l = EvaluateImpingement(model, x, *data, static_cast<int>(i));
+    for (int j = 0; j < 3; ++j) out[k++] = l.F_B[j];
+    for (int j = 0; j < 3; ++j) out[k++] = l.M_B[j];
   }
 }
 

@@ -16,7 +16,11 @@ namespace sepsim::sim {
 
 struct PlumeModel {
   std::string name;
-  Outline outline;  ///< one frustum in the firing body's axes (PlumeOutline)
+  Outline outline;  ///< one frustum in the firing body's axes (PlumeOutline), fixed shape
+  PlumeProblem problem;  ///< in the firing body's axes from the CG (SI, radians)
+  /// The shape changes during the run (boundary from the ambient pressure, or turned by
+  /// its engine's gimbal): PlumeShapeAt at each evaluation instead of `outline`.
+  bool varies = false;
 };
 
 struct NamedPointModel {
@@ -27,7 +31,7 @@ struct NamedPointModel {
 struct BodyGeometryModel {
   Outline outline;                        ///< empty: the body has no outline
   std::vector<NamedPointModel> points;    ///< clearance points
-  std::vector<PlumeModel> plumes;         ///< shown while the body's engines thrust > 0
+  std::vector<PlumeModel> plumes;         ///< shown while their engine(s) thrust > 0
   std::vector<NamedPointModel> stations;  ///< pilot stations
 };
 
@@ -41,11 +45,22 @@ struct ClearanceMonitorModel {
   std::vector<int> joints;  ///< kPair: joints connecting the two bodies (release arming)
 };
 
+/// A plume that pushes another body (PlumeImpingementProblem::enabled): one per plume and
+/// other body with an outline.
+struct ImpingementModel {
+  int body = -1;   ///< the firing body
+  int plume = -1;  ///< plume index in that body
+  int other = -1;  ///< the body pushed
+  std::string channel;  ///< "<a>.<plume>.<b>" (channels <channel>.impingement_fx, …)
+  int rings = 8, sectors = 24;
+};
+
 struct GeometryModel {
   std::vector<BodyGeometryModel> bodies;  ///< per body, in body order
   std::vector<ClearanceMonitorModel> monitors;
+  std::vector<ImpingementModel> impingements;
   bool has_stations = false;
-  bool empty() const { return monitors.empty() && !has_stations; }
+  bool empty() const { return monitors.empty() && !has_stations && impingements.empty(); }
 };
 
 }  // namespace sepsim::sim

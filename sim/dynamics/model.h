@@ -313,6 +313,9 @@ struct Data {
     joint_bodies.records.reserve(model.bodies.size());
     for (size_t b = 0; b < bodies.size(); ++b) {
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
+      const size_t n_engines = model.bodies[b].propulsion.engines.size();
+      bodies[b].propulsion.thrust_each.assign(n_engines, T(0.0));
+      bodies[b].propulsion.gimbal_each.assign(n_engines, {T(0.0), T(0.0)});
       const size_t ne = model.bodies[b].engine_feeds.size();
       if (ne > 0) {
         bodies[b].engine_tank.assign(ne, -1);

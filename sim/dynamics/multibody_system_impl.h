@@ -251,6 +251,8 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
       data->bodies[sm.body_b].M_total_B += l.M_B_B;
     }
   }
+  // 4d. plume impingement on the other bodies' outlines (clearance_channels_impl.h).
+  if (!model.geometry.impingements.empty()) ApplyPlumeImpingement(model, x, data);
   // 5. Newton–Euler per body, without joint reactions.
   for (int b = 0; b < n; ++b) {
     const BodyModel<T>& body = model.bodies[b];

@@ -23,14 +23,20 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
     out->mass_flow.resize(model.engines.size());  // allocates on the first call only
     out->total_mass_flow = T(0.0);
   }
+  const bool each = out->thrust_each.size() == model.engines.size() &&
+                    out->gimbal_each.size() == model.engines.size();
   for (size_t i = 0; i < model.engines.size(); ++i) {
+    in.gimbal_pitch = model.gimbal[i][0] + model.gimbal_gain[i][0] * cmd.gimbal_pitch;
+    in.gimbal_yaw = model.gimbal[i][1] + model.gimbal_gain[i][1] * cmd.gimbal_yaw;
+    if (each) {
+      out->thrust_each[i] = T(0.0);
+      out->gimbal_each[i] = {in.gimbal_pitch, in.gimbal_yaw};
+    }
     if (cmd.engine_fed != nullptr && !cmd.engine_fed[i]) {  // starved: no thrust, no flow
       if (flows) out->mass_flow[i] = T(0.0);
       continue;
     }
     in.throttle = model.throttled[i] ? out->throttle : T(1.0);
-    in.gimbal_pitch = model.gimbal[i][0] + model.gimbal_gain[i][0] * cmd.gimbal_pitch;
-    in.gimbal_yaw = model.gimbal[i][1] + model.gimbal_gain[i][1] * cmd.gimbal_yaw;
     const int k = model.cutoff_trigger[i];
     ThrustLoads<T> l;
     T cutoff_factor(1.0);
@@ -53,6 +59,7 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
                           e.vacuum_thrust * model.flow_per_thrust[i];
       out->total_mass_flow += out->mass_flow[i];
     }
+    if (each) out->thrust_each[i] = l.thrust;
     out->engine_thrust += T(static_cast<double>(model.engines[i].count)) * l.thrust;
     out->F_B += l.F_B;
     out->M_B += l.M_B;

@@ -64,6 +64,11 @@ struct BodyPropulsionLoads {
   /// (sized on first use: Data<T> sizes it up front); and their sum.
   std::vector<T> mass_flow;
   T total_mass_flow{0.0};
+  /// Per engine entry, when sized to the number of engines (Data<T> sizes it up front; not
+  /// sized: not written): thrust per engine F [N] (0 while starved) and gimbal (pitch, yaw)
+  /// [rad] — what the engine's plume follows (sim/geometry/plume.h).
+  std::vector<T> thrust_each;
+  std::vector<std::array<T, 2>> gimbal_each;
 };
 
 /// What the rest of the simulation supplies to the propulsion at each evaluation.
