@@ -1,5 +1,6 @@
 #include "io/scenario.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "io/text.h"
 #include "sim/core/name_table.h"
 #include "sim/aero/aero_model.h"
+#include "sim/aero/database_aero.h"
 #include "sim/integrators/integrator.h"
 
 namespace sepsim::io {
@@ -31,6 +33,7 @@ using sim::EventProblem;
 using sim::GravityProblem;
 using sim::IntegratorProblem;
 using sim::OutputProblem;
+using sim::PerformanceProblem;
 using sim::Problem;
 
 constexpr double kPi = 3.14159265358979323846;
@@ -409,6 +412,45 @@ void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
   }
 }
 
+// aero.scale and aero.bias: a number per coefficient name the body's model has
+// (sim::AdjustableAeroCoefficients); C ← scale·C + bias.
+void ReadAeroUncertainty(MapReader& m, AeroProblem* a) {
+  if (!m.Has("scale") && !m.Has("bias")) return;
+  std::vector<std::string> names;
+  bool names_known = true;
+  try {
+    // "bodies.NAME.aero" → NAME (the body's name in the model's messages)
+    const std::string& p = m.path();
+    const size_t first = p.find('.') + 1, last = p.rfind('.');
+    names = sim::AdjustableAeroCoefficients(*a, p.substr(first, last - first));
+  } catch (const std::exception&) {
+    names_known = false;  // the database's own error is reported when the model is built
+  }
+  std::string list;
+  for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+  for (const char* key : {"scale", "bias"}) {
+    MapReader r = m.Map(key);
+    std::map<std::string, double>& out =
+        std::string(key) == "scale" ? a->coefficient_scale : a->coefficient_bias;
+    for (const MapReader::Entry& e : r.Entries()) {
+      const std::optional<double> v = r.Quantity(e.key, dim::kDimensionless);
+      if (!v) continue;
+      if (names_known && std::find(names.begin(), names.end(), e.key) == names.end()) {
+        r.Error(e.key, ChildPath(r.path(), e.key) + ": '" + e.key +
+                           "' is not a coefficient of this body's aerodynamics" +
+                           (list.empty() ? std::string(" (it has none)") : " (" + list + ")"));
+        continue;
+      }
+      if (!std::isfinite(*v)) {
+        r.Error(e.key, ChildPath(r.path(), e.key) + ": must be finite");
+        continue;
+      }
+      out[e.key] = *v;
+    }
+    r.CheckUnknownKeys();
+  }
+}
+
 void ReadAero(MapReader m, AeroProblem* a) {
   a->model = m.Enum("model", kAeroModels,
                     m.present() ? AeroProblem::Model::kConstant : AeroProblem::Model::kNone);
@@ -437,6 +479,7 @@ void ReadAero(MapReader m, AeroProblem* a) {
   a->min_airspeed_for_damping =
       m.Quantity("min_airspeed_for_damping", dim::kVelocity, a->min_airspeed_for_damping);
   ReadAeroDatabase(m, a);
+  ReadAeroUncertainty(m, a);
   ReadInterference(m.Map("interference"), a);  // io/scenario_interference.h
   m.CheckUnknownKeys();
 
@@ -754,6 +797,31 @@ void ReadOutput(MapReader m, OutputProblem* o) {
   if (o->interval <= 0.0) m.Error("interval", ChildPath(m.path(), "interval") + ": must be positive");
 }
 
+void ReadPerformance(MapReader m, const std::vector<BodyProblem>& bodies, PerformanceProblem* out) {
+  std::optional<std::string> core = m.String("core");
+  m.CheckUnknownKeys();
+  if (!m.present()) return;
+  if (!core) {
+    m.MissingKey("core");
+    return;
+  }
+  std::string names;
+  bool found = false;
+  for (const BodyProblem& b : bodies) {
+    found = found || b.name == *core;
+    names += (names.empty() ? "" : ", ") + b.name;
+  }
+  if (!found) {
+    m.Error("core", "performance.core: no body '" + *core + "' (bodies: " + names + ")");
+    return;
+  }
+  for (const BodyProblem& b : bodies)
+    if (b.name == *core + "_undisturbed")
+      m.Error("core", "performance.core: the reference body's name '" + b.name +
+                          "' is taken by a body of the scenario");
+  out->core = *core;
+}
+
 std::string Stem(const std::string& path) {
   const size_t slash = path.find_last_of('/');
   std::string base = slash == std::string::npos ? path : path.substr(slash + 1);
@@ -793,6 +861,7 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
              PropulsionChannelPrefixes(problem), &problem.events);
   CheckPropulsionEvents(root, problem, context);  // after events, joints
   CheckTanks(root, problem, context);             // after joints, springs, control
+  ReadPerformance(top.Map("performance"), problem.bodies, &problem.performance);
   ReadIntegrator(top.Map("integrator"), &problem.integrator);
   ReadOutput(top.Map("output"), &problem.output);
   top.CheckUnknownKeys();
@@ -934,6 +1003,8 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
       aero["axes"] = a.axes;
       aero["controls"] = a.controls;
     }
+    if (!a.coefficient_scale.empty()) aero["scale"] = a.coefficient_scale;
+    if (!a.coefficient_bias.empty()) aero["bias"] = a.coefficient_bias;
     if (!a.interference.empty()) aero["interference"] = InterferenceJson(a);
     bodies[b.name] = {{"mass", b.mass},
                       {"inertia",
@@ -959,6 +1030,7 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
                       {"stop", e.stop}});
   }
   j["events"] = events;
+  if (!p.performance.core.empty()) j["performance"] = {{"core", p.performance.core}};
   j["integrator"] = {{"method", sim::IntegratorMethodName(p.integrator.method)},
                      {"rtol", p.integrator.rtol},
                      {"atol", p.integrator.atol},

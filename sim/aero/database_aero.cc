@@ -265,10 +265,21 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
   return m;
 }
 
+std::vector<std::string> AdjustableAeroCoefficients(const AeroProblem& a, const std::string& body) {
+  if (a.model == AeroProblem::Model::kConstant)
+    return {"CA", "CY", "CN", "CD", "CL", "CS", "Cl", "Cm", "Cn", "Clp", "Cmq", "Cnr"};
+  if (a.model != AeroProblem::Model::kTable && a.model != AeroProblem::Model::kDaveml) return {};
+  const DatabaseAeroModel m = BuildDatabaseAero(a, body);
+  std::vector<std::string> names;
+  for (int o = 0; o < kNumAeroOutputs; ++o)
+    if (m.outputs[o] >= 0) names.push_back(kAeroOutputNames[o]);
+  return names;
+}
+
 template <typename T>
 AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<T>& ref,
                                 const AeroInputs<T>& in, AeroWorkspace<T>* ws,
-                                AeroCoefficients<T>* c) {
+                                AeroCoefficients<T>* c, const DatabaseAeroAdjustment<T>* adjust) {
   using std::cos;
   using std::sin;
   const auto quantity = [&](const AeroInputBinding& b) -> T {
@@ -304,12 +315,19 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
   } else {
     std::array<T, kMaxTableAxes> x;
     for (const AeroInputBinding& b : m.inputs) x[b.target] = quantity(b);
+    const bool set_values = adjust && !adjust->table_values.empty();
     for (int o = 0; o < kNumAeroOutputs; ++o) {
       if (m.outputs[o] < 0) continue;
       const GriddedTable& t = m.table->outputs[m.outputs[o]].table;
-      const TableStatus ts = t.Evaluate(x.data(), &y[o]);
+      const std::vector<T>* values = set_values ? &adjust->table_values[m.outputs[o]] : nullptr;
+      const TableStatus ts = values && !values->empty() ? t.EvaluateValues(x.data(), values->data(), &y[o])
+                                                        : t.Evaluate(x.data(), &y[o]);
       if (!ts.ok) return {false, m.source + ": " + ts.Message(t.name(), t.axes())};
     }
+  }
+  if (adjust && adjust->scaled) {
+    for (int o = 0; o < kNumAeroOutputs; ++o)
+      if (m.outputs[o] >= 0) y[o] = adjust->scale[o] * y[o] + adjust->bias[o];
   }
   const auto has = [&](int o) { return m.outputs[o] >= 0; };
   switch (m.axes) {
@@ -355,7 +373,7 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
 #define SEPSIM_DEFINE_DATABASE_AERO(T)                                                          \
   template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<T>&, \
                                             const AeroInputs<T>&, AeroWorkspace<T>*,          \
-                                            AeroCoefficients<T>*);
+                                            AeroCoefficients<T>*, const DatabaseAeroAdjustment<T>*);
 SEPSIM_FOR_EACH_SCALAR(SEPSIM_DEFINE_DATABASE_AERO)
 #undef SEPSIM_DEFINE_DATABASE_AERO
 

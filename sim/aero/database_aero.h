@@ -81,6 +81,20 @@ struct DatabaseAeroModel {
   double min_airspeed = 0.1524;  ///< [m/s] floor of V in the damping terms
 };
 
+/// Aerodynamic uncertainty and table values of one body's database, as parameters (Jets
+/// in gradient runs): every coefficient the model gives becomes C ← scale·C + bias, applied
+/// to the model's outputs (CL, CD, … as the model gives them, before the force-axis
+/// conversion and before the damping outputs multiply the rates); a table model's values
+/// set by path (bodies.<b>.aero.<output>.values[k]) replace the file's.
+template <typename T>
+struct DatabaseAeroAdjustment {
+  bool scaled = false;  ///< a scale or bias was given; else they are skipped (1 and 0)
+  std::array<T, kNumAeroOutputs> scale, bias;
+  /// Per table output (index into TableSet::outputs): its values when one was set, else
+  /// empty (the file's values); empty throughout when none was set.
+  std::vector<std::vector<T>> table_values;
+};
+
 /// Status of a database evaluation.
 struct AeroStatus {
   bool ok = true;
@@ -101,18 +115,26 @@ struct AeroWorkspace {
 /// @throws std::invalid_argument naming the body and the offending name, unit or quantity
 DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& body_name);
 
+/// The coefficient names a body's aerodynamics can be scaled and biased by: the constant
+/// model's keys (CA, CY, CN, CD, CL, CS, Cl, Cm, Cn, Clp, Cmq, Cnr), or the coefficients a
+/// database gives (the AeroOutput names it binds). None without aerodynamics.
+/// @throws std::invalid_argument as BuildDatabaseAero
+std::vector<std::string> AdjustableAeroCoefficients(const AeroProblem& a, const std::string& body_name);
+
 /// Coefficients from the database. @tparam T double or Jet8
 /// @param ref reference lengths used by the damping terms [m]
+/// @param adjust scale, bias and table values of the body (nullptr: none)
 /// @param out body-axis coefficients about the moment reference point
 template <typename T>
 AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<T>& ref,
                                 const AeroInputs<T>& in, AeroWorkspace<T>* ws,
-                                AeroCoefficients<T>* out);
+                                AeroCoefficients<T>* out,
+                                const DatabaseAeroAdjustment<T>* adjust = nullptr);
 
 #define SEPSIM_DECLARE_DATABASE_AERO(T)                                                          \
   extern template AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel&, const AeroReference<T>&, \
                                             const AeroInputs<T>&, AeroWorkspace<T>*,          \
-                                            AeroCoefficients<T>*);
+                                            AeroCoefficients<T>*, const DatabaseAeroAdjustment<T>*);
 SEPSIM_FOR_EACH_SCALAR(SEPSIM_DECLARE_DATABASE_AERO)
 #undef SEPSIM_DECLARE_DATABASE_AERO
 

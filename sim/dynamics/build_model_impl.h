@@ -2,6 +2,7 @@
 // The paths mirror the scenario file's keys (io/SCENARIO.md).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -61,6 +62,64 @@ inline EnvironmentModel BuildEnvironment(const Problem& pr) {
   return e;
 }
 
+/// Aerodynamic uncertainty (io/SCENARIO.md, bodies.NAME.aero.scale / .bias): each
+/// coefficient C ← scale·C + bias, read at ap.scale.C and ap.bias.C for every coefficient
+/// the body's model has. The constant model's coefficients take them here; a database's
+/// outputs at every evaluation (DatabaseAeroAdjustment), and only when one was given, so a
+/// body without uncertainty evaluates exactly as before. A table model's values are
+/// parameters too: ap.<output>.values[k] (k row-major, last axis fastest, as in the file).
+template <typename T>
+void BuildAeroAdjustment(const AeroProblem& a, const std::string& ap, const Parameters<T>& P,
+                         BodyModel<T>* m) {
+  const auto nominal = [](const std::map<std::string, double>& given, const char* name, double dflt) {
+    const auto it = given.find(name);
+    return it == given.end() ? dflt : it->second;
+  };
+  const bool given = !a.coefficient_scale.empty() || !a.coefficient_bias.empty() ||
+                     P.AnySetUnder(ap + ".scale.") || P.AnySetUnder(ap + ".bias.");
+  if (a.model == AeroProblem::Model::kConstant) {
+    ConstantAeroModel<T>& c = m->aero;
+    const std::pair<const char*, T*> coefficients[] = {
+        {"CA", &c.CA}, {"CY", &c.CY}, {"CN", &c.CN}, {"CD", &c.CD}, {"CL", &c.CL}, {"CS", &c.CYw},
+        {"Cl", &c.Cl}, {"Cm", &c.Cm}, {"Cn", &c.Cn}, {"Clp", &c.Clp}, {"Cmq", &c.Cmq}, {"Cnr", &c.Cnr}};
+    for (const auto& [name, value] : coefficients) {
+      const T s = P.Get(ap + ".scale." + name, nominal(a.coefficient_scale, name, 1.0));
+      const T b = P.Get(ap + ".bias." + name, nominal(a.coefficient_bias, name, 0.0));
+      if (given) *value = s * *value + b;
+    }
+    return;
+  }
+  if (!m->aero_db.enabled) return;
+  DatabaseAeroAdjustment<T>& adj = m->aero_adjust;
+  adj.scaled = given;
+  for (int o = 0; o < kNumAeroOutputs; ++o) {
+    adj.scale[o] = T(1.0);
+    adj.bias[o] = T(0.0);
+    if (m->aero_db.outputs[o] < 0) continue;
+    const char* name = kAeroOutputNames[o];
+    adj.scale[o] = P.Get(ap + ".scale." + name, nominal(a.coefficient_scale, name, 1.0));
+    adj.bias[o] = P.Get(ap + ".bias." + name, nominal(a.coefficient_bias, name, 0.0));
+  }
+  if (!m->aero_db.table) return;
+  const TableSet& set = *m->aero_db.table;
+  std::vector<std::vector<T>> values(set.outputs.size());
+  bool any = false;
+  for (int o = 0; o < kNumAeroOutputs; ++o) {
+    const int k = m->aero_db.outputs[o];
+    if (k < 0 || !values[k].empty()) continue;
+    const std::string vp = ap + "." + set.outputs[k].name + ".values";
+    const bool set_here = P.AnySetUnder(vp + "[");
+    const std::vector<double>& v = set.outputs[k].table.values();
+    if (set_here) values[k].reserve(v.size());
+    for (size_t j = 0; j < v.size(); ++j) {
+      const T x = P.Get(Path(vp, static_cast<int>(j)), v[j]);
+      if (set_here) values[k].push_back(x);
+    }
+    any = any || set_here;
+  }
+  if (any) adj.table_values = std::move(values);
+}
+
 template <typename T>
 BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   const std::string b = "bodies." + bp.name;
@@ -105,6 +164,7 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   m.propulsion = BuildBodyPropulsion(bp, m.p_RefCg_Ref, P);
   if (a.model == AeroProblem::Model::kTable || a.model == AeroProblem::Model::kDaveml)
     m.aero_db = BuildDatabaseAero(a, bp.name);
+  BuildAeroAdjustment(a, ap, P, &m);
   return m;
 }
 
@@ -230,11 +290,12 @@ void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
 /// the bodies that carry them and the engines' feeds. Paths (prefix bodies.<name>.):
 /// tanks[i].capacity, .propellant; empty.cg[k], empty.inertia.xx … yz; engines[i].isp
 /// (body_propulsion.cc).
-template <typename T>
-void BuildTanks(const Problem& problem, const Parameters<T>& P, int extra_base, Model<T>* m) {
+template <typename T, typename ParamsOfBody>
+void BuildTanks(const Problem& problem, const ParamsOfBody& params_of_body, int extra_base, Model<T>* m) {
   for (size_t b = 0; b < problem.bodies.size(); ++b) {
     const BodyProblem& bp = problem.bodies[b];
     if (bp.tanks.empty()) continue;
+    const Parameters<T>& P = params_of_body(static_cast<int>(b));
     const std::string pre = "bodies." + bp.name;
     BodyModel<T>& body = m->bodies[b];
     MassPropertiesModel<T>& mm = body.mass_model;
@@ -326,15 +387,87 @@ void BuildTanks(const Problem& problem, const Parameters<T>& P, int extra_base, 
   }
 }
 
+/// The problem with the core's undisturbed reference appended as its last body
+/// (PerformanceProblem): a copy of the core named <core>_undisturbed without interference
+/// increments or geometry (so no clearance, plume or recontact channels), its tanks and
+/// controllers copied under <name>_undisturbed. No joint or spring names it, so nothing
+/// but its own engines, thrusters, aerodynamics, controllers and gravity acts on it.
+/// @throws std::invalid_argument when the core's engines draw from another body's tank
+inline Problem WithUndisturbedReference(const Problem& in) {
+  const std::string& core = in.performance.core;
+  const auto it = std::find_if(in.bodies.begin(), in.bodies.end(),
+                               [&](const BodyProblem& b) { return b.name == core; });
+  if (it == in.bodies.end()) throw std::invalid_argument("performance.core: no body '" + core + "'");
+  Problem p = in;
+  BodyProblem ref = *it;
+  const std::string suffix = "_undisturbed";
+  ref.name = core + suffix;
+  ref.aero.interference.clear();
+  ref.geometry = GeometryProblem{};
+  for (TankProblem& tank : ref.tanks) tank.name += suffix;
+  for (size_t i = 0; i < ref.engines.size(); ++i)
+    for (std::string& name : ref.engines[i].tanks) {
+      const bool own = std::any_of(it->tanks.begin(), it->tanks.end(),
+                                   [&](const TankProblem& t) { return t.name == name; });
+      if (!own)
+        throw std::invalid_argument("performance.core: engine " + std::to_string(i) + " of '" + core +
+                                    "' draws from tank '" + name + "' of another body; the "
+                                    "undisturbed reference carries only the core's own propellant");
+      name += suffix;
+    }
+  for (const ControllerProblem& cp : in.controllers) {
+    if (cp.body != core) continue;
+    ControllerProblem copy = cp;
+    copy.name += suffix;
+    copy.body = ref.name;
+    p.controllers.push_back(copy);
+  }
+  p.bodies.push_back(std::move(ref));
+  return p;
+}
+
+/// The reference's parameters: every value set under the core's paths (bodies.<core>.…,
+/// control.<core's controller>.…) under the reference's names, so a dispersed or seeded
+/// core input is the same input of both. Read into a Parameters of its own: the reference's
+/// paths are not paths of the scenario (sepsim params lists the core's).
+template <typename T>
+Parameters<T> ReferenceParameters(const Problem& in, const Parameters<T>& P) {
+  const std::string suffix = "_undisturbed";
+  std::vector<std::pair<std::string, std::string>> prefixes = {
+      {"bodies." + in.performance.core + ".", "bodies." + in.performance.core + suffix + "."}};
+  for (const ControllerProblem& cp : in.controllers)
+    if (cp.body == in.performance.core)
+      prefixes.push_back({"control." + cp.name + ".", "control." + cp.name + suffix + "."});
+  Parameters<T> out;
+  for (const auto& [path, value] : P.Values())
+    for (const auto& [from, to] : prefixes)
+      if (path.compare(0, from.size(), from) == 0) out.Set(to + path.substr(from.size()), value);
+  return out;
+}
+
 }  // namespace build_detail
 
 template <typename T>
-Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
+Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
+  // The core's undisturbed reference, when asked for, is the last body; it reads the
+  // core's parameters under its own name (P_ref).
+  const bool reference = !problem_in.performance.core.empty();
+  const Problem problem_with_reference =
+      reference ? build_detail::WithUndisturbedReference(problem_in) : Problem();
+  const Problem& problem = reference ? problem_with_reference : problem_in;
+  const Parameters<T> P_ref = reference ? build_detail::ReferenceParameters(problem_in, P) : Parameters<T>();
+  const int ref_index = reference ? static_cast<int>(problem.bodies.size()) - 1 : -1;
+  const auto params_of_body = [&](int b) -> const Parameters<T>& { return b == ref_index ? P_ref : P; };
   Model<T> m;
   m.name = problem.name;
   m.env = build_detail::BuildEnvironment(problem);
-  for (const BodyProblem& bp : problem.bodies) m.bodies.push_back(build_detail::BuildBody(bp, P));
+  for (size_t b = 0; b < problem.bodies.size(); ++b)
+    m.bodies.push_back(build_detail::BuildBody(problem.bodies[b], params_of_body(static_cast<int>(b))));
   if (m.bodies.empty()) throw std::invalid_argument("the problem has no bodies");
+  if (reference) {
+    m.performance_core = m.FindBody(problem_in.performance.core);
+    m.performance_reference = ref_index;
+  }
   // Proximity increments refer to other bodies by name.
   for (size_t b = 0; b < problem.bodies.size(); ++b)
     for (const InterferenceProblem& ip : problem.bodies[b].aero.interference) {
@@ -358,7 +491,8 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   for (const ControllerProblem& cp : problem.controllers) {
     const std::string path = "control." + cp.name;
     const int b = build_detail::BodyIndex(m, cp.body, path + ".body");
-    ControllerModel<T> c = BuildController(cp, problem.bodies[b], P);
+    const Parameters<T>& PC = params_of_body(b);
+    ControllerModel<T> c = BuildController(cp, problem.bodies[b], PC);
     c.body = b;
     if (c.StateSize() > 0) {
       c.state = extra_base + m.extra_state_size;
@@ -366,17 +500,17 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
     }
     if (!cp.enable_event.empty())
       c.enable_trigger =
-          build_detail::AddTrigger(&m, cp.enable_event, P.Get(path + ".enable_delay", cp.enable_delay));
+          build_detail::AddTrigger(&m, cp.enable_event, PC.Get(path + ".enable_delay", cp.enable_delay));
     m.controllers.push_back(c);
   }
   for (size_t k = 0; k < m.triggers.size(); ++k)
     if (ValueOf(m.triggers[k].delay) != 0.0) m.delayed_triggers.push_back(static_cast<int>(k));
   // Tanks (states after the controllers'), variable mass properties, engine feeds.
-  build_detail::BuildTanks(problem, P, extra_base, &m);
+  build_detail::BuildTanks(problem, params_of_body, extra_base, &m);
   m.x0.resize(m.StateSize());
   for (size_t b = 0; b < problem.bodies.size(); ++b)
-    build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], P, &m.x0,
-                                   m.BodyOffset(static_cast<int>(b)));
+    build_detail::InitialBodyState(m.env, m.start_time, problem.bodies[b], params_of_body(static_cast<int>(b)),
+                                   &m.x0, m.BodyOffset(static_cast<int>(b)));
   for (const BodyModel<T>& body : m.bodies)
     if (body.propulsion.throttle_state >= 0)
       m.x0[body.propulsion.throttle_state] = body.propulsion.throttle.initial_level;

@@ -99,6 +99,9 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     }
     add("active", "-", 1.0, "-", 1.0);
   }
+  // The core's ΔV loss against its undisturbed reference (PerformanceProblem).
+  if (model.performance_core >= 0)
+    c.push_back({model.bodies[model.performance_core].name + ".delta_v_loss", "m/s", 1.0, "ft/s", kFt});
   // Per joint: phase, hinge angle and rate, link length, link loads (compression
   // +), the reaction of the parent on the child at the child pivot in parent (core) axes,
   // child (auxiliary) axes and parent joint axes, and the position-level constraint error.
@@ -220,6 +223,14 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       out[k++] = cd.error[1];
     }
     out[k++] = T(cd.active ? 1.0 : 0.0);
+  }
+  if (model.performance_core >= 0) {
+    // ΔV_loss = (v_ref − v_core)·û, û = v_ref/|v_ref|: the velocity the core lacks along
+    // the direction the undisturbed core flies (0 when the reference is at rest).
+    const Vector3<T> v = x.template segment<3>(model.BodyOffset(model.performance_core) + 3);
+    const Vector3<T> v_ref = x.template segment<3>(model.BodyOffset(model.performance_reference) + 3);
+    const T speed = SafeNorm(v_ref);
+    out[k++] = ValueOf(speed) > 0.0 ? T((v_ref - v).dot(v_ref) / speed) : T(0.0);
   }
   // Joints (the loads need the whole right-hand side) and body pairs.
   if (!joints) return ComputeGeometryChannels(model, t, x, data, out + k);

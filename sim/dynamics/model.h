@@ -131,6 +131,7 @@ struct BodyModel : RigidBodyInertia<T> {
   AeroReference<T> aero_ref;
   ConstantAeroModel<T> aero;
   DatabaseAeroModel aero_db;  ///< table / DAVE-ML model (enabled instead of aero)
+  DatabaseAeroAdjustment<T> aero_adjust;  ///< its scale, bias and table values by path
   std::vector<InterferenceModel<T>> interference;  ///< proximity increments
   /// Variable mass (tanks); when enabled the current values are in BodyData (mass_now).
   MassPropertiesModel<T> mass_model;
@@ -186,6 +187,9 @@ struct Model {
   VectorX<T> x0;           ///< initial state
   IntegratorOptions integrator;
   OutputProblem::Units output_units = OutputProblem::Units::kSi;
+  /// Performance penalty (PerformanceProblem): the core and its undisturbed reference
+  /// (the last body), or −1 without one; channel <core>.delta_v_loss.
+  int performance_core = -1, performance_reference = -1;
 
   /// States after the bodies': throttle levels, then controller
   /// states (sim/control/WIRING.md), at indices kBodyStateSize·bodies.size() + k.

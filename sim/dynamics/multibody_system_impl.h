@@ -146,7 +146,8 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   } else if (body.aero_db.enabled) {  // table / DAVE-ML model
     in.altitude = bd.altitude;
     bd.aero_coeff = AeroCoefficients<T>();
-    const AeroStatus s = EvaluateDatabaseAero(body.aero_db, body.aero_ref, in, &bd.aero_ws, &bd.aero_coeff);
+    const AeroStatus s = EvaluateDatabaseAero(body.aero_db, body.aero_ref, in, &bd.aero_ws, &bd.aero_coeff,
+                                                &body.aero_adjust);
     if (!s.ok) return RhsStatus{false, "body '" + body.name + "' aerodynamics: " + s.message};
     AeroLoads(bd.aero_coeff, body.aero_ref, in.qbar, &bd.F_aero_B, &bd.M_aero_B);
   }

@@ -45,6 +45,12 @@ class Parameters {
 
   const std::map<std::string, T>& Values() const { return values_; }
 
+  /// True when some path that begins with `prefix` was set.
+  bool AnySetUnder(const std::string& prefix) const {
+    const auto it = values_.lower_bound(prefix);
+    return it != values_.end() && it->first.compare(0, prefix.size(), prefix) == 0;
+  }
+
  private:
   std::map<std::string, T> values_;
   mutable std::set<std::string> used_;

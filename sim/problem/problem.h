@@ -101,6 +101,11 @@ struct AeroProblem {
   /// right, WL up; as BodyProblem::cg_reference); unset: at the nominal CG. Fixed in the
   /// structure, so a dispersed CG moves the moment arm.
   std::optional<std::array<double, 3>> moment_reference_ref;
+  /// Aerodynamic uncertainty of the isolated coefficients: C ← scale·C + bias, per
+  /// coefficient name (constant model: the keys of `coefficients` and `damping`; database:
+  /// the coefficients it gives, CL … Cmq of sim/aero/database_aero.h). Unlisted: 1 and 0.
+  /// Parameter paths bodies.<b>.aero.scale.<C>, bodies.<b>.aero.bias.<C>.
+  std::map<std::string, double> coefficient_scale, coefficient_bias;
   /// Proximity increments added to the coefficients (sim/aero/interference.h).
   std::vector<InterferenceProblem> interference;
 };
@@ -151,6 +156,16 @@ struct EventProblem {
   bool stop = true;
 };
 
+/// The core's performance penalty (io/SCENARIO.md, "performance"): the body `core` gets
+/// an undisturbed reference — a copy of it, `<core>_undisturbed`, flown in the same
+/// integration from the same initial state with the same mass properties, engines,
+/// throttle, thrusters, tanks, isolated aerodynamics and controllers, but without joints,
+/// interference increments, springs or geometry — and the channel `<core>.delta_v_loss`,
+/// ΔV_loss = (v_ref − v_core)·v_ref/|v_ref| (inertial velocities of the mass centres).
+struct PerformanceProblem {
+  std::string core;  ///< empty: no reference
+};
+
 struct IntegratorProblem {
   IntegratorMethod method = IntegratorMethod::kDopri5;
   double rtol = 1e-9;
@@ -182,6 +197,7 @@ struct Problem {
   std::vector<ControllerProblem> controllers;  ///< [control] control.<name>…
   std::vector<EventProblem> events;
   ClearanceProblem clearance;  ///< [geometry] clearance: monitors and recontact
+  PerformanceProblem performance;  ///< the core's ΔV loss against an undisturbed reference
   IntegratorProblem integrator;
   OutputProblem output;
 };
