@@ -28,6 +28,8 @@ const char* OptimizeHelpFooter() {
          "  constraints:                           # upper: figure <= bound, lower: figure >= bound\n"
          "    - {name: alpha, channel: aux.alpha, measure: max, upper: 60 deg, rho: 200}\n"
          "    # max/min over several channels: also: [aux2.alpha, aux3.alpha]\n"
+         "    # window: from: 1 s, to: 5 s, until_event: EVENT (ends at the event's first occurrence)\n"
+         "    - {name: dv, channel: core.delta_v_loss, measure: final, upper: 32 ft/s}  # performance: {core: core}\n"
          "  algorithm: slsqp                       # slsqp mma cobyla nelder_mead direct_l isres multistart\n"
          "  options: {max_evaluations: 100, starts: 4, seed: 1, local: slsqp, gradient: jet}  # or central\n"
          "  robust: {samples: 20, seed: 1, dispersions: {bodies.aux.mass: {normal: {mean_delta: 0 kg, sigma: 300 kg}}}}\n"

@@ -211,6 +211,7 @@ class StudyReader {
     }
     if (std::optional<double> t = m.Quantity("from", dim::kTime)) f.from = *t;
     if (std::optional<double> t = m.Quantity("to", dim::kTime)) f.to = *t;
+    if (std::optional<std::string> e = m.String("until_event")) f.until_event = *e;
     if (m.Has("rho") && channel_known_) {
       const Dimension inverse = dim::kDimensionless / info.dimension;
       if (std::optional<double> r = m.Quantity("rho", inverse)) f.rho = *r;

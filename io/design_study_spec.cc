@@ -54,6 +54,7 @@ std::string FigureSpec::Describe() const {
   if (std::isfinite(from) || std::isfinite(to))
     s += " over [" + (std::isfinite(from) ? io::Num(from) : std::string("start")) + ", " +
          (std::isfinite(to) ? io::Num(to) : std::string("end")) + "] s";
+  if (!until_event.empty()) s += " until " + until_event;
   return s;
 }
 

@@ -39,6 +39,9 @@ struct FigureSpec {
   int direction = 0;    ///< kTimeTo: +1 rising, −1 falling, 0 either
   double from = -std::numeric_limits<double>::infinity();  ///< [s] window start
   double to = std::numeric_limits<double>::infinity();     ///< [s] window end
+  /// The window also ends at the first occurrence of this event of the run (a scenario
+  /// event, `JOINT.released`, …), when it happens before `to`; empty: no event.
+  std::string until_event;
   std::optional<double> rho;  ///< [1/SI] KS parameter (kMax, kMin); auto when absent
   /// "max aux1.alpha", "aux1.theta at t = 2 s", … (SI numbers).
   std::string Describe() const;

@@ -288,6 +288,20 @@ int FigureChannels(const FigureSpec& fs, const std::vector<std::string>& names,
 
 }  // namespace
 
+namespace {
+// The end of a figure's window in one run: `to`, or the first event record that `match`
+// names (DesignEvaluator::until_match_) before it.
+double WindowEnd(const FigureSpec& fs, const std::string& match,
+                 const std::vector<sim::EventRecord>& events) {
+  if (match.empty()) return fs.to;
+  const bool prefix = match.back() == '.';
+  for (const sim::EventRecord& e : events)
+    if (prefix ? e.name.compare(0, match.size(), match) == 0 : e.name == match)
+      return std::min(fs.to, e.time);
+  return fs.to;
+}
+}  // namespace
+
 DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
   std::vector<std::string> errors;
   const std::string& where = study_.where;
@@ -323,10 +337,45 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
     origins.push_back((cs.origin.empty() ? where : cs.origin) + ": constraint '" + cs.name + "'");
     if (cs.scale && !(*cs.scale > 0)) errors.push_back(origins.back() + ": scale must be positive");
   }
+  // Events a window may end at, and the event records that mark them: the scenario's and
+  // the tanks' by name; a joint's phase change J.phaseN (J.released: the first free phase)
+  // is recorded as the condition that ended phase N − 1 (J.phase<N−1>.angle, …).
+  std::vector<std::string> event_names, event_matches;
+  for (const sim::EventProblem& e : study_.problem.events) {
+    event_names.push_back(e.name);
+    event_matches.push_back(e.name);
+  }
+  for (const sim::JointProblem& j : study_.problem.joints)
+    for (size_t k = 1; k < j.phases.size(); ++k) {
+      const std::string ended = j.name + ".phase" + std::to_string(k - 1) + ".";
+      if (j.phases[k].type == sim::JointType::kFree &&
+          std::find(event_names.begin(), event_names.end(), j.name + ".released") == event_names.end()) {
+        event_names.push_back(j.name + ".released");
+        event_matches.push_back(ended);
+      }
+      event_names.push_back(j.name + ".phase" + std::to_string(k));
+      event_matches.push_back(ended);
+    }
+  for (const sim::BodyProblem& b : study_.problem.bodies)
+    for (const sim::TankProblem& t : b.tanks) {
+      event_names.push_back(t.name + ".depleted");
+      event_matches.push_back(t.name + ".depleted");
+    }
   for (size_t f = 0; f < figures.size(); ++f) {
     figure_also_.emplace_back();
     figure_channel_.push_back(
         FigureChannels(*figures[f], names, origins[f], &figure_also_.back(), &errors));
+    const std::string& until = figures[f]->until_event;
+    const auto known = std::find(event_names.begin(), event_names.end(), until);
+    until_match_.push_back(until.empty() || known == event_names.end()
+                               ? std::string()
+                               : event_matches[known - event_names.begin()]);
+    if (!until.empty() && known == event_names.end()) {
+      std::string e = origins[f] + ": until_event '" + until + "' is not an event of the scenario";
+      const std::string guess = io::ClosestMatch(until, event_names);
+      if (!guess.empty()) e += " (did you mean '" + guess + "'?)";
+      errors.push_back(e);
+    }
   }
   if (study_.objective.statistic == ObjectiveSpec::Statistic::kPercentile &&
       !(study_.objective.percentile >= 0 && study_.objective.percentile <= 100))
@@ -376,8 +425,9 @@ DesignEvaluator::DesignEvaluator(const DesignStudy& study) : study_(study) {
     int n = 0;
     std::vector<int> cols{figure_channel_[f]};
     cols.insert(cols.end(), figure_also_[f].begin(), figure_also_[f].end());
+    const double to = WindowEnd(fs, until_match_[f], initial.integration.events);
     for (const std::vector<double>& row : initial.trajectory.samples) {
-      if (row[0] < fs.from || row[0] > fs.to) continue;
+      if (row[0] < fs.from || row[0] > to) continue;
       for (int col : cols) {
         if (!std::isfinite(row[col])) continue;  // a plume clearance is +inf without thrust
         lo = std::min(lo, row[col]);
@@ -441,16 +491,18 @@ sim::SimulationResult<double> DesignEvaluator::Run(const Eigen::VectorXd& x, int
 }
 
 template <typename T>
-void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth, T* out) const {
+void DesignEvaluator::Figures(const sim::SimulationResult<T>& result, bool smooth, T* out) const {
+  const sim::Trajectory<T>& trajectory = result.trajectory;
   const int nf = static_cast<int>(figure_channel_.size());
   for (int f = 0; f < nf; ++f) {
     const FigureSpec& fs = f == 0 ? study_.objective.figure : study_.constraints[f - 1].figure;
+    const double to = WindowEnd(fs, until_match_[f], result.integration.events);
     const Series<T> series = FixedTimeSeries(trajectory, figure_channel_[f]);
     std::vector<size_t> window;
     std::vector<double> t;
     std::vector<T> g;
     for (size_t k = 0; k < series.t.size(); ++k) {
-      if (series.t[k] < fs.from || series.t[k] > fs.to) continue;
+      if (series.t[k] < fs.from || series.t[k] > to) continue;
       window.push_back(k);
       t.push_back(series.t[k]);
       g.push_back(series.g[k]);
@@ -458,7 +510,7 @@ void DesignEvaluator::Figures(const sim::Trajectory<T>& trajectory, bool smooth,
     for (int col : figure_also_[f]) {
       const Series<T> more = FixedTimeSeries(trajectory, col);
       for (size_t k = 0; k < more.t.size(); ++k)
-        if (more.t[k] >= fs.from && more.t[k] <= fs.to) g.push_back(more.g[k]);
+        if (more.t[k] >= fs.from && more.t[k] <= to) g.push_back(more.g[k]);
     }
     if (g.empty())
       throw SimulationError("no samples of '" + fs.channel + "' in the window of " + fs.Describe());
@@ -538,7 +590,7 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
       if (!gradient) {
         const sim::SimulationResult<double> r = Run(x, sample);
         ++ev.simulations;
-        Figures(r.trajectory, true, F[s].data());
+        Figures(r, true, F[s].data());
         continue;
       }
       const int passes = std::max(1, (P + kJetSize - 1) / kJetSize);
@@ -557,7 +609,7 @@ DesignEvaluation DesignEvaluator::Evaluate(const Eigen::VectorXd& x, bool gradie
         const sim::SimulationResult<Jet8> r = sim::Simulate(sim::BuildModel(study_.problem, params));
         ++ev.jet_passes;
         if (!r.ok()) throw SimulationError("simulation failed: " + r.integration.message);
-        Figures(r.trajectory, true, out.data());
+        Figures(r, true, out.data());
         for (int m = 0; m < M; ++m) {
           F[s][m] = out[m].a;
           for (int slot = 0; slot < kJetSize; ++slot) {
@@ -667,7 +719,7 @@ Eigen::VectorXd DesignEvaluator::TrueFigures(const Eigen::VectorXd& x, int refin
     const sim::SimulationResult<double> r = Run(x, study_.robust ? s : -1, refine);
     if (samples_per_run && s == 0) *samples_per_run = static_cast<int>(r.trajectory.samples.size());
     std::vector<double> f(M);
-    Figures(r.trajectory, false, f.data());
+    Figures(r, false, f.data());
     obj[s] = f[0];
     for (int c = 0; c < C; ++c) out[1 + c * S + s] = f[1 + c];
   }
@@ -683,8 +735,9 @@ int DesignEvaluator::SampleCount(const Eigen::VectorXd& x, int figure) const {
   const FigureSpec& fs = figure == 0 ? study_.objective.figure : study_.constraints[figure - 1].figure;
   const sim::SimulationResult<double> r = Run(x, -1);
   int n = 0;
+  const double to = WindowEnd(fs, until_match_[figure], r.integration.events);
   for (const std::vector<double>& row : r.trajectory.samples)
-    if (row[0] >= fs.from && row[0] <= fs.to) ++n;
+    if (row[0] >= fs.from && row[0] <= to) ++n;
   return n * static_cast<int>(1 + fs.also.size());
 }
 

@@ -221,11 +221,14 @@ class DesignEvaluator final : public DesignFunction {
 
  private:
   template <typename T>
-  void Figures(const sim::Trajectory<T>& trajectory, bool smooth, T* out) const;
+  void Figures(const sim::SimulationResult<T>& result, bool smooth, T* out) const;
   DesignStudy study_;
   std::vector<std::map<std::string, double>> sample_inputs_;  ///< per robust sample
   std::vector<int> figure_channel_;  ///< channel index per figure
   std::vector<std::vector<int>> figure_also_;  ///< indices of the figure's `also` channels
+  /// Per figure, the run's event records that end its window (`until_event`): an exact
+  /// name, or a prefix ending in '.' ("J.phase0." for J.phase1 or J.released); "" none.
+  std::vector<std::string> until_match_;
   std::vector<double> rho_;          ///< per figure
   std::vector<sim::Channel> channels_;
   mutable bool values_checked_ = false;  ///< first Jet evaluation compared with a double run

@@ -256,6 +256,34 @@ TEST(HingeDesign, ChannelAndPathErrorsSuggestTheRightName) {
   }
 }
 
+// A window that ends at an event (`until_event`): the hinge angle's max and final value up
+// to the release are θR = 10° (the release is located to 1e-10 s: θ there is 10° to
+// ≈ θ̇·1e-10), while over the whole run the auxiliary turns on past it; an event the
+// scenario does not have is an error with a did-you-mean.
+TEST(HingeDesign, WindowEndsAtAnEvent) {
+  DesignStudy m = HingeStudy();
+  ConstraintSpec whole = m.constraints[1];  // max hinge.theta over the run
+  ConstraintSpec until = whole;
+  until.figure.until_event = "hinge.released";
+  ConstraintSpec final_until = until;
+  final_until.figure.measure = FigureSpec::Measure::kFinal;
+  m.constraints = {whole, until, final_until};
+  const DesignEvaluator e(m);
+  const Eigen::VectorXd truth = e.TrueFigures(e.Initial(), 1, nullptr);
+  EXPECT_GT(truth[1], 12 * kDeg);
+  EXPECT_NEAR(truth[2], 10 * kDeg, 1e-9);
+  EXPECT_NEAR(truth[3], 10 * kDeg, 1e-9);
+  m.constraints[1].figure.until_event = "hinge.releasd";
+  try {
+    DesignEvaluator bad(m);
+    FAIL() << "expected an error";
+  } catch (const std::invalid_argument& ex) {
+    const std::string msg = ex.what();
+    EXPECT_NE(msg.find("until_event 'hinge.releasd' is not an event"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("did you mean 'hinge.released'"), std::string::npos) << msg;
+  }
+}
+
 // A shared variable (`also`) sets several paths to one value: its Jet derivative is the sum
 // of the separate variables' derivatives (chain rule) — here the pitch inertias of core and
 // auxiliary set to one value. And a max/min over several channels (`also`) is the max/min over
@@ -514,7 +542,8 @@ TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
   std::printf("%s", rep.str().c_str());
   ASSERT_TRUE(r.feasible) << r.message;
   for (const ConstraintReport& c : r.constraints) EXPECT_TRUE(c.satisfied) << c.name;
-  // The nominal violates both α constraints (103° and 95° at 4 s), and the optimum's true
+  // The nominal violates both α constraints (112° and 113° before the boosters are out of
+  // proximity), and the optimum's true
   // minimum plume clearance is more than twice the nominal's 1.27 m.
   const DesignEvaluator e(s);
   const Eigen::VectorXd nominal = e.Initial();
@@ -560,8 +589,8 @@ TEST(ShuttleDesign, SlsqpOptimumBeatsTheNominalAndACoordinateSweep) {
 // limit: raised to 100 rad/s it changes nothing. With a flap bias of −7° (the deflection
 // inside the (−15°, 0°) cell for every small gain change) the entries agree to 2e-4.
 // Checked there, every entry scaled by the variable's range (its effect over the whole
-// range): the objective and the lower booster's α constraint to 1e-3 of the figure's
-// largest entry. The upper booster's α constraint is printed, not asserted: its THETAR and
+// range): the objective, the lower booster's α constraint and the core's ΔV loss to 1e-3
+// (2e-3 for α, below) of the figure's largest entry. The upper booster's α constraint is printed, not asserted: its THETAR and
 // L1DD entries differ by 3–5 % at both steps (a consistent offset, not noise; open).
 // Cost: 2 Jet and 36 double evaluations, ≈ 2 s.
 TEST(ShuttleDesign, JetGradientMatchesCentralDifferencesWhereSmooth) {
@@ -580,26 +609,26 @@ TEST(ShuttleDesign, JetGradientMatchesCentralDifferencesWhereSmooth) {
     const DesignEvaluation jet = e.Evaluate(x, true);
     const DesignEvaluation cd = e.EvaluateCentral(x, 1e-3);
     ASSERT_TRUE(jet.ok && cd.ok) << jet.message << cd.message;
-    ASSERT_EQ(jet.constraint_jacobian.rows(), 3);
+    ASSERT_EQ(jet.constraint_jacobian.rows(), 4);
     Eigen::VectorXd range(9);
     for (int j = 0; j < 9; ++j) range[j] = s.variables[j].upper - s.variables[j].lower;
-    // Rows: objective, α upper, α lower (the recontact constraint is inactive: clearance
-    // grows with every variable near 0).
-    Eigen::MatrixXd J(3, 9), C(3, 9);
+    // Rows: objective, α upper, α lower, the core's ΔV loss (the recontact constraint is
+    // inactive: clearance grows with every variable near 0).
+    Eigen::MatrixXd J(4, 9), C(4, 9);
     J.row(0) = jet.objective_gradient.transpose();
     C.row(0) = cd.objective_gradient.transpose();
-    J.row(1) = jet.constraint_jacobian.row(0);
-    C.row(1) = cd.constraint_jacobian.row(0);
-    J.row(2) = jet.constraint_jacobian.row(1);
-    C.row(2) = cd.constraint_jacobian.row(1);
-    for (int r = 0; r < 3; ++r) {
+    for (int r = 1; r < 4; ++r) {
+      J.row(r) = jet.constraint_jacobian.row(r - 1);
+      C.row(r) = cd.constraint_jacobian.row(r - 1);
+    }
+    for (int r = 0; r < 4; ++r) {
       J.row(r) = J.row(r).cwiseProduct(range.transpose());
       C.row(r) = C.row(r).cwiseProduct(range.transpose());
     }
     std::printf("%s: range-scaled entries, Jet / central (k_alpha, k_q are 5, 6)\n",
                 on_breakpoint ? "nominal (flaps on the 0 deg breakpoint)" : "flap bias -7 deg");
-    const char* rows[] = {"objective", "alpha_upper", "alpha_lower"};
-    for (int r = 0; r < 3; ++r) {
+    const char* rows[] = {"objective", "alpha_upper", "alpha_lower", "delta_v_loss"};
+    for (int r = 0; r < 4; ++r) {
       std::printf("  %-12s", rows[r]);
       for (int j = 0; j < 9; ++j) std::printf(" %.4g/%.4g", J(r, j), C(r, j));
       std::printf("\n");
@@ -609,10 +638,16 @@ TEST(ShuttleDesign, JetGradientMatchesCentralDifferencesWhereSmooth) {
       for (int r : {1, 2}) EXPECT_GT(std::abs(J(r, 5) - C(r, 5)), 0.1 * std::abs(C(r, 5))) << rows[r];
       continue;
     }
-    for (int r : {0, 2}) {
+    // The lower booster's α window ends at its event (out of proximity), where α still
+    // rises, so its maximum is the last sample, whose time moves with the design: the Jet
+    // carries that through the event time exactly, central differences only as the KS
+    // over the moved samples resolves it (measured 1.2e-3 of the largest entry), so 2e-3
+    // there; 1e-3 elsewhere (measured: objective 4e-4, ΔV loss 1e-7).
+    for (int r : {0, 2, 3}) {
       const double scale = C.row(r).cwiseAbs().maxCoeff();
+      const double tol = r == 2 ? 2e-3 : 1e-3;
       for (int j = 0; j < 9; ++j)
-        EXPECT_NEAR(J(r, j), C(r, j), 1e-3 * scale) << rows[r] << " " << s.variables[j].path;
+        EXPECT_NEAR(J(r, j), C(r, j), tol * scale) << rows[r] << " " << s.variables[j].path;
     }
   }
 }

@@ -1,8 +1,8 @@
 # Design study for the first paper's three-element shuttle (problems/shuttle_three_element.yaml):
 # choose the release angle THETAR, the four knots of the link extension profile L1DD(t),
 # the boosters' trimmer (pd_elevon) gains and the nose-jet thrust that keep the boosters'
-# afterbodies furthest from the orbiter's plume, with α ≤ 60 deg for both boosters
-# over the whole run and no recontact. The two boosters are one design: each variable sets
+# afterbodies furthest from the orbiter's plume, with α ≤ 60 deg for each booster until it
+# is out of proximity, no recontact, and the core's ΔV loss within the paper's 32 ft/s. The two boosters are one design: each variable sets
 # the upper and the lower booster's value (`also`), as for the paper's "nearly identical"
 # boosters and their common linkage.
 #
@@ -15,11 +15,19 @@
 # release (2.4–2.6 s at the nominal design), so the window starts at 1.5 s.
 #
 # The paper's nominal (THETAR = 20 deg, L1DD ±4 ft/s², nose jet 20 klbf for 1 s, trimmer
-# held then zero gains) violates α ≤ 60 deg: the boosters reach 103 / 95 deg at 4 s. With
+# held then zero gains) violates α ≤ 60 deg: the boosters reach 112 / 113 deg by the time
+# they are out of proximity (4.2 / 4.4 s), and the core loses 21.6 ft/s. With
 # our substitute HL-20 aerodynamics the nose jet, which pitches the booster nose outboard,
 # is the largest contributor (≈ 19 deg of it), so its thrust is a design variable too
 # (the issue lists nose-jet impulse among the inputs). Results: problems/CASES.md ("Design").
 scenario: ../shuttle_three_element.yaml
+set:
+  # The core's ΔV loss against an undisturbed core (io/SCENARIO.md, "performance"), and the
+  # run flown until both boosters are out of proximity: each event marks a booster's outline
+  # clearing the core's by one core length (110 ft), and its α constraint's window ends there.
+  - "performance.core=core"
+  - "stop_time=7 s"
+  - "events=[{name: upper_clear, channel: core.upper.clearance, threshold: 110 ft, direction: rising, stop: false}, {name: lower_clear, channel: core.lower.clearance, threshold: 110 ft, direction: rising, stop: false}]"
 
 variables:
   # THETAR (Figure 14 nominal 20 deg, "20 ± 5"; here the whole 5–25 deg)
@@ -47,8 +55,11 @@ objective:
   rho: 20                          # 1/m: KS bound ln(N)/ρ ≈ ln(252)/20 ≈ 0.28 m
 
 constraints:
-  - {name: alpha_upper, channel: upper.alpha, measure: max, upper: 60 deg, rho: 200}   # 1/rad: ln(N)/ρ ≈ 0.024 rad
-  - {name: alpha_lower, channel: lower.alpha, measure: max, upper: 60 deg, rho: 200}
+  # α ≤ 60 deg until the booster is out of proximity (1/rad: ln(N)/ρ ≈ 0.03 rad)
+  - {name: alpha_upper, channel: upper.alpha, measure: max, upper: 60 deg, rho: 200, until_event: upper_clear}
+  - {name: alpha_lower, channel: lower.alpha, measure: max, upper: 60 deg, rho: 200, until_event: lower_clear}
+  # the first paper's penalty of its chosen system: 32 ± 2 fps core velocity loss
+  - {name: delta_v_loss, channel: core.delta_v_loss, measure: final, upper: 32 ft/s}
   - name: no_recontact             # every body-pair clearance stays positive
     channel: core.upper.clearance
     also: ["core.lower.clearance", "upper.lower.clearance"]
