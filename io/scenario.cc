@@ -68,6 +68,8 @@ const std::vector<std::pair<std::string, OutputProblem::Units>> kUnits = {
 const std::vector<std::pair<std::string, bool>> kRateFrames = {{"inertial", false},
                                                                {"earth", true}};
 
+}  // namespace
+
 // Dimension of a channel's threshold, from the quantity name after the last '.'; nullopt
 // for names this loader does not know (the threshold is then taken as SI, unchecked).
 std::optional<Dimension> ChannelDimension(const std::string& channel) {
@@ -112,6 +114,8 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
   return JointChannelDimension(q);  // <joint>.theta, <a>.<b>.dx, ...
 }
+
+namespace {
 
 bool IsIdentifier(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;

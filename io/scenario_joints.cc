@@ -53,7 +53,8 @@ const std::vector<std::pair<std::string, Kind>> kConditionKinds = {
     {"time", Kind::kTime},
     {"link_length", Kind::kLinkLength},
     {"load", Kind::kLoad},
-    {"event", Kind::kEvent}};
+    {"event", Kind::kEvent},
+    {"channel", Kind::kChannel}};
 
 const char* ConditionKey(Kind k) {
   for (const auto& [key, kind] : kConditionKinds)
@@ -118,11 +119,21 @@ struct PendingEvent {
   std::string event;
 };
 
+/// A `channel:` condition, whose channel's owner (a body, joint, controller, spring) is
+/// checked once every joint is read.
+struct PendingChannel {
+  YAML::Mark mark;
+  std::string path;
+  std::string channel;
+};
+
 struct JointReadState {
   ReadContext* c = nullptr;
   std::vector<std::string> body_names;
+  std::vector<std::string> other_prefixes;  ///< controller and spring names
   std::vector<std::string> model_events;
   std::vector<PendingEvent> pending;
+  std::vector<PendingChannel> pending_channels;
 };
 
 // --------------------------------------------------------------------- conditions
@@ -136,9 +147,10 @@ bool ReadCondition(MapReader cm, JointReadState* st, JointConditionProblem* cond
     if (cm.Has(key)) given.push_back(key);
   const bool has_threshold = cm.Has("threshold");
   const bool has_sign = cm.Has("sign");
+  const bool has_direction = cm.Has("direction");
   if (given.empty()) {
     c->Error(cm.mark(), path,
-             path + ": a condition needs one of angle, time, link_length, load, event");
+             path + ": a condition needs one of angle, time, link_length, load, event, channel");
     cm.CheckUnknownKeys();
     return false;
   }
@@ -179,9 +191,45 @@ bool ReadCondition(MapReader cm, JointReadState* st, JointConditionProblem* cond
       cm.Error(key, ChildPath(path, key) + ": must be positive");
       ok = false;
     }
+  } else if (cond->kind == Kind::kChannel) {
+    // {channel: aux.alpha, threshold: 20 deg, direction: rising}: the threshold is the
+    // value key (and its parameter path), in the channel's dimension where it is known.
+    std::optional<std::string> name = cm.String("channel");
+    if (name) {
+      cond->channel = *name;
+      st->pending_channels.push_back({cm.MarkOf("channel"), ChildPath(path, "channel"), *name});
+    } else {
+      ok = false;
+    }
+    if (!has_threshold) {
+      cm.MissingKey("threshold");
+      ok = false;
+    } else if (const std::optional<Dimension> d = name ? ChannelDimension(*name) : std::nullopt) {
+      const std::optional<double> v = cm.Quantity("threshold", *d);
+      if (!v) ok = false;
+      cond->threshold = v.value_or(0.0);
+    } else {
+      const YAML::Node t = cm.Node("threshold");
+      std::string error;
+      std::optional<Quantity> q;
+      if (t.IsScalar()) q = ParseAnyQuantity(t.Scalar(), &error);
+      if (q) {
+        cond->threshold = q->value;
+      } else {
+        c->Error(t.Mark(), ChildPath(path, "threshold"),
+                 ChildPath(path, "threshold") + ": " + (t.IsScalar() ? error : "expected a number"));
+        ok = false;
+      }
+    }
+    cond->direction = cm.Enum<double>("direction", {{"rising", 1.0}, {"falling", -1.0}}, 1.0);
   } else if (has_threshold) {
     cm.Error("threshold", ChildPath(path, "threshold") +
-                              ": only angle, time and link_length conditions have a threshold");
+                              ": only angle, time, link_length and channel conditions have a "
+                              "threshold");
+    ok = false;
+  }
+  if (has_direction && cond->kind != Kind::kChannel) {
+    cm.Error("direction", ChildPath(path, "direction") + ": only channel conditions have a direction");
     ok = false;
   }
   if (cond->kind == Kind::kLoad) {
@@ -586,6 +634,43 @@ void CheckEventConditions(JointReadState* st, const std::vector<JointProblem>& j
   }
 }
 
+/// The owner of each channel condition's channel: a body (also of the pair channels
+/// A.B.dx …), a joint (with that quantity), a controller or a spring; `time` has none.
+/// A quantity the owner lacks is refused when the model is built, naming the channel.
+void CheckChannelConditions(JointReadState* st, const std::vector<JointProblem>& joints) {
+  for (const PendingChannel& pc : st->pending_channels) {
+    const size_t dot = pc.channel.find('.');
+    if (dot == std::string::npos) {
+      if (pc.channel != "time")
+        st->c->Error(pc.mark, pc.path, pc.path + ": '" + pc.channel + "' is not a channel (BODY.QUANTITY, JOINT.QUANTITY or time)");
+      continue;
+    }
+    const std::string owner = pc.channel.substr(0, dot);
+    const std::string q = pc.channel.substr(dot + 1);
+    const auto joint = std::find_if(joints.begin(), joints.end(),
+                                    [&](const JointProblem& j) { return j.name == owner; });
+    if (joint != joints.end()) {
+      const std::vector<std::string>& known = JointChannelQuantities();
+      if (std::find(known.begin(), known.end(), q) == known.end()) {
+        std::string message = pc.path + ": joint '" + owner + "' has no channel '" + q + "'";
+        const std::string guess = ClosestMatch(q, known);
+        if (!guess.empty()) message += " (did you mean '" + owner + "." + guess + "'?)";
+        st->c->Error(pc.mark, pc.path, message);
+      }
+      continue;
+    }
+    std::vector<std::string> names = st->body_names;
+    names.insert(names.end(), st->other_prefixes.begin(), st->other_prefixes.end());
+    if (std::find(names.begin(), names.end(), owner) != names.end()) continue;
+    for (const JointProblem& j : joints) names.push_back(j.name);
+    std::string message = pc.path + ": no body, joint, controller or spring '" + owner +
+                          "' for channel '" + pc.channel + "'";
+    const std::string guess = ClosestMatch(owner, names);
+    if (!guess.empty()) message += " (did you mean '" + guess + "'?)";
+    st->c->Error(pc.mark, pc.path, message);
+  }
+}
+
 /// A child placed by two joints, or placed from a parent that a later joint places.
 void CheckAssembly(ReadContext* c, const std::vector<JointProblem>& joints,
                    const std::vector<YAML::Node>& nodes, const std::vector<std::string>& paths) {
@@ -660,6 +745,12 @@ void ReadJoints(MapReader& top, sim::Problem* problem) {
       YAML::Node n = Find(events[i], "name");
       if (n.IsScalar()) st.model_events.push_back(n.Scalar());
     }
+  for (const char* section : {"control", "springs"}) {  // owners of channels
+    const YAML::Node n = top.Node(section);
+    if (n.IsMap())
+      for (YAML::const_iterator it = n.begin(); it != n.end(); ++it)
+        if (it->first.IsScalar()) st.other_prefixes.push_back(it->first.Scalar());
+  }
   for (const sim::BodyProblem& b : problem->bodies)  // <tank>.depleted (propellant tanks)
     for (const sim::TankProblem& t : b.tanks) st.model_events.push_back(t.name + ".depleted");
 
@@ -701,6 +792,7 @@ void ReadJoints(MapReader& top, sim::Problem* problem) {
     paths.push_back(path);
   }
   CheckEventConditions(&st, problem->joints);
+  CheckChannelConditions(&st, problem->joints);
   CheckAssembly(c, problem->joints, nodes, paths);
 }
 
@@ -807,6 +899,11 @@ void WriteJointsJson(const sim::Problem& p, nlohmann::ordered_json* json) {
               u["sign"] = cond.sign;
               break;
             case Kind::kEvent: u["event"] = cond.event; break;
+            case Kind::kChannel:
+              u["channel"] = cond.channel;
+              u["threshold"] = cond.threshold;
+              u["direction"] = cond.direction < 0.0 ? "falling" : "rising";
+              break;
           }
           until.push_back(u);
         }

@@ -67,6 +67,7 @@ joints:
           - {load: t1, sign: -1}
           - {event: hinge.released}
           - {event: stop_here}
+          - {channel: aux2.pitch, threshold: -45 deg, direction: falling}
       - type: free
 events:
   - {name: stop_here, channel: link2.theta, threshold: 40 deg}
@@ -153,7 +154,7 @@ TEST(ScenarioJoints, EveryKeyInSi) {
   EXPECT_STREQ(sim::JointTypeName(l.phases[1].type), "free");
   EXPECT_TRUE(l.phases[1].until.empty());
   const std::vector<sim::JointConditionProblem>& u = l.phases[0].until;
-  ASSERT_EQ(u.size(), 6u);
+  ASSERT_EQ(u.size(), 7u);
   using K = sim::JointConditionProblem::Kind;
   EXPECT_EQ(u[0].kind, K::kAngle);
   EXPECT_DOUBLE_EQ(u[0].threshold, 30 * kDeg);
@@ -167,6 +168,11 @@ TEST(ScenarioJoints, EveryKeyInSi) {
   EXPECT_EQ(u[4].kind, K::kEvent);
   EXPECT_EQ(u[4].event, "hinge.released");
   EXPECT_EQ(u[5].event, "stop_here");
+  EXPECT_EQ(u[6].kind, K::kChannel);
+  EXPECT_EQ(u[6].channel, "aux2.pitch");
+  EXPECT_DOUBLE_EQ(u[6].threshold, -45 * kDeg);  // in the channel's dimension: an angle
+  EXPECT_EQ(u[6].direction, -1.0);
+  EXPECT_EQ(u[0].direction, 1.0);
   // The event on a joint channel got its threshold unit-checked as an angle.
   ASSERT_EQ(p.events.size(), 1u);
   EXPECT_DOUBLE_EQ(p.events[0].threshold, 40 * kDeg);
@@ -240,8 +246,14 @@ TEST(ScenarioJoints, OverrideErrorsAreLocatedAtSet) {
             "'roll'?)");
   EXPECT_EQ(OnlyError(kBase, {"joints.link2.phases[0].until[3].threshold=1"}),
             "--set joints.link2.phases[0].until[3].threshold=1: "
-            "joints.link2.phases[0].until[3].threshold: only angle, time and link_length "
-            "conditions have a threshold");
+            "joints.link2.phases[0].until[3].threshold: only angle, time, link_length and "
+            "channel conditions have a threshold");
+  // A channel condition's threshold is its value key, in the channel's dimension.
+  EXPECT_DOUBLE_EQ(Load(kBase, {"joints.link2.phases[0].until[6].threshold=-30 deg"})
+                       .joints[1].phases[0].until[6].threshold, -30 * kDeg);
+  EXPECT_EQ(OnlyError(kBase, {"joints.link2.phases[0].until[6].threshold=3 s"}),
+            "--set joints.link2.phases[0].until[6].threshold=3 s: "
+            "joints.link2.phases[0].until[6].threshold: expected an angle, got 's' (time)");
 }
 
 // ------------------------------------------------------------ resolved output, params
@@ -284,6 +296,8 @@ TEST(ScenarioJoints, ResolvedJsonRoundTrips) {
         EXPECT_EQ(x.load, y.load);
         EXPECT_EQ(x.sign, y.sign);
         EXPECT_EQ(x.event, y.event);
+        EXPECT_EQ(x.channel, y.channel);
+        EXPECT_EQ(x.direction, y.direction);
       }
     }
   }
@@ -448,7 +462,7 @@ TEST(ScenarioJointsErrors, Conditions) {
   std::vector<std::string> e = Errors(t);
   ASSERT_EQ(e.size(), 2u);
   EXPECT_EQ(e[0], Loc(t, "{tme") + ": joints.link2.phases[0].until[1]: a condition needs one of "
-                                    "angle, time, link_length, load, event");
+                                    "angle, time, link_length, load, event, channel");
   EXPECT_EQ(e[1], Loc(t, "tme") + ": unknown key 'tme' in joints.link2.phases[0].until[1] (did "
                                    "you mean 'time'?)");
   t = Replace(kBase, "{angle: 30 deg}", "{angle: 30 deg, threshold: 31 deg}");
@@ -466,6 +480,25 @@ TEST(ScenarioJointsErrors, Conditions) {
                               ": joints.link2.phases[0].until[5].event: no event 'link2.phase2' (a "
                               "name of events, <tank>.depleted, or <joint>.released / <joint>.phase<k> of a joint "
                               "that has that phase) (did you mean 'link2.phase1'?)");
+  // Channel conditions: the owner of the channel, the threshold, the direction.
+  t = Replace(kBase, "{channel: aux2.pitch,", "{channel: aux3.pitch,");
+  EXPECT_EQ(OnlyError(t), Loc(t, "aux3.pitch") +
+                              ": joints.link2.phases[0].until[6].channel: no body, joint, controller "
+                              "or spring 'aux3' for channel 'aux3.pitch' (did you mean 'aux1'?)");
+  t = Replace(kBase, "{channel: aux2.pitch,", "{channel: hinge.thetta,");
+  EXPECT_EQ(OnlyError(t), Loc(t, "hinge.thetta") +
+                              ": joints.link2.phases[0].until[6].channel: joint 'hinge' has no "
+                              "channel 'thetta' (did you mean 'hinge.theta'?)");
+  t = Replace(kBase, "threshold: -45 deg, direction: falling}", "direction: falling}");
+  EXPECT_EQ(OnlyError(t), Loc(t, "{channel: aux2") +
+                              ": missing required key 'threshold' in joints.link2.phases[0].until[6]");
+  t = Replace(kBase, "direction: falling}", "direction: down}");
+  EXPECT_NE(OnlyError(t).find(Loc(t, "down}") + ": joints.link2.phases[0].until[6].direction"),
+            std::string::npos) << OnlyError(t);
+  t = Replace(kBase, "{time: 3 s}", "{time: 3 s, direction: rising}");
+  EXPECT_EQ(OnlyError(t), Loc(t, "rising}") +
+                              ": joints.link2.phases[0].until[1].direction: only channel "
+                              "conditions have a direction");
   // A link condition on a joint without links.
   t = Replace(kBase, "release_angle: 20 deg", "phases_placeholder");
   t = Replace(t, "    type: revolute\n    phases_placeholder\n",

@@ -45,4 +45,9 @@ const std::vector<std::string>& JointChannelQuantities();
 /// …); nullopt for other names.
 std::optional<Dimension> JointChannelDimension(const std::string& quantity);
 
+/// Dimension of any channel's value (`aux.alpha`: angle, `core.qbar`: pressure,
+/// `hinge.theta`: angle, …) from its quantity name; nullopt for names not known here
+/// (a threshold is then read in any unit, as SI). io/scenario.cc.
+std::optional<Dimension> ChannelDimension(const std::string& channel);
+
 }  // namespace sepsim::io

@@ -115,8 +115,9 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
         const JointConditionProblem& cp = php.until[c];
         JointCondition<T> cond;
         cond.kind = static_cast<Kind>(static_cast<int>(cp.kind));
-        // Only angle, time and link-length conditions have a threshold (a parameter).
-        if (cond.kind == Kind::kAngle || cond.kind == Kind::kTime || cond.kind == Kind::kLinkLength)
+        // Angle, time, link-length and channel conditions have a threshold (a parameter).
+        if (cond.kind == Kind::kAngle || cond.kind == Kind::kTime ||
+            cond.kind == Kind::kLinkLength || cond.kind == Kind::kChannel)
           cond.threshold = P.Get(Path(Path(path + ".phases", static_cast<int>(p)) + ".until",
                                       static_cast<int>(c)) + ".threshold",
                                  cp.threshold);
@@ -124,6 +125,8 @@ void BuildMechanism(const Problem& problem, const Parameters<T>& P, Model<T>* m)
           fail("unknown load '" + cp.load + "' (force_x … moment_z, t1, t2)");
         cond.sign = cp.sign >= 0.0 ? 1.0 : -1.0;
         cond.event = cp.event;
+        cond.channel_name = cp.channel;  // its index: BuildModel, once the channels are known
+        cond.direction = cp.direction >= 0.0 ? 1.0 : -1.0;
         ph.until.push_back(cond);
       }
       j.phases.push_back(ph);

@@ -431,8 +431,18 @@ Model<T> BuildModel(const Problem& problem, const Parameters<T>& P) {
   // Outlines, clearance monitors (channels) and the recontact events.
   BuildGeometryModel(problem, &m);
 
-  // Events on channels.
+  // Events on channels, and joint conditions on channels.
   const std::vector<Channel> channels = ModelChannels(m);
+  for (JointModel<T>& jm : m.mechanism.joints)
+    for (JointPhase<T>& ph : jm.phases)
+      for (JointCondition<T>& cond : ph.until) {
+        if (cond.kind != JointCondition<T>::Kind::kChannel) continue;
+        for (size_t c = 0; c < channels.size(); ++c)
+          if (channels[c].name == cond.channel_name) cond.channel = static_cast<int>(c);
+        if (cond.channel < 0)
+          throw std::invalid_argument("joint '" + jm.name + "': a release condition on unknown "
+                                      "channel '" + cond.channel_name + "'");
+      }
   for (const EventProblem& ep : problem.events) {
     EventModel e;
     e.name = ep.name;

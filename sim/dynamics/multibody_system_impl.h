@@ -277,9 +277,29 @@ RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX
 
 template <typename T>
 void MultibodySystem<T>::JointEventValues(const T& t, const VectorX<T>& x) {
+  // Conditions on output channels need the channels: formed once, first (they evaluate
+  // the right-hand side), and only when such a condition is armed.
+  using Kind = typename JointCondition<T>::Kind;
+  const MechanismModel<T>& mech = model_.mechanism;
+  auto armed_channel_condition = [&](size_t e) -> const JointCondition<T>* {
+    const JointEventRef& ref = mech.events[e];
+    if (data_.mechanism.joints[ref.joint].phase != ref.phase) return nullptr;
+    const JointCondition<T>& c = mech.joints[ref.joint].phases[ref.phase].until[ref.condition];
+    return c.kind == Kind::kChannel ? &c : nullptr;
+  };
+  bool channels = false;
+  if (mech.has_channel_conditions)
+    for (size_t e = 0; e < mech.events.size() && !channels; ++e)
+      channels = armed_channel_condition(e) != nullptr;
+  if (channels) ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
   // Load conditions need the reactions, hence the whole right-hand side.
-  if (model_.mechanism.has_load_conditions) EvaluateAccelerations(model_, t, x, &data_);
+  else if (mech.has_load_conditions) EvaluateAccelerations(model_, t, x, &data_);
   MechanismEventFunctions(model_, t, x, &data_);
+  // The mechanism left −1 for channel conditions: direction·(channel − threshold).
+  if (!channels) return;
+  for (size_t e = 0; e < mech.events.size(); ++e)
+    if (const JointCondition<T>* c = armed_channel_condition(e))
+      data_.mechanism.event_values[e] = c->direction * (channel_buffer_[c->channel] - c->threshold);
 }
 
 template <typename T>

@@ -34,6 +34,7 @@ void MechanismModel<T>::Finalize() {
   max_rows = 0;
   events.clear();
   has_load_conditions = false;
+  has_channel_conditions = false;
   using Kind = typename JointCondition<T>::Kind;
   for (int j = 0; j < static_cast<int>(joints.size()); ++j) {
     JointModel<T>& jm = joints[j];
@@ -61,7 +62,8 @@ void MechanismModel<T>::Finalize() {
         const JointCondition<T>& cond = ph.until[c];
         if (cond.kind == Kind::kOnEvent) continue;
         if (cond.kind == Kind::kLoad) has_load_conditions = true;
-        static const char* kNames[] = {"angle", "time", "load", "link_length", "event"};
+        if (cond.kind == Kind::kChannel) has_channel_conditions = true;
+        static const char* kNames[] = {"angle", "time", "load", "link_length", "event", "channel"};
         JointEventRef ref;
         ref.joint = j;
         ref.phase = p;
@@ -173,6 +175,7 @@ void MechanismEventFunctions(const MechanismModel<T>& mech, const T& t, const Ve
         break;
       case Kind::kLoad: md.event_values[e] = -c.sign * JointLoadComponent(js, c.load); break;
       case Kind::kOnEvent: md.event_values[e] = T(-1.0); break;
+      case Kind::kChannel: md.event_values[e] = T(-1.0); break;  // the owner fills it in
     }
   }
 }

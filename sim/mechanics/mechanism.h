@@ -58,11 +58,18 @@ struct JointCondition {
     kLoad,        ///< `load`·sign falls to ≤ 0 (clevis: stops carrying compression)
     kLinkLength,  ///< L1 ≥ threshold [m] (end of actuator stroke)
     kOnEvent,     ///< when the event named `event` is handled (no function of its own)
+    kChannel,     ///< direction·(channel − threshold) ≥ 0: an output channel crosses a value
   } kind = Kind::kAngle;
   T threshold{0.0};
   JointLoad load = JointLoad::kForceX;
   double sign = 1.0;   ///< kLoad: the sign the load has while the joint holds (±1)
   std::string event;   ///< kOnEvent: a model event or "<joint>.released" / "<joint>.phase<k>"
+  /// kChannel: the channel's name, its index in the model's channels (set by BuildModel,
+  /// which knows them; the mechanism leaves the event value to its owner, see
+  /// MechanismModel::has_channel_conditions), and +1 (rising) or −1 (falling).
+  std::string channel_name;
+  int channel = -1;
+  double direction = 1.0;
 };
 
 template <typename T>
@@ -134,6 +141,10 @@ struct MechanismModel {
   std::vector<JointEventRef> events;  ///< Finalize: one per non-kOnEvent condition
   int max_rows = 0;                   ///< Σ joints' max_rows (Finalize)
   bool has_load_conditions = false;   ///< some condition needs the joint loads (Finalize)
+  /// Some condition watches an output channel (Finalize). MechanismEventFunctions sets its
+  /// value to −1; the owner of the channels (sim/dynamics) overwrites it with
+  /// direction·(channel − threshold) while the condition is armed.
+  bool has_channel_conditions = false;
 
   /// Computes max_rows, the event list and each length profile's knot states.
   /// @throws std::invalid_argument for an inconsistent joint (names it).

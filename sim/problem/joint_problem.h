@@ -14,9 +14,14 @@ namespace sepsim::sim {
 
 /// A condition ending a joint phase.
 struct JointConditionProblem {
-  enum class Kind { kAngle, kTime, kLoad, kLinkLength, kEvent } kind = Kind::kAngle;
-  /// [rad | s | m] angle / time / link length; path joints.<j>.phases[p].until[c].threshold
+  enum class Kind { kAngle, kTime, kLoad, kLinkLength, kEvent, kChannel } kind = Kind::kAngle;
+  /// [rad | s | m | SI unit of the channel] angle / time / link length / channel value;
+  /// path joints.<j>.phases[p].until[c].threshold
   double threshold = 0.0;
+  /// kChannel: an output channel by name (e.g. "aux.alpha"); fires when it crosses
+  /// `threshold` upwards (direction +1: value ≥ threshold) or downwards (−1: value ≤ threshold).
+  std::string channel;
+  double direction = 1.0;
   /// kLoad: force_x … moment_z (parent on child at the child pivot, parent joint axes:
   /// x along the core axis forward, z towards the core), t1, t2 (compression +).
   std::string load = "force_x";
