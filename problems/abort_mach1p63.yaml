@@ -1,18 +1,25 @@
 # The first paper's abort maneuver (Lanfranco & Hurley, Table 3 as
 # reconstructed from the paper's interleaved text columns): a two-element cluster at Mach 1.63 — the core
-# (orbiter) thrusting on its two abort engines, the auxiliary on a simple aft hinge that
-# releases at THETA = THETAR = 20 deg.
+# (orbiter) thrusting on its two abort engines and holding its attitude on their gimbals,
+# the auxiliary on a simple aft hinge that releases when its angle of attack reaches 20 deg.
 #
 #   build/release/cli/sepsim run problems/abort_mach1p63.yaml -o out/abort
 #   build/release/cli/sepsim run problems/abort_mach1p63.yaml -o out/abort_vacuum \
-#       --set "atmosphere.model=none"        # the paper's passive scheme: thrust alone
+#       --set "atmosphere.model=none" --set "stop_time=6 s" \
+#       --set "joints.aux_hinge.phases[0].until[0]={angle: 20 deg}"   # the paper's passive
+#                                            # scheme: thrust alone, released on the hinge angle
 #
 # From the paper (Table 3, abort columns): flight condition 49,000 ft, 1,550 ft/s, q = 458 psf
 # (US 1976 at 49,000 ft gives ρ = 0.000381 slug/ft³ → q = 458 psf: the table's density
 # 0.012282 lb/ft³ is the same); weights 485,397 lb (core) and 382,000 lb (auxiliary); CGs
 # 53.0 and 58.5 ft aft of the nose, 0.5 and 0.8 ft below the reference waterline; Ixx, Iyy,
 # Izz, Ixz; thrust 294,301 lb per nozzle, two nozzles on the core, none on the auxiliary;
-# release at THETAR = 20 deg.
+# release when the booster's angle of attack reaches 20 deg (the text of Figure 10: "rotate
+# about the hinge until it attains an angle of attack of 20 degrees"); the core "supported
+# (accelerated) and controlled rotationally by its main ascent rocket engines" (assumption 8,
+# 19: the three-axis law of Figure 5 on the engine gimbals, attitude reference the cluster's
+# initial attitude, assumption 18); no control on the booster ("recovers from the maneuver
+# without requiring aerodynamic control"); the pilot's g is the booster pilot's.
 #
 # Assumed where the paper is silent (ours, not the paper's):
 # * Both vehicles are 110 ft long (the CGs at 48 % and 53 % of the length); the pivots are at
@@ -37,6 +44,14 @@
 #   cone (15° half-angle) for the core's two nozzles; a pilot station near the core's nose.
 # * Attached flight at α = 0 (level, pitch 0), no rates: the paper's initial attitude is not
 #   given in the text we have.
+# * The core's attitude law (the paper gives its structure, Figure 5, not its gains): pitch
+#   and yaw on both engine gimbals (gimbal_gain −1: the engines are aft of the CG), K_D = 2,
+#   K_R = 0.6 s, K_I = 0.2 1/s, servo 10 1/s, 20 deg/s, ±8 deg. With the gimbal moment
+#   T·l = 2 × 294,301 lbf × 55 ft and the core's I_yy the pitch loop is ω_n ≈ 2.5 rad/s,
+#   ζ ≈ 0.8 for the core alone (the attached booster adds inertia: slower). Roll has no
+#   gimbal effector (one gimbal per engine, no differential): its channel drives nothing.
+# * Pilot stations: the core's near its nose, and the booster pilot's near the booster's
+#   nose (15 ft aft of it, 2 ft above its reference waterline).
 
 name: abort_mach1p63
 description: first paper, abort maneuver at Mach 1.63 — two-element cluster, aft hinge, THETAR 20 deg
@@ -88,6 +103,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
 clearance:
   recontact: {event: true, stop: false}          # reported in summary.json, the run goes on
@@ -99,8 +116,17 @@ joints:
     roll: 0 deg                                  # the auxiliary above the core (12 o'clock)
     parent_point: [103.5 ft, 0 ft, 8.5 ft]       # ours: core upper skin, 50.5 ft aft of its CG
     child_point: [103.5 ft, 0 ft, -7.0 ft]       # ours: auxiliary lower skin under its aft dome centre, 45 ft aft of its CG
-    type: revolute                               # simple aft hinge ...
-    release_angle: 20 deg                        # ... released at THETAR = 20 deg (the paper)
+    phases:                                      # simple aft hinge, released at booster α = 20 deg (the paper)
+      - {type: revolute, until: [{channel: aux.alpha, threshold: 20 deg}]}
+      - {type: free}
+
+control:
+  core_hold:                                     # the core held by its engine gimbals (assumptions 8, 19)
+    body: core
+    law: three_axis
+    effector: gimbal
+    pitch: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}   # ours (header)
+    yaw: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}     # ours (header)
 
 integrator: {method: dopri5, rtol: 1e-9, atol: 1e-9}
 output: {interval: 0.02 s, units: us}

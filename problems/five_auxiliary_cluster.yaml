@@ -14,6 +14,8 @@
 # 14, 16 deg; no interference increments (the illustrative table has Δx/L, Δz/L axes only,
 # i.e. an auxiliary in the core's pitch plane); the core's thrust (2 × 400,400 lbf) drives a
 # 959,697 lb cluster instead of 580,257 lb, so the rotations are slower than in the staging case.
+# The core holds its attitude on its engine gimbals with the law and gains of staging_mach4.yaml
+# (ours); each booster has its pilot station there too; the boosters have no law.
 
 name: five_auxiliary_cluster
 description: core + five auxiliaries at 72 deg, independent releases at 8/10/12/14/16 deg
@@ -65,6 +67,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
   aux2:
     mass: 94860 lbm                                    # Table 3, staging auxiliary
@@ -82,6 +86,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
   aux3:
     mass: 94860 lbm                                    # Table 3, staging auxiliary
@@ -99,6 +105,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
   aux4:
     mass: 94860 lbm                                    # Table 3, staging auxiliary
@@ -116,6 +124,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
   aux5:
     mass: 94860 lbm                                    # Table 3, staging auxiliary
@@ -133,6 +143,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
 clearance:
   recontact: {event: true, stop: false}
@@ -178,6 +190,14 @@ joints:
     child_point: [103.5 ft, 0 ft, -7.0 ft]       # as staging_mach4.yaml
     type: revolute
     release_angle: 16 deg                        # ours: each its own THETAR
+
+control:
+  core_hold:                                     # the core held by its engine gimbals (staging_mach4.yaml)
+    body: core
+    law: three_axis
+    effector: gimbal
+    pitch: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}   # ours
+    yaw: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}     # ours
 
 integrator: {method: dopri5, rtol: 1e-9, atol: 1e-9}
 output: {interval: 0.02 s, units: us}

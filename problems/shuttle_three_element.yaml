@@ -3,7 +3,9 @@
 # two boosters, upper (12 o'clock) and lower (6 o'clock), each on an actuated separation
 # linkage (LC = 0, the displacement control member driving L1 with L1DD(t)), released at a
 # hinge angle of 20 deg; the orbiter throttled at 35 %/s to 10 %; booster trimmer at −10 deg
-# until release; nose jet fired at release (the notes of Figure 14).
+# until release; nose jet fired at release (the notes of Figure 14); the orbiter held by its
+# engine gimbals; each booster's three-axis law on its aerodynamic surfaces, fixed while
+# attached and active from its release, holding it at high lift.
 #
 #   build/release/cli/sepsim run problems/shuttle_three_element.yaml -o out/shuttle
 #
@@ -23,6 +25,29 @@
 # trailing edge down +, so −10 deg is nose-up) held at −10 deg and returned to 0 at release
 # by a pd_elevon controller with zero gains (actuator 0.1 s); the nose jet: 20,000 lbf for
 # 1 s at station 5 ft, pushing the booster's nose outboard.
+# Controls (the paper's structure, our gains; the paper gives none):
+# * The orbiter holds its attitude on its two engine gimbals (assumptions 8, 19; Figure 5's
+#   law, reference the cluster's initial attitude, assumption 18): pitch and yaw, K_D = 2,
+#   K_R = 0.6 s, K_I = 0.2 1/s, servo 10 1/s, 20 deg/s, ±8 deg, as in abort_mach1p63.yaml.
+#   Its authority falls with the throttle (10 % by 2.6 s).
+# * Each booster: Figure 5's law on its surfaces (assumption 20), fixed while attached
+#   (assumption 10) and active from its release ("the auxiliary aerodynamic controls must be
+#   activated shortly following disengagement (to restrict α to 60 degrees or less)"; "the
+#   boosters, upon disengagement, initiate a capture maneuver ... and trim to high lift").
+#   "High lift" is ours: an attitude reference 30 deg nose-up of the flight path in each
+#   booster's own pitch plane (α ≈ 30 deg in level flight; upper: pitch +30 deg, lower, rolled
+#   180 deg: pitch −30 deg from NED). Pitch: the HL-20's four body flaps as one split-flap
+#   elevator (`elevator`: δ > 0 the lower flaps trailing edge down, nose-down; δ < 0 the upper
+#   flaps trailing edge up, nose-up; each pair's tables start at 0 deg, so the other pair
+#   stays at 0), K_D = −2 (δ > 0 is a nose-down moment), K_R = 0.5 s, K_I = 0, servo 5 1/s,
+#   30 deg/s, ±30 deg; yaw: the rudder (`rudder`, trailing edge left +, a nose-left moment),
+#   K_D = −1, K_R = 0.5 s (the case is symmetric: yaw stays 0, so this sign is the rudder's
+#   convention, not exercised here). Roll is not driven: the HL-20's roll surfaces are the two wing
+#   flaps differentially, which are the trimmer here, and a model input takes one control.
+#   The paper's later 180 deg roll of the upper booster (to lower its apogee, once clear) is
+#   outside this 4 s run and not flown.
+# * Pilot stations: the orbiter's near its nose, each booster pilot's 15 ft aft of the
+#   booster's nose.
 
 name: shuttle_three_element
 description: first paper, three-element shuttle — two boosters on actuated linkages, THETAR 20 deg, orbiter throttle, trimmer, nose jet
@@ -72,8 +97,9 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
-      controls: [trim]                                 # ours: the HL-20 wing flaps as the trimmer
-      inputs: {DWFL: control.trim, DWFR: control.trim}
+      controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
+      inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
+               DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
     thrusters:
       - {position: [5 ft, 0 ft, 0 ft], direction: [0, 0, -1],      # ours: nose jet, outboard
          thrust: {times: [0 s, 1 s], values: [20000 lbf, 20000 lbf]},
@@ -84,6 +110,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
   lower:
     mass: 94860 lbm                                    # Table 3, staging auxiliary
@@ -95,8 +123,9 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
-      controls: [trim]                                 # ours: the HL-20 wing flaps as the trimmer
-      inputs: {DWFL: control.trim, DWFR: control.trim}
+      controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
+      inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
+               DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
     thrusters:
       - {position: [5 ft, 0 ft, 0 ft], direction: [0, 0, -1],      # ours: nose jet, outboard
          thrust: {times: [0 s, 1 s], values: [20000 lbf, 20000 lbf]},
@@ -107,6 +136,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
 clearance:
   recontact: {event: true, stop: false}
@@ -163,6 +194,30 @@ control:
     k_q: 0 s
     held: -10 deg
     actuator: {time_constant: 0.1 s}
+    enable_event: lower_link.released
+  core_hold:                                      # the orbiter held by its engine gimbals (header)
+    body: core
+    law: three_axis
+    effector: gimbal
+    pitch: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}   # ours
+    yaw: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}     # ours
+  upper_attitude:                                 # booster law after release: high lift (header)
+    body: upper
+    law: three_axis
+    effector: surfaces
+    surfaces: {pitch: elevator, yaw: rudder}
+    reference: [0 deg, 30 deg, 0 deg]             # ours: 30 deg nose-up of level flight
+    pitch: {kd: -2, kr: 0.5 s, ki: 0 1/s, servo_gain: 5 1/s, rate_limit: 30 deg/s, min: -30 deg, max: 30 deg}   # ours
+    yaw: {kd: -1, kr: 0.5 s, ki: 0 1/s, servo_gain: 5 1/s, rate_limit: 30 deg/s, min: -30 deg, max: 30 deg}     # ours
+    enable_event: upper_link.released
+  lower_attitude:                                 # booster law after release: high lift (header)
+    body: lower
+    law: three_axis
+    effector: surfaces
+    surfaces: {pitch: elevator, yaw: rudder}
+    reference: [180 deg, -30 deg, 0 deg]          # ours: 30 deg nose-up in its own (rolled) axes
+    pitch: {kd: -2, kr: 0.5 s, ki: 0 1/s, servo_gain: 5 1/s, rate_limit: 30 deg/s, min: -30 deg, max: 30 deg}   # ours
+    yaw: {kd: -1, kr: 0.5 s, ki: 0 1/s, servo_gain: 5 1/s, rate_limit: 30 deg/s, min: -30 deg, max: 30 deg}     # ours
     enable_event: lower_link.released
 
 integrator: {method: dopri5, rtol: 1e-9, atol: 1e-9}

@@ -9,7 +9,8 @@
 # depleted auxiliary); CGs 53.0 and 68.3 ft aft of the nose, 0.5 and 2.6 ft below the
 # reference waterline; Ixx, Iyy, Izz, Ixz; thrust 400,400 lb per nozzle, two nozzles on the
 # core; q = 49.1 psf; release angle 10 deg (the text: "a release angle of 10 degrees and a
-# pitch rate of 20 degrees per second").
+# pitch rate of 20 degrees per second"); the core held by its engine gimbals (assumptions 8,
+# 19: the three-axis law of Figure 5, reference the cluster's initial attitude, assumption 18).
 #
 # Flight condition (ours): the paper flies Mach 7 at 163,000 ft (6,883 fps) but its
 # aerodynamics are the tunnel's Mach 4. We run Mach 4 at q = 49.1 psf in the US 1976
@@ -24,6 +25,10 @@
 # The auxiliary feels the ILLUSTRATIVE interference increments of
 # data/aero/interference_illustrative.yaml (not measured; sized to the paper's Figures 8–9;
 # no Mach axis), fading to zero between 1.9 and 2.1 body lengths.
+# The core's attitude law and the pilot stations are those of abort_mach1p63.yaml (gains
+# ours: K_D = 2, K_R = 0.6 s, K_I = 0.2 1/s, servo 10 1/s, 20 deg/s, ±8 deg on both engine
+# gimbals; the booster pilot 15 ft aft of the booster's nose). The booster has no law: the
+# paper's Figure 11 shows its motion with no recovery in the interval.
 
 name: staging_mach4
 description: first paper, staging maneuver at the tunnel's Mach 4, q = 49.1 psf — two-element cluster, aft hinge, THETAR 10 deg
@@ -81,6 +86,8 @@ bodies:
         - capsule: {from: [6.5 ft, 0 ft, 0 ft], to: [103.5 ft, 0 ft, 0 ft], radius: 6.5 ft}
       clearance_points:
         - {name: tail_lower, position: [110 ft, 0 ft, -6.5 ft]}   # the corner that swings towards the core
+      pilot_stations:
+        - {name: pilot, position: [15 ft, 0 ft, 2 ft]}   # ours: the booster pilot, near its nose
 
 clearance:
   recontact: {event: true, stop: false}          # reported in summary.json, the run goes on
@@ -94,6 +101,14 @@ joints:
     child_point: [103.5 ft, 0 ft, -7.0 ft]       # ours: auxiliary lower skin under its aft dome centre, 35.2 ft aft of its CG
     type: revolute                               # simple aft hinge ...
     release_angle: 10 deg                        # ... released at THETAR = 10 deg (the paper, staging)
+
+control:
+  core_hold:                                     # the core held by its engine gimbals (assumptions 8, 19)
+    body: core
+    law: three_axis
+    effector: gimbal
+    pitch: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}   # ours (header)
+    yaw: {kd: 2, kr: 0.6 s, ki: 0.2 1/s, servo_gain: 10 1/s, rate_limit: 20 deg/s, min: -8 deg, max: 8 deg}     # ours (header)
 
 integrator: {method: dopri5, rtol: 1e-9, atol: 1e-9}
 output: {interval: 0.02 s, units: us}

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Set up (if needed), build, and run the bundled example: the first paper's abort maneuver
-# (problems/abort_mach1p63.yaml: a core and an auxiliary on an aft hinge released at 20°,
+# (problems/abort_mach1p63.yaml: a core and an auxiliary on an aft hinge released at α = 20°,
 # HL-20 aerodynamics from ../shared/data), then draw its report. Without ../shared/data the
 # simple-hinge example (problems/examples/simple_hinge.yaml, vacuum) runs instead.
 # Results: out/example/ (history.csv, summary.json, resolved.json, report/report.html).

@@ -1,7 +1,10 @@
 // Regression of the papers' separation cases (problems/*.yaml, problems/CASES.md): each case
-// runs to its end and its summary figures — release times, minimum clearances, peak angle of
-// attack per body, peak hinge force per joint — match the values recorded here, so that an
-// unintended change of physics fails CI. Plus the first paper's "passive scheme" as a
+// runs to its end and its summary figures — release times, the relative pitch rate θ̇ at each
+// release, minimum clearances, peak angle of attack per body, peak hinge force and peak link
+// loads T1, T2 per joint, the peak g of every pilot station — match the values recorded here,
+// so that an unintended change of physics fails CI (a value recorded from our own run: a
+// regression check, not a proof). SEPSIM_PRINT_CASE_FIGURES=1 prints a run's figures in the
+// form of the table below. Plus the first paper's "passive scheme" as a
 // physics-only expectation: without aerodynamics the auxiliary of the abort case still rotates
 // off the hinge, because the core keeps accelerating.
 //
@@ -13,6 +16,7 @@
 // The cases read NASA's HL-20 model from ../shared/data: skipped when it is absent.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -29,7 +33,7 @@ namespace {
 
 struct Expected {
   std::string name;
-  double value;  // SI (s, m, N) or deg for peak alpha
+  double value;  // SI (s, m, N), deg for peak alpha, deg/s for θ̇, g for pilots
 };
 
 struct Case {
@@ -42,130 +46,183 @@ struct Case {
 const std::vector<Case>& Cases() {
   static const std::vector<Case> cases = {
     {"abort_mach1p63", 1, {
-        {"release aux_hinge phase1", 2.3421173146700003},
-        {"min_clearance aux.tail_lower.core.clearance", 0.68905045928769038},
-        {"min_clearance core.aux.clearance", 0.30479999999914997},
-        {"min_clearance core.main.aux.plume_clearance", 1.6084421240980182},
-        {"peak_alpha aux", 15.274293545948892},
-        {"peak_alpha core", 10.210813414345827},
-        {"peak_hinge_force aux_hinge", 1796135.0651281239},
+        {"min_clearance aux.tail_lower.core.clearance", 0.52637337686092245},
+        {"min_clearance core.aux.clearance", 0.30267395518851764},
+        {"min_clearance core.main.aux.plume_clearance", 1.473451928616105},
+        {"peak_alpha aux", 27.723255951136817},
+        {"peak_alpha core", 5.2518656830837482},
+        {"peak_hinge_force aux_hinge", 1876766.650965621},
+        {"peak_pilot_g aux.pilot", 3.1055575136359983},
+        {"peak_pilot_g core.pilot", 0.61469557533544761},
+        {"release aux_hinge phase1", 2.5224031320722085},
+        {"theta_rate_at_release aux_hinge phase1", 49.662571829901594},
     }},
     {"staging_mach4", 1, {
-        {"release aux_hinge phase1", 2.3003214308517186},
-        {"min_clearance aux.tail_lower.core.clearance", 0.97034185186510824},
-        {"min_clearance core.aux.clearance", 0.30479820832627119},
-        {"min_clearance core.main.aux.plume_clearance", 1.8017835494869512},
-        {"peak_alpha aux", 77.979330748038265},
-        {"peak_alpha core", 17.811222026996997},
-        {"peak_hinge_force aux_hinge", 636685.49509845721},
+        {"min_clearance aux.tail_lower.core.clearance", 0.9727883930468173},
+        {"min_clearance core.aux.clearance", 0.30479941147060491},
+        {"min_clearance core.main.aux.plume_clearance", 1.5110575993232707},
+        {"peak_alpha aux", 42.239906669404142},
+        {"peak_alpha core", 1.4489202196924336},
+        {"peak_hinge_force aux_hinge", 655466.26955462154},
+        {"peak_pilot_g aux.pilot", 2.0629173034942077},
+        {"peak_pilot_g core.pilot", 1.6181877816200785},
+        {"release aux_hinge phase1", 2.3343705592514783},
+        {"theta_rate_at_release aux_hinge phase1", 14.744599685615768},
     }},
     {"five_auxiliary_cluster", 5, {
-        {"release aux1_hinge phase1", 2.0528723674317164},
-        {"release aux2_hinge phase1", 2.3012191366628771},
-        {"release aux3_hinge phase1", 2.624085138216607},
-        {"release aux4_hinge phase1", 2.7503544839921541},
-        {"release aux5_hinge phase1", 2.6549913297448007},
-        {"min_clearance aux1.aux2.clearance", 1.5670881641621359},
-        {"min_clearance aux1.aux3.clearance", 4.9915974617757923},
-        {"min_clearance aux1.aux4.clearance", 4.9915974617757932},
-        {"min_clearance aux1.aux5.clearance", 1.5670881641621348},
-        {"min_clearance aux1.tail_lower.aux2.clearance", 2.9111121319850151},
-        {"min_clearance aux1.tail_lower.aux3.clearance", 5.0775203090846555},
-        {"min_clearance aux1.tail_lower.aux4.clearance", 5.077520309084667},
-        {"min_clearance aux1.tail_lower.aux5.clearance", 2.9111121319850191},
-        {"min_clearance aux1.tail_lower.core.clearance", 1.0254774146266676},
-        {"min_clearance aux2.aux3.clearance", 1.5564572786197901},
-        {"min_clearance aux2.aux4.clearance", 4.9681032330844825},
-        {"min_clearance aux2.aux5.clearance", 4.9539150515278285},
-        {"min_clearance aux2.tail_lower.aux1.clearance", 2.7423969338626417},
-        {"min_clearance aux2.tail_lower.aux3.clearance", 2.8792129245305342},
-        {"min_clearance aux2.tail_lower.aux4.clearance", 4.9735367161691704},
-        {"min_clearance aux2.tail_lower.aux5.clearance", 4.9392703291316531},
-        {"min_clearance aux2.tail_lower.core.clearance", 0.97124542981926043},
-        {"min_clearance aux3.aux4.clearance", 1.5291734534434389},
-        {"min_clearance aux3.aux5.clearance", 4.8959751802811313},
-        {"min_clearance aux3.tail_lower.aux1.clearance", 4.9464785455443447},
-        {"min_clearance aux3.tail_lower.aux2.clearance", 2.6933125916557188},
-        {"min_clearance aux3.tail_lower.aux4.clearance", 2.7849017792527184},
-        {"min_clearance aux3.tail_lower.aux5.clearance", 4.7845419115549266},
-        {"min_clearance aux3.tail_lower.core.clearance", 0.91696856856240105},
-        {"min_clearance aux4.aux5.clearance", 1.507402759264943},
-        {"min_clearance aux4.tail_lower.aux1.clearance", 4.9438604080906119},
-        {"min_clearance aux4.tail_lower.aux2.clearance", 4.8528148894184069},
-        {"min_clearance aux4.tail_lower.aux3.clearance", 2.7109234376719757},
-        {"min_clearance aux4.tail_lower.aux5.clearance", 2.6566616619380121},
-        {"min_clearance aux4.tail_lower.core.clearance", 0.86210034625252197},
-        {"min_clearance aux5.tail_lower.aux1.clearance", 2.7008606762776139},
-        {"min_clearance aux5.tail_lower.aux2.clearance", 4.7554481943027218},
-        {"min_clearance aux5.tail_lower.aux3.clearance", 4.7081768147342},
-        {"min_clearance aux5.tail_lower.aux4.clearance", 2.7420204399361952},
-        {"min_clearance aux5.tail_lower.core.clearance", 0.80227880909921934},
-        {"min_clearance core.aux1.clearance", 0.30479999999187402},
-        {"min_clearance core.aux2.clearance", 0.30480149816327251},
-        {"min_clearance core.aux3.clearance", 0.30479358124429523},
-        {"min_clearance core.aux4.clearance", 0.30479358124429523},
-        {"min_clearance core.aux5.clearance", 0.30480149816327251},
-        {"min_clearance core.main.aux1.plume_clearance", 0.68937913811402518},
-        {"min_clearance core.main.aux2.plume_clearance", 1.3790820939837376},
-        {"min_clearance core.main.aux3.plume_clearance", 1.6275833014634731},
-        {"min_clearance core.main.aux4.plume_clearance", 1.6397903416464696},
-        {"min_clearance core.main.aux5.plume_clearance", 1.620625957939285},
-        {"peak_alpha aux1", 41.34951891705532},
-        {"peak_alpha aux2", 41.633810144356723},
-        {"peak_alpha aux3", 40.611681937121382},
-        {"peak_alpha aux4", 44.499332862718461},
-        {"peak_alpha aux5", 51.105777203342591},
-        {"peak_alpha core", 3.2752382834350282},
-        {"peak_hinge_force aux1_hinge", 393503.83593469235},
-        {"peak_hinge_force aux2_hinge", 419586.07119730057},
-        {"peak_hinge_force aux3_hinge", 463911.59233623074},
-        {"peak_hinge_force aux4_hinge", 577490.76309054228},
-        {"peak_hinge_force aux5_hinge", 497334.49187320785},
+        {"min_clearance aux1.aux2.clearance", 1.5674708586542776},
+        {"min_clearance aux1.aux3.clearance", 4.9918982716490534},
+        {"min_clearance aux1.aux4.clearance", 4.9918982716490499},
+        {"min_clearance aux1.aux5.clearance", 1.5674708586542785},
+        {"min_clearance aux1.tail_lower.aux2.clearance", 2.9109030223141916},
+        {"min_clearance aux1.tail_lower.aux3.clearance", 5.0788076670149129},
+        {"min_clearance aux1.tail_lower.aux4.clearance", 5.078807667014912},
+        {"min_clearance aux1.tail_lower.aux5.clearance", 2.9109030223141938},
+        {"min_clearance aux1.tail_lower.core.clearance", 1.0255764415319131},
+        {"min_clearance aux2.aux3.clearance", 1.5581122488185495},
+        {"min_clearance aux2.aux4.clearance", 4.9689499309680221},
+        {"min_clearance aux2.aux5.clearance", 4.9539755637319276},
+        {"min_clearance aux2.tail_lower.aux1.clearance", 2.7635769978015281},
+        {"min_clearance aux2.tail_lower.aux3.clearance", 2.8799961434639831},
+        {"min_clearance aux2.tail_lower.aux4.clearance", 4.9766497530938141},
+        {"min_clearance aux2.tail_lower.aux5.clearance", 4.939017402936936},
+        {"min_clearance aux2.tail_lower.core.clearance", 0.97131820647018574},
+        {"min_clearance aux3.aux4.clearance", 1.5308446921984873},
+        {"min_clearance aux3.aux5.clearance", 4.8950162689102203},
+        {"min_clearance aux3.tail_lower.aux1.clearance", 4.9829318827423883},
+        {"min_clearance aux3.tail_lower.aux2.clearance", 2.7323353466791489},
+        {"min_clearance aux3.tail_lower.aux4.clearance", 2.7887662893918268},
+        {"min_clearance aux3.tail_lower.aux5.clearance", 4.7827551390587582},
+        {"min_clearance aux3.tail_lower.core.clearance", 0.91647230226116883},
+        {"min_clearance aux4.aux5.clearance", 1.5100427433114623},
+        {"min_clearance aux4.tail_lower.aux1.clearance", 4.9810833996698047},
+        {"min_clearance aux4.tail_lower.aux2.clearance", 4.8850739463969219},
+        {"min_clearance aux4.tail_lower.aux3.clearance", 2.6979259374783191},
+        {"min_clearance aux4.tail_lower.aux5.clearance", 2.6698671522512019},
+        {"min_clearance aux4.tail_lower.core.clearance", 0.86072944958895836},
+        {"min_clearance aux5.tail_lower.aux1.clearance", 2.7358711579065846},
+        {"min_clearance aux5.tail_lower.aux2.clearance", 4.7688544107785527},
+        {"min_clearance aux5.tail_lower.aux3.clearance", 4.7028411307798699},
+        {"min_clearance aux5.tail_lower.aux4.clearance", 2.7479576718570766},
+        {"min_clearance aux5.tail_lower.core.clearance", 0.80231742971539344},
+        {"min_clearance core.aux1.clearance", 0.30479999999447638},
+        {"min_clearance core.aux2.clearance", 0.30480149816247581},
+        {"min_clearance core.aux3.clearance", 0.30479358124227462},
+        {"min_clearance core.aux4.clearance", 0.30479358124227462},
+        {"min_clearance core.aux5.clearance", 0.30480149816247581},
+        {"min_clearance core.main.aux1.plume_clearance", 1.596965365279065},
+        {"min_clearance core.main.aux2.plume_clearance", 1.6419629918213168},
+        {"min_clearance core.main.aux3.plume_clearance", 1.2117484675179027},
+        {"min_clearance core.main.aux4.plume_clearance", 1.2275657036362388},
+        {"min_clearance core.main.aux5.plume_clearance", 1.6275361552152041},
+        {"peak_alpha aux1", 42.434838353765834},
+        {"peak_alpha aux2", 42.074819387201835},
+        {"peak_alpha aux3", 38.681049481618885},
+        {"peak_alpha aux4", 41.824250437465246},
+        {"peak_alpha aux5", 51.668455739486184},
+        {"peak_alpha core", 1.694425804025359},
+        {"peak_hinge_force aux1_hinge", 393503.83593319199},
+        {"peak_hinge_force aux2_hinge", 418256.12347020564},
+        {"peak_hinge_force aux3_hinge", 467997.34722622682},
+        {"peak_hinge_force aux4_hinge", 594856.97527751466},
+        {"peak_hinge_force aux5_hinge", 493552.03579861042},
+        {"peak_pilot_g aux1.pilot", 1.9225206667493169},
+        {"peak_pilot_g aux2.pilot", 1.9357604710026779},
+        {"peak_pilot_g aux3.pilot", 1.9579092925931674},
+        {"peak_pilot_g aux4.pilot", 1.9675778979970706},
+        {"peak_pilot_g aux5.pilot", 1.9668085591195785},
+        {"peak_pilot_g core.pilot", 1.6068544370487403},
+        {"release aux1_hinge phase1", 2.0554791267511776},
+        {"release aux2_hinge phase1", 2.3020986707299835},
+        {"release aux3_hinge phase1", 2.6215381771039254},
+        {"release aux4_hinge phase1", 2.7469145385158438},
+        {"release aux5_hinge phase1", 2.655687556525324},
+        {"theta_rate_at_release aux1_hinge phase1", 11.231111914939216},
+        {"theta_rate_at_release aux2_hinge phase1", 13.470362209062099},
+        {"theta_rate_at_release aux3_hinge phase1", 15.287055412726009},
+        {"theta_rate_at_release aux4_hinge phase1", 17.841825939555566},
+        {"theta_rate_at_release aux5_hinge phase1", 21.074687727226241},
     }},
     {"shuttle_three_element", 2, {
-        {"release upper_link phase1", 2.1132984090764775},
-        {"release lower_link phase1", 2.2655115414885132},
-        {"min_clearance core.lower.clearance", 0.30594217245487942},
-        {"min_clearance core.main.lower.plume_clearance", 1.2707992600291373},
-        {"min_clearance core.main.upper.plume_clearance", 1.3457659097494359},
-        {"min_clearance core.upper.clearance", 0.30594217245487942},
+        {"min_clearance core.lower.clearance", 0.30594217245941446},
+        {"min_clearance core.main.lower.plume_clearance", 1.2550916878455485},
+        {"min_clearance core.main.upper.plume_clearance", 1.3590491794259367},
+        {"min_clearance core.upper.clearance", 0.30594217245748179},
         {"min_clearance lower.tail_lower.core.clearance", 1.2327317763802297},
-        {"min_clearance lower.tail_lower.upper.clearance", 5.1123880404859152},
-        {"min_clearance upper.lower.clearance", 5.4886843449097587},
+        {"min_clearance lower.tail_lower.upper.clearance", 5.1218464981863026},
+        {"min_clearance upper.lower.clearance", 5.4886843449168978},
         {"min_clearance upper.tail_lower.core.clearance", 1.2327317763787851},
-        {"min_clearance upper.tail_lower.lower.clearance", 5.1198878865585113},
-        {"peak_alpha core", 1.9887349194032855},
-        {"peak_alpha lower", 94.840636277299154},
-        {"peak_alpha upper", 103.45356917963038},
-        {"peak_hinge_force lower_link", 549703.12749919284},
-        {"peak_hinge_force upper_link", 549691.18940575444},
+        {"min_clearance upper.tail_lower.lower.clearance", 5.1287957459957143},
+        {"peak_alpha core", 2.8354534754046381},
+        {"peak_alpha lower", 89.119772908067574},
+        {"peak_alpha upper", 100.14029038736295},
+        {"peak_hinge_force lower_link", 549703.12750098866},
+        {"peak_hinge_force upper_link", 549691.18940684479},
+        {"peak_pilot_g core.pilot", 1.1085325315284724},
+        {"peak_pilot_g lower.pilot", 2.6317065882699233},
+        {"peak_pilot_g upper.pilot", 2.6233182593177888},
+        {"peak_t1 lower_link", 210020.91852243882},
+        {"peak_t1 upper_link", 237549.98350748414},
+        {"peak_t2 lower_link", 535612.31441781402},
+        {"peak_t2 upper_link", 535226.24113873695},
+        {"release lower_link phase1", 2.2607019556789485},
+        {"release upper_link phase1", 2.1180930811875585},
+        {"theta_rate_at_release lower_link phase1", 26.575153250612576},
+        {"theta_rate_at_release upper_link phase1", 27.87721877392411},
     }},
     {"lgbb_bimese_mach3", 2, {
+        {"min_clearance booster.tail.orbiter.clearance", 1.6895523718406711},
+        {"min_clearance orbiter.booster.clearance", -1.6450976974105802},
+        {"min_clearance orbiter.main.booster.plume_clearance", -20.959164327440689},
+        {"peak_alpha booster", 7.1112790575553131},
+        {"peak_alpha orbiter", 8.0256068260583895},
+        {"peak_hinge_force attach", 5602462.2411020836},
         {"release attach phase1", 0.5},
-        {"release attach phase2", 3.6518870415012628},
-        {"min_clearance booster.tail.orbiter.clearance", 1.689552370775268},
-        {"min_clearance orbiter.booster.clearance", -1.6450963425388083},
-        {"min_clearance orbiter.main.booster.plume_clearance", -20.959157684755468},
-        {"peak_alpha booster", 7.1112783391951675},
-        {"peak_alpha orbiter", 8.0256040475180281},
-        {"peak_hinge_force attach", 5602462.2410866404},
+        {"release attach phase2", 3.6518864114197447},
+        {"theta_rate_at_release attach phase1", -8.5838577211705789e-48},
+        {"theta_rate_at_release attach phase2", 1.4159348748757694},
     }},
   };
   return cases;
 }
 
-// The summary's figures under the names used above.
-std::map<std::string, double> Figures(const nlohmann::json& s) {
+// The summary's figures under the names used above, and from the run's samples the joint's
+// relative pitch rate θ̇ [deg/s] at each phase change (the sample at the event, before it).
+std::map<std::string, double> Figures(const nlohmann::json& s,
+                                      const sim::SimulationResult<double>& run) {
   std::map<std::string, double> f;
-  for (const auto& r : s.at("release_times"))
-    f["release " + r.at("joint").get<std::string>() + " phase" +
-      std::to_string(r.at("to_phase").get<int>())] = r.at("time_s").get<double>();
+  const auto& ch = run.trajectory.channels;
+  auto column = [&](const std::string& name) {
+    for (size_t i = 0; i < ch.size(); ++i)
+      if (ch[i].name == name) return static_cast<int>(i);
+    return -1;
+  };
+  for (const auto& r : s.at("release_times")) {
+    const std::string joint = r.at("joint").get<std::string>();
+    const std::string key = joint + " phase" + std::to_string(r.at("to_phase").get<int>());
+    const double t = r.at("time_s").get<double>();
+    f["release " + key] = t;
+    const int c_phase = column(joint + ".phase"), c_rate = column(joint + ".theta_rate");
+    for (const auto& row : run.trajectory.samples)
+      if (c_rate >= 0 && row[0] == t && row[c_phase] == r.at("from_phase").get<int>()) {
+        f["theta_rate_at_release " + key] = row[c_rate] * 180.0 / M_PI;
+        break;
+      }
+  }
+  for (const auto& [station, v] : s.at("peak_pilot_acceleration").items())
+    f["peak_pilot_g " + station] = v.at("g").get<double>();
   for (const auto& [k, v] : s.at("min_clearance").items())
     if (!v.is_null()) f["min_clearance " + k] = v.at("min_m").get<double>();
   for (const auto& [b, v] : s.at("peak_alpha_beta").items())
     f["peak_alpha " + b] = v.at("peak_abs_alpha").at("deg").get<double>();
-  for (const auto& [j, v] : s.at("peak_loads").items())
+  for (const auto& [j, v] : s.at("peak_loads").items()) {
     f["peak_hinge_force " + j] = v.at("peak_hinge_force").at("N").get<double>();
+    // Link loads where the joint has links (0 for a hinge: not a figure).
+    for (const char* t : {"t1", "t2"}) {
+      const double load = v.at(std::string("peak_abs_") + t).at("N").get<double>();
+      if (load > 0.0) f[std::string("peak_") + t + " " + j] = load;
+    }
+  }
   return f;
 }
 
@@ -193,10 +250,13 @@ class PaperCase : public ::testing::TestWithParam<size_t> {};
 TEST_P(PaperCase, SummaryMatchesTheRecordedRun) {
   SEPSIM_REQUIRE_HL20();
   const Case& c = Cases()[GetParam()];
-  const nlohmann::json s = RunCase(c.file + ".yaml", {});
+  sim::SimulationResult<double> run;
+  const nlohmann::json s = RunCase(c.file + ".yaml", {}, &run);
   EXPECT_EQ(s.at("status").get<std::string>(), "reached_end") << c.file;
   EXPECT_EQ(s.at("release_times").size(), c.phase_changes) << c.file;
-  const std::map<std::string, double> got = Figures(s);
+  const std::map<std::string, double> got = Figures(s, run);
+  if (std::getenv("SEPSIM_PRINT_CASE_FIGURES"))  // to record a new run: every figure, full digits
+    for (const auto& [name, value] : got) std::printf("        {\"%s\", %.17g},\n", name.c_str(), value);
   EXPECT_EQ(got.size(), c.figures.size()) << c.file << ": the set of summary figures changed";
   for (const Expected& e : c.figures) {
     const auto it = got.find(e.name);
@@ -215,19 +275,22 @@ std::string CaseName(const ::testing::TestParamInfo<size_t>& info) {
 
 INSTANTIATE_TEST_SUITE_P(Problems, PaperCase, ::testing::Range<size_t>(0, 5), CaseName);
 
-// The first paper's passive scheme: abort case in vacuum (atmosphere none). The core's
+// The first paper's passive scheme: abort case in vacuum (atmosphere none), released on the
+// hinge angle THETAR = 20 deg (the file releases at the booster's α = 20 deg). The core's
 // thrust (2 × 294,301 lbf on 867,397 lb) accelerates the cluster at 0.68 g; the auxiliary's CG
 // is 6.2 ft above and 45 ft forward of its pivot, so its inertia turns its nose outboard:
-// θ̇ > 0 throughout the hinged phase and θ reaches THETAR = 20 deg (release) within 5 s.
+// θ̇ > 0 throughout the hinged phase and θ reaches THETAR = 20 deg (release) within 6 s (4.98 s
+// with the core held on its gimbals; 3.6 s when the core is free to pitch with it).
 TEST(PaperCases, AbortWithoutAerodynamicsStillRotatesOffTheHinge) {
   SEPSIM_REQUIRE_HL20();
   sim::SimulationResult<double> r;
   const nlohmann::json s = RunCase("abort_mach1p63.yaml",
-                                   {"atmosphere.model=none", "stop_time=5 s"}, &r);
+                                   {"atmosphere.model=none", "stop_time=6 s",
+                                    "joints.aux_hinge.phases[0].until[0]={angle: 20 deg}"}, &r);
   ASSERT_EQ(s.at("release_times").size(), 1u);
   EXPECT_TRUE(s.at("release_times")[0].at("released").get<bool>());
   const double t_release = s.at("release_times")[0].at("time_s").get<double>();
-  EXPECT_LT(t_release, 5.0);
+  EXPECT_LT(t_release, 6.0);
   const auto& ch = r.trajectory.channels;
   size_t i_time = ch.size(), i_rate = ch.size(), i_theta = ch.size();
   for (size_t i = 0; i < ch.size(); ++i) {

@@ -149,11 +149,17 @@ TEST(ReleaseOnChannel, HingeAngleChannelIsTheAngleCondition) {
 
 TEST(ReleaseOnChannel, AbortReleasedAtTwentyDegreesAngleOfAttack) {
   SEPSIM_REQUIRE_SHARED_DATA();
+  // The case's core attitude law is switched off (zero gains) for the derivatives: its gimbal
+  // saturates at +8 deg before the release, and the time it reaches the limit is not an event
+  // (the law's position limit is a switch inside the right-hand side), so neither the Jet nor
+  // the differences see a smooth function there (measured with the law on: the mass and
+  // thrust entries differ by 4e-4 and 4e-3 relative while the threshold's agrees to 3e-9).
   // Tighter tolerances than the file's 1e-9, so the differences resolve 1e-6 relative.
   const sim::Problem p = testing::LoadProblem(
       "abort_mach1p63.yaml",
       {"joints.aux_hinge.phases[0].until[0]={channel: aux.alpha, threshold: 20 deg}",
-       "integrator.rtol=1e-11", "integrator.atol=1e-11", "integrator.event_tolerance=1e-12 s"});
+       "control.core_hold.pitch.kd=0", "control.core_hold.yaw.kd=0", "integrator.rtol=1e-11",
+       "integrator.atol=1e-11", "integrator.event_tolerance=1e-12 s"});
   const Release r = RunRelease(p, "aux_hinge", "aux.alpha");
   ASSERT_TRUE(std::isfinite(r.time)) << "no release";
   EXPECT_EQ(r.event, "aux_hinge.phase0.channel");

@@ -19,7 +19,18 @@
 # our substitute HL-20 aerodynamics the nose jet, which pitches the booster nose outboard,
 # is the largest contributor (≈ 19 deg of it), so its thrust is a design variable too
 # (the issue lists nose-jet impulse among the inputs). Results: problems/CASES.md ("Design").
+#
+# The study designs the uncontrolled separation: the scenario's attitude laws (the orbiter's
+# gimbal hold, the boosters' post-release surface laws) are switched off by zero gains below,
+# so the boosters fly as with the trimmer alone and the results above stand.
 scenario: ../shuttle_three_element.yaml
+set:
+  - "control.core_hold.pitch.kd=0"
+  - "control.core_hold.yaw.kd=0"
+  - "control.upper_attitude.pitch.kd=0"
+  - "control.upper_attitude.yaw.kd=0"
+  - "control.lower_attitude.pitch.kd=0"
+  - "control.lower_attitude.yaw.kd=0"
 
 variables:
   # THETAR (Figure 14 nominal 20 deg, "20 ± 5"; here the whole 5–25 deg)

@@ -2,7 +2,7 @@
 
     import sepsim
     sc = sepsim.load("problems/abort_mach1p63.yaml",
-                     set={"joints.aux_hinge.release_angle": "18 deg"})
+                     set={"joints.aux_hinge.phases[0].until[0].threshold": "18 deg"})
     r = sepsim.run(sc)            # releases the GIL: runs in threads side by side
     r.history                     # pandas DataFrame (SI; units in r.history.attrs["units"])
     r.summary["min_clearance"]    # the dict summary.json holds

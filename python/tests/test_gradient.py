@@ -7,6 +7,7 @@ import sepsim
 from support import ABORT, HINGE, need_shared_data
 
 RELEASE = "events.aux_hinge.phase0.angle.time_s"
+ABORT_RELEASE = "events.aux_hinge.phase0.channel.time_s"  # released on aux.alpha
 THRESHOLD = "joints.aux_hinge.phases[0].until[0].threshold"
 
 
@@ -80,16 +81,17 @@ class GradientTest(unittest.TestCase):
     def test_abort_case_release_time(self):
         # The README's example: release time of the abort case with respect to the release
         # angle and the auxiliary's mass, against central differences of sepsim.run.
+        # The case releases when the booster's angle of attack reaches 20 deg.
         need_shared_data(self)
         sc = sepsim.load(ABORT)
-        g = sepsim.gradient(sc, figure=RELEASE, wrt=[THRESHOLD, "bodies.aux.mass"])
-        d_angle = central(ABORT, RELEASE, "joints.aux_hinge.release_angle", 20.0, "deg", 1e-3)
+        g = sepsim.gradient(sc, figure=ABORT_RELEASE, wrt=[THRESHOLD, "bodies.aux.mass"])
+        d_angle = central(ABORT, ABORT_RELEASE, THRESHOLD, 20.0, "deg", 1e-3)
         self.assertAlmostEqual(g.gradient[THRESHOLD] * math.pi / 180.0 / d_angle, 1.0, places=4)
         mass = sepsim.load(ABORT).parameters()["bodies.aux.mass"]
         # Step 1e-3 of the mass: at the case's rtol 1e-9 a smaller one is noise (1e-5: 0.3 %
         # off); the Jet gives the derivative of the discrete solution, which moves by 1e-4
         # relative between rtol 1e-9 and 1e-12 (measured): 1e-3 is that with margin.
-        d_mass = central(ABORT, RELEASE, "bodies.aux.mass", mass, "kg", mass * 1e-3)
+        d_mass = central(ABORT, ABORT_RELEASE, "bodies.aux.mass", mass, "kg", mass * 1e-3)
         self.assertAlmostEqual(g.gradient["bodies.aux.mass"] / d_mass, 1.0, places=3)
 
     def test_unknown_figure_and_path_raise(self):

@@ -105,16 +105,16 @@ class RunTest(unittest.TestCase):
 
     def test_readme_example_abort_case(self):
         need_shared_data(self)
-        sc = sepsim.load(ABORT, set={"joints.aux_hinge.release_angle": "18 deg"})
+        sc = sepsim.load(ABORT, set={"joints.aux_hinge.phases[0].until[0].threshold": "18 deg"})
         r = sepsim.run(sc)
         self.assertEqual(r.status, "reached_end")
         release = r.summary["release_times"][0]
         self.assertEqual(release["joint"], "aux_hinge")
-        # The hinge angle at the release sample is the 18 deg asked for (event located to
-        # the event tolerance).
+        # The booster's angle of attack at the release sample is the 18 deg asked for (event
+        # located to the event tolerance).
         h = r.history
         at = h.index[h["time"] == release["time_s"]][-1]
-        self.assertAlmostEqual(np.degrees(h["aux_hinge.theta"][at]), 18.0, places=6)
+        self.assertAlmostEqual(np.degrees(h["aux.alpha"][at]), 18.0, places=6)
         self.assertIn("core.aux.clearance", r.summary["min_clearance"])
 
 

@@ -1,7 +1,7 @@
 # Captive-trajectory calibration THROUGH A HINGE RELEASE on the first paper's two scenarios:
 # 9 unknowns from the SYNTHETIC time histories captive_abort_mach1p63.csv (abort at Mach 1.63,
-# aft hinge released at 20 deg, ≈ 2.33 s) and captive_staging_mach4.csv (staging at Mach 4,
-# released at 10 deg, ≈ 2.35 s), made by `sepsim synth hinge_release_study.yaml` (README.md).
+# aft hinge released at booster α = 20 deg) and captive_staging_mach4.csv (staging at Mach 4,
+# released at 10 deg), made by `sepsim synth hinge_release_study.yaml` (README.md).
 # Both windows hold the release event, so every residual after it goes through the event.
 # Needs the HL-20 model (../shared/data/hl20/HL20_aero.dml beside the project), as the
 # scenarios do.
@@ -14,8 +14,9 @@
 # * Mass properties differ between the full (abort) and the depleted (staging) auxiliary:
 #   the abort auxiliary's pitch inertia and the staging auxiliary's CG station are
 #   scenario-qualified unknowns.
-# * The release angle of the abort hinge (the paper's THETAR = 20 deg) as released by the
-#   mechanism: qualified to the abort scenario (staging's hinge releases at 10 deg).
+# * The abort booster's angle of attack at release (the paper's 20 deg; the abort case
+#   releases its hinge on aux.alpha) as released by the mechanism: qualified to the abort
+#   scenario (staging's hinge releases at the hinge angle 10 deg).
 # * Interference increments: only the staging scenario has the ILLUSTRATIVE table
 #   (data/aero/interference_illustrative.yaml), whose dCN sign suits an auxiliary above the
 #   core — as here. The abort scenario runs without interference (with the table's
@@ -65,13 +66,13 @@ synth:
   truth:
     bodies.aux.aero.reference.area: 420 m^2              # scenario 403.757 m² (4,346 ft²)
     bodies.aux.aero.reference.moment_point[0]: 18.5 m    # scenario 18.105 m (59.4 ft)
-    abort:joints.aux_hinge.phases[0].until[0].threshold: 19 deg   # scenario 20 deg
+    abort:joints.aux_hinge.phases[0].until[0].threshold: 17 deg   # release α; scenario 20 deg
     abort:bodies.aux.inertia.yy: 1.11e7 kg*m^2           # scenario 1.0887e7 (8.03e6 slug ft²); Ixx + Izz = 1.1226e7 bounds it
     staging:bodies.aux.cg[0]: 21.0 m                     # scenario 20.818 m (68.3 ft)
-    bodies.aux.aero.interference.near_core.dCN.values[667]: 0.040    # table 0.0310
-    bodies.aux.aero.interference.near_core.dCN.values[668]: 0.012    # table 0.0305
-    bodies.aux.aero.interference.near_core.dCm.values[673]: -0.026   # table −0.0217
-    bodies.aux.aero.interference.near_core.dCm.values[674]: -0.017   # table −0.0217
+    bodies.aux.aero.interference.near_core.dCN.values[667]: 0.055    # table 0.0310
+    bodies.aux.aero.interference.near_core.dCN.values[668]: 0.000    # table 0.0305
+    bodies.aux.aero.interference.near_core.dCm.values[673]: -0.030   # table −0.0217
+    bodies.aux.aero.interference.near_core.dCm.values[674]: -0.010   # table −0.0217
   captive:
     abort: {start: 0 s, stop: 3 s, step: 0.05 s}
     staging: {start: 0 s, stop: 3.5 s, step: 0.05 s}
