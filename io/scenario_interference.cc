@@ -15,6 +15,14 @@ std::string Format(double v) {
   std::snprintf(buf, sizeof(buf), "%g", v);
   return buf;
 }
+// The scale of each output the table has (a scale is refused for the others).
+nlohmann::ordered_json ScaleJson(const sim::InterferenceProblem& ip) {
+  static const char* const kNames[6] = {"dCA", "dCY", "dCN", "dCl", "dCm", "dCn"};
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (int k = 0; k < 6; ++k)
+    if (ip.table && ip.table->FindOutput(kNames[k]) >= 0) j[kNames[k]] = ip.scale[k];
+  return j;
+}
 }  // namespace
 
 void ReadInterference(MapReader section, sim::AeroProblem* a) {
@@ -48,6 +56,28 @@ void ReadInterference(MapReader section, sim::AeroProblem* a) {
     ip.mate_dz_over_l = mate.Quantity("dz_over_l", dim::kDimensionless, 0.0);
     ip.mate_gap_over_l = mate.Quantity("gap_over_l", dim::kDimensionless, 0.0);
     mate.CheckUnknownKeys();
+    if (ip.mate_dz_over_l > 0.0)
+      mate.Error("dz_over_l", ChildPath(ChildPath(path, "mate"), "dz_over_l") +
+                                  ": must be <= 0: in the pair's frame B's CG is at dz = -rho/L "
+                                  "(rho: its distance from the other body's axis)");
+    ip.axis_radius = m.Quantity("axis_radius", dim::kDimensionless, ip.axis_radius);
+    if (!(ip.axis_radius > 0.0))
+      m.Error("axis_radius", ChildPath(path, "axis_radius") + ": must be positive (body lengths), got " +
+                                 Format(ip.axis_radius));
+    ip.mirror_roll = m.Enum<bool>("mirror", {{"none", false}, {"roll", true}}, false);
+    static const char* const kNames[6] = {"dCA", "dCY", "dCN", "dCl", "dCm", "dCn"};
+    MapReader scale = m.Map("scale");
+    MapReader bias = m.Map("bias");
+    bool scale_given[6] = {false, false, false, false, false, false};
+    for (int k = 0; k < 6; ++k) {
+      if (scale.Has(kNames[k])) {
+        ip.scale[k] = scale.Quantity(kNames[k], dim::kDimensionless, 1.0);
+        scale_given[k] = true;
+      }
+      ip.bias[k] = bias.Quantity(kNames[k], dim::kDimensionless, 0.0);
+    }
+    scale.CheckUnknownKeys();
+    bias.CheckUnknownKeys();
     m.CheckUnknownKeys();
     if (table) {
       std::filesystem::path p(*table);
@@ -60,8 +90,17 @@ void ReadInterference(MapReader section, sim::AeroProblem* a) {
           sim::PlacementCoordinate pc;
           if (!sim::ParsePlacementCoordinate(ax.name, &pc))
             m.Error("table", ChildPath(path, "table") + ": " + ip.table_file + ": axis '" + ax.name +
-                                 "' is not one of " + sim::PlacementCoordinateNames());
+                                 "' is not one of " + sim::PlacementCoordinateNames() +
+                                 (ax.name == "dy_over_l"
+                                      ? " (the placement is in the pair's plane, which contains B's CG, "
+                                        "so dy is 0 by construction)"
+                                      : ""));
         }
+        for (int k = 0; k < 6; ++k)
+          if (scale_given[k] && set->FindOutput(kNames[k]) < 0)
+            scale.Error(kNames[k], ChildPath(ChildPath(path, "scale"), kNames[k]) + ": the table " +
+                                       ip.table_file + " has no output " + kNames[k] +
+                                       " to scale (a bias may be given for any output)");
         for (const sim::TableSet::Output& o : set->outputs)
           if (sim::InterferenceOutputIndex(o.name) < 0)
             m.Error("table", ChildPath(path, "table") + ": " + ip.table_file + ": output '" + o.name +
@@ -103,6 +142,11 @@ nlohmann::ordered_json InterferenceJson(const sim::AeroProblem& a) {
                   {"table", ip.table_file},
                   {"reference_length", ip.reference_length},
                   {"blend", {{"inner", ip.blend_inner}, {"outer", ip.blend_outer}}},
+                  {"axis_radius", ip.axis_radius},
+                  {"mirror", ip.mirror_roll ? "roll" : "none"},
+                  {"bias", {{"dCA", ip.bias[0]}, {"dCY", ip.bias[1]}, {"dCN", ip.bias[2]},
+                            {"dCl", ip.bias[3]}, {"dCm", ip.bias[4]}, {"dCn", ip.bias[5]}}},
+                  {"scale", ScaleJson(ip)},
                   {"mate",
                    {{"dx_over_l", ip.mate_dx_over_l},
                     {"dz_over_l", ip.mate_dz_over_l},

@@ -52,6 +52,9 @@ class InterferenceTraverse {
     if (!s.ok)
       throw std::invalid_argument(prefix_ + ": traverse point at line " + std::to_string(point.line) + ": " +
                                   s.Message(table.name(), table.axes()));
+    // The entry's scale and bias of this output (sim/aero/interference.h): k · table + b.
+    const int c = sim::InterferenceOutputIndex(channel);
+    y = P.Get(prefix_ + ".scale." + channel, ip_.scale[c]) * y + P.Get(prefix_ + ".bias." + channel, ip_.bias[c]);
     // Blend weight from the placement.
     const bool has_xyz = point.placement.count("dx_over_l") || point.placement.count("dy_over_l") ||
                          point.placement.count("dz_over_l");

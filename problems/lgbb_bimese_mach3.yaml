@@ -25,9 +25,9 @@
 #   the booster, whose CG is at 76 %, is violently unstable and tumbles into the orbiter);
 #   the elevons are the HL-20's two wing flaps (inputs DWFL, DWFR, trailing edge down +).
 # * Proximity aerodynamics: the booster feels the ILLUSTRATIVE increments of
-#   data/aero/interference_illustrative.yaml (not the LGBB database; not measured; its ΔCN
-#   sign is that of an auxiliary above the core, so below the core it pulls towards it),
-#   fading out between 1.9 and 2.1 L_ref.
+#   data/aero/interference_illustrative.yaml (not the LGBB database; not measured), read in
+#   the pair's frame (for the booster below the orbiter as for an auxiliary above a core: its
+#   ΔCN pushes the booster away), fading out between 1.9 and 2.1 L_ref.
 # * Geometry: capsules of 12 ft radius over the 260.1 ft length, 1 ft apart; vertical CGs on
 #   the reference line; the rear attachment at station 248 ft (the aft dome centre), on the
 #   facing skins; the orbiter's thrust along its x axis through the CG line at station 258 ft.
@@ -36,10 +36,9 @@
 #   orbiter while the revolute joint holds).
 # * Staging (the fixed joint becomes revolute) at t = 0.5 s; the run lasts 6 s (the paper's
 #   Figure 16 shows 6 s after separation).
-# KNOWN NON-PHYSICAL RESULT: with the booster's elevon saturated (K_α × 5 deg = −75 deg) and
-# the orbiter pitching down, θ first goes to −0.6 deg (nose towards the orbiter) before rising
-# to the 1 deg release (3.65 s, θ̇ only 1.4 deg/s); the orbiter's nose then pitches into the
-# booster: recontact orbiter.booster at 4.06 s, overlap down to −1.6 m (reported, the run goes
+# KNOWN NON-PHYSICAL RESULT: with the booster's elevon saturated (K_α × 5 deg = −75 deg) the
+# pair reaches the 1 deg release at 1.73 s, and the orbiter's nose then pitches into the
+# booster: recontact orbiter.booster at 2.29 s, overlap down to −0.31 m (reported, the run goes
 # on: there is no contact model). Our aerodynamics are not the LGBB's (no LGBB database).
 
 name: lgbb_bimese_mach3

@@ -135,6 +135,15 @@ def run_report(src, outdir, version):
                     "(like the first paper's Figures 10, 11 and 16). Dotted: events.", events)
     else:
         page.miss("pair channels A.B.dx|dz|dtheta (a single body, or an older tool)")
+    pair = sorted(n.rsplit(".", 1)[0] for n in hist.names if n.endswith(".dx_over_l") and n.count(".") == 2)
+    if pair:
+        time_figure(page, hist, [("Δx/L (B's CG ahead of the other's, along its axis)", [f"{p}.dx_over_l" for p in pair]),
+                                 ("Δz/L (−distance from the other's axis)", [f"{p}.dz_over_l" for p in pair]),
+                                 ("Δα in the pair's plane", [f"{p}.dalpha" for p in pair])],
+                    "Separation in the pair's frame", "pair_frame.png",
+                    "Placement of each body with interference entries (BODY.ENTRY) in the pair's frame over "
+                    "the entry's reference length, as the second paper's Figures 14 and 16 plot it, and the "
+                    "relative angle of attack in the pair's plane. Dotted: events.", events)
     if not time_figure(page, hist, [("angle of attack", [f"{b}.alpha" for b in bodies]),
                                     ("sideslip", [f"{b}.beta" for b in bodies])],
                        "Angle of attack and sideslip", "alpha.png", "α and β per body.", events):

@@ -4,12 +4,14 @@
 // the moment through I⁻¹), with ΔC read from the ILLUSTRATIVE table at the placement; the
 // core is unaffected; the weight channel says the database is in use, then fades to 0.
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
 #include "io/aero_table_file.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/scenario_parameters.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"
@@ -102,6 +104,63 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
   }
   EXPECT_EQ(bd.interference_weight, 1.0);
   EXPECT_EQ(bd.interference_active, 1);
+}
+
+TEST(InterferencePair, DispersedScaleAndBiasChangeTheIncrementAsTheHandValueSays) {
+  // The Monte Carlo / calibration paths of one entry's uncertainty: with scale.dCN = 1.37
+  // and bias.dCm = 0.0021 set as parameters (what a dispersion sample sets), the on − off
+  // acceleration of the auxiliary is the hand increment with ΔCN × 1.37 and ΔCm + 0.0021
+  // (full weight here). The paths are listed among the scenario's parameters.
+  const sim::Problem on = io::LoadScenarioFromString(Scenario(true, -10.0), kFile);
+  const sim::Problem off = io::LoadScenarioFromString(Scenario(false, -10.0), kFile);
+  const std::string e = "bodies.aux.aero.interference.near_core.";
+  const std::map<std::string, double> known = io::KnownParameters(on);
+  for (const char* path : {"scale.dCN", "scale.dCm", "scale.dCA", "bias.dCY", "bias.dCm", "axis_radius"})
+    EXPECT_EQ(known.count(e + path), 1u) << path;
+  EXPECT_EQ(known.count(e + "scale.dCY"), 0u);  // not a table output: nothing to scale
+  sim::Parameters<double> P;
+  P.Set(e + "scale.dCN", 1.37);
+  P.Set(e + "bias.dCm", 0.0021);
+  const sim::Model<double> mon = sim::BuildModel(on, P);
+  const sim::Model<double> m1 = sim::BuildModel(on, sim::Parameters<double>());
+  const sim::Model<double> moff = sim::BuildModel(off, sim::Parameters<double>());
+  sim::MultibodySystem<double> son(mon), s1(m1), soff(moff);
+  VectorX<double> xd_on(mon.StateSize()), xd_1(m1.StateSize()), xd_off(moff.StateSize());
+  ASSERT_TRUE(son.Derivative(0.0, mon.x0, &xd_on).ok);
+  ASSERT_TRUE(s1.Derivative(0.0, m1.x0, &xd_1).ok);
+  ASSERT_TRUE(soff.Derivative(0.0, moff.x0, &xd_off).ok);
+  const VectorX<double>& x = mon.x0;
+  const Vector3<double> r = x.segment<3>(13) - x.segment<3>(0);
+  const sim::BodyData<double>& bd = son.data().bodies[1];
+  const sim::TableSet set = io::ReadAeroTableFile(std::string(SEPSIM_SOURCE_DIR) +
+                                                  "/data/aero/interference_illustrative.yaml");
+  std::vector<double> in;
+  for (const sim::TableAxis& a : set.axes) {
+    if (a.name == "dx_over_l") in.push_back(r[0] / 40.0);
+    else if (a.name == "dz_over_l") in.push_back(r[2] / 40.0);  // above the core: −ρ/L
+    else if (a.name == "alpha") in.push_back(bd.aero_in.alpha * 180.0 / M_PI);
+    else if (a.name == "mach") in.push_back(bd.aero_in.mach);
+    else FAIL() << "axis " << a.name;
+  }
+  auto table = [&](const char* name) {
+    const int k = set.FindOutput(name);
+    double v = 0.0;
+    if (k >= 0) EXPECT_TRUE(set.outputs[k].table.Evaluate(in.data(), &v).ok);
+    return v;
+  };
+  const double dCA = table("dCA"), dCN = 1.37 * table("dCN"), dCm = table("dCm") + 0.0021;
+  const double qS = bd.aero_in.qbar * 15.0;
+  const Vector3<double> dF_B(-dCA * qS, 0.0, -dCN * qS);
+  const Vector3<double> dM_B = Vector3<double>(0.0, dCm * qS * 30.0, 0.0) +
+                               Vector3<double>(1.0, 0.0, 0.5).cross(dF_B);
+  const Vector3<double> da_W = bd.R_WB * dF_B / 40000.0;
+  const Vector3<double> dw_B = mon.bodies[1].I_inv_B * dM_B;
+  for (int i = 0; i < 3; ++i) {  // tolerances as in OnMinusOffIsTheHandForceAtT0
+    EXPECT_NEAR(xd_on[13 + 3 + i] - xd_off[13 + 3 + i], da_W[i], 1e-9) << i;
+    EXPECT_NEAR(xd_on[13 + 10 + i] - xd_off[13 + 10 + i], dw_B[i], 1e-11) << i;
+  }
+  // And it differs from the nominal entry by a visible amount (the test can fail).
+  EXPECT_GT(std::abs(xd_on[13 + 11] - xd_1[13 + 11]), 1e-4);
 }
 
 TEST(InterferencePair, WeightChannelFadesAsTheBodiesPart) {

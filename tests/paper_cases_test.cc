@@ -142,13 +142,13 @@ const std::vector<Case>& Cases() {
     }},
     {"lgbb_bimese_mach3", 2, {
         {"release attach phase1", 0.5},
-        {"release attach phase2", 3.6518870415012628},
-        {"min_clearance booster.tail.orbiter.clearance", 1.689552370775268},
-        {"min_clearance orbiter.booster.clearance", -1.6450963425388083},
-        {"min_clearance orbiter.main.booster.plume_clearance", -20.959157684755468},
-        {"peak_alpha booster", 7.1112783391951675},
-        {"peak_alpha orbiter", 8.0256040475180281},
-        {"peak_hinge_force attach", 5602462.2410866404},
+        {"release attach phase2", 1.7250956200540533},
+        {"min_clearance booster.tail.orbiter.clearance", 1.68955069333522},
+        {"min_clearance orbiter.booster.clearance", -0.3122284364436781},
+        {"min_clearance orbiter.main.booster.plume_clearance", -63.63990997262094},
+        {"peak_alpha booster", 7.818726531857117},
+        {"peak_alpha orbiter", 16.37287299329241},
+        {"peak_hinge_force attach", 5520922.796680287},
     }},
   };
   return cases;

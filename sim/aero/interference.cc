@@ -3,11 +3,11 @@
 namespace sepsim::sim {
 namespace {
 const std::pair<const char*, PlacementCoordinate> kCoordinates[] = {
-    {"dx_over_l", PlacementCoordinate::kDxOverL},   {"dy_over_l", PlacementCoordinate::kDyOverL},
-    {"dz_over_l", PlacementCoordinate::kDzOverL},   {"distance_over_l", PlacementCoordinate::kDistanceOverL},
+    {"dx_over_l", PlacementCoordinate::kDxOverL},   {"dz_over_l", PlacementCoordinate::kDzOverL},
+    {"distance_over_l", PlacementCoordinate::kDistanceOverL},
     {"stagger", PlacementCoordinate::kStagger},     {"gap", PlacementCoordinate::kGap},
     {"dalpha", PlacementCoordinate::kDeltaAlpha},   {"alpha", PlacementCoordinate::kAlpha},
-    {"mach", PlacementCoordinate::kMach}};
+    {"droll", PlacementCoordinate::kDeltaRoll},     {"mach", PlacementCoordinate::kMach}};
 const char* const kOutputs[6] = {"dCA", "dCY", "dCN", "dCl", "dCm", "dCn"};
 }  // namespace
 

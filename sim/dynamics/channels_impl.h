@@ -57,6 +57,13 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     if (!body.interference.empty()) {  // Σ weights; 1-based entry in use (0: none)
       add("interference_weight", "-", 1.0, "-", 1.0);
       add("interference_entry", "-", 1.0, "-", 1.0);
+      // Per entry: the placement in the pair's frame (sim/aero/interference.h).
+      for (const InterferenceModel<T>& im : body.interference) {
+        add(im.name + ".dx_over_l", "-", 1.0, "-", 1.0);
+        add(im.name + ".dz_over_l", "-", 1.0, "-", 1.0);
+        add(im.name + ".dalpha", "deg", kDeg, "deg", kDeg);
+        add(im.name + ".clock", "deg", kDeg, "deg", kDeg);
+      }
     }
     if (!body.propulsion.empty()) {
       add("thrust", "N", 1.0, "lbf", kLbf);
@@ -184,6 +191,12 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
     if (!model.bodies[b].interference.empty()) {
       out[k++] = bd.interference_weight;
       out[k++] = T(static_cast<double>(bd.interference_active));
+      for (const PairCoordinates<T>& pc : bd.interference_pair) {
+        out[k++] = pc.dx_over_l;
+        out[k++] = pc.dz_over_l;
+        out[k++] = pc.alpha - pc.alpha_other;
+        out[k++] = pc.clock;
+      }
     }
     if (!model.bodies[b].propulsion.empty()) {
       out[k++] = bd.propulsion.engine_thrust;

@@ -4,7 +4,8 @@
 // The other body's placement and attitude are read from the state x (so the order of the
 // bodies does not matter); its angle of attack uses its own velocity with the wind at this
 // body (the two are within the proximity domain, ≤ 2.1 L apart; a wind shear over that
-// distance is neglected in Δα only).
+// distance is neglected in Δα only). The placement is read in the pair's frame
+// (sim/aero/interference.h); its coordinates are kept for the channels.
 #pragma once
 
 #include <cmath>
@@ -18,7 +19,6 @@ namespace sepsim::sim {
 
 template <typename T>
 RhsStatus ApplyInterference(const Model<T>& model, int b, const VectorX<T>& x, BodyData<T>* bd) {
-  using std::atan2;
   const BodyModel<T>& body = model.bodies[b];
   bd->interference_weight = T(0.0);
   bd->interference_active = 0;
@@ -30,18 +30,19 @@ RhsStatus ApplyInterference(const Model<T>& model, int b, const VectorX<T>& x, B
     const Vector3<T> p_O = x.template segment<3>(oo);
     const Vector3<T> v_O = x.template segment<3>(oo + 3);
     const Matrix3<T> R_WO = RotationFromQuaternion(Vector4<T>(x.template segment<4>(oo + 6)));
+    const int ob = model.BodyOffset(b);
     InterferencePlacement<T> pl;
-    pl.r_O = R_WO.transpose() * (Vector3<T>(x.template segment<3>(model.BodyOffset(b))) - p_O);
-    pl.alpha = bd->aero_in.alpha;
+    pl.r_O = R_WO.transpose() * (Vector3<T>(x.template segment<3>(ob)) - p_O);
+    pl.R_OB = R_WO.transpose() * bd->R_WB;
+    pl.v_air_B = bd->aero_in.v_air_B;
     pl.mach = bd->aero_in.mach;
     const Vector3<T> w_E_W(T(0.0), T(0.0), T(model.env.earth.rotation_rate));
-    const Vector3<T> v_air_O = R_WO.transpose() * (v_O - w_E_W.cross(p_O) - bd->wind_W);
-    const T uw2 = v_air_O[0] * v_air_O[0] + v_air_O[2] * v_air_O[2];
-    pl.alpha_other = ValueOf(uw2) > 0.0 ? T(atan2(v_air_O[2], v_air_O[0])) : T(0.0);
+    pl.v_air_O = R_WO.transpose() * (v_O - w_E_W.cross(p_O) - bd->wind_W);
     InterferenceResult<T> r;
     const AeroStatus s = EvaluateInterference(im, pl, &r);
     if (!s.ok) return RhsStatus{false, "body '" + body.name + "' interference: " + s.message};
     AddCoefficients(r.delta, &delta);
+    bd->interference_pair[k] = r.pair;
     bd->interference_weight += r.weight;
     if (ValueOf(r.weight) > best) {
       best = ValueOf(r.weight);

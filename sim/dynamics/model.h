@@ -249,6 +249,8 @@ struct BodyData : RigidBodyMotion<T> {
   Vector3<T> F_aero_B, M_aero_B;  ///< [N], [N m] about the CG
   T interference_weight{0.0};     ///< Σ blend weights of the entries [-]
   int interference_active = 0;    ///< 1-based entry of largest weight, 0: none
+  /// Per interference entry: its pair coordinates at the last evaluation (channels).
+  std::vector<PairCoordinates<T>> interference_pair;
   BodyPropulsionLoads<T> propulsion;  ///< engines + thrusters, body axes
   /// Variable mass (BodyModel::mass_model enabled): current mass and inverse inertia (the
   /// joint solver's view of such a body), inertia, CG from the full CG in body axes, and
@@ -313,6 +315,7 @@ struct Data {
     joint_bodies.records.reserve(model.bodies.size());
     for (size_t b = 0; b < bodies.size(); ++b) {
       if (model.bodies[b].aero_db.enabled) bodies[b].aero_ws.Init(model.bodies[b].aero_db);
+      bodies[b].interference_pair.resize(model.bodies[b].interference.size());
       const size_t ne = model.bodies[b].engine_feeds.size();
       if (ne > 0) {
         bodies[b].engine_tank.assign(ne, -1);
