@@ -248,10 +248,10 @@ double ReleaseTime(const optimize::StudyFile& s, const optimize::CalibrationStud
   return std::nan("");
 }
 
-TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
+TEST(CalibrateStudy, HingeReleaseRecoveryOfFiveUnknownsOnAbortAndStaging) {
   SEPSIM_REQUIRE_HL20_MODEL();
   const optimize::StudyFile s = Fresh("hinge_release_study.yaml", "hinge");
-  ASSERT_EQ(s.unknowns.size(), 9u);
+  ASSERT_EQ(s.unknowns.size(), 5u);
   const optimize::CalibrationStudy study = optimize::LoadStudy(s);
   ASSERT_EQ(study.captive.size(), 2u);
   const optimize::CalibrationResult r = optimize::Calibrate(study);
@@ -260,8 +260,8 @@ TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
   EXPECT_TRUE(r.converged) << r.termination;
   // The release lies inside both fitted windows, at the truth and at the estimate, with
   // data on both sides of it (≥ 10 samples after: 0.5 s of free flight).
-  Eigen::VectorXd truth(9);
-  for (int j = 0; j < 9; ++j) truth[j] = s.synth.truth.at(r.unknowns[j].path);
+  Eigen::VectorXd truth(5);
+  for (int j = 0; j < 5; ++j) truth[j] = s.synth.truth.at(r.unknowns[j].path);
   for (size_t k = 0; k < 2; ++k) {
     const Eigen::VectorXd& t = study.captive[k].times;
     for (const Eigen::VectorXd* x : std::vector<const Eigen::VectorXd*>{&truth, &r.estimate}) {
@@ -279,7 +279,7 @@ TEST(CalibrateStudy, HingeReleaseRecoveryOfNineUnknownsOnAbortAndStaging) {
   }
   // Residual RMS per channel ≈ the injected σ: 61 (abort) or 71 (staging) samples per
   // channel, RMS/σ has a standard deviation ≈ 1/√(2·61) ≈ 0.09; accept 0.65 … 1.35 (≈ 4σ).
-  // χ²/dof for 366 + 426 residuals − 9: sd √(2/783) ≈ 0.05; accept 0.8 … 1.2 (4σ).
+  // χ²/dof for 366 + 426 residuals − 5: sd √(2/787) ≈ 0.05; accept 0.8 … 1.2 (4σ).
   for (const optimize::ChannelFit& c : r.channels) {
     EXPECT_GT(c.rms / c.sigma, 0.65) << c.data_set << " / " << c.channel;
     EXPECT_LT(c.rms / c.sigma, 1.35) << c.data_set << " / " << c.channel;
@@ -372,10 +372,11 @@ TEST(CalibrateStudy, HingeReleaseShippedDataAndScenarioQualifiers) {
   EXPECT_NE(e.find("unknown 'bodies.aux.cg[0]': no scenario 'stagin' in scenarios (did you mean 'staging'?)"),
             std::string::npos) << e;
   t = ss.str();
-  const std::string u = "  - path: bodies.aux.aero.interference.near_core.dCN.values[667]\n";
-  t.replace(t.find(u), u.size(), u + "    scenario: abort\n");
+  const std::string u = "  - path: bodies.aux.aero.reference.area\n";
+  t.replace(t.find(u), u.size(),
+            u + "  - path: bodies.aux.aero.interference.near_core.scale.dCN\n    scenario: abort\n");
   e = ErrorOf(t, "bad_hinge2.yaml");
-  EXPECT_NE(e.find("unknown 'abort:bodies.aux.aero.interference.near_core.dCN.values[667]': no data set's model "
+  EXPECT_NE(e.find("unknown 'abort:bodies.aux.aero.interference.near_core.scale.dCN': no data set's model "
                    "reads this path in scenario 'abort'"),
             std::string::npos) << e;
   // The same path for every scenario and again for one of them.

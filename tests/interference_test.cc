@@ -82,13 +82,19 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
   const sim::BodyData<double>& bd = son.data().bodies[1];
   const sim::TableSet set = io::ReadAeroTableFile(std::string(SEPSIM_SOURCE_DIR) +
                                                   "/data/aero/interference_illustrative.yaml");
-  const double in[3] = {r[0] / 40.0, r[2] / 40.0, bd.aero_in.alpha * 180.0 / M_PI};
-  ASSERT_LT(std::hypot(in[0], in[1]), 1.9);  // full weight
+  // The table's axes in the pair's frame: the aux is above the core (r_y = 0), so
+  // dz_over_l = r_z/L; stagger = −dx/L (mate.dx_over_l 0).
+  std::vector<double> in;
+  for (const sim::TableAxis& a : set.axes) {
+    if (a.name == "stagger") in.push_back(-r[0] / 40.0);
+    else if (a.name == "dz_over_l") in.push_back(r[2] / 40.0);
+    else FAIL() << "axis " << a.name;
+  }
+  ASSERT_LT(std::hypot(r[0], r[2]) / 40.0, 1.9);  // full weight
   double dCA = 0, dCN = 0, dCm = 0;
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCA")].table.Evaluate(in, &dCA).ok);
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCN")].table.Evaluate(in, &dCN).ok);
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCm")].table.Evaluate(in, &dCm).ok);
-  EXPECT_GT(std::abs(dCN), 0.005);  // a noticeable increment (the test can fail)
+  ASSERT_LT(set.FindOutput("dCN"), 0);  // the slender-body table has ΔCm only
+  ASSERT_TRUE(set.outputs[set.FindOutput("dCm")].table.Evaluate(in.data(), &dCm).ok);
+  EXPECT_GT(std::abs(dCm), 1e-4);  // a noticeable increment (the test can fail)
   const double qS = bd.aero_in.qbar * 15.0;
   const Vector3<double> dF_B(-dCA * qS, 0.0, -dCN * qS);
   const Vector3<double> dM_B = Vector3<double>(0.0, dCm * qS * 30.0, 0.0) +
@@ -107,20 +113,21 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
 }
 
 TEST(InterferencePair, DispersedScaleAndBiasChangeTheIncrementAsTheHandValueSays) {
-  // The Monte Carlo / calibration paths of one entry's uncertainty: with scale.dCN = 1.37
-  // and bias.dCm = 0.0021 set as parameters (what a dispersion sample sets), the on − off
-  // acceleration of the auxiliary is the hand increment with ΔCN × 1.37 and ΔCm + 0.0021
-  // (full weight here). The paths are listed among the scenario's parameters.
+  // The Monte Carlo / calibration paths of one entry's uncertainty: with scale.dCm = 1.37
+  // and bias.dCN = 0.0021 set as parameters (what a dispersion sample sets), the on − off
+  // acceleration of the auxiliary is the hand increment with ΔCm × 1.37 and ΔCN = 0.0021
+  // (a bias on an output the table lacks; full weight here). The paths are listed among
+  // the scenario's parameters.
   const sim::Problem on = io::LoadScenarioFromString(Scenario(true, -10.0), kFile);
   const sim::Problem off = io::LoadScenarioFromString(Scenario(false, -10.0), kFile);
   const std::string e = "bodies.aux.aero.interference.near_core.";
   const std::map<std::string, double> known = io::KnownParameters(on);
-  for (const char* path : {"scale.dCN", "scale.dCm", "scale.dCA", "bias.dCY", "bias.dCm", "axis_radius"})
+  for (const char* path : {"scale.dCm", "bias.dCN", "bias.dCY", "bias.dCm", "axis_radius"})
     EXPECT_EQ(known.count(e + path), 1u) << path;
-  EXPECT_EQ(known.count(e + "scale.dCY"), 0u);  // not a table output: nothing to scale
+  EXPECT_EQ(known.count(e + "scale.dCN"), 0u);  // not a table output: nothing to scale
   sim::Parameters<double> P;
-  P.Set(e + "scale.dCN", 1.37);
-  P.Set(e + "bias.dCm", 0.0021);
+  P.Set(e + "scale.dCm", 1.37);
+  P.Set(e + "bias.dCN", 0.0021);
   const sim::Model<double> mon = sim::BuildModel(on, P);
   const sim::Model<double> m1 = sim::BuildModel(on, sim::Parameters<double>());
   const sim::Model<double> moff = sim::BuildModel(off, sim::Parameters<double>());
@@ -136,10 +143,8 @@ TEST(InterferencePair, DispersedScaleAndBiasChangeTheIncrementAsTheHandValueSays
                                                   "/data/aero/interference_illustrative.yaml");
   std::vector<double> in;
   for (const sim::TableAxis& a : set.axes) {
-    if (a.name == "dx_over_l") in.push_back(r[0] / 40.0);
+    if (a.name == "stagger") in.push_back(-r[0] / 40.0);
     else if (a.name == "dz_over_l") in.push_back(r[2] / 40.0);  // above the core: −ρ/L
-    else if (a.name == "alpha") in.push_back(bd.aero_in.alpha * 180.0 / M_PI);
-    else if (a.name == "mach") in.push_back(bd.aero_in.mach);
     else FAIL() << "axis " << a.name;
   }
   auto table = [&](const char* name) {
@@ -148,7 +153,7 @@ TEST(InterferencePair, DispersedScaleAndBiasChangeTheIncrementAsTheHandValueSays
     if (k >= 0) EXPECT_TRUE(set.outputs[k].table.Evaluate(in.data(), &v).ok);
     return v;
   };
-  const double dCA = table("dCA"), dCN = 1.37 * table("dCN"), dCm = table("dCm") + 0.0021;
+  const double dCA = table("dCA"), dCN = table("dCN") + 0.0021, dCm = 1.37 * table("dCm");
   const double qS = bd.aero_in.qbar * 15.0;
   const Vector3<double> dF_B(-dCA * qS, 0.0, -dCN * qS);
   const Vector3<double> dM_B = Vector3<double>(0.0, dCm * qS * 30.0, 0.0) +
