@@ -42,7 +42,7 @@
 # * The orbiter's thrust along its axis, through its CG (staging at the start, the pair is
 #   released within half a second, so the mated stack's CG does not matter).
 # * The run lasts 6 s (the paper's Figure 16 shows 6 s after separation).
-# Results, and one run per earlier choice of ours (the increment's sign, the gains' units,
+# Results, and one run per alternative choice (the increment's sign, the gains' units,
 # staging at 0.5 s, the thrust-line offset): problems/CASES.md.
 
 name: lgbb_bimese_mach3
