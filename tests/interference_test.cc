@@ -256,6 +256,22 @@ TEST(InterferencePair, ScenarioErrorsNameTheKey) {
   s = Scenario(true, -10.0);
   s.replace(s.find("interference_illustrative"), 25, "no_such_table");
   EXPECT_THROW(io::LoadScenarioFromString(s, kFile), io::LoadError);
+  // The pair's-frame keys: each bad value reported at its line, all of them at once.
+  s = Scenario(true, -10.0);
+  const std::string b = "          blend: {inner: 1.9, outer: 2.1}\n";
+  s.replace(s.find(b), b.size(),
+            b + "          axis_radius: 0\n          mirror: rol\n          mate: {dz_over_l: 0.1}\n"
+                "          scale: {dCY: 2}\n          bias: {dCQ: 1}\n");
+  try {
+    io::LoadScenarioFromString(s, kFile);
+    FAIL() << "expected a LoadError";
+  } catch (const io::LoadError& e) {
+    const std::string what = e.what();
+    for (const char* m : {"axis_radius: must be positive", "mirror", "roll",
+                          "mate.dz_over_l: must be <= 0", "has no output dCY to scale", "dCQ"})
+      EXPECT_NE(what.find(m), std::string::npos) << m << "\n" << what;
+    EXPECT_NE(what.find("interference_pair.yaml:"), std::string::npos) << what;
+  }
 }
 
 }  // namespace
