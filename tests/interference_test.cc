@@ -4,12 +4,14 @@
 // the moment through I⁻¹), with ΔC read from the ILLUSTRATIVE table at the placement; the
 // core is unaffected; the weight channel says the database is in use, then fades to 0.
 #include <cmath>
+#include <map>
 
 #include <gtest/gtest.h>
 
 #include "io/aero_table_file.h"
 #include "io/run_output.h"
 #include "io/scenario.h"
+#include "io/scenario_parameters.h"
 #include "sim/dynamics/model.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"
@@ -80,13 +82,19 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
   const sim::BodyData<double>& bd = son.data().bodies[1];
   const sim::TableSet set = io::ReadAeroTableFile(std::string(SEPSIM_SOURCE_DIR) +
                                                   "/data/aero/interference_illustrative.yaml");
-  const double in[3] = {r[0] / 40.0, r[2] / 40.0, bd.aero_in.alpha * 180.0 / M_PI};
-  ASSERT_LT(std::hypot(in[0], in[1]), 1.9);  // full weight
+  // The table's axes in the pair's frame: the aux is above the core (r_y = 0), so
+  // dz_over_l = r_z/L; stagger = −dx/L (mate.dx_over_l 0).
+  std::vector<double> in;
+  for (const sim::TableAxis& a : set.axes) {
+    if (a.name == "stagger") in.push_back(-r[0] / 40.0);
+    else if (a.name == "dz_over_l") in.push_back(r[2] / 40.0);
+    else FAIL() << "axis " << a.name;
+  }
+  ASSERT_LT(std::hypot(r[0], r[2]) / 40.0, 1.9);  // full weight
   double dCA = 0, dCN = 0, dCm = 0;
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCA")].table.Evaluate(in, &dCA).ok);
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCN")].table.Evaluate(in, &dCN).ok);
-  ASSERT_TRUE(set.outputs[set.FindOutput("dCm")].table.Evaluate(in, &dCm).ok);
-  EXPECT_GT(std::abs(dCN), 0.005);  // a noticeable increment (the test can fail)
+  ASSERT_LT(set.FindOutput("dCN"), 0);  // the slender-body table has ΔCm only
+  ASSERT_TRUE(set.outputs[set.FindOutput("dCm")].table.Evaluate(in.data(), &dCm).ok);
+  EXPECT_GT(std::abs(dCm), 1e-4);  // a noticeable increment (the test can fail)
   const double qS = bd.aero_in.qbar * 15.0;
   const Vector3<double> dF_B(-dCA * qS, 0.0, -dCN * qS);
   const Vector3<double> dM_B = Vector3<double>(0.0, dCm * qS * 30.0, 0.0) +
@@ -102,6 +110,62 @@ TEST(InterferencePair, OnMinusOffIsTheHandForceAtT0) {
   }
   EXPECT_EQ(bd.interference_weight, 1.0);
   EXPECT_EQ(bd.interference_active, 1);
+}
+
+TEST(InterferencePair, DispersedScaleAndBiasChangeTheIncrementAsTheHandValueSays) {
+  // The Monte Carlo / calibration paths of one entry's uncertainty: with scale.dCm = 1.37
+  // and bias.dCN = 0.0021 set as parameters (what a dispersion sample sets), the on − off
+  // acceleration of the auxiliary is the hand increment with ΔCm × 1.37 and ΔCN = 0.0021
+  // (a bias on an output the table lacks; full weight here). The paths are listed among
+  // the scenario's parameters.
+  const sim::Problem on = io::LoadScenarioFromString(Scenario(true, -10.0), kFile);
+  const sim::Problem off = io::LoadScenarioFromString(Scenario(false, -10.0), kFile);
+  const std::string e = "bodies.aux.aero.interference.near_core.";
+  const std::map<std::string, double> known = io::KnownParameters(on);
+  for (const char* path : {"scale.dCm", "bias.dCN", "bias.dCY", "bias.dCm", "axis_radius"})
+    EXPECT_EQ(known.count(e + path), 1u) << path;
+  EXPECT_EQ(known.count(e + "scale.dCN"), 0u);  // not a table output: nothing to scale
+  sim::Parameters<double> P;
+  P.Set(e + "scale.dCm", 1.37);
+  P.Set(e + "bias.dCN", 0.0021);
+  const sim::Model<double> mon = sim::BuildModel(on, P);
+  const sim::Model<double> m1 = sim::BuildModel(on, sim::Parameters<double>());
+  const sim::Model<double> moff = sim::BuildModel(off, sim::Parameters<double>());
+  sim::MultibodySystem<double> son(mon), s1(m1), soff(moff);
+  VectorX<double> xd_on(mon.StateSize()), xd_1(m1.StateSize()), xd_off(moff.StateSize());
+  ASSERT_TRUE(son.Derivative(0.0, mon.x0, &xd_on).ok);
+  ASSERT_TRUE(s1.Derivative(0.0, m1.x0, &xd_1).ok);
+  ASSERT_TRUE(soff.Derivative(0.0, moff.x0, &xd_off).ok);
+  const VectorX<double>& x = mon.x0;
+  const Vector3<double> r = x.segment<3>(13) - x.segment<3>(0);
+  const sim::BodyData<double>& bd = son.data().bodies[1];
+  const sim::TableSet set = io::ReadAeroTableFile(std::string(SEPSIM_SOURCE_DIR) +
+                                                  "/data/aero/interference_illustrative.yaml");
+  std::vector<double> in;
+  for (const sim::TableAxis& a : set.axes) {
+    if (a.name == "stagger") in.push_back(-r[0] / 40.0);
+    else if (a.name == "dz_over_l") in.push_back(r[2] / 40.0);  // above the core: −ρ/L
+    else FAIL() << "axis " << a.name;
+  }
+  auto table = [&](const char* name) {
+    const int k = set.FindOutput(name);
+    double v = 0.0;
+    if (k >= 0) EXPECT_TRUE(set.outputs[k].table.Evaluate(in.data(), &v).ok);
+    return v;
+  };
+  const double dCA = table("dCA"), dCN = table("dCN") + 0.0021, dCm = 1.37 * table("dCm");
+  const double qS = bd.aero_in.qbar * 15.0;
+  const Vector3<double> dF_B(-dCA * qS, 0.0, -dCN * qS);
+  const Vector3<double> dM_B = Vector3<double>(0.0, dCm * qS * 30.0, 0.0) +
+                               Vector3<double>(1.0, 0.0, 0.5).cross(dF_B);
+  const Vector3<double> da_W = bd.R_WB * dF_B / 40000.0;
+  const Vector3<double> dw_B = mon.bodies[1].I_inv_B * dM_B;
+  for (int i = 0; i < 3; ++i) {  // tolerances as in OnMinusOffIsTheHandForceAtT0
+    EXPECT_NEAR(xd_on[13 + 3 + i] - xd_off[13 + 3 + i], da_W[i], 1e-9) << i;
+    EXPECT_NEAR(xd_on[13 + 10 + i] - xd_off[13 + 10 + i], dw_B[i], 1e-11) << i;
+  }
+  // And it differs from the nominal entry by a visible amount (the test can fail).
+  EXPECT_GT(std::abs(xd_on[13 + 11] - xd_1[13 + 11]), 1e-4);
 }
 
 TEST(InterferencePair, WeightChannelFadesAsTheBodiesPart) {
@@ -192,6 +256,22 @@ TEST(InterferencePair, ScenarioErrorsNameTheKey) {
   s = Scenario(true, -10.0);
   s.replace(s.find("interference_illustrative"), 25, "no_such_table");
   EXPECT_THROW(io::LoadScenarioFromString(s, kFile), io::LoadError);
+  // The pair's-frame keys: each bad value reported at its line, all of them at once.
+  s = Scenario(true, -10.0);
+  const std::string b = "          blend: {inner: 1.9, outer: 2.1}\n";
+  s.replace(s.find(b), b.size(),
+            b + "          axis_radius: 0\n          mirror: rol\n          mate: {dz_over_l: 0.1}\n"
+                "          scale: {dCY: 2}\n          bias: {dCQ: 1}\n");
+  try {
+    io::LoadScenarioFromString(s, kFile);
+    FAIL() << "expected a LoadError";
+  } catch (const io::LoadError& e) {
+    const std::string what = e.what();
+    for (const char* m : {"axis_radius: must be positive", "mirror", "roll",
+                          "mate.dz_over_l: must be <= 0", "has no output dCY to scale", "dCQ"})
+      EXPECT_NE(what.find(m), std::string::npos) << m << "\n" << what;
+    EXPECT_NE(what.find("interference_pair.yaml:"), std::string::npos) << what;
+  }
 }
 
 }  // namespace
