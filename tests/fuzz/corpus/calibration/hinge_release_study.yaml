@@ -1,5 +1,5 @@
 # Captive-trajectory calibration THROUGH A HINGE RELEASE on the first paper's two scenarios:
-# 9 unknowns from the SYNTHETIC time histories captive_abort_mach1p63.csv (abort at Mach 1.63,
+# 5 unknowns from the SYNTHETIC time histories captive_abort_mach1p63.csv (abort at Mach 1.63,
 # aft hinge released at booster α = 20 deg) and captive_staging_mach4.csv (staging at Mach 4,
 # released at 10 deg), made by `sepsim synth hinge_release_study.yaml` (README.md).
 # Both windows hold the release event, so every residual after it goes through the event.
@@ -17,15 +17,10 @@
 # * The abort booster's angle of attack at release (the paper's 20 deg; the abort case
 #   releases its hinge on aux.alpha) as released by the mechanism: qualified to the abort
 #   scenario (staging's hinge releases at the hinge angle 10 deg).
-# * Interference increments: only the staging scenario has the ILLUSTRATIVE table
-#   (data/aero/interference_illustrative.yaml), whose dCN sign suits an auxiliary above the
-#   core — as here. The abort scenario runs without interference (with the table's
-#   nose-down dCm its auxiliary pitches into the core at q = 458 psf, against the paper;
-#   see its header), so the increments are staging-only by construction. Unknowns: dCN and dCm at the table nodes
-#   next to the attached placement (dx/L ≈ −0.14, dz/L ≈ −0.12 of the core's CG), at
-#   α = 0 and 10 deg: dCN at (dx/L, dz/L) = (0, −0.3), index (7·15 + 6)·6 + {1, 2} =
-#   667, 668; dCm at (0, 0), index (7·15 + 7)·6 + {1, 2} = 673, 674 (values row-major,
-#   α fastest). The other 2,696 values stay at the table's.
+# * Interference increments: both scenarios fly the ILLUSTRATIVE slender-body table
+#   (data/aero/interference_illustrative.yaml, read in the pair's frame, ΔCm about ±0.001),
+#   at its nominal values in the truth and in the fit: at that size the captive histories
+#   say little about it.
 name: hinge_release
 scenarios:
   abort: ../../problems/abort_mach1p63.yaml
@@ -40,10 +35,6 @@ unknowns:                      # initial values: the scenarios' (bare numbers ar
     scenario: abort
   - path: bodies.aux.cg[0]
     scenario: staging
-  - path: bodies.aux.aero.interference.near_core.dCN.values[667]
-  - path: bodies.aux.aero.interference.near_core.dCN.values[668]
-  - path: bodies.aux.aero.interference.near_core.dCm.values[673]
-  - path: bodies.aux.aero.interference.near_core.dCm.values[674]
 data:
   - name: abort
     type: captive
@@ -69,10 +60,6 @@ synth:
     abort:joints.aux_hinge.phases[0].until[0].threshold: 17 deg   # release α; scenario 20 deg
     abort:bodies.aux.inertia.yy: 1.11e7 kg*m^2           # scenario 1.0887e7 (8.03e6 slug ft²); Ixx + Izz = 1.1226e7 bounds it
     staging:bodies.aux.cg[0]: 21.0 m                     # scenario 20.818 m (68.3 ft)
-    bodies.aux.aero.interference.near_core.dCN.values[667]: 0.055    # table 0.0310
-    bodies.aux.aero.interference.near_core.dCN.values[668]: 0.000    # table 0.0305
-    bodies.aux.aero.interference.near_core.dCm.values[673]: -0.030   # table −0.0217
-    bodies.aux.aero.interference.near_core.dCm.values[674]: -0.010   # table −0.0217
   captive:
     abort: {start: 0 s, stop: 3 s, step: 0.05 s}
     staging: {start: 0 s, stop: 3.5 s, step: 0.05 s}

@@ -32,13 +32,9 @@
 #   both bodies, scaled to the 110 ft length: S = 286.45 ft² × (110/28.24)² = 4,346 ft²,
 #   b = 13.89 ft × 3.895 = 54.1 ft, c̄ = 110 ft, moment reference at 54 % of the length
 #   (station 59.4 ft, the HL-20's XRP). Flaps and rudder at the model's initial values (0).
-# * No interference increments. With the ILLUSTRATIVE table data/aero/interference_illustrative.yaml
-#   (ΔCm = −0.02 nose-down at the mate position, not measured) the auxiliary pitches INTO the
-#   core at this q (the aerodynamic moment about the hinge is nose-down, −3.9e6 ft·lbf at t = 0,
-#   and the model has no contact), which contradicts the paper (Figure 10: the booster rotates
-#   off the hinge to 20° under aerodynamic and inertial loads). The paper's Mach 1.63
-#   increments (Figure 8) are not legible in the OCR text, so the isolated HL-20 aerodynamics
-#   are used; add the entry back (see staging_mach4.yaml) to study the illustrative table.
+# * Interference: the ILLUSTRATIVE increments of data/aero/interference_illustrative.yaml, a
+#   slender-body estimate for these outlines (sim/aero/TABLES.md; ΔCm about ±0.001, an order
+#   below the paper's Figure 8, which is not legible in the OCR text), in the pair's frame.
 # * Outlines: capsules of 8 ft (core) and 6.5 ft (auxiliary) radius over the 110 ft length,
 #   1 ft apart when attached; the auxiliary's lower tail corner as a clearance point; one plume
 #   cone (15° half-angle) for the core's two nozzles; a pilot station near the core's nose.
@@ -97,6 +93,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.05}          # noses level: (53.0 − 58.5)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:

@@ -11,8 +11,9 @@
 # header for the sources and assumptions. Ours: the five auxiliaries are identical copies of
 # the staging auxiliary at AHINGE = 0, 72, 144, 216, 288 deg (pivots on the core's skin at
 # radius 8.5 ft at that roll: [103.5 ft, 8.5 sin φ, 8.5 cos φ]); release angles 8, 10, 12,
-# 14, 16 deg; no interference increments (the illustrative table has Δx/L, Δz/L axes only,
-# i.e. an auxiliary in the core's pitch plane); the core's thrust (2 × 400,400 lbf) drives a
+# 14, 16 deg; each auxiliary feels the ILLUSTRATIVE increments near the core (read in the
+# pair's frame, so the table of staging_mach4.yaml serves every clock position; between
+# neighbouring auxiliaries none are modelled); the core's thrust (2 × 400,400 lbf) drives a
 # 959,697 lb cluster instead of 580,257 lb, so the rotations are slower than in the staging case.
 # The core holds its attitude on its engine gimbals with the law and gains of staging_mach4.yaml
 # (ours); each booster has its pilot station there too; the boosters have no law.
@@ -61,6 +62,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
@@ -80,6 +88,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
@@ -99,6 +114,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
@@ -118,6 +140,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
@@ -137,6 +166,13 @@ bodies:
       file: ../../shared/data/hl20/HL20_aero.dml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:

@@ -16,8 +16,14 @@
 #   aerodynamics to 2.1 vehicle lengths; PD elevon control of both (Table 5):
 #   δ = K_α (α_cmd − α) + K_q q, booster K_α = −15, K_q = 38, α_cmd = 5 deg; orbiter K_α =
 #   −15, K_q = 28, α_cmd = 0; elevon range −30 … 20 deg; no feed-forward bias.
+# * Table 7 is the staging condition: the fixed joint becomes revolute at the start (t = 0).
+# Read from the paper (units it does not print):
+# * Table 5's gains are per radian: δ [deg] = K_α (α_cmd − α) [rad] + K_q q [rad/s]
+#   (K_α = −15 deg/rad, K_q = 38 and 28 deg·s/rad). Read as deg/deg, K_α × 5 deg = −75 deg
+#   saturates the booster's elevon at −30 deg from the start; per radian the elevons move a
+#   few degrees (within ±4 deg here), gains of the usual size for a PD pitch loop. (With our
+#   substitute aerodynamics the orbiter's α still drifts to 7 deg by 6 s: problems/CASES.md.)
 # Assumed (ours, the paper is silent or its data are not available to us):
-# * K_q in seconds (deg of elevon per deg/s of pitch rate).
 # * Aerodynamics: the LGBB database is not public; NASA's HL-20 model (DAVE-ML) for both,
 #   scaled to 260.1 ft: S = 286.45 ft² × (260.1/28.24)² = 24,300 ft², b = 13.89 × 9.210 =
 #   127.9 ft, c̄ = 260.1 ft; the moment point at each vehicle's CG, so that each has the
@@ -25,25 +31,22 @@
 #   the booster, whose CG is at 76 %, is violently unstable and tumbles into the orbiter);
 #   the elevons are the HL-20's two wing flaps (inputs DWFL, DWFR, trailing edge down +).
 # * Proximity aerodynamics: the booster feels the ILLUSTRATIVE increments of
-#   data/aero/interference_illustrative.yaml (not the LGBB database; not measured; its ΔCN
-#   sign is that of an auxiliary above the core, so below the core it pulls towards it),
-#   fading out between 1.9 and 2.1 L_ref.
+#   data/aero/interference_lgbb_illustrative.yaml (not the LGBB database; a slender-body
+#   estimate for these outlines, sim/aero/TABLES.md), read in the pair's frame (so for the
+#   booster below the orbiter they act as for an auxiliary above a core), fading out between
+#   1.9 and 2.1 L_ref. Channels booster.proximity.dx_over_l, .dz_over_l: the paper's
+#   Δx/L_ref, Δz/L_ref (Figures 14 and 16).
 # * Geometry: capsules of 12 ft radius over the 260.1 ft length, 1 ft apart; vertical CGs on
 #   the reference line; the rear attachment at station 248 ft (the aft dome centre), on the
 #   facing skins; the orbiter's thrust along its x axis through the CG line at station 258 ft.
-# * The orbiter's thrust line 2.34 ft below its axis, through the mated stack's CG (with it on
-#   the orbiter's axis the stack pitches nose-down and the booster's nose swings 5 m into the
-#   orbiter while the revolute joint holds).
-# * Staging (the fixed joint becomes revolute) at t = 0.5 s; the run lasts 6 s (the paper's
-#   Figure 16 shows 6 s after separation).
-# KNOWN NON-PHYSICAL RESULT: with the booster's elevon saturated (K_α × 5 deg = −75 deg) and
-# the orbiter pitching down, θ first goes to −0.6 deg (nose towards the orbiter) before rising
-# to the 1 deg release (3.65 s, θ̇ only 1.4 deg/s); the orbiter's nose then pitches into the
-# booster: recontact orbiter.booster at 4.06 s, overlap down to −1.6 m (reported, the run goes
-# on: there is no contact model). Our aerodynamics are not the LGBB's (no LGBB database).
+# * The orbiter's thrust along its axis, through its CG (staging at the start, the pair is
+#   released within half a second, so the mated stack's CG does not matter).
+# * The run lasts 6 s (the paper's Figure 16 shows 6 s after separation).
+# Results, and one run per alternative choice (the increment's sign, the gains' units,
+# staging at 0.5 s, the thrust-line offset): problems/CASES.md.
 
 name: lgbb_bimese_mach3
-description: second paper, LGBB bimese Mach 3 staging — fixed → revolute at 0.5 s → free at 1 deg, PD elevons
+description: second paper, LGBB bimese Mach 3 staging — fixed → revolute at staging (Table 7) → free at 1 deg, PD elevons
 stop_time: 6 s
 
 earth: {shape: flat}
@@ -63,7 +66,7 @@ bodies:
       controls: [elevon]
       inputs: {DWFL: control.elevon, DWFR: control.elevon}
     engines:
-      - {position: [258 ft, 0 ft, -2.34 ft], direction: [1, 0, 0], vacuum_thrust: 4879000 lbf}  # Table 6 (total); ours: through the stack CG
+      - {position: [258 ft, 0 ft, 0 ft], direction: [1, 0, 0], vacuum_thrust: 4879000 lbf}  # Table 6 (total); ours: through the orbiter's CG
     geometry:
       coordinates: reference
       outline:
@@ -89,9 +92,10 @@ bodies:
       interference:
         proximity:                                     # ILLUSTRATIVE (header)
           relative_to: orbiter
-          table: ../data/aero/interference_illustrative.yaml
+          table: ../data/aero/interference_lgbb_illustrative.yaml
           reference_length: 260.1 ft                   # L_ref
           blend: {inner: 1.9, outer: 2.1}              # the paper: database to 2.1 L_ref
+          mate: {dx_over_l: -0.2599}                   # noses level: (130.0 − 197.6)/260.1
     geometry:
       coordinates: reference
       outline:
@@ -110,7 +114,7 @@ joints:
     parent_point: [248.1 ft, 0 ft, -12.5 ft]     # ours: rear attachment, orbiter's facing skin
     child_point: [248.1 ft, 0 ft, -12.5 ft]      # ours: booster's facing skin
     phases:
-      - {type: fixed, until: [{time: 0.5 s}]}    # ours: staging at 0.5 s
+      - {type: fixed, until: [{time: 0 s}]}      # the paper: staging at the Table 7 state
       - {type: revolute, until: [{angle: 1 deg}]}   # the paper: free at 1.0 deg relative pitch
       - {type: free}
 
@@ -120,8 +124,8 @@ control:
     law: pd_elevon
     effector: surfaces
     surface: elevon
-    k_alpha: -15
-    k_q: 38 s
+    k_alpha: -15 deg/rad                         # per radian (header)
+    k_q: 38 deg*s/rad
     alpha_cmd: 5 deg
     min: -30 deg                                 # the paper: elevon data −30 … 20 deg
     max: 20 deg
@@ -130,8 +134,8 @@ control:
     law: pd_elevon
     effector: surfaces
     surface: elevon
-    k_alpha: -15
-    k_q: 28 s
+    k_alpha: -15 deg/rad
+    k_q: 28 deg*s/rad
     alpha_cmd: 0 deg
     min: -30 deg
     max: 20 deg

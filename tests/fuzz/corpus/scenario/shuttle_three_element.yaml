@@ -17,8 +17,9 @@
 # both (depleted, "nearly identical") boosters; the flight condition of staging_mach4.yaml
 # (Mach 4 at 49.1 psf — the HL-20 model stops at Mach 4, the paper stages at ~7,000 fps,
 # 170,000 ft, Figure 12); 110 ft vehicles with HL-20 aerodynamics (see staging_mach4.yaml);
-# no interference increments (the illustrative table describes an auxiliary above the core
-# only); L1DD = +4 ft/s² for 1 s then −4 ft/s² for 1 s (L1: 8 → 12 ft, at rest after 2 s);
+# the ILLUSTRATIVE increments of staging_mach4.yaml on both boosters (in the pair's frame, so
+# one table serves the upper and the lower booster); L1DD = +4 ft/s² for 1 s then −4 ft/s²
+# for 1 s (L1: 8 → 12 ft, at rest after 2 s);
 # pivots inside the bodies so that the linkage assembles with the 1 ft gap of the other
 # cases (at θ = 0, Q1 is 3.5 ft aft of and 7.19 ft outboard of P1: 3.5² + 7.19² = 8²,
 # 16.5² + 7.19² = 18²); the trimmer is the HL-20's two wing flaps (model input DWFL, DWFR,
@@ -100,6 +101,13 @@ bodies:
       controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
       inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
                DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     thrusters:
       - {position: [5 ft, 0 ft, 0 ft], direction: [0, 0, -1],      # ours: nose jet, outboard
          thrust: {times: [0 s, 1 s], values: [20000 lbf, 20000 lbf]},
@@ -126,6 +134,13 @@ bodies:
       controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
       inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
                DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
+      interference:
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
+          relative_to: core
+          table: ../data/aero/interference_illustrative.yaml
+          reference_length: 110 ft
+          blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     thrusters:
       - {position: [5 ft, 0 ft, 0 ft], direction: [0, 0, -1],      # ours: nose jet, outboard
          thrust: {times: [0 s, 1 s], values: [20000 lbf, 20000 lbf]},

@@ -23,8 +23,9 @@
 # and the auxiliary's lower skin (the auxiliary's CG is 35.2 ft forward of and 4.4 ft above
 # its pivot), engines at station 108 ft ±6 ft, capsule outlines, level flight at α = 0.
 # The auxiliary feels the ILLUSTRATIVE interference increments of
-# data/aero/interference_illustrative.yaml (not measured; sized to the paper's Figures 8–9;
-# no Mach axis), fading to zero between 1.9 and 2.1 body lengths.
+# data/aero/interference_illustrative.yaml (not measured: a slender-body estimate for these
+# outlines, sim/aero/TABLES.md; about ±0.001 in ΔCm, an order below the paper's Figures 8–9),
+# fading to zero between 1.9 and 2.1 body lengths.
 # The core's attitude law and the pilot stations are those of abort_mach1p63.yaml (gains
 # ours: K_D = 2, K_R = 0.6 s, K_I = 0.2 1/s, servo 10 1/s, 20 deg/s, ±8 deg on both engine
 # gimbals; the booster pilot 15 ft aft of the booster's nose). The booster has no law: the
@@ -75,11 +76,12 @@ bodies:
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:
-        near_core:                                     # ILLUSTRATIVE increments (header)
+        near_core:                            # ILLUSTRATIVE slender-body increments (header)
           relative_to: core
           table: ../data/aero/interference_illustrative.yaml
           reference_length: 110 ft
           blend: {inner: 1.9, outer: 2.1}
+          mate: {dx_over_l: -0.13909}          # noses level: (x_cg,core − x_cg,aux)/L = (53.0 − 68.3)/110
     geometry:                                          # ours: a 110 ft body of 6.5 ft radius
       coordinates: reference
       outline:
