@@ -54,7 +54,10 @@ RelativeRun Fly(double clock_deg) {
        "bodies.core.cg=[53.0 ft, 0 ft, 0 ft]", "bodies.core.inertia.yy=10000000 slug*ft^2",
        "bodies.core.inertia.xz=0 slug*ft^2", "joints.aux_hinge.roll=" + std::to_string(clock_deg) + " deg",
        // the hinge on the core's skin at that clock position (as five_auxiliary_cluster.yaml)
-       "joints.aux_hinge.parent_point=[103.5 ft, " + y + " ft, " + z + " ft]"});
+       "joints.aux_hinge.parent_point=[103.5 ft, " + y + " ft, " + z + " ft]",
+       // the core's attitude hold off: its pitch and yaw channels (3-2-1 Euler angles, two
+       // engines side by side) are not symmetric under a roll of the cluster
+       "control.core_hold.pitch.kd=0", "control.core_hold.yaw.kd=0"});
   p.bodies[0].aero.model = sim::AeroProblem::Model::kNone;  // the core: no aerodynamics of its own
   // Uniform air in effect (set past the reader, which allows scale heights up to 1e7 m):
   // over the ~100 m the auxiliary moves, 1e12 m changes q by 1e-10.
