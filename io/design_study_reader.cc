@@ -402,7 +402,12 @@ DesignStudySpec ReadDesignStudyFromString(const std::string& text, const std::st
     known = params.Known();
     channels = sim::ModelChannels(model);
   } catch (const std::exception& e) {
-    throw LoadError({Diagnostic{sp.string(), 0, 0, std::string("cannot build the model: ") + e.what()}});
+    // Located at the study's `scenario:` key: the model is the scenario with the study's
+    // `set:` lines, and a set line can be what fails (a channel an added event names).
+    const YAML::Mark at = top.MarkOf("scenario");
+    throw LoadError({Diagnostic{file, at.line + 1, at.column + 1,
+                                "the scenario '" + sp.string() + "' with the study's set: lines "
+                                "cannot be built: " + e.what()}});
   }
   StudyReader reader(&cx, known, channels, rules);
   reader.Variables(top, &study);
