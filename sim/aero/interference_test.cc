@@ -5,6 +5,7 @@
 // vs central differences with respect to the placement, attitudes, velocities and the
 // table values.
 #include "sim/aero/interference.h"
+#include "sim/core/rotation.h"
 
 #include <cmath>
 
@@ -43,23 +44,6 @@ InterferenceProblem MakeProblem() {
   p.blend_inner = 1.9;
   p.blend_outer = 2.1;
   return p;
-}
-
-template <typename T>
-Matrix3<T> RotX(const T& a) {
-  using std::cos;
-  using std::sin;
-  Matrix3<T> R;
-  R << T(1.0), T(0.0), T(0.0), T(0.0), cos(a), -sin(a), T(0.0), sin(a), cos(a);
-  return R;
-}
-template <typename T>
-Matrix3<T> RotY(const T& a) {
-  using std::cos;
-  using std::sin;
-  Matrix3<T> R;
-  R << cos(a), T(0.0), sin(a), T(0.0), T(1.0), T(0.0), -sin(a), T(0.0), cos(a);
-  return R;
 }
 
 // B's CG at r_O, B's axes = O's axes, B's air velocity at angle of attack alpha, O's along x.
