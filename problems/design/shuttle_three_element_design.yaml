@@ -23,16 +23,15 @@
 #
 # The study designs the separation with the orbiter held on its engine gimbals (as in the
 # paper) and the boosters' post-release surface laws switched off by zero gains below, so the
-# boosters fly with the trimmer alone. The run ends at 4.3 s: the boosters leave proximity
-# at about 4.0–4.4 s, and a Jet run of this case with the boosters' laws off has a
-# non-finite derivative from about 4.35 s on (not yet explained; the double run is finite).
+# boosters fly with the trimmer alone. The run ends at 5 s: the boosters leave proximity
+# at about 4.0–4.4 s.
 scenario: ../shuttle_three_element.yaml
 set:
   # The core's ΔV loss against an undisturbed core (io/SCENARIO.md, "performance"); each
   # event marks a booster's outline clearing the core's by one core length (110 ft), and its
   # α constraint's window ends there (or at the end of the run when it has not happened).
   - "performance.core=core"
-  - "stop_time=4.3 s"
+  - "stop_time=5 s"
   - "events=[{name: upper_clear, channel: core.upper.clearance, threshold: 110 ft, direction: rising, stop: false}, {name: lower_clear, channel: core.lower.clearance, threshold: 110 ft, direction: rising, stop: false}]"
   - "control.upper_attitude.pitch.kd=0"
   - "control.upper_attitude.yaw.kd=0"

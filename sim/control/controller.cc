@@ -4,6 +4,7 @@
 
 #include "sim/core/default_scalars.h"
 #include "sim/core/rotation.h"
+#include "sim/core/rotation_vector.h"
 
 namespace sepsim::sim {
 
@@ -16,7 +17,8 @@ void EvaluateController(const ControllerModel<T>& c, bool active, const Matrix3<
     using States = typename ThreeAxisLaw<T>::States;
     const States x = Eigen::Map<const States>(states);
     AttitudeLawInputs<T>& in = out->attitude;
-    in.angle = Euler321FromRotation(Matrix3<T>(c.R_WRef.transpose() * R_WB));
+    // θ: the rotation vector of B relative to the reference (three_axis_law.h).
+    in.angle = RotationVectorFromRotation(Matrix3<T>(c.R_WRef.transpose() * R_WB));
     in.rate = w_B;
     in.active = active;
     out->deflection = c.three_axis.Output(in, x);

@@ -13,8 +13,14 @@
 // it does not say whether E is limited (no anti-windup here, as in the paper).
 // States per body: (δ_roll, δ_pitch, δ_yaw, E_roll, E_pitch, E_yaw) — the paper's six
 // control degrees of freedom that join the 12 rigid-body states (its 18-component VI).
-// θ is the attitude relative to the body's fixed pointing reference (assumption 18;
-// small angles, assumption 15) and θ̇ the body rate (p, q, r).
+// θ is the attitude relative to the body's fixed pointing reference (assumption 18) and
+// θ̇ the body rate (p, q, r). The paper's angles are small (assumption 15); here θ is the
+// rotation vector of B relative to the reference (sim/core/rotation_vector.h,
+// RotationVectorFromRotation), equal to the relative roll, pitch and yaw to first order
+// and, unlike 3-2-1 Euler angles, continuous through ±90° of relative pitch (where the
+// Euler roll and yaw jump by 180° and their derivatives are infinite): an auxiliary that
+// pitches far from its reference sees a pitch error, not sudden roll and yaw errors.
+// For a turn about one body axis θ is that turn's angle; |θ| ≤ π.
 //
 // The deflection's sense: δ > 0 must produce a positive moment about that axis for the
 // loop to be stabilising (then e < 0 for θ > 0 drives δ < 0). The effector is the
@@ -58,7 +64,7 @@ struct AxisLawGains {
 
 template <typename T>
 struct AttitudeLawInputs {
-  Vector3<T> angle = Vector3<T>::Zero();  ///< [rad] θ (roll, pitch, yaw) from the reference
+  Vector3<T> angle = Vector3<T>::Zero();  ///< [rad] θ: rotation vector from the reference, body axes
   Vector3<T> rate = Vector3<T>::Zero();   ///< [rad/s] θ̇ (p, q, r)
   bool active = true;                     ///< false: frozen (attached auxiliary)
 };

@@ -1,6 +1,8 @@
 #include "sim/core/rotation.h"
+#include "sim/core/rotation_vector.h"
 
 #include <cmath>
+#include <type_traits>
 
 #include <gtest/gtest.h>
 
@@ -129,6 +131,71 @@ TEST(Rotation, RescaledQuaternionDerivativesMatchCentralDifferences) {
     ASSERT_TRUE(NormalizeDriftedQuaternion(&qm));
     const Vector4<double> cd = (qp - qm) / (2.0 * h);
     for (int k = 0; k < 4; ++k) EXPECT_NEAR(qj[k].v[i], cd[k], 1e-8) << "d q" << k << "/d q" << i;
+  }
+}
+
+TEST(RotationVector, ATurnAboutOneAxisIsThatTurnsAngle) {
+  // Exact by construction (θ = 2 atan2(|v|, w) v/|v| of q = (cos φ/2, sin φ/2 n)); 1e-14 is
+  // rounding of the quaternion extraction. The 3-2-1 Euler angles of the 120° pitch turn are
+  // (180°, 60°, 180°): a law fed those would see roll and yaw errors of 180°.
+  for (double a : {1e-9, 0.3, 1.5707963267948966, 2.0943951023931953, 3.1}) {
+    const Vector3<double> x = RotationVectorFromRotation(RotX(a));
+    const Vector3<double> y = RotationVectorFromRotation(RotY(a));
+    const Vector3<double> z = RotationVectorFromRotation(RotZ(-a));
+    EXPECT_NEAR(x[0], a, 1e-14);
+    EXPECT_NEAR(y[1], a, 1e-14);
+    EXPECT_NEAR(z[2], -a, 1e-14);
+    EXPECT_NEAR(x[1], 0.0, 1e-14);
+    EXPECT_NEAR(y[0], 0.0, 1e-14);
+    EXPECT_NEAR(y[2], 0.0, 1e-14);
+  }
+  const Vector3<double> e = Euler321FromRotation(RotY(2.0943951023931953));
+  EXPECT_NEAR(std::abs(e[0]), M_PI, 1e-12);  // the Euler representation's jump, for contrast
+}
+
+TEST(RotationVector, RoundTripsThroughAngleAxis) {
+  // An independent construction: Eigen's AngleAxis of |θ| about θ/|θ| (|θ| < π).
+  for (const Vector3<double>& t : {Vector3<double>(0.4, -1.1, 0.7), Vector3<double>(-2.0, 0.5, 1.9),
+                                   Vector3<double>(1e-5, -2e-5, 3e-6)}) {
+    const Matrix3<double> R = Eigen::AngleAxis<double>(t.norm(), t.normalized()).toRotationMatrix();
+    const Vector3<double> back = RotationVectorFromRotation(R);
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(back[i], t[i], 1e-13) << i;
+  }
+}
+
+TEST(RotationVector, EqualsTheEulerAnglesToFirstOrder) {
+  // θ − (φ, θ_E, ψ) is second order in the angles: at 1e-3 rad, ≤ ~1e-6 rad (a product of
+  // two angles); a first-order mismatch (a wrong sign or axis) would be ~1e-3.
+  const double roll = 1e-3, pitch = -0.8e-3, yaw = 0.6e-3;
+  const Vector3<double> t = RotationVectorFromRotation(RotationFromEuler321(roll, pitch, yaw));
+  EXPECT_NEAR(t[0], roll, 1e-6);
+  EXPECT_NEAR(t[1], pitch, 1e-6);
+  EXPECT_NEAR(t[2], yaw, 1e-6);
+}
+
+TEST(RotationVector, JetDerivativesMatchCentralDifferencesThroughEulerSingularityAndZero) {
+  // θ(R_y(pitch) R_x(roll) R_z(yaw)) w.r.t. (roll, pitch, yaw) at 90° of pitch (where the
+  // Euler angles' derivatives are infinite), at zero (the series branch) and at a generic
+  // attitude. h = 1e-6 on O(1) values: truncation ~h² ≈ 1e-12, rounding ~1e-16/h ≈ 1e-10;
+  // a wrong derivative is O(1).
+  auto rv = [](const auto& r, const auto& p, const auto& y) {
+    using S = std::decay_t<decltype(r)>;
+    return RotationVectorFromRotation(Matrix3<S>(RotY(p) * RotX(r) * RotZ(y)));
+  };
+  for (const Vector3<double>& a0 : {Vector3<double>(0.0, M_PI / 2, 0.0), Vector3<double>(0.0, 0.0, 0.0),
+                                    Vector3<double>(0.3, -1.2, 0.5)}) {
+    const Vector3<Jet8> tj = rv(Jet8(a0[0], 0), Jet8(a0[1], 1), Jet8(a0[2], 2));
+    const double h = 1e-6;
+    for (int i = 0; i < 3; ++i) {
+      Vector3<double> ap = a0, am = a0;
+      ap[i] += h;
+      am[i] -= h;
+      const Vector3<double> cd = (rv(ap[0], ap[1], ap[2]) - rv(am[0], am[1], am[2])) / (2.0 * h);
+      for (int k = 0; k < 3; ++k) {
+        ASSERT_TRUE(IsFiniteScalar(tj[k])) << "at " << a0.transpose();
+        EXPECT_NEAR(tj[k].v[i], cd[k], 1e-8) << "dθ" << k << "/da" << i << " at " << a0.transpose();
+      }
+    }
   }
 }
 
