@@ -28,15 +28,24 @@ endif()
 # Jet<double, 8> arithmetic is Eigen 8-vector expressions (v = a·g.v + f.v·b) that GCC
 # leaves out of line in large functions once its growth limits are reached: one call per Jet
 # operation, half the time of a Jet right-hand side. In the translation units that
-# instantiate the Jet equations of motion and the Jet joint solver (one per part, compiled
-# in parallel), Eigen's EIGEN_STRONG_INLINE is made always_inline (what it already is on
-# MSVC) — except in the sanitizer build, where it would only multiply the instrumented code
-# (cmake/SepsimOptions.cmake).
+# instantiate the Jet equations of motion, the Jet joint solver (one per part, compiled in
+# parallel) and the Jet Runge-Kutta stepper, Eigen's EIGEN_STRONG_INLINE is made
+# always_inline (what it already is on MSVC), and GCC's growth limits for large functions
+# and for the unit are raised from 100 % and 40 % to 400 %, so that ceres' own Jet operators
+# (plain `inline`) are inlined in the large right-hand-side functions too (BENCHMARKS.md:
+# instruction counts) — except in the sanitizer build, where it would only multiply the
+# instrumented code (cmake/SepsimOptions.cmake).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT SEPSIM_SANITIZE)
-  set_source_files_properties(
+  set(sepsim_jet_hot_sources
     ${CMAKE_CURRENT_SOURCE_DIR}/mechanics/joint_rows_jet.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mechanics/joint_schur_jet.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/mechanics/joint_phases_jet.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/multibody_jet.cc
+    ${CMAKE_CURRENT_SOURCE_DIR}/integrators/explicit_rk_jet.cc)
+  set_source_files_properties(${sepsim_jet_hot_sources}
     PROPERTIES COMPILE_DEFINITIONS "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    set_source_files_properties(${sepsim_jet_hot_sources}
+      PROPERTIES COMPILE_OPTIONS "--param=large-function-growth=400;--param=inline-unit-growth=400")
+  endif()
 endif()

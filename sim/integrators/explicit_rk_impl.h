@@ -62,7 +62,7 @@ class ExplicitRkStepper final : public Stepper<T> {
   /// and the error norm *err (0 for RK4).
   bool Attempt(double h, double* err, std::string* message);
   /// Accumulates one component into the error norm.
-  void AddError(int i, double e, double* acc) const {
+  SEPSIM_ALWAYS_INLINE void AddError(int i, double e, double* acc) const {
     if (weight_[i] <= 0.0) return;
     const double sk = options_.atol + options_.rtol * std::max(std::abs(ValueOf(x_[i])),
                                                                std::abs(ValueOf(x_new_[i])));
