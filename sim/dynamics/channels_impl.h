@@ -25,12 +25,24 @@ template <typename T>
 std::vector<Channel> ModelChannels(const Model<T>& model) {
   using namespace channel_units;
   std::vector<Channel> c;
+  // Room for every channel at once (a list of a few hundred strings built once per run, so
+  // no reallocation moves them): an upper bound of what is appended below (per body 52 and
+  // 4 per interference entry, per joint 27, per body pair 6, ...).
+  size_t bound = 2 + model.tanks.size() + 3 * model.springs.size() + 10 * model.controllers.size() +
+                 27 * model.mechanism.joints.size() + 3 * model.bodies.size() * model.bodies.size() +
+                 model.geometry.monitors.size() + 6 * model.geometry.impingements.size();
+  for (const BodyModel<T>& body : model.bodies) bound += 52 + 4 * body.interference.size();
+  for (const auto& gb : model.geometry.bodies) bound += 3 * gb.stations.size();
+  c.reserve(bound);
   c.push_back({"time", "s", 1.0, "s", 1.0});
   const bool round = model.env.shape != EarthProblem::Shape::kFlat;
   for (const BodyModel<T>& body : model.bodies) {
     const std::string& n = body.name;
     auto add = [&](const std::string& q, const char* si, double si_s, const char* us, double us_s) {
-      c.push_back({n + "." + q, si, si_s, us, us_s});
+      Channel& ch = c.emplace_back();
+      ch.name.reserve(n.size() + 1 + q.size());
+      ch.name.append(n).append(1, '.').append(q);
+      ch.si_unit = si, ch.si_scale = si_s, ch.us_unit = us, ch.us_scale = us_s;
     };
     for (const char* a : {"x", "y", "z"}) add(a, "m", 1.0, "ft", kFt);
     for (const char* a : {"vx", "vy", "vz"}) add(a, "m/s", 1.0, "ft/s", kFt);
