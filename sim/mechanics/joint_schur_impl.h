@@ -10,6 +10,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -278,8 +279,21 @@ RhsStatus ApplyJointReactions(const MechanismModel<T>& mech, const JointBodies<T
   // 1. Rows of the joints in their current phases.
   mech_detail::AllJointRows(mech, t, st, &md);
   const int n = md.num_rows;
-  // Accelerations finite, derivatives included (the integrators check values only).
+  // Accelerations finite, derivatives included (the integrators check values only). First
+  // one sum of every component: it is finite when they all are (it can only overflow to ±∞
+  // when some are near 1e308, and then the loop below finds them finite), so the per-body
+  // search, which names the body, runs only when something is wrong.
   auto finite = [&]() -> RhsStatus {
+    double sum = 0.0;
+    for (int b = 0; b < bodies.count(); ++b)
+      for (int i = 0; i < 3; ++i) {
+        if constexpr (IsJet<T>::value)
+          sum += bodies.a_W(b)[i].a + bodies.a_W(b)[i].v.sum() + bodies.alpha_B(b)[i].a +
+                 bodies.alpha_B(b)[i].v.sum();
+        else
+          sum += bodies.a_W(b)[i] + bodies.alpha_B(b)[i];
+      }
+    if (std::isfinite(sum)) return RhsStatus{};
     for (int b = 0; b < bodies.count(); ++b) {
       const Vector3<T>& a_W = bodies.a_W(b);
       const Vector3<T>& alpha_B = bodies.alpha_B(b);
