@@ -1,5 +1,6 @@
 #include "cli/aero_command.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -165,17 +166,48 @@ int AeroExportCommand(const AeroExportOptions& options) {
   };
 
   std::vector<sim::TableAxis> axes;
-  std::vector<int> axis_slots;
+  std::vector<std::vector<int>> axis_slots;  // the inputs each axis sets
+  std::vector<std::string> axis_specs;       // INPUT as written
   std::vector<std::string> method = {"sepsim aero export " + options.file};
   for (const std::string& spec : options.grids) {
     std::string name, error;
     std::vector<double> values;
     if (!ParseGrid(spec, &name, &values, &error)) return fail(error);
-    const int k = input_slot(name, &error);
-    if (k < 0) return fail(error);
-    axes.push_back({TableName(model->variables[k]), model->variables[k].units, values});
-    axis_slots.push_back(k);
+    std::vector<int> slots;
+    std::vector<std::string> names;
+    std::string units;
+    size_t start = 0;
+    while (start <= name.size()) {
+      const size_t plus = std::min(name.find('+', start), name.size());
+      const int k = input_slot(name.substr(start, plus - start), &error);
+      if (k < 0) return fail(error);
+      if (!slots.empty() && model->variables[k].units != units)
+        return fail("'" + name + "': the inputs of one axis need the same units ('" + units + "' and '" +
+                    model->variables[k].units + "')");
+      units = model->variables[k].units;
+      slots.push_back(k);
+      // A single AIAA input gets its short name (alpha, mach, …); others keep the name as written.
+      const std::string written = name.substr(start, plus - start);
+      const std::string short_name = TableName(model->variables[k]);
+      const bool aiaa = short_name != model->variables[k].name && short_name != model->variables[k].var_id;
+      names.push_back(slots.size() == 1 && plus == name.size() && aiaa ? short_name : written);
+      start = plus + 1;
+    }
+    for (const std::vector<int>& other : axis_slots)
+      for (int k : other)
+        if (std::find(slots.begin(), slots.end(), k) != slots.end())
+          return fail("'" + name + "': input '" + model->variables[k].var_id + "' is on two axes");
+    axes.push_back({Join(names, "+"), units, values});
+    axis_slots.push_back(slots);
+    axis_specs.push_back(name);
     method.push_back("--grid " + spec);
+  }
+  std::vector<bool> increment_axis(axes.size(), false);
+  for (const std::string& inc : options.increments) {
+    const auto it = std::find(axis_specs.begin(), axis_specs.end(), inc);
+    if (it == axis_specs.end()) return fail("--increment '" + inc + "' is not the INPUT of a --grid");
+    increment_axis[it - axis_specs.begin()] = true;
+    method.push_back("--increment " + inc);
   }
   std::vector<std::pair<int, double>> fixed;
   for (const std::string& spec : options.fixed) {
@@ -188,6 +220,27 @@ int AeroExportCommand(const AeroExportOptions& options) {
     if (k < 0) return fail(error);
     fixed.emplace_back(k, v);
     method.push_back("--fix " + spec);
+  }
+  double damping_span = 0.0, damping_chord = 0.0;
+  if (!options.damping_reference.empty()) {
+    const size_t comma = options.damping_reference.find(',');
+    if (comma == std::string::npos) return fail("--damping-reference expects SPAN,CHORD (model variables)");
+    double* lengths[2] = {&damping_span, &damping_chord};
+    const std::string names[2] = {options.damping_reference.substr(0, comma),
+                                  options.damping_reference.substr(comma + 1)};
+    for (int i = 0; i < 2; ++i) {
+      const int k = model->FindVariable(names[i]);
+      if (k < 0) return fail("--damping-reference: no variable '" + names[i] + "' in " + options.file);
+      const sim::DavemlVariable& v = model->variables[k];
+      double metre = 0.0;
+      if (v.units == "f" || v.units == "ft") metre = 0.3048;
+      else if (v.units == "m") metre = 1.0;
+      else return fail("--damping-reference: '" + names[i] + "' has units '" + v.units + "', not f, ft or m");
+      sim::DavemlWorkspace<double> w(*model);
+      if (!(w.slots[k] > 0.0)) return fail("--damping-reference: '" + names[i] + "' has no positive initial value");
+      *lengths[i] = w.slots[k] * metre;
+    }
+    method.push_back("--damping-reference " + options.damping_reference);
   }
   std::vector<int> out_slots;
   if (options.outputs.empty()) {
@@ -203,8 +256,11 @@ int AeroExportCommand(const AeroExportOptions& options) {
       const int k = model->FindVariable(n);
       if (k < 0) return fail("no variable '" + n + "' in " + options.file);
       out_slots.push_back(k);
+      method.push_back("--output " + n);
     }
   }
+  if (options.interpolation != "linear") method.push_back("--interpolation " + options.interpolation);
+  method.push_back("--out " + options.out);
 
   size_t total = 1;
   for (const sim::TableAxis& a : axes) total *= a.breakpoints.size();
@@ -213,17 +269,28 @@ int AeroExportCommand(const AeroExportOptions& options) {
   sim::DavemlWorkspace<double> ws(*model);
   const std::vector<double> initial = ws.slots;
   std::vector<size_t> index(axes.size(), 0);
+  const bool any_increment = std::find(increment_axis.begin(), increment_axis.end(), true) != increment_axis.end();
+  std::vector<double> base(out_slots.size(), 0.0);
   for (size_t n = 0; n < total; ++n) {
-    ws.slots = initial;
-    for (const auto& [k, v] : fixed) ws.slots[k] = v;
-    for (size_t a = 0; a < axes.size(); ++a) ws.slots[axis_slots[a]] = axes[a].breakpoints[index[a]];
-    const sim::DavemlStatus st = model->Evaluate(&ws);
-    if (!st.ok) {
-      std::fprintf(stderr, "sepsim aero export: evaluation failed at grid point %zu: %s\n", n,
-                   st.message.c_str());
-      return 1;
+    // pass 0: the increment axes off the grid (the base the increment adds to); pass 1: all
+    for (int pass = any_increment ? 0 : 1; pass < 2; ++pass) {
+      ws.slots = initial;
+      for (const auto& [k, v] : fixed) ws.slots[k] = v;
+      for (size_t a = 0; a < axes.size(); ++a) {
+        if (pass == 0 && increment_axis[a]) continue;
+        for (int k : axis_slots[a]) ws.slots[k] = axes[a].breakpoints[index[a]];
+      }
+      const sim::DavemlStatus st = model->Evaluate(&ws);
+      if (!st.ok) {
+        std::fprintf(stderr, "sepsim aero export: evaluation failed at grid point %zu: %s\n", n,
+                     st.message.c_str());
+        return 1;
+      }
+      for (size_t o = 0; o < out_slots.size(); ++o) {
+        if (pass == 0) base[o] = ws.slots[out_slots[o]];
+        else values[o][n] = ws.slots[out_slots[o]] - (any_increment ? base[o] : 0.0);
+      }
     }
-    for (size_t o = 0; o < out_slots.size(); ++o) values[o][n] = ws.slots[out_slots[o]];
     for (size_t a = axes.size(); a-- > 0;) {  // row-major: last axis fastest
       if (++index[a] < axes[a].breakpoints.size()) break;
       index[a] = 0;
@@ -234,7 +301,12 @@ int AeroExportCommand(const AeroExportOptions& options) {
   std::string stem = options.file.substr(options.file.find_last_of('/') + 1);
   stem = stem.substr(0, stem.find_last_of('.'));
   set.name = model->name.empty() ? stem : model->name;
-  set.description = "Evaluation of the DAVE-ML model " + options.file + " on a grid";
+  set.description = any_increment
+                        ? "Increment of the DAVE-ML model " + options.file + " due to " + Join(options.increments, ", ") +
+                              " on a grid (adds to a table of the model without those inputs)"
+                        : "Evaluation of the DAVE-ML model " + options.file + " on a grid";
+  set.damping_span = damping_span;
+  set.damping_chord = damping_chord;
   set.provenance = {{"source", options.file + (model->file_version.empty() ? "" : " (fileVersion " +
                                                                                     model->file_version + ")")},
                     {"method", Join(method, " ")}};

@@ -20,13 +20,22 @@ int AeroCheckCommand(const AeroCheckOptions& options);
 struct AeroExportOptions {
   std::string file;
   /// "INPUT=START:STOP:STEP" or "INPUT=v1,v2,…", in the input's own units (DAVE-ML
-  /// variable name or varID); one per table axis, first = slowest.
+  /// variable name or varID); one per table axis, first = slowest. "A+B=…": one axis that
+  /// sets inputs A and B to the same value (named "A+B" in the table).
   std::vector<std::string> grids;
   /// Model outputs to tabulate (name or varID); default: the AIAA force and moment
   /// coefficients the model defines (CL, CD, CY, Cl, Cm, Cn).
   std::vector<std::string> outputs;
   /// "INPUT=VALUE" fixed inputs (e.g. flap deflections); others keep their initial values.
   std::vector<std::string> fixed;
+  /// Grid axes (their INPUT as written in --grid, e.g. "DWFL+DWFR") whose effect alone is
+  /// tabulated: each value is the model at the point minus the model with those axes'
+  /// inputs at their values off the grid (--fix, else initial): an increment table that
+  /// adds to a table exported without those axes.
+  std::vector<std::string> increments;
+  /// "SPAN,CHORD": model variables holding the lengths its rate derivatives are normalised
+  /// by (HL-20: BSPAN,CBAR), written as the table's damping_reference.
+  std::string damping_reference;
   std::string out;                     ///< table file to write
   std::string interpolation = "linear";  ///< linear | cubic (written into the table)
 };

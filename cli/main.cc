@@ -21,6 +21,7 @@
 
 namespace {
 int Main(int argc, char** argv);
+
 }  // namespace
 
 // Every command reports its own errors (file:line:column, exit 2; a failed run, exit 1). What
@@ -118,6 +119,13 @@ int Main(int argc, char** argv) {
   aero_export_cmd->add_option("--output", aero_export.outputs,
                               "Model output to tabulate (default: CL CD CY Cl Cm Cn); repeat");
   aero_export_cmd->add_option("--fix", aero_export.fixed, "Fixed input INPUT=VALUE (model units); repeat");
+  aero_export_cmd->add_option("--increment", aero_export.increments,
+                              "A --grid INPUT whose effect alone is tabulated (the model minus the model "
+                              "with that axis off the grid): a table that adds to one exported without it "
+                              "(a body's aero.increments); repeat");
+  aero_export_cmd->add_option("--damping-reference", aero_export.damping_reference,
+                              "SPAN,CHORD: model variables holding the lengths its rate derivatives are "
+                              "normalised by (HL-20: BSPAN,CBAR), written as the table's damping_reference");
   aero_export_cmd->add_option("--interpolation", aero_export.interpolation, "linear or cubic")
       ->capture_default_str();
   aero_export_cmd->add_option("-o,--out", aero_export.out, "Table file to write (.yaml)")->required();
@@ -126,7 +134,9 @@ int Main(int argc, char** argv) {
       "      --grid angleOfAttack=-10:40:2 --grid mach=0.3:4:0.1 --fix heightOfCgWrtRwy=50000 \\\n"
       "      --out hl20_table.yaml\n"
       "Inputs not on a grid or fixed keep the model's initial values. Axes and outputs get the\n"
-      "short names a table-model body binds by default (alpha, beta, mach, CL, CD, Cm, ...).");
+      "short names a table-model body binds by default (alpha, beta, mach, CL, CD, Cm, ...).\n"
+      "--grid DWFL+DWFR=-30:30:15 is one axis that moves both inputs together (named DWFL+DWFR).\n"
+      "The HL-20 tables in data/aero/ were made by scripts/export_hl20_tables.sh.");
   sepsim::cli::MonteCarloOptions montecarlo;
   CLI::App* montecarlo_cmd = sepsim::cli::AddMonteCarloCommand(&app, &montecarlo);
   sepsim::cli::SweepOptions sweep;

@@ -1,5 +1,6 @@
 #include "io/aero_table_file.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -85,7 +86,7 @@ sim::TableSet ReadAeroTableString(const std::string& text, const std::string& fi
   for (const auto& kv : root) {
     const std::string k = kv.first.as<std::string>();
     if (k != "format" && k != "name" && k != "description" && k != "provenance" && k != "interpolation" &&
-        k != "out_of_range" && k != "axes" && k != "outputs")
+        k != "out_of_range" && k != "axes" && k != "outputs" && k != "damping_reference")
       Fail(file, kv.first, "unknown key '" + k + "'");
   }
   sim::TableSet set;
@@ -101,6 +102,31 @@ sim::TableSet ReadAeroTableString(const std::string& text, const std::string& fi
   const std::string oor = Str(file, root, "out_of_range", true);
   if (!sim::ParseOutOfRange(oor, &set.out_of_range))
     Fail(file, root["out_of_range"], "out_of_range '" + oor + "' is not clamp or error");
+  if (const YAML::Node d = root["damping_reference"]) {
+    // {units: ft|m, span: N, chord: N}: the lengths the damping outputs are normalised by.
+    if (!d.IsMap()) Fail(file, d, "damping_reference must be a map {units: ft|m, span: N, chord: N}");
+    for (const auto& kv : d) {
+      const std::string k = kv.first.as<std::string>();
+      if (k != "units" && k != "span" && k != "chord") Fail(file, kv.first, "damping_reference: unknown key '" + k + "'");
+    }
+    const std::string units = Str(file, d, "units", true);
+    double metre = 0.0;
+    if (units == "ft" || units == "f") metre = 0.3048;
+    else if (units == "m") metre = 1.0;
+    else Fail(file, d["units"], "damping_reference.units '" + units + "' is not ft, f or m");
+    for (const char* key : {"span", "chord"}) {
+      const YAML::Node n = d[key];
+      if (!n) Fail(file, d, "damping_reference: missing key '" + std::string(key) + "'");
+      double v = 0.0;
+      try {
+        v = n.as<double>();
+      } catch (const YAML::Exception&) {
+        Fail(file, n, "damping_reference." + std::string(key) + ": '" + n.as<std::string>("?") + "' is not a number");
+      }
+      if (!(v > 0.0) || !std::isfinite(v)) Fail(file, n, "damping_reference." + std::string(key) + " must be positive");
+      (std::string(key) == "span" ? set.damping_span : set.damping_chord) = v * metre;
+    }
+  }
   const YAML::Node axes = root["axes"];
   if (!axes || !axes.IsSequence() || axes.size() == 0) Fail(file, root, "'axes' must be a non-empty list");
   for (const YAML::Node& a : axes) {
@@ -153,6 +179,11 @@ std::string AeroTableToString(const sim::TableSet& set) {
   for (const auto& [k, v] : set.provenance) os << "  " << k << ": " << Quote(v) << "\n";
   os << "interpolation: " << sim::ToString(set.interpolation) << "\n";
   os << "out_of_range: " << sim::ToString(set.out_of_range) << "\n";
+  if (set.damping_span > 0.0 || set.damping_chord > 0.0) {
+    os << "damping_reference:  # the damping outputs are per p*span/2V, q*chord/2V, r*span/2V\n";
+    os << "  units: ft\n  span: " << Num(set.damping_span / 0.3048, 12) << "\n  chord: "
+       << Num(set.damping_chord / 0.3048, 12) << "\n";
+  }
   os << "axes:  # values below are row-major: the last axis varies fastest\n";
   for (const sim::TableAxis& a : set.axes) {
     os << "  - name: " << Quote(a.name) << "\n    units: " << Quote(a.units) << "\n    breakpoints: [";
@@ -212,15 +243,25 @@ std::shared_ptr<const Model> SharedDatabase(const std::string& path, Read&& read
 
 }  // namespace
 
+std::shared_ptr<const sim::TableSet> LoadAeroIncrement(std::string* file, const std::string& base_dir) {
+  std::filesystem::path q(*file);
+  if (q.is_relative() && !base_dir.empty()) q = std::filesystem::path(base_dir) / q;
+  *file = std::filesystem::absolute(q).lexically_normal().string();
+  return SharedDatabase<sim::TableSet>(*file, [](const std::string& f) { return ReadAeroTableFile(f); });
+}
+
 void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir) {
   using Model = sim::AeroProblem::Model;
   if (a->model != Model::kTable && a->model != Model::kDaveml) return;
   std::filesystem::path p(a->database_file);
   if (p.is_relative() && !base_dir.empty()) p = std::filesystem::path(base_dir) / p;
   a->database_file = std::filesystem::absolute(p).lexically_normal().string();
-  if (a->model == Model::kTable)
+  if (a->model == Model::kTable) {
     a->table = SharedDatabase<sim::TableSet>(a->database_file, [](const std::string& f) { return ReadAeroTableFile(f); });
-  else
+    a->increment_tables.clear();
+    for (std::string& file : a->increment_files)
+      a->increment_tables.push_back(LoadAeroIncrement(&file, base_dir));
+  } else
     a->daveml = SharedDatabase<sim::DavemlModel>(a->database_file, [](const std::string& f) { return ReadDavemlFile(f); });
 }
 

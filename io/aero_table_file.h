@@ -37,6 +37,11 @@ void WriteAeroTableFile(const sim::TableSet& set, const std::string& path);
 /// A file is read once per process and the model shared (immutable) by every body that
 /// names it, until the file's size or modification time changes.
 /// @throws AeroTableError or DavemlError naming the file
+/// (Model kTable: also each of a.increment_files into a.increment_tables.)
 void LoadAeroDatabase(sim::AeroProblem* a, const std::string& base_dir);
+
+/// One increment table of a table model: `file` resolved against `base_dir` (made
+/// absolute in place) and read (shared like LoadAeroDatabase's). @throws AeroTableError
+std::shared_ptr<const sim::TableSet> LoadAeroIncrement(std::string* file, const std::string& base_dir);
 
 }  // namespace sepsim::io

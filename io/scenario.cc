@@ -366,6 +366,46 @@ void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
       a->model == AeroProblem::Model::kTable || a->model == AeroProblem::Model::kDaveml;
   const std::string& p = m.path();
   std::optional<std::string> file = m.String("file");
+  const std::optional<std::string> daveml_source = m.String("daveml_source");
+  std::vector<std::pair<std::string, YAML::Mark>> increments;
+  const YAML::Node inc = m.Node("increments");
+  if (inc.IsDefined() && !inc.IsNull()) {
+    if (!inc.IsSequence()) {
+      m.Error("increments", ChildPath(p, "increments") + ": expected a list of table files");
+    } else {
+      for (size_t i = 0; i < inc.size(); ++i) {
+        if (!inc[i].IsScalar() || inc[i].Scalar().empty()) {
+          m.context()->Error(inc[i].Mark(), ChildPath(p, "increments") + "[" + std::to_string(i) + "]",
+                             ChildPath(p, "increments") + "[" + std::to_string(i) + "]: expected a table file");
+        } else {
+          increments.emplace_back(inc[i].Scalar(), inc[i].Mark());
+        }
+      }
+    }
+  }
+  for (const char* key : {"increments", "daveml_source"}) {
+    if (m.Has(key) && a->model != AeroProblem::Model::kTable) {
+      m.Error(key, ChildPath(p, key) + ": '" + key + "' belongs to a table model (model: table)");
+    }
+  }
+  const std::string& scenario_file = m.context()->file();
+  const size_t scenario_slash = scenario_file.find_last_of('/');
+  const std::string scenario_dir =
+      scenario_slash == std::string::npos ? "." : scenario_file.substr(0, scenario_slash);
+  bool switched = false;
+  if (a->model == AeroProblem::Model::kTable && daveml_source) {
+    std::filesystem::path source(*daveml_source);
+    if (source.is_relative()) source = std::filesystem::path(scenario_dir) / source;
+    a->daveml_source = std::filesystem::absolute(source).lexically_normal().string();
+    if (m.context()->aero_source == "daveml") {
+      // aero_source: daveml — the model the tables were exported from, with the same
+      // inputs (an "A+B" axis binds A and B) and outputs.
+      a->model = AeroProblem::Model::kDaveml;
+      file = daveml_source;
+      switched = true;
+      increments.clear();
+    }
+  }
   a->input_map = ReadNameMap(m.Map("inputs"));
   a->output_map = ReadNameMap(m.Map("outputs"));
   a->axes = m.Enum<std::string>("axes", kAeroAxes, a->axes);
@@ -393,7 +433,7 @@ void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
     }
   }
   if (!database) {
-    for (const char* key : {"file", "inputs", "outputs", "axes", "controls"}) {
+    for (const char* key : {"file", "inputs", "outputs", "axes", "controls", "increments", "daveml_source"}) {
       if (m.Has(key)) {
         m.Error(key, ChildPath(p, key) + ": '" + key +
                          "' belongs to a database model (model: table or daveml)");
@@ -406,13 +446,22 @@ void ReadAeroDatabase(MapReader& m, AeroProblem* a) {
     return;
   }
   a->database_file = *file;
-  const std::string& scenario = m.context()->file();
-  const size_t slash = scenario.find_last_of('/');
-  const std::string base_dir = slash == std::string::npos ? "." : scenario.substr(0, slash);
+  a->increment_files.clear();
   try {
-    LoadAeroDatabase(a, base_dir);
+    LoadAeroDatabase(a, scenario_dir);
   } catch (const std::exception& e) {
-    m.Error("file", ChildPath(p, "file") + ": " + e.what());
+    const char* key = switched ? "daveml_source" : "file";
+    m.Error(key, ChildPath(p, key) + ": " + e.what());
+  }
+  for (size_t i = 0; i < increments.size(); ++i) {
+    std::string f = increments[i].first;
+    try {
+      a->increment_tables.push_back(LoadAeroIncrement(&f, scenario_dir));
+      a->increment_files.push_back(f);
+    } catch (const std::exception& e) {
+      const std::string path = ChildPath(p, "increments") + "[" + std::to_string(i) + "]";
+      m.context()->Error(increments[i].second, path, path + ": " + e.what());
+    }
   }
 }
 
@@ -848,6 +897,9 @@ sim::Problem ReadScenario(const YAML::Node& root, ReadContext* context) {
   const std::string angle_unit =
       top.Enum<std::string>("bare_angle_unit", {{"deg", "deg"}, {"rad", "rad"}}, "deg");
   context->bare_angle_unit = angle_unit;
+  // Read before the bodies: it decides which database a table body with daveml_source flies.
+  context->aero_source =
+      top.Enum<std::string>("aero_source", {{"tables", "tables"}, {"daveml", "daveml"}}, "tables");
   problem.name = top.String("name", Stem(context->file()));
   top.Known({"description", "source_file"});  // free text; written by the resolved output
   problem.start_time = top.Quantity("start_time", dim::kTime, problem.start_time);
@@ -1006,6 +1058,8 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
       aero["outputs"] = a.output_map;
       aero["axes"] = a.axes;
       aero["controls"] = a.controls;
+      if (!a.increment_files.empty()) aero["increments"] = a.increment_files;
+      if (!a.daveml_source.empty() && a.model == AeroProblem::Model::kTable) aero["daveml_source"] = a.daveml_source;
     }
     if (!a.coefficient_scale.empty()) aero["scale"] = a.coefficient_scale;
     if (!a.coefficient_bias.empty()) aero["bias"] = a.coefficient_bias;

@@ -101,6 +101,10 @@ class ReadContext {
   /// Unit of bare numbers of angle fields: "deg" (the default) or "rad".
   std::string bare_angle_unit = "deg";
 
+  /// Scenario key aero_source: "tables" (the default) or "daveml" (table-model bodies with
+  /// a daveml_source fly that DAVE-ML model instead).
+  std::string aero_source = "tables";
+
   /// Paths of lists whose elements are sections with a `name:` key and are addressed by
   /// that name in --set paths and diagnostics ("joints" → joints.aux1_hinge.theta).
   std::vector<std::string> lists_by_name;

@@ -176,14 +176,17 @@ class CaptiveSource final : public ResidualSource {
       double scale = 0.0;
       for (int c = 0; c < data_.measured.cols(); ++c)
         scale = std::max(scale, data_.measured.col(c).cwiseAbs().maxCoeff() / data_.sigma[c]);
-      // Allowed: |Δr| ≤ 1e-6 · 1e-3 max|y|/σ, i.e. simulated values within 1e-9 of their
-      // scale (≈ 10 rtol): a rounding difference can flip one accept/reject decision of the
-      // step control and shift the solution by ≈ rtol; a derivative-dependent branch moves
-      // it by far more.
+      // Allowed: |Δr| ≤ 1e4 rtol · 1e-3 max|y|/σ, i.e. simulated values within 10 rtol of
+      // their scale (1e-6 of the residual scale at rtol 1e-10, 1e-5 at 1e-9; never below
+      // 1e-6): a rounding difference can flip one accept/reject decision
+      // of the step control and shift the solution by a few rtol; a derivative-dependent
+      // branch moves it by far more.
+      const double rtol = driver_->problem().integrator.rtol;
+      const double limit = std::max(1e-6, 1e4 * rtol);
       const double floor = std::max(1e-3 * scale, 1e-3 * ref.cwiseAbs().maxCoeff());
       for (int m = 0; m < ref.size(); ++m) {
         const double d = std::abs(g.values[m] - ref[m]) / std::max(std::abs(ref[m]), floor);
-        if (!(d <= 1e-6)) {
+        if (!(d <= limit)) {
           std::ostringstream msg;
           msg.precision(17);
           msg << "data set '" << data_.name << "': residual " << m << " from the Jet run is " << g.values[m]

@@ -599,9 +599,11 @@ TEST(ShuttleDesign, JetGradientMatchesCentralDifferencesWhereSmooth) {
   const std::string file =
       std::string(SEPSIM_SOURCE_DIR) + "/problems/design/shuttle_three_element_design.yaml";
   for (const bool on_breakpoint : {true, false}) {
+    // On the DAVE-ML model, smooth in α (the tables' piecewise-linear cells put slope breaks
+    // in the loads that central differences straddle).
     const DesignStudy s = LoadDesignStudy(
-        file, on_breakpoint ? std::vector<std::string>{}
-                            : std::vector<std::string>{"control.upper_trim.bias=-7 deg",
+        file, on_breakpoint ? std::vector<std::string>{"aero_source=daveml"}
+                            : std::vector<std::string>{"aero_source=daveml", "control.upper_trim.bias=-7 deg",
                                                        "control.lower_trim.bias=-7 deg"});
     ASSERT_EQ(s.variables.size(), 9u);
     const DesignEvaluator e(s);

@@ -33,8 +33,9 @@ bodies:
               xz: 25200 slug*ft^2}                     # Table 3, staging core (= abort core)
     cg: [53.0 ft, 0 ft, -0.5 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
     engines:
@@ -58,8 +59,9 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:
@@ -84,8 +86,9 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:
@@ -110,8 +113,9 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:
@@ -136,8 +140,9 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:
@@ -162,8 +167,9 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       interference:

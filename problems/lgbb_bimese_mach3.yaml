@@ -59,12 +59,14 @@ bodies:
     inertia: {xx: 20900000 slug*ft^2, yy: 245000000 slug*ft^2, zz: 245000000 slug*ft^2}  # Table 6
     cg: [130.0 ft, 0 ft, 0 ft]                         # Table 6 (x_cg); ours: on the reference line
     aero:                                              # ours: HL-20 scaled to 260.1 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      increments: [../data/aero/hl20_wing_flaps.yaml]
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 24300 ft^2, span: 127.9 ft, chord: 260.1 ft,
                   moment_point: [130.0 ft, 0 ft, 0 ft]}      # ours: at the CG (header)
       controls: [elevon]
-      inputs: {DWFL: control.elevon, DWFR: control.elevon}
+      inputs: {DWFL+DWFR: control.elevon}
     engines:
       - {position: [258 ft, 0 ft, 0 ft], direction: [1, 0, 0], vacuum_thrust: 4879000 lbf}  # Table 6 (total); ours: through the orbiter's CG
     geometry:
@@ -83,12 +85,14 @@ bodies:
     inertia: {xx: 3360000 slug*ft^2, yy: 39400000 slug*ft^2, zz: 39400000 slug*ft^2}    # Table 6
     cg: [197.6 ft, 0 ft, 0 ft]                         # Table 6
     aero:
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      increments: [../data/aero/hl20_wing_flaps.yaml]
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 24300 ft^2, span: 127.9 ft, chord: 260.1 ft,
                   moment_point: [197.6 ft, 0 ft, 0 ft]}      # ours: at the CG (header)
       controls: [elevon]
-      inputs: {DWFL: control.elevon, DWFR: control.elevon}
+      inputs: {DWFL+DWFR: control.elevon}
       interference:
         proximity:                                     # ILLUSTRATIVE (header)
           relative_to: orbiter

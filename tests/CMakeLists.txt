@@ -47,3 +47,13 @@ if(SEPSIM_BUILD_TESTS AND NOT SEPSIM_SANITIZE)
   add_test(NAME cmake_package
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cmake_package_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 endif()
+
+# A copy of the repository without ../shared beside it runs scripts/run_example.sh (the abort
+# case to its report, with the built binary), the five paper cases and two shortened Monte
+# Carlo studies (≈ 15 s of CPU, most of it the report's matplotlib). Release pass only (it
+# runs the binary on files, as the other command-line tests there do).
+if(NOT SEPSIM_SANITIZE)
+  add_test(NAME standalone_clone_test
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/standalone_clone_test.sh $<TARGET_FILE:sepsim> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(standalone_clone_test PROPERTIES TIMEOUT 300)
+endif()

@@ -57,7 +57,10 @@ RelativeRun Fly(double clock_deg) {
        "joints.aux_hinge.parent_point=[103.5 ft, " + y + " ft, " + z + " ft]",
        // the core's attitude hold off: its pitch and yaw channels (3-2-1 Euler angles, two
        // engines side by side) are not symmetric under a roll of the cluster
-       "control.core_hold.pitch.kd=0", "control.core_hold.yaw.kd=0"});
+       "control.core_hold.pitch.kd=0", "control.core_hold.yaw.kd=0",
+       // on the DAVE-ML model (smooth in α): the tables' 1° cells put slope breaks in the
+       // loads at which the rotated runs' step sequences part by more than the tolerances
+       "aero_source=daveml"});
   p.bodies[0].aero.model = sim::AeroProblem::Model::kNone;  // the core: no aerodynamics of its own
   // Uniform air in effect (set past the reader, which allows scale heights up to 1e7 m):
   // over the ~100 m the auxiliary moves, 1e12 m changes q by 1e-10.

@@ -159,7 +159,10 @@ TEST(ReleaseOnChannel, AbortReleasedAtTwentyDegreesAngleOfAttack) {
       "abort_mach1p63.yaml",
       {"joints.aux_hinge.phases[0].until[0]={channel: aux.alpha, threshold: 20 deg}",
        "control.core_hold.pitch.kd=0", "control.core_hold.yaw.kd=0", "integrator.rtol=1e-11",
-       "integrator.atol=1e-11", "integrator.event_tolerance=1e-12 s"});
+       "integrator.atol=1e-11", "integrator.event_tolerance=1e-12 s",
+       // on the DAVE-ML model, smooth in α: the tables are piecewise linear in α and Mach,
+       // and central differences straddling a cell boundary are off by 1e-4 (measured)
+       "aero_source=daveml"});
   const Release r = RunRelease(p, "aux_hinge", "aux.alpha");
   ASSERT_TRUE(std::isfinite(r.time)) << "no release";
   EXPECT_EQ(r.event, "aux_hinge.phase0.channel");

@@ -3,8 +3,8 @@
 # aft hinge released at booster α = 20 deg) and captive_staging_mach4.csv (staging at Mach 4,
 # released at 10 deg), made by `sepsim synth hinge_release_study.yaml` (README.md).
 # Both windows hold the release event, so every residual after it goes through the event.
-# Needs the HL-20 model (../shared/data/hl20/HL20_aero.dml beside the project), as the
-# scenarios do.
+# The scenarios fly NASA's HL-20 model as the project's tables (data/aero/hl20_*.yaml);
+# with `aero_source: daveml` in a scenario they would fly the DAVE-ML model itself.
 #
 # Which unknowns, and why (the scenarios' bodies share the names core and aux, so a path
 # means the same input in both unless the unknown names a `scenario`):

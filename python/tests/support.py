@@ -3,11 +3,9 @@ import json
 import os
 import subprocess
 import tempfile
-import unittest
 
 SOURCE = os.environ.get("SEPSIM_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", ".."))
 CLI = os.environ.get("SEPSIM_CLI", os.path.join(SOURCE, "build", "release", "cli", "sepsim"))
-SHARED = os.environ.get("SEPSIM_SHARED_DATA_DIR", os.path.join(SOURCE, "..", "shared", "data"))
 HINGE = os.path.join(SOURCE, "problems", "examples", "simple_hinge.yaml")
 ABORT = os.path.join(SOURCE, "problems", "abort_mach1p63.yaml")
 
@@ -29,8 +27,3 @@ def without_wall_time(summary):
     s = json.loads(json.dumps(summary))
     s.get("integrator", {}).pop("wall_time_s", None)
     return s
-
-
-def need_shared_data(test):
-    if not os.path.exists(os.path.join(SHARED, "hl20", "HL20_aero.dml")):
-        raise unittest.SkipTest(f"the HL-20 model is not in {SHARED} (reference data beside the project)")

@@ -8,7 +8,7 @@ import unittest
 import numpy as np
 
 import sepsim
-from support import ABORT, HINGE, cli, need_shared_data, temp_dir, without_wall_time
+from support import ABORT, HINGE, cli, temp_dir, without_wall_time
 
 
 class RunTest(unittest.TestCase):
@@ -104,7 +104,6 @@ class RunTest(unittest.TestCase):
         self.assertFalse(np.array_equal(results[0].values[-1], results[1].values[-1]))
 
     def test_readme_example_abort_case(self):
-        need_shared_data(self)
         sc = sepsim.load(ABORT, set={"joints.aux_hinge.phases[0].until[0].threshold": "18 deg"})
         r = sepsim.run(sc)
         self.assertEqual(r.status, "reached_end")

@@ -1,6 +1,7 @@
 #include "sim/aero/database_aero.h"
 #include "sim/core/default_scalars.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -162,7 +163,29 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
     fail("at most " + std::to_string(kMaxAeroControls) + " controls");
   // Model inputs: (name, units, target) of every DAVE-ML input variable or table axis.
   struct Input { std::string name, alt_name, units; int target; };
+  // A DAVE-ML model binds a key "A+B" (the axis of an exported table that moves several
+  // model inputs together, sepsim aero export) to each of A and B.
+  std::map<std::string, std::string> input_map;
+  for (const auto& [key, value] : a.input_map) {
+    if (a.model != AeroProblem::Model::kDaveml || key.find('+') == std::string::npos) {
+      input_map[key] = value;
+      continue;
+    }
+    size_t start = 0;
+    while (start <= key.size()) {
+      const size_t plus = std::min(key.find('+', start), key.size());
+      input_map[key.substr(start, plus - start)] = value;
+      start = plus + 1;
+    }
+  }
   std::vector<Input> inputs;
+  std::vector<std::vector<Input>> increment_inputs;
+  const auto table_inputs = [](const TableSet& t) {
+    std::vector<Input> in;
+    for (size_t k = 0; k < t.axes.size(); ++k)
+      in.push_back({t.axes[k].name, t.axes[k].name, t.axes[k].units, static_cast<int>(k)});
+    return in;
+  };
   if (a.model == AeroProblem::Model::kDaveml) {
     if (!a.daveml) fail("the DAVE-ML model '" + a.database_file + "' is not loaded (io::LoadAeroDatabase)");
     m.daveml = a.daveml;
@@ -173,37 +196,62 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
   } else if (a.model == AeroProblem::Model::kTable) {
     if (!a.table) fail("the table '" + a.database_file + "' is not loaded (io::LoadAeroDatabase)");
     m.table = a.table;
-    for (size_t k = 0; k < a.table->axes.size(); ++k)
-      inputs.push_back({a.table->axes[k].name, a.table->axes[k].name, a.table->axes[k].units, static_cast<int>(k)});
+    m.damping_span = a.table->damping_span;
+    m.damping_chord = a.table->damping_chord;
+    inputs = table_inputs(*a.table);
+    if (a.increment_tables.size() != a.increment_files.size())
+      fail("the increment tables are not loaded (io::LoadAeroDatabase)");
+    for (size_t i = 0; i < a.increment_tables.size(); ++i) {
+      if (!a.increment_tables[i]) fail("the table '" + a.increment_files[i] + "' is not loaded (io::LoadAeroDatabase)");
+      increment_inputs.push_back(table_inputs(*a.increment_tables[i]));
+    }
   } else {
     fail("not a database model");
   }
-  for (const auto& [key, value] : a.input_map) {
+  if (!a.increment_files.empty() && a.model != AeroProblem::Model::kTable)
+    fail("increments belong to a table model (model: table)");
+  for (const auto& [key, value] : input_map) {
     bool found = false;
     for (const Input& in : inputs) found |= in.name == key || in.alt_name == key;
-    if (!found) fail("input_map names '" + key + "', which is not an input of " + a.database_file);
+    for (const auto& list : increment_inputs)
+      for (const Input& in : list) found |= in.name == key;
+    if (!found) fail("input_map names '" + key + "', which is not an input of " + a.database_file +
+                     (a.increment_files.empty() ? "" : " or its increments"));
   }
   std::vector<std::string> unbound;
-  for (const Input& in : inputs) {
-    AeroInputBinding b;
-    b.model_input = in.name;
-    b.target = in.target;
-    std::string quantity;
-    if (auto it = a.input_map.find(in.name); it != a.input_map.end()) quantity = it->second;
-    else if (auto it2 = a.input_map.find(in.alt_name); it2 != a.input_map.end()) quantity = it2->second;
-    else if (const char* d = DefaultQuantity(in.alt_name)) quantity = d;
-    else if (const char* d2 = DefaultQuantity(in.name)) quantity = d2;
-    if (quantity.empty()) {
-      if (m.table) fail("table axis '" + in.name + "' has no binding (input_map)");
-      unbound.push_back(in.name);
-      continue;
+  // Bindings of one model's inputs; `table`: the file, for a table axis left unbound.
+  const auto bind = [&](const std::vector<Input>& model_inputs, const std::string* table,
+                        std::vector<AeroInputBinding>* out) {
+    for (const Input& in : model_inputs) {
+      AeroInputBinding b;
+      b.model_input = in.name;
+      b.target = in.target;
+      std::string quantity;
+      if (auto it = input_map.find(in.name); it != input_map.end()) quantity = it->second;
+      else if (auto it2 = input_map.find(in.alt_name); it2 != input_map.end()) quantity = it2->second;
+      else if (const char* d = DefaultQuantity(in.alt_name)) quantity = d;
+      else if (const char* d2 = DefaultQuantity(in.name)) quantity = d2;
+      if (quantity.empty()) {
+        if (table) fail("table axis '" + in.name + "' of " + *table + " has no binding (inputs)");
+        unbound.push_back(in.name);
+        continue;
+      }
+      if (!ParseQuantity(quantity, a.controls, &b))
+        fail("input '" + in.name + "': unknown quantity '" + quantity +
+             "' (alpha, beta, mach, airspeed, qbar, p, q, r, altitude, control.<name of controls>, or a number)");
+      if (!AeroUnitScale(b.quantity, in.units, &b.scale))
+        fail("input '" + in.name + "' has units '" + in.units + "', which do not fit '" + quantity + "'");
+      out->push_back(b);
     }
-    if (!ParseQuantity(quantity, a.controls, &b))
-      fail("input '" + in.name + "': unknown quantity '" + quantity +
-           "' (alpha, beta, mach, airspeed, qbar, p, q, r, altitude, control.<name of controls>, or a number)");
-    if (!AeroUnitScale(b.quantity, in.units, &b.scale))
-      fail("input '" + in.name + "' has units '" + in.units + "', which do not fit '" + quantity + "'");
-    m.inputs.push_back(b);
+  };
+  bind(inputs, m.table ? &a.database_file : nullptr, &m.inputs);
+  for (size_t i = 0; i < increment_inputs.size(); ++i) {
+    DatabaseAeroModel::Increment inc;
+    inc.source = a.increment_files[i];
+    inc.table = a.increment_tables[i];
+    inc.outputs.fill(-1);
+    bind(increment_inputs[i], &a.increment_files[i], &inc.inputs);
+    m.increments.push_back(std::move(inc));
   }
   if (!unbound.empty()) {
     // Once per body and file in a process (a Monte Carlo study builds a model per sample).
@@ -239,6 +287,18 @@ DatabaseAeroModel BuildDatabaseAero(const AeroProblem& a, const std::string& bod
     }
     if (explicit_name && m.outputs[o] < 0)
       fail("output_map: " + std::string(kAeroOutputNames[o]) + " = '" + name + "' is not in " + a.database_file);
+  }
+  // An increment adds to outputs the main table gives (a name it lacks would be a
+  // coefficient the body otherwise does not have).
+  for (DatabaseAeroModel::Increment& inc : m.increments) {
+    for (int o = 0; o < kNumAeroOutputs; ++o) {
+      const auto it = a.output_map.find(kAeroOutputNames[o]);
+      const std::string name = it != a.output_map.end() ? it->second : kAeroOutputNames[o];
+      inc.outputs[o] = inc.table->FindOutput(name);
+      if (inc.outputs[o] >= 0 && m.outputs[o] < 0)
+        fail("increment " + inc.source + " gives " + kAeroOutputNames[o] + " ('" + name + "'), which " +
+             a.database_file + " does not");
+    }
   }
   const auto has = [&](int o) { return m.outputs[o] >= 0; };
   if (a.axes == "body") m.axes = ForceAxes::kBody;
@@ -324,6 +384,17 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
                                                         : t.Evaluate(x.data(), &y[o]);
       if (!ts.ok) return {false, m.source + ": " + ts.Message(t.name(), t.axes())};
     }
+    for (const DatabaseAeroModel::Increment& inc : m.increments) {
+      for (const AeroInputBinding& b : inc.inputs) x[b.target] = quantity(b);
+      for (int o = 0; o < kNumAeroOutputs; ++o) {
+        if (inc.outputs[o] < 0) continue;
+        const GriddedTable& t = inc.table->outputs[inc.outputs[o]].table;
+        T dy;
+        const TableStatus ts = t.Evaluate(x.data(), &dy);
+        if (!ts.ok) return {false, inc.source + ": " + ts.Message(t.name(), t.axes())};
+        y[o] += dy;
+      }
+    }
   }
   if (adjust && adjust->scaled) {
     for (int o = 0; o < kNumAeroOutputs; ++o)
@@ -361,8 +432,12 @@ AeroStatus EvaluateDatabaseAero(const DatabaseAeroModel& m, const AeroReference<
   if (has(kOutClp) || has(kOutClr) || has(kOutCnp) || has(kOutCnr) || has(kOutCmq)) {
     const T V = ValueOf(in.airspeed) < m.min_airspeed ? T(m.min_airspeed) : in.airspeed;
     const T inv2V = T(0.5) / V;
-    const T ph = in.w_air_B[0] * ref.span * inv2V, qh = in.w_air_B[1] * ref.chord * inv2V,
-            rh = in.w_air_B[2] * ref.span * inv2V;
+    // The database's own reference lengths when it declares them (its derivatives are per
+    // its own p b/2V, q c̄/2V), else the body's.
+    const T span = m.damping_span > 0.0 ? T(m.damping_span) : ref.span;
+    const T chord = m.damping_chord > 0.0 ? T(m.damping_chord) : ref.chord;
+    const T ph = in.w_air_B[0] * span * inv2V, qh = in.w_air_B[1] * chord * inv2V,
+            rh = in.w_air_B[2] * span * inv2V;
     c->Cl += y[kOutClp] * ph + y[kOutClr] * rh;
     c->Cm += y[kOutCmq] * qh;
     c->Cn += y[kOutCnp] * ph + y[kOutCnr] * rh;

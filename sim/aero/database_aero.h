@@ -35,7 +35,11 @@
 // Moments are body-axis about the model's moment reference point; AeroLoads transfers
 // them to the CG with AeroReference::p_CgRef_B (the MRC from the CG). Damping outputs add
 //   Cl += Clp p̂ + Clr r̂, Cm += Cmq q̂, Cn += Cnp p̂ + Cnr r̂, p̂ = p b/2V, q̂ = q c̄/2V, r̂ = r b/2V,
-// V floored at min_airspeed. DAVE-ML models usually contain their damping already.
+// V floored at min_airspeed; b and c̄ are the table's own `damping_reference` when it has
+// one (sim/aero/TABLES.md), else the body's reference span and chord. DAVE-ML models usually
+// contain their damping already.
+// A table model may have increments: further tables, each over its own axes, whose outputs
+// add to the main table's before scale and bias (an exported model split by surface).
 #pragma once
 
 #include <array>
@@ -77,6 +81,18 @@ struct DatabaseAeroModel {
   std::shared_ptr<const TableSet> table;
   std::vector<AeroInputBinding> inputs;
   std::array<int, kNumAeroOutputs> outputs;  ///< DAVE-ML slot / table output, −1 absent
+  /// Tables whose outputs add to the main table's (AeroProblem::increment_tables): each
+  /// over its own axes, bound like the main table's.
+  struct Increment {
+    std::string source;
+    std::shared_ptr<const TableSet> table;
+    std::vector<AeroInputBinding> inputs;
+    std::array<int, kNumAeroOutputs> outputs;  ///< table output, −1 absent
+  };
+  std::vector<Increment> increments;
+  /// [m] the table's own damping reference lengths (TableSet::damping_span/chord); 0: the
+  /// body's reference span and chord.
+  double damping_span = 0.0, damping_chord = 0.0;
   ForceAxes axes = ForceAxes::kStability;
   double min_airspeed = 0.1524;  ///< [m/s] floor of V in the damping terms
 };

@@ -170,6 +170,9 @@ struct TableSet {
     GriddedTable table;
   };
   std::vector<Output> outputs;
+  /// [m] reference lengths the damping outputs (Clp, Clr, Cnp, Cnr, Cmq) are normalised by:
+  /// per p·span/2V, q·chord/2V. 0: the body's reference span and chord.
+  double damping_span = 0.0, damping_chord = 0.0;
   /// Index of an output by name, −1 if absent.
   int FindOutput(const std::string& output_name) const;
   /// Index of an axis by name, −1 if absent.

@@ -87,6 +87,13 @@ struct AeroProblem {
   /// Loaded by io::LoadAeroDatabase (io/aero_table_file.h) when the scenario is read.
   std::shared_ptr<const DavemlModel> daveml;
   std::shared_ptr<const TableSet> table;
+  /// Model kTable: further tables whose outputs add to the main table's, each over its own
+  /// axes (an exported model split by surface); resolved paths, loaded with the table.
+  std::vector<std::string> increment_files;
+  std::vector<std::shared_ptr<const TableSet>> increment_tables;
+  /// The DAVE-ML model the tables were exported from (resolved path; empty: none), flown
+  /// instead of them with the scenario's `aero_source: daveml`.
+  std::string daveml_source;
   // ----------------------------------------------------------------------------------------
   double reference_area = 0.0;   ///< [m^2] S
   double reference_span = 0.0;   ///< [m] b

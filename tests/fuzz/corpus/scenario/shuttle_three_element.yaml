@@ -65,8 +65,9 @@ bodies:
               xz: 25200 slug*ft^2}                     # Table 3, staging core (= abort core)
     cg: [53.0 ft, 0 ft, -0.5 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
     engines:
@@ -94,13 +95,16 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      increments: [../data/aero/hl20_wing_flaps.yaml, ../data/aero/hl20_body_flaps.yaml,
+                   ../data/aero/hl20_rudder.yaml]
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
-      inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
-               DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
+      inputs: {DWFL+DWFR: control.trim, DBFLL+DBFLR+DBFUL+DBFUR: control.elevator,
+               DRUD: control.rudder}
       interference:
         near_core:                            # ILLUSTRATIVE slender-body increments (header)
           relative_to: core
@@ -127,13 +131,16 @@ bodies:
               xz: 149500 slug*ft^2}                    # Table 3, staging auxiliary
     cg: [68.3 ft, 0 ft, -2.6 ft]                       # Table 3
     aero:                                              # ours: HL-20 scaled to 110 ft (header)
-      model: daveml
-      file: ../../shared/data/hl20/HL20_aero.dml
+      model: table                                    # NASA's HL-20 as our tables (scripts/export_hl20_tables.sh)
+      file: ../data/aero/hl20_basic.yaml
+      increments: [../data/aero/hl20_wing_flaps.yaml, ../data/aero/hl20_body_flaps.yaml,
+                   ../data/aero/hl20_rudder.yaml]
+      daveml_source: ../../shared/data/hl20/HL20_aero.dml   # flown instead with aero_source: daveml
       reference: {area: 4346 ft^2, span: 54.1 ft, chord: 110 ft,
                   moment_point: [59.4 ft, 0 ft, 0 ft]}
       controls: [trim, elevator, rudder]               # ours: wing flaps as the trimmer; body flaps, rudder (header)
-      inputs: {DWFL: control.trim, DWFR: control.trim, DBFLL: control.elevator, DBFLR: control.elevator,
-               DBFUL: control.elevator, DBFUR: control.elevator, DRUD: control.rudder}
+      inputs: {DWFL+DWFR: control.trim, DBFLL+DBFLR+DBFUL+DBFUR: control.elevator,
+               DRUD: control.rudder}
       interference:
         near_core:                            # ILLUSTRATIVE slender-body increments (header)
           relative_to: core
