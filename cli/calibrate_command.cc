@@ -6,6 +6,7 @@
 #include "optimize/calibrate.h"
 #include "optimize/calibration_outputs.h"
 #include "optimize/calibration_study.h"
+#include "sim/core/cancel.h"
 
 namespace sepsim::cli {
 int CalibrateCommand(const CalibrateOptions& opt) {
@@ -19,15 +20,23 @@ int CalibrateCommand(const CalibrateOptions& opt) {
     return 2;
   }
   optimize::CalibrationResult r;
+  const auto interrupted = [] {
+    if (!sim::CancelRequested()) return false;
+    std::cerr << "sepsim calibrate: interrupted; no outputs written\n";
+    return true;
+  };
   try {
     r = optimize::Calibrate(study);
   } catch (const std::invalid_argument& e) {
+    if (interrupted()) return 130;
     std::cerr << e.what() << "\n";
     return 2;
   } catch (const std::exception& e) {
+    if (interrupted()) return 130;
     std::cerr << "sepsim calibrate: " << e.what() << "\n";
     return 1;
   }
+  if (interrupted()) return 130;
   try {
     const optimize::CalibrationOutputs outputs = optimize::WriteCalibrationOutputs(s, study, r, opt.out_dir);
     for (const std::string& t : outputs.tables) std::cout << "wrote " << t << "\n";

@@ -12,6 +12,7 @@
 #include "io/scenario.h"
 #include "optimize/montecarlo_study.h"
 #include "sim/dynamics/simulate.h"
+#include "sim/core/cancel.h"
 
 namespace sepsim::cli {
 
@@ -61,6 +62,11 @@ int RunCommand(const RunOptions& opt) {
   }
   LOG(INFO) << "running " << opt.scenario;
   const sim::SimulationResult<double> result = sim::Simulate(model);
+  if (sim::CancelRequested()) {
+    std::cerr << "sepsim run: interrupted (" << result.integration.message
+              << "); history.csv and summary.json not written\n";
+    return 130;
+  }
   try {
     io::FinishRunOutputs(opt.out_dir, model, result, SEPSIM_VERSION);
   } catch (const std::exception& e) {

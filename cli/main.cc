@@ -1,4 +1,5 @@
 // sepsim — command-line front end. Thin: parse arguments, call the libraries.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <filesystem>
@@ -18,10 +19,20 @@
 #include "cli/montecarlo_command.h"
 #include "cli/sweep_command.h"
 #include "cli/report_command.h"
+#include "sim/core/cancel.h"
 
 namespace {
 int Main(int argc, char** argv);
 
+// Ctrl-C during `run`, `calibrate` or `optimize`: the first SIGINT asks every simulation to
+// stop at its next step (sim/core/cancel.h) and the command exits with 130 without writing
+// its results; a second one ends the process at once (the default action, restored here).
+// Other commands keep the default: their outputs are written whole or not at all anyway, and
+// a Monte Carlo study's sample log resumes.
+void OnInterrupt(int) {
+  sepsim::sim::RequestCancel();
+  std::signal(SIGINT, SIG_DFL);
+}
 }  // namespace
 
 // Every command reports its own errors (file:line:column, exit 2; a failed run, exit 1). What
@@ -160,6 +171,7 @@ int Main(int argc, char** argv) {
     FLAGS_minloglevel = 0;
     FLAGS_v = verbosity - 1;
   }
+  if (*run_cmd || *calibrate_cmd || *optimize_cmd) std::signal(SIGINT, OnInterrupt);
   if (*run_cmd) return sepsim::cli::RunCommand(run);
   if (*params_cmd) return sepsim::cli::ParamsCommand(params);
   if (*calibrate_cmd) return sepsim::cli::CalibrateCommand(calibrate);

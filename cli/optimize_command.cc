@@ -11,6 +11,7 @@
 #include "optimize/design_outputs.h"
 #include "optimize/design_study.h"
 #include "optimize/gradient.h"
+#include "sim/core/cancel.h"
 
 namespace sepsim::cli {
 
@@ -68,8 +69,16 @@ int OptimizeCommand(const OptimizeOptions& opt) {
   try {
     result = optimize::OptimizeDesign(study);
   } catch (const std::exception& e) {
+    if (sim::CancelRequested()) {
+      std::cerr << "sepsim optimize: interrupted; no results written\n";
+      return 130;
+    }
     std::cerr << e.what() << "\n";
     return 2;
+  }
+  if (sim::CancelRequested()) {
+    std::cerr << "sepsim optimize: interrupted; no results written\n";
+    return 130;
   }
   const fs::path out(opt.out_dir);
   const optimize::DesignOutputs outputs =

@@ -2,9 +2,10 @@
 // other). Each function calls the library functions the command line calls (cli/*.cc):
 // io::LoadScenario, sim::BuildModel and sim::Simulate, io::RunSummary, optimize::LoadStudy
 // and RunMonteCarlo, the calibration and design studies and their output writers, and the
-// gradient driver. Long work runs with the GIL released; a Monte Carlo study runs on its
-// own thread while the calling thread watches for Ctrl-C (PyErr_CheckSignals) and stops the
-// study cleanly through MonteCarloOptions::cancel.
+// gradient driver. Long work runs on its own thread with the GIL released while the calling
+// thread watches for Ctrl-C (PyErr_CheckSignals): a Monte Carlo study stops cleanly through
+// MonteCarloOptions::cancel, a run, gradient, calibration or design study through
+// sim::RequestCancel (sim/core/cancel.h), writing nothing.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -39,6 +40,7 @@
 #include "optimize/gradient.h"
 #include "optimize/montecarlo_study.h"
 #include "optimize/summary_figures.h"
+#include "sim/core/cancel.h"
 #include "sim/dynamics/multibody_system.h"
 #include "sim/dynamics/simulate.h"
 
@@ -115,37 +117,12 @@ Scenario LoadText(const std::string& text, const std::string& name,
   return s;
 }
 
-std::shared_ptr<RunResult> Run(const Scenario& sc, const std::string& units) {
-  sim::Problem problem = sc.problem;
-  if (units == "si") problem.output.units = sim::OutputProblem::Units::kSi;
-  if (units == "us") problem.output.units = sim::OutputProblem::Units::kUs;
-  auto r = std::make_shared<RunResult>();
-  {
-    py::gil_scoped_release release;
-    const auto start = std::chrono::steady_clock::now();
-    const sim::Model<double> model =
-        Loading(sc.source, [&] { return sim::BuildModel(problem, sim::Parameters<double>()); });
-    sim::SimulationResult<double> result = sim::Simulate(model);
-    r->summary_json = io::RunSummary(model, result, SEPSIM_VERSION).dump(2);
-    r->status = result.integration.status == sim::IntegrationStatus::kReachedEnd ? "reached_end"
-                : result.integration.status == sim::IntegrationStatus::kStoppedByEvent
-                    ? "stopped_by_event"
-                    : "failed";
-    r->message = result.integration.message;
-    r->wall_time = result.wall_time;
-    r->output_units = model.output_units;
-    r->resolved_json = io::ResolvedScenarioJson(problem);
-    r->trajectory = std::move(result.trajectory);
-    r->core_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  }
-  return r;
-}
-
 // Runs `work` on its own thread with the GIL released; the calling thread checks for
 // signals every 50 ms and calls `tick` (with the GIL); on a Python exception (Ctrl-C) it
-// sets `*cancel`, waits for the work to stop and re-raises.
+// calls `interrupt`, waits for the work to stop and re-raises (the work's own result or
+// error is dropped).
 template <typename R>
-R Watched(std::function<R()> work, std::atomic<bool>* cancel, const std::function<void()>& tick) {
+R Watched(std::function<R()> work, const std::function<void()>& interrupt, const std::function<void()>& tick) {
   std::packaged_task<R()> task(std::move(work));
   std::future<R> done = task.get_future();
   std::thread worker;
@@ -167,7 +144,7 @@ R Watched(std::function<R()> work, std::atomic<bool>* cancel, const std::functio
       if (tick) tick();
     } catch (py::error_already_set& e) {
       interrupted.emplace(std::move(e));
-      cancel->store(true);
+      interrupt();
     }
   }
   {
@@ -178,6 +155,52 @@ R Watched(std::function<R()> work, std::atomic<bool>* cancel, const std::functio
   if (interrupted) throw std::move(*interrupted);
   return done.get();
 }
+
+// A run, gradient, calibration or design study that Ctrl-C stops: on KeyboardInterrupt
+// every simulation is asked to stop at its next step (sim::RequestCancel, sim/core/cancel.h)
+// and the interrupt is raised once the work has ended. Work that writes files calls
+// NotCancelled() first, so an interrupted study writes nothing.
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+void NotCancelled() {
+  if (sim::CancelRequested()) throw Cancelled();
+}
+template <typename R>
+R Interruptible(std::function<R()> work) {
+  sim::ClearCancel();
+  struct ClearAfter {  // also when interrupted: later work (a Monte Carlo study) runs
+    ~ClearAfter() { sim::ClearCancel(); }
+  } clear_after;
+  return Watched<R>(std::move(work), [] { sim::RequestCancel(); }, nullptr);
+}
+
+std::shared_ptr<RunResult> Run(const Scenario& sc, const std::string& units) {
+  sim::Problem problem = sc.problem;
+  if (units == "si") problem.output.units = sim::OutputProblem::Units::kSi;
+  if (units == "us") problem.output.units = sim::OutputProblem::Units::kUs;
+  auto r = std::make_shared<RunResult>();
+  Interruptible<int>([&] {
+    const auto start = std::chrono::steady_clock::now();
+    const sim::Model<double> model =
+        Loading(sc.source, [&] { return sim::BuildModel(problem, sim::Parameters<double>()); });
+    sim::SimulationResult<double> result = sim::Simulate(model);
+    r->summary_json = io::RunSummary(model, result, SEPSIM_VERSION).dump(2);
+    r->status = result.integration.status == sim::IntegrationStatus::kReachedEnd ? "reached_end"
+                : result.integration.status == sim::IntegrationStatus::kStoppedByEvent
+                    ? "stopped_by_event"
+                    : "failed";
+    r->message = result.integration.message;
+    r->wall_time = result.wall_time;
+    r->output_units = model.output_units;
+    r->resolved_json = io::ResolvedScenarioJson(problem);
+    r->trajectory = std::move(result.trajectory);
+    r->core_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return 0;
+  });
+  return r;
+}
+
 
 py::dict MonteCarlo(const std::string& study_file, const std::string& out_dir,
                     std::optional<uint64_t> samples, std::optional<uint64_t> seed, int threads,
@@ -223,45 +246,55 @@ py::dict MonteCarlo(const std::string& study_file, const std::string& out_dir,
           throw InputError(e.what());
         }
       },
-      &cancel, tick);
+      [&] { cancel.store(true); }, tick);
   return py::dict("name"_a = study.problem.name, "samples"_a = study.samples, "seed"_a = study.seed,
                   "ran"_a = r.batch.ran, "resumed"_a = r.resumed, "elapsed_s"_a = r.batch.elapsed_s,
                   "complete"_a = r.complete, "out_dir"_a = out_dir);
 }
 
 py::dict Calibrate(const std::string& study_file, const std::string& out_dir) {
-  py::gil_scoped_release release;
-  optimize::StudyFile s;
-  optimize::CalibrationStudy study;
-  Loading("", [&] {
-    s = optimize::ReadStudyFile(study_file);
-    study = optimize::LoadStudy(s);
-    return 0;
+  struct Out {
+    optimize::CalibrationOutputs out;
+    bool converged = false;
+  };
+  const Out o = Interruptible<Out>([&] {
+    optimize::StudyFile s;
+    optimize::CalibrationStudy study;
+    Loading("", [&] {
+      s = optimize::ReadStudyFile(study_file);
+      study = optimize::LoadStudy(s);
+      return 0;
+    });
+    const optimize::CalibrationResult r = Loading("", [&] { return optimize::Calibrate(study); });
+    NotCancelled();
+    return Out{optimize::WriteCalibrationOutputs(s, study, r, out_dir), r.converged};
   });
-  const optimize::CalibrationResult r = Loading("", [&] { return optimize::Calibrate(study); });
-  const optimize::CalibrationOutputs out = optimize::WriteCalibrationOutputs(s, study, r, out_dir);
-  py::gil_scoped_acquire acquire;
-  return py::dict("out_dir"_a = out_dir, "report"_a = out.report, "tables"_a = out.tables,
-                  "converged"_a = r.converged);
+  return py::dict("out_dir"_a = out_dir, "report"_a = o.out.report, "tables"_a = o.out.tables,
+                  "converged"_a = o.converged);
 }
 
 py::dict Optimize(const std::string& study_file, const std::string& out_dir,
                   const std::vector<std::string>& overrides, const std::string& algorithm,
                   int max_evaluations) {
-  py::gil_scoped_release release;
-  optimize::DesignStudy study =
-      Loading("", [&] { return optimize::LoadDesignStudy(study_file, overrides); });
-  if (!algorithm.empty() && !optimize::ParseAlgorithm(algorithm, &study.options.algorithm))
-    throw InputError("algorithm: unknown algorithm '" + algorithm + "'");
-  if (max_evaluations > 0) study.options.max_evaluations = max_evaluations;
-  std::filesystem::create_directories(out_dir);
-  const optimize::DesignResult result = Loading("", [&] { return optimize::OptimizeDesign(study); });
-  const optimize::DesignOutputs out =
-      optimize::WriteDesignOutputs(study, result, study_file, out_dir, SEPSIM_VERSION);
-  py::gil_scoped_acquire acquire;
-  return py::dict("out_dir"_a = out_dir, "feasible"_a = result.feasible,
-                  "message"_a = result.message, "runs_written"_a = out.runs,
-                  "run_error"_a = out.run_error);
+  struct Out {
+    optimize::DesignOutputs out;
+    bool feasible = false;
+    std::string message;
+  };
+  const Out o = Interruptible<Out>([&] {
+    optimize::DesignStudy study =
+        Loading("", [&] { return optimize::LoadDesignStudy(study_file, overrides); });
+    if (!algorithm.empty() && !optimize::ParseAlgorithm(algorithm, &study.options.algorithm))
+      throw InputError("algorithm: unknown algorithm '" + algorithm + "'");
+    if (max_evaluations > 0) study.options.max_evaluations = max_evaluations;
+    const optimize::DesignResult result = Loading("", [&] { return optimize::OptimizeDesign(study); });
+    NotCancelled();
+    std::filesystem::create_directories(out_dir);
+    return Out{optimize::WriteDesignOutputs(study, result, study_file, out_dir, SEPSIM_VERSION),
+               result.feasible, result.message};
+  });
+  return py::dict("out_dir"_a = out_dir, "feasible"_a = o.feasible, "message"_a = o.message,
+                  "runs_written"_a = o.out.runs, "run_error"_a = o.out.run_error);
 }
 
 py::dict Gradient(const Scenario& sc, const std::vector<std::string>& figures,
@@ -272,14 +305,14 @@ py::dict Gradient(const Scenario& sc, const std::vector<std::string>& figures,
   else throw InputError("method: 'jet' or 'central', not '" + method + "'");
   optimize::GradientResult g;
   std::vector<std::string> paths;
-  {
-    py::gil_scoped_release release;
+  Interruptible<int>([&] {
     auto f = Loading(sc.source, [&] { return optimize::SummaryFigureFunction(sc.problem, figures); });
     const optimize::GradientDriver driver =
         Loading("", [&] { return optimize::GradientDriver(sc.problem, wrt, f, sc.source); });
     g = driver.Evaluate(driver.Nominal(), go);
     paths = driver.paths();
-  }
+    return 0;
+  });
   py::array_t<double> values(g.values.size(), g.values.data());
   py::array_t<double> jac({g.jacobian.rows(), g.jacobian.cols()});
   auto j = jac.mutable_unchecked<2>();

@@ -27,6 +27,7 @@
 // few ULPs of local error wide; landing costs one extra evaluation.
 #pragma once
 
+#include "sim/core/cancel.h"
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
@@ -218,6 +219,7 @@ IntegrationResult<T> Driver<T>::Run(const T& t0, const VectorX<T>& x0) {
   if (!EvalEvents(t0, x0, &g_old_, &msg)) return Fail(msg);
 
   while (ValueOf(stepper_.t()) < t_end_) {
+    if (CancelRequested()) return Fail("cancelled at t = " + FormatTime(ValueOf(stepper_.t())) + " s");
     if (stats_->steps >= options_.max_steps)
       return Fail("too many steps (" + std::to_string(stats_->steps) +
                   ") at t = " + FormatTime(ValueOf(stepper_.t())) + " s");
