@@ -28,3 +28,12 @@ if(SEPSIM_BUILD_TESTS)
         "PYTHONPATH=${PROJECT_BINARY_DIR}/python;SEPSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR};SEPSIM_CLI=$<TARGET_FILE:sepsim>;SEPSIM_SHARED_DATA_DIR=${SEPSIM_SHARED_DATA_DIR}")
   endforeach()
 endif()
+
+# `pip install .` into a temporary venv with no package index, reusing this build's module
+# (tests/pip_install_test.sh; ≈ 10 s). Skipped (exit 77) without pip or venv.
+if(SEPSIM_BUILD_TESTS)
+  add_test(NAME python.pip_install
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/pip_install_test.sh ${PROJECT_BINARY_DIR}
+                   ${PROJECT_SOURCE_DIR} ${Python_EXECUTABLE})
+  set_tests_properties(python.pip_install PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endif()
