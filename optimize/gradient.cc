@@ -43,22 +43,45 @@ GradientDriver::GradientDriver(sim::Problem problem, std::vector<std::string> pa
                                const std::string& where)
     : problem_(std::move(problem)), paths_(std::move(paths)), function_(std::move(function)) {
   known_ = KnownParameters(problem_);
-  ValidateParameterPaths(known_, paths_, where);
+  parameter_paths_.clear();
+  for (const std::string& path : paths_) parameter_paths_.push_back(ResolveScenarioKey(problem_, known_, path));
+  ValidateParameterPaths(known_, parameter_paths_, where);
   for (size_t i = 0; i < paths_.size(); ++i)
     for (size_t j = 0; j < i; ++j)
-      if (paths_[i] == paths_[j])
-        throw std::invalid_argument(where + ": parameter path '" + paths_[i] + "' given twice");
+      if (parameter_paths_[i] == parameter_paths_[j])
+        throw std::invalid_argument(where + ": parameter path '" + paths_[i] + "' given twice" +
+                                    (paths_[i] == paths_[j] ? "" : " (as '" + paths_[j] + "')"));
+}
+
+std::string ResolveScenarioKey(const sim::Problem& problem, const std::map<std::string, double>& known,
+                               const std::string& path) {
+  if (known.count(path)) return path;
+  // joints.NAME.release_angle: the joint shorthand's key (type + release_angle, as --set
+  // takes it), which the reader turns into a first phase ending on that hinge angle.
+  const std::string prefix = "joints.", suffix = ".release_angle";
+  if (path.size() > prefix.size() + suffix.size() && path.compare(0, prefix.size(), prefix) == 0 &&
+      path.compare(path.size() - suffix.size(), suffix.size(), suffix) == 0) {
+    const std::string name = path.substr(prefix.size(), path.size() - prefix.size() - suffix.size());
+    for (const sim::JointProblem& j : problem.joints) {
+      if (j.name != name || j.phases.size() < 2 || j.phases[0].until.size() != 1 ||
+          j.phases[0].until[0].kind != sim::JointConditionProblem::Kind::kAngle)
+        continue;
+      const std::string threshold = prefix + name + ".phases[0].until[0].threshold";
+      if (known.count(threshold)) return threshold;
+    }
+  }
+  return path;
 }
 
 Eigen::VectorXd GradientDriver::Nominal() const {
   Eigen::VectorXd p(paths_.size());
-  for (size_t i = 0; i < paths_.size(); ++i) p[i] = known_.at(paths_[i]);
+  for (size_t i = 0; i < paths_.size(); ++i) p[i] = known_.at(parameter_paths_[i]);
   return p;
 }
 
 sim::SimulationResult<double> GradientDriver::Run(const Eigen::VectorXd& p) const {
   sim::Parameters<double> params;
-  for (size_t i = 0; i < paths_.size(); ++i) params.Set(paths_[i], p[i]);
+  for (size_t i = 0; i < paths_.size(); ++i) params.Set(parameter_paths_[i], p[i]);
   return RunChecked(problem_, params);
 }
 
@@ -108,7 +131,7 @@ GradientResult GradientDriver::Evaluate(const Eigen::VectorXd& p, const Gradient
       Jet8 x(p[i]);
       const int slot = i - k * kJetSize;
       if (slot >= 0 && slot < kJetSize) x.v[slot] = 1.0;
-      params.Set(paths_[i], x);
+      params.Set(parameter_paths_[i], x);
     }
     const sim::SimulationResult<Jet8> r = RunChecked(problem_, params);
     ++g.jet_passes;

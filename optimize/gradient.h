@@ -119,6 +119,13 @@ using io::SuggestParameterPath;
 void ValidateParameterPaths(const std::map<std::string, double>& known,
                             const std::vector<std::string>& paths, const std::string& where);
 
+/// The parameter path a gradient's `wrt` entry names: itself when it is one, else the
+/// parameter behind a scenario key that --set takes but that is not a parameter path —
+/// `joints.NAME.release_angle` of a joint written in the shorthand (type + release_angle)
+/// is `joints.NAME.phases[0].until[0].threshold`. Unresolved: returned unchanged.
+std::string ResolveScenarioKey(const sim::Problem& problem, const std::map<std::string, double>& known,
+                               const std::string& path);
+
 /// A problem, P parameter paths and a function of its simulation: values and Jacobian at
 /// any parameter vector. Paths are validated once, on construction. Thread-compatible
 /// (const methods may run concurrently: each builds its own Model and Data).
@@ -126,6 +133,8 @@ class GradientDriver {
  public:
   /// @throws std::invalid_argument for unknown paths (did-you-mean) or a problem that
   ///         cannot be built; `where` names the study or data set in that message.
+  /// `paths` may also be scenario keys ResolveScenarioKey resolves; paths() reports them
+  /// as given.
   GradientDriver(sim::Problem problem, std::vector<std::string> paths,
                  std::shared_ptr<const SimulationFunction> function,
                  const std::string& where = "the gradient driver");
@@ -151,7 +160,8 @@ class GradientDriver {
 
  private:
   sim::Problem problem_;
-  std::vector<std::string> paths_;
+  std::vector<std::string> paths_;            ///< as given (reported)
+  std::vector<std::string> parameter_paths_;  ///< the parameter each names (ResolveScenarioKey)
   std::shared_ptr<const SimulationFunction> function_;
   std::map<std::string, double> known_;
 };

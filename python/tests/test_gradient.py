@@ -100,6 +100,19 @@ class GradientTest(unittest.TestCase):
         d_mass = central(ABORT, ABORT_RELEASE, "bodies.aux.mass", mass, "kg", mass * 1e-3, DAVEML)
         self.assertAlmostEqual(g.gradient["bodies.aux.mass"] / d_mass, 1.0, places=3)
 
+    def test_scenario_key_release_angle(self):
+        # wrt takes the joint shorthand's key as --set does: the simple hinge is written
+        # `type: revolute, release_angle: 20 deg`, whose parameter is the first phase's
+        # threshold; the gradient is reported under the key as given.
+        by_key = sepsim.gradient(HINGE, figure=RELEASE, wrt=["joints.aux_hinge.release_angle", "bodies.aux.mass"])
+        by_path = sepsim.gradient(HINGE, figure=RELEASE, wrt=[THRESHOLD, "bodies.aux.mass"])
+        self.assertEqual(list(by_key.gradient.index), ["joints.aux_hinge.release_angle", "bodies.aux.mass"])
+        self.assertEqual(by_key.gradient.iloc[0], by_path.gradient.iloc[0])
+        self.assertEqual(by_key.gradient.iloc[1], by_path.gradient.iloc[1])
+        self.assertNotEqual(by_key.gradient.iloc[0], 0.0)
+        with self.assertRaises(ValueError):  # both names for one input
+            sepsim.gradient(HINGE, figure=RELEASE, wrt=["joints.aux_hinge.release_angle", THRESHOLD])
+
     def test_unknown_figure_and_path_raise(self):
         with self.assertRaises(sepsim.InputError) as c:
             sepsim.gradient(HINGE, figure="final.aux_hinge.thet {deg}", wrt=[THRESHOLD])
