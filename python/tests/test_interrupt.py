@@ -11,9 +11,10 @@ import unittest
 
 from support import CLI, HINGE, SOURCE, temp_dir
 
-# The simple hinge for 10,000 s at a 10 us fixed step: 1e9 steps, hours of work.
+# The simple hinge for 10,000 s at a 10 us fixed step: 1e9 steps (the step budget raised to
+# match), far more than a minute of work.
 SLOW = {"stop_time": "1e4 s", "integrator.method": "rk4", "integrator.fixed_step": "1e-5 s",
-        "output.interval": "100 s"}
+        "integrator.max_steps": "1000000000", "output.interval": "100 s"}
 SLOW_SET = [f"{k}={v}" for k, v in SLOW.items()]
 DESIGN = os.path.join(SOURCE, "problems", "examples", "design_hinge.yaml")
 STOP_WITHIN_S = 10.0  # a step takes microseconds; the rest is process and thread teardown
@@ -25,7 +26,7 @@ def slow_calibration(d):
     with open(scenario) as f:
         text = f.read()
     text = text.replace("integrator: {method: dopri5, rtol: 1e-10, atol: 1e-10}",
-                        "integrator: {method: rk4, fixed_step: 1e-7 s}")
+                        "integrator: {method: rk4, fixed_step: 1e-7 s, max_steps: 1000000000}")
     text = text.replace("../../data/calibration/interference_coarse.yaml",
                         os.path.join(SOURCE, "data", "calibration", "interference_coarse.yaml"))
     assert "rk4" in text
