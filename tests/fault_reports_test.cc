@@ -1,7 +1,9 @@
 // Faults that end in a report, through the command-line binary: a table lookup beyond its
 // range (each out-of-range policy), a DAVE-ML model that divides by zero, a step budget
-// exhausted, an inertia no body can have, and, in a Monte Carlo study, dispersed masses
-// that are not positive. A failed run must exit 1 with status `failed` in summary.json, a
+// exhausted, an inertia no body can have, a step size that collapses at a pole of the
+// model, a linkage driven to its dead point, and, in a Monte Carlo study, dispersed masses
+// that are not positive and dispersed empty inertias that turn the inertia indefinite as
+// the tank drains (the sample replayed as a run too). A failed run must exit 1 with status `failed` in summary.json, a
 // message that says what failed, where (body, quantity) and when, and the outputs up to
 // that point; a Monte Carlo study must record each such sample as a failed row and finish.
 //
@@ -266,6 +268,208 @@ dispersions:
   const nlohmann::json stats = nlohmann::json::parse(stats_in);
   EXPECT_EQ(stats["failed"], failed);
   EXPECT_EQ(stats["ok"], 60 - failed);
+}
+
+// CD = −100 / (altitude − 8000 m): a thrust along the velocity that grows without bound as
+// the ball falls towards 8,000 m. With s = h − 8000 m the speed grows like a power of 1/s
+// and s reaches 0 in finite time: the solution blows up, the step size collapses.
+const char kPoleModel[] = R"(<?xml version="1.0"?>
+<DAVEfunc xmlns="http://daveml.org/2010/DAVEML">
+  <fileHeader name="pole"><author name="fault_reports_test"/><fileCreationDate date="2026-01-01"/></fileHeader>
+  <variableDef name="altitude" varID="altitudeMSL" units="m"><isInput/></variableDef>
+  <variableDef name="cd" varID="totalCoefficientOfDrag" units="nd">
+    <calculation><math xmlns="http://www.w3.org/1998/Math/MathML">
+      <apply><divide/><cn>-100</cn><apply><minus/><ci>altitudeMSL</ci><cn>8000</cn></apply></apply>
+    </math></calculation>
+    <isOutput/>
+  </variableDef>
+</DAVEfunc>
+)";
+
+// The number after `key` in the message (NaN when absent).
+double NumberAfter(const std::string& message, const std::string& key) {
+  const size_t at = message.find(key);
+  return at == std::string::npos ? std::nan("") : std::stod(message.substr(at + key.size()));
+}
+
+TEST(FaultReports, StepSizeCollapseAtAPoleOfTheModelFailsNamingTheStateAndTime) {
+  const fs::path dir = TempDir("pole");
+  Write(dir / "pole.dml", kPoleModel);
+  Write(dir / "drop.yaml", Scenario("{model: daveml, file: pole.dml, " + std::string(kReference) + "}"));
+  const CliRun r = Sepsim("run " + (dir / "drop.yaml").string() + " -o " + (dir / "out").string(), dir);
+  const nlohmann::json s = Summary(dir / "out");
+  ExpectFailedWithOutputs(r, dir / "out", s);
+  const std::string m = s["message"];
+  EXPECT_EQ(m.rfind("step size underflow at t = ", 0), 0u) << m;
+  EXPECT_NE(m.find("min_step = 1e-12 s"), std::string::npos) << m;
+  // The component whose error stopped the step: the ball's velocity along the vertical
+  // (ECEF x at latitude 0, longitude 0).
+  EXPECT_NE(m.find("largest error estimate in ball.vx"), std::string::npos) << m;
+  // The pole is reached before the vacuum fall time to 8,000 m (15.3 s: the model pushes
+  // the ball down) and after 11.7 s: the thrust is (v / 150 m/s)² · 738 m²/s² / (h − 8000 m),
+  // below 2.5 m/s² (0.25 g) above 8,300 m, so with at most 1.25 g the ball needs
+  // √(2 · 844 m / 12.3 m/s²) = 11.7 s to fall from 9,144 m to 8,300 m.
+  const double t = MessageTime(m);
+  EXPECT_GT(t, 11.7) << m;
+  EXPECT_LT(t, 15.3) << m;
+  EXPECT_NEAR(s["final_time_s"].get<double>(), t, 1e-6) << m;
+  EXPECT_GT(HistoryTimes(dir / "out").back(), 11.0);
+}
+
+// An actuated linkage (LC = 0: one core pivot P) whose lower link L1 shortens at 2 ft/s
+// from 8 ft: the triangle P, Q1, Q2 of sides L1, L2 = 18 ft, LA = 20 ft is flat at
+// L1 = LA − L2 = 2 ft, at t = 3 s exactly: the two link rows are then dependent and the
+// linkage cannot be driven further (its angle would have to move infinitely fast).
+TEST(FaultReports, LinkageDrivenToItsDeadPointFailsNamingTheJointAndTime) {
+  const fs::path dir = TempDir("linkage");
+  Write(dir / "link.yaml", R"(name: link_dead
+stop_time: 6 s
+earth: {shape: flat}
+gravity: {model: constant}
+atmosphere: {model: none}
+bodies:
+  core:
+    mass: 485397 lbm
+    inertia: {xx: 429000 slug*ft^2, yy: 10020000 slug*ft^2, zz: 10000000 slug*ft^2}
+    cg: [53.0 ft, 0 ft, 0 ft]
+    initial:
+      altitude: 163000 ft
+      velocity_ned: [6883 ft/s, 0 ft/s, 0 ft/s]
+  aux:
+    mass: 94860 lbm
+    inertia: {xx: 190500 slug*ft^2, yy: 4920000 slug*ft^2, zz: 4910000 slug*ft^2}
+    cg: [68.3 ft, 0 ft, 0 ft]
+joints:
+  - name: aux_link
+    parent: core
+    child: aux
+    parent_point: [100 ft, 0 ft, -8 ft]
+    child_point: [100 ft, 0 ft, 5 ft]
+    l1: 8 ft
+    l1_rate: -2 ft/s
+    l2: 18 ft
+    la: 20 ft
+    lc: 0 ft
+    phases:
+      - {type: linkage, until: [{angle: 80 deg}]}
+      - {type: free}
+output: {interval: 0.1 s}
+)");
+  const CliRun r = Sepsim("run " + (dir / "link.yaml").string() + " -o " + (dir / "out").string(), dir);
+  const nlohmann::json s = Summary(dir / "out");
+  ExpectFailedWithOutputs(r, dir / "out", s);
+  const std::string m = s["message"];
+  EXPECT_NE(m.find("joint 'aux_link' (linkage between 'core' and 'aux') is at its dead point: "
+                   "its links are in line"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("the joint rows are dependent"), std::string::npos) << m;
+  // At the last accepted state L1 is 2 ft (0.6096 m) to the step left before the dead
+  // point (the steps shrink to 1e-12 s there).
+  EXPECT_NEAR(NumberAfter(m, "L1 = "), 0.6096, 1e-6) << m;
+  EXPECT_NEAR(NumberAfter(m, "LA = "), 6.096, 1e-9) << m;
+  EXPECT_NEAR(MessageTime(m), 3.0, 1e-6) << m;
+  EXPECT_NEAR(s["final_time_s"].get<double>(), 3.0, 1e-6) << m;
+  EXPECT_NEAR(HistoryTimes(dir / "out").back(), 2.9, 1e-9);  // the last output before it
+}
+
+// A stage burning 800 kg of its 1,000 kg in 23.5 s (100 kN, Isp 300 s), its inertia
+// linear in the propellant between full (yy 8,000 kg m²) and empty (yy dispersed about
+// 2,000 kg m², σ 2,000): an empty yy below 0 makes the inertia indefinite once
+//   P < P* = 800 kg · (−yy_e) / (8000 − yy_e),  at t* = (800 kg − P*) / ṁ.
+const char kStage[] = R"(name: stage_burn
+stop_time: 30 s
+atmosphere: {model: none}
+gravity: {g0: 0}
+bodies:
+  stage:
+    mass: 1000 kg
+    cg: [5 m, 0 m, 0 m]
+    inertia: {xx: 400 kg*m^2, yy: 8000 kg*m^2, zz: 8000 kg*m^2}
+    tanks:
+      - {name: main, capacity: 800 kg}
+    empty:
+      inertia: {xx: 100 kg*m^2, yy: 2000 kg*m^2, zz: 2000 kg*m^2}
+    initial:
+      altitude: 100 km
+      rates: {p: 0 deg/s, q: 1 deg/s, r: 0 deg/s}
+    engines:
+      - {vacuum_thrust: 100000 N, isp: 300 s, tank: main, position: [9 m, 0 m, 0 m], direction: [1, 0, 0]}
+integrator: {max_step: 0.1 s}
+output: {interval: 0.5 s}
+)";
+
+// ṁ = T / (g0 Isp) [kg/s] and the time the inertia stops being positive definite.
+constexpr double kStageFlow = 100000.0 / (9.80665 * 300.0);
+double IndefiniteInertiaTime(double yy_empty) {
+  const double p_star = 800.0 * -yy_empty / (8000.0 - yy_empty);
+  return (800.0 - p_star) / kStageFlow;
+}
+
+TEST(FaultReports, MonteCarloSamplesWhoseInertiaTurnsIndefiniteAsTheTankDrainsAreFailedRows) {
+  const fs::path dir = TempDir("inertia_in_run");
+  Write(dir / "stage.yaml", kStage);
+  Write(dir / "study.yaml", R"(scenario: stage.yaml
+seed: 3
+samples: 20
+dispersions:
+  bodies.stage.empty.inertia.yy: {normal: {mean_delta: 0 kg*m^2, sigma: 2000 kg*m^2}}
+)");
+  const CliRun r = Sepsim("montecarlo " + (dir / "study.yaml").string() + " --threads 2 --out " +
+                           (dir / "mc").string(),
+                       dir);
+  ASSERT_EQ(r.exit_code, 0) << r.stderr_text;
+  std::ifstream table(dir / "mc" / "samples.csv");
+  std::string line;
+  std::getline(table, line);  // header: index, status, the dispersed yy, figures, reason
+  ASSERT_EQ(line.rfind("index,status,bodies.stage.empty.inertia.yy,", 0), 0u) << line;
+  int rows = 0, failed = 0, first_failed = -1;
+  while (std::getline(table, line)) {
+    ++rows;
+    std::stringstream cells(line);
+    std::string index, status, yy;
+    std::getline(cells, index, ',');
+    std::getline(cells, status, ',');
+    std::getline(cells, yy, ',');
+    const double yy_empty = std::stod(yy);
+    // Every sample with an empty yy below 0 fails (at P = 0 the inertia is the empty one),
+    // every other one completes.
+    EXPECT_EQ(status == "failed", yy_empty < 0.0) << line;
+    if (status != "failed") continue;
+    ++failed;
+    if (first_failed < 0) first_failed = std::stoi(index);
+    EXPECT_NE(line.find("body 'stage': its mass properties with "), std::string::npos) << line;
+    EXPECT_NE(line.find("inertia not positive definite: principal moments -"), std::string::npos)
+        << line;
+    // Found at the end of the step (≤ 0.1 s, max_step) in which it happens.
+    const double t = MessageTime(line);
+    EXPECT_GE(t, IndefiniteInertiaTime(yy_empty) - 1e-9) << line;
+    EXPECT_LE(t, IndefiniteInertiaTime(yy_empty) + 0.1 + 1e-9) << line;
+  }
+  EXPECT_EQ(rows, 20);
+  EXPECT_GT(failed, 0);
+  EXPECT_LT(failed, 20);
+  std::ifstream stats_in(dir / "mc" / "statistics.json");
+  const nlohmann::json stats = nlohmann::json::parse(stats_in);
+  EXPECT_EQ(stats["failed"], failed);
+  EXPECT_EQ(stats["ok"], 20 - failed);
+
+  // The first failed sample replayed as a run: status failed, the same report, and the
+  // history up to it.
+  ASSERT_GE(first_failed, 0);
+  const CliRun replay = Sepsim("run " + (dir / "mc" / "study.yaml").string() + " --sample " +
+                                   std::to_string(first_failed) + " -o " + (dir / "replay").string(),
+                               dir);
+  const nlohmann::json s = Summary(dir / "replay");
+  ExpectFailedWithOutputs(replay, dir / "replay", s);
+  const std::string m = s["message"];
+  EXPECT_NE(m.find("body 'stage': its mass properties with "), std::string::npos) << m;
+  EXPECT_NE(m.find("kg of propellant on board are not those of a rigid body (inertia not "
+                   "positive definite"),
+            std::string::npos)
+      << m;
+  EXPECT_NEAR(s["final_time_s"].get<double>(), MessageTime(m), 1e-6) << m;
+  EXPECT_GT(HistoryTimes(dir / "replay").back(), MessageTime(m) - 0.5 - 1e-9);
 }
 
 }  // namespace

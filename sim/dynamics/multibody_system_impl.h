@@ -6,6 +6,8 @@
 #include <sstream>
 #include <vector>
 
+#include <Eigen/Eigenvalues>
+
 #include "sim/core/rotation.h"
 #include "sim/dynamics/environment_eval.h"
 #include "sim/dynamics/interference_eval.h"
@@ -51,6 +53,40 @@ SEPSIM_FLATTEN void UpdateMassProperties(const Model<T>& model, const BodyModel<
   T propellant(0.0);
   for (const int k : body.mass_model.tanks) propellant += x[model.tanks[k].state];
   SetMassProperties(body.mass_model, propellant, bd);
+}
+
+/// Empty when the current mass properties of a body with tanks (UpdateMassProperties) are
+/// those of a rigid body — mass > 0, inertia positive definite (Sylvester: the leading
+/// minors of the inertia are positive) —, else what is wrong, naming the body, the
+/// propellant on board and the principal moments. Between a full and an empty state that
+/// are both physical every state is (a convex combination); an empty inertia that is not
+/// (a dispersed one) makes the inertia indefinite once enough propellant is gone, and the
+/// equations of motion then have no meaning (a rotation about that axis would accelerate
+/// against its moment).
+template <typename T>
+std::string MassPropertiesFault(const BodyModel<T>& body, const BodyData<T>& bd) {
+  const double m = ValueOf(bd.mass_now.mass);
+  Eigen::Matrix3d I;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) I(i, j) = ValueOf(bd.I_B_now(i, j));
+  const double d2 = I(0, 0) * I(1, 1) - I(0, 1) * I(1, 0);
+  if (m > 0.0 && std::isfinite(m) && I(0, 0) > 0.0 && d2 > 0.0 && I.determinant() > 0.0 &&
+      I.allFinite())
+    return "";
+  std::ostringstream out;
+  out.precision(6);
+  out << "body '" << body.name << "': its mass properties with " << ValueOf(bd.propellant)
+      << " kg of propellant on board are not those of a rigid body (";
+  if (!(m > 0.0) || !std::isfinite(m)) {
+    out << "mass " << m << " kg";
+  } else {
+    const Eigen::Vector3d principal = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(
+        I, Eigen::EigenvaluesOnly).eigenvalues();
+    out << "inertia not positive definite: principal moments " << principal[0] << ", "
+        << principal[1] << ", " << principal[2] << " kg*m^2";
+  }
+  out << ")";
+  return out.str();
 }
 
 /// Which tank each engine of body b draws from now: its first feed whose tank is not dry
@@ -360,6 +396,78 @@ std::string MultibodySystem<T>::StateName(int i) const {
   return model_.bodies[b].name + "." + kNames[i % kBodyStateSize];
 }
 
+/// What is known to be wrong with the model at the state x a run failed at, naming the
+/// part and the quantity; empty when nothing is (Simulate appends it to the failure
+/// message): a body whose current mass properties are not physical (MassPropertiesFault),
+/// a linkage phase at its dead point (its two link lines in one: the joint rows are
+/// dependent, the motion is not determined). Uses data_'s body records as scratch.
+template <typename T>
+std::string FailureDiagnosis(const Model<T>& model_, Data<T>& data_, const VectorX<T>& x) {
+  if (x.size() != model_.StateSize()) return "";
+  std::string out;
+  auto add = [&](const std::string& s) { out += (out.empty() ? "" : "; ") + s; };
+  for (const BodyModel<T>& body : model_.bodies) {
+    if (!body.mass_model.enabled) continue;
+    BodyData<T>& bd = data_.bodies[&body - model_.bodies.data()];
+    multibody_detail::UpdateMassProperties(model_, body, x, &bd);
+    add(multibody_detail::MassPropertiesFault(body, bd));
+  }
+  // Linkages: the rows of the two links, forces along P1Q1 and P2Q2 on the child's planar
+  // motion, are dependent exactly when the two link lines are one line (with LC = 0, P1 =
+  // P2: when P1, Q1 and Q2 are in line, the triangle of L1, L2 and LA is flat). Measured by
+  // the sine of the angle between the links and, with LC > 0, the distance of P2 from the
+  // line P1Q1 over LC. Below 1e-3 the joint solver's Schur complement has a pivot ~1e-6 of
+  // its diagonal (it stops itself at 1e-10): a run that fails there failed at the dead point.
+  for (size_t j = 0; j < model_.mechanism.joints.size(); ++j) {
+    const JointModel<T>& jm = model_.mechanism.joints[j];
+    if (data_.mechanism.joints[j].type != JointType::kLinkage) continue;
+    auto pose = [&](int b, Vector3<double>* p, Matrix3<double>* R) {
+      const int o = model_.BodyOffset(b);
+      Vector4<double> q;
+      for (int k = 0; k < 3; ++k) (*p)[k] = ValueOf(x[o + k]);
+      for (int k = 0; k < 4; ++k) q[k] = ValueOf(x[o + 6 + k]);
+      *R = RotationFromQuaternion<double>(q);
+    };
+    Vector3<double> pA, pB;
+    Matrix3<double> RA, RB;
+    pose(jm.parent, &pA, &RA);
+    pose(jm.child, &pB, &RB);
+    Vector3<double> p_P1, p_Q1, x_Jp, x_Jc;
+    Matrix3<double> R_PJp, R_CJc;
+    for (int a = 0; a < 3; ++a) {
+      p_P1[a] = ValueOf(jm.p_PoJp_P[a]);
+      p_Q1[a] = ValueOf(jm.p_CoJc_C[a]);
+      for (int b = 0; b < 3; ++b) {
+        R_PJp(a, b) = ValueOf(jm.R_PJp(a, b));
+        R_CJc(a, b) = ValueOf(jm.R_CJc(a, b));
+      }
+    }
+    const double lc = ValueOf(jm.lc), la = ValueOf(jm.la), l2 = ValueOf(jm.l2);
+    const Vector3<double> P1 = pA + RA * p_P1, Q1 = pB + RB * p_Q1;
+    const Vector3<double> P2 = P1 + RA * R_PJp.col(0) * lc, Q2 = Q1 + RB * R_CJc.col(0) * la;
+    const Vector3<double> d1 = Q1 - P1, d2 = Q2 - P2;
+    if (!(d1.norm() > 0.0) || !(d2.norm() > 0.0)) continue;
+    const Vector3<double> u1 = d1 / d1.norm(), u2 = d2 / d2.norm();
+    double in_line = u1.cross(u2).norm();
+    if (lc > 0.0) in_line = std::max(in_line, u1.cross(P2 - P1).norm() / lc);
+    if (!(in_line < 1e-3)) continue;
+    // θ as the joint's channel (joint_kinematics.h, JointAngleWith).
+    const Vector3<double> xp = RA * R_PJp.col(0), zp = RA * R_PJp.col(2);
+    const Vector3<double> xc = RB * R_CJc.col(0), zc = RB * R_CJc.col(2);
+    const double theta = std::atan2(xp.dot(zc) - zp.dot(xc), xp.dot(xc) + zp.dot(zc));
+    std::ostringstream m;
+    m.precision(6);
+    m << "joint '" << jm.name << "' (linkage between '" << model_.bodies[jm.parent].name
+      << "' and '" << model_.bodies[jm.child].name << "') is at its dead point: its links are "
+      << "in line (sine " << in_line << "), the joint rows are dependent and the motion is "
+      << "not determined (L1 = " << d1.norm() << " m, L2 = " << l2 << " m, LA = " << la
+      << " m, LC = " << lc << " m, THETA = " << theta * (180.0 / 3.14159265358979323846)
+      << " deg)";
+    add(m.str());
+  }
+  return out;
+}
+
 namespace multibody_detail {
 
 // The knot `knot` of a schedule that starts at `start`, as the last time value whose
@@ -520,14 +628,19 @@ RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) 
   const bool normalized = NormalizeDriftedAttitudes(model_, x);
   *changed = false;
   RhsStatus status;
-  if (model_.mechanism.project) {
-    // The joint solver's masses of the bodies with tanks at this state (joints.h).
-    for (const BodyModel<T>& body : model_.bodies)
-      if (body.mass_model.enabled)
-        multibody_detail::UpdateMassProperties(model_, body, *x,
-                                               &data_.bodies[&body - model_.bodies.data()]);
-    status = ProjectOntoJoints(model_, t, x, &data_, changed);
+  // The mass properties of the bodies with tanks at this accepted state: physical
+  // (MassPropertiesFault), and the joint solver's masses (joints.h). Checked here, at step
+  // ends, not in the right-hand side: a trial stage past a tank's depletion (before the
+  // event is located) may see negative propellant, which the step control rejects or the
+  // event replaces; an accepted state never carries it.
+  for (const BodyModel<T>& body : model_.bodies) {
+    if (!body.mass_model.enabled) continue;
+    BodyData<T>& bd = data_.bodies[&body - model_.bodies.data()];
+    multibody_detail::UpdateMassProperties(model_, body, *x, &bd);
+    std::string fault = multibody_detail::MassPropertiesFault(body, bd);
+    if (!fault.empty()) return RhsStatus{false, std::move(fault)};
   }
+  if (model_.mechanism.project) status = ProjectOntoJoints(model_, t, x, &data_, changed);
   *changed = *changed || normalized;
   return status;
 }

@@ -61,12 +61,17 @@ class ExplicitRkStepper final : public Stepper<T> {
   /// Tries a step of size h from (t_, x_) to t_new_: fills x_new_ (and f_new_ for DOPRI5)
   /// and the error norm *err (0 for RK4).
   bool Attempt(double h, double* err, std::string* message);
-  /// Accumulates one component into the error norm.
-  void AddError(int i, double e, double* acc) const {
+  /// Accumulates one component into the error norm, and remembers the component with the
+  /// largest scaled error of the attempt (named when the step size collapses).
+  void AddError(int i, double e, double* acc) {
     if (weight_[i] <= 0.0) return;
     const double sk = options_.atol + options_.rtol * std::max(std::abs(ValueOf(x_[i])),
                                                                std::abs(ValueOf(x_new_[i])));
     const double r = weight_[i] * e / sk;
+    if (!std::isnan(worst_error_) && !(std::abs(r) <= worst_error_)) {  // the first NaN too
+      worst_error_ = std::abs(r);
+      worst_component_ = i;
+    }
     if (options_.error_norm == ErrorNorm::kMax)
       *acc = std::max(*acc, std::abs(r));
     else
@@ -92,6 +97,15 @@ class ExplicitRkStepper final : public Stepper<T> {
   double h_step_ = 0.0;  ///< [s] last accepted step
   double facold_ = 1e-4;
   bool last_rejected_ = false;
+  // The component with the largest scaled error in the last attempt (−1: none yet).
+  int worst_component_ = -1;
+  double worst_error_ = 0.0;
+  /// "; largest error estimate in NAME" for a step-size failure, or empty.
+  std::string WorstComponentNote() const {
+    return worst_component_ >= 0
+               ? "; largest error estimate in " + system_.StateName(worst_component_)
+               : std::string();
+  }
   // Stage buffers, allocated once.
   VectorX<T> f_, f_new_, k2_, k3_, k4_, k5_, k6_, xs_;
   // DOPRI5 continuous extension (rcont2…rcont5 of Hairer's code; rcont1 is x_).
@@ -194,6 +208,8 @@ template <typename T>
 bool ExplicitRkStepper<T>::Attempt(double h, double* err, std::string* message) {
   const T& t = t_;
   double acc = 0.0;
+  worst_component_ = -1;
+  worst_error_ = 0.0;
   switch (method_) {
     case IntegratorMethod::kDopri5: {
       constexpr double c2 = 0.2, c3 = 0.3, c4 = 0.8, c5 = 8.0 / 9.0;
@@ -278,7 +294,7 @@ bool ExplicitRkStepper<T>::Step(double t_end, std::string* message) {
   for (int rejections = 0;; ++rejections) {
     if (rejections > 100) {  // a landing sliver that keeps failing cannot shrink below itself
       *message = "step size underflow at t = " + FormatTime(tv) + " s (" +
-                 std::to_string(rejections) + " rejections in a row)";
+                 std::to_string(rejections) + " rejections in a row" + WorstComponentNote() + ")";
       return false;
     }
     double h = h_;
@@ -291,7 +307,8 @@ bool ExplicitRkStepper<T>::Step(double t_end, std::string* message) {
     if (landing) h = remaining;
     if (!landing && (h < options_.min_step || 0.1 * h <= std::abs(tv) * DBL_EPSILON)) {
       *message = "step size underflow at t = " + FormatTime(tv) + " s (h = " + FormatTime(h) +
-                 " s, min_step = " + FormatTime(options_.min_step) + " s)";
+                 " s, min_step = " + FormatTime(options_.min_step) + " s" + WorstComponentNote() +
+                 ")";
       return false;
     }
     t_new_ = t_ + h;
