@@ -39,6 +39,14 @@ if(NOT SEPSIM_SANITIZE)
   set_tests_properties(mpi_kill_resume_test PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 endif()
 
+# Runs and Monte Carlo studies killed with SIGKILL at seeded random moments while they write
+# their outputs: every file left is whole (byte-identical to an uninterrupted run's) or
+# absent (11 kills: ≈ 10 s wall on an idle machine, 2 s of CPU). Process timing, so only in the release pass.
+if(NOT SEPSIM_SANITIZE)
+  add_test(NAME kill_write_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_write_test.sh $<TARGET_FILE:sepsim>)
+  set_tests_properties(kill_write_test PROPERTIES TIMEOUT 300)
+endif()
+
 add_subdirectory(fuzz)
 
 # The CMake package: install into a temporary prefix, build examples/cmake_consumer against
