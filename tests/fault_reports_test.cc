@@ -1,11 +1,12 @@
 // Faults that end in a report, through the command-line binary: a table lookup beyond its
 // range (each out-of-range policy), a DAVE-ML model that divides by zero, a step budget
 // exhausted, an inertia no body can have, a step size that collapses at a pole of the
-// model, a linkage driven to its dead point, and, in a Monte Carlo study, dispersed masses
-// that are not positive and dispersed empty inertias that turn the inertia indefinite as
-// the tank drains (the sample replayed as a run too). A failed run must exit 1 with status `failed` in summary.json, a
-// message that says what failed, where (body, quantity) and when, and the outputs up to
-// that point; a Monte Carlo study must record each such sample as a failed row and finish.
+// model, a state that overflows, a linkage driven to its dead point, and, in a Monte Carlo
+// study, dispersed masses that are not positive and dispersed empty inertias that turn the
+// inertia indefinite as the tank drains (the sample replayed as a run too). A failed run
+// must exit 1 with status `failed` in summary.json, a message that says what failed, where
+// (body, quantity) and when, and the outputs up to that point; a Monte Carlo study must
+// record each such sample as a failed row and finish.
 //
 // The scenario: a ball dropped from 30,000 ft over a non-rotating WGS-84 Earth (US 1976),
 // whose drag is given by a table or a DAVE-ML model written here.
@@ -314,6 +315,48 @@ TEST(FaultReports, StepSizeCollapseAtAPoleOfTheModelFailsNamingTheStateAndTime) 
   EXPECT_LT(t, 15.3) << m;
   EXPECT_NEAR(s["final_time_s"].get<double>(), t, 1e-6) << m;
   EXPECT_GT(HistoryTimes(dir / "out").back(), 11.0);
+}
+
+// CD = [h < 8000 m] · 1e307 / (q̄ + 1 Pa) on a 14.59 m² reference: a drag of 1.46e308 N
+// (finite) on a ball of 1.459 kg below 8,000 m, an acceleration of 1e308 m/s².
+const char kOverflowModel[] = R"(<?xml version="1.0"?>
+<DAVEfunc xmlns="http://daveml.org/2010/DAVEML">
+  <fileHeader name="overflow"><author name="fault_reports_test"/><fileCreationDate date="2026-01-01"/></fileHeader>
+  <variableDef name="altitude" varID="altitudeMSL" units="m"><isInput/></variableDef>
+  <variableDef name="qbar" varID="dynamicPressure" units="Pa"><isInput/></variableDef>
+  <variableDef name="cd" varID="totalCoefficientOfDrag" units="nd">
+    <calculation><math xmlns="http://www.w3.org/1998/Math/MathML">
+      <apply><times/>
+        <apply><lt/><ci>altitudeMSL</ci><cn>8000</cn></apply>
+        <apply><divide/><cn>1e307</cn><apply><plus/><ci>dynamicPressure</ci><cn>1</cn></apply></apply>
+      </apply>
+    </math></calculation>
+    <isOutput/>
+  </variableDef>
+</DAVEfunc>
+)";
+
+TEST(FaultReports, NonFiniteStateFailsNamingTheStateAndTime) {
+  const fs::path dir = TempDir("overflow");
+  Write(dir / "over.dml", kOverflowModel);
+  std::string scenario =
+      Scenario("{model: daveml, file: over.dml, reference: {area: 14.59 m^2, span: 0.5 ft, chord: 0.5 ft}}");
+  scenario.replace(scenario.find("mass: 1 slug"), 12, "mass: 1.459 kg");
+  Write(dir / "drop.yaml", scenario);
+  // RK4 with 10 s steps. Step 10 s → 20 s: the ball is at 8,654 m falling at 98 m/s; the
+  // second stage (t = 15 s, x + 5 s · k1) is at 8,164 m, the third (x + 5 s · k2, 147 m/s)
+  // at 7,919 m, below 8,000 m: its acceleration is 1e308 m/s², and the fourth stage's
+  // state x + 10 s · k3 has a speed of 1e309 m/s, beyond a double: at t = 20 s.
+  const CliRun r = Sepsim("run " + (dir / "drop.yaml").string() +
+                              " --set integrator.method=rk4 --set 'integrator.fixed_step=10 s' -o " +
+                              (dir / "out").string(),
+                          dir);
+  const nlohmann::json s = Summary(dir / "out");
+  ExpectFailedWithOutputs(r, dir / "out", s);
+  const std::string m = s["message"];
+  EXPECT_EQ(m, "non-finite state ball.vx at t = 20 s") << m;
+  EXPECT_DOUBLE_EQ(s["final_time_s"].get<double>(), 10.0);  // the last accepted step
+  EXPECT_DOUBLE_EQ(HistoryTimes(dir / "out").back(), 10.0);
 }
 
 // An actuated linkage (LC = 0: one core pivot P) whose lower link L1 shortens at 2 ft/s
