@@ -368,9 +368,16 @@ DesignStudySpec ReadDesignStudyFromString(const std::string& text, const std::st
   std::vector<std::string> overrides;
   YAML::Node set = top.Node("set");
   if (set.IsDefined() && !set.IsNull()) {
-    if (!set.IsSequence()) top.Error("set", "set: expected a list of \"PATH=VALUE\" strings");
-    else
-      for (const YAML::Node& s : set) overrides.push_back(s.as<std::string>());
+    if (!set.IsSequence()) {
+      top.Error("set", "set: expected a list of \"PATH=VALUE\" strings");
+    } else {
+      for (size_t i = 0; i < set.size(); ++i) {
+        if (set[i].IsScalar())
+          overrides.push_back(set[i].Scalar());
+        else
+          cx.Error(set[i].Mark(), "set", "set[" + std::to_string(i) + "]: expected a \"PATH=VALUE\" string");
+      }
+    }
   }
   overrides.insert(overrides.end(), scenario_overrides.begin(), scenario_overrides.end());
   study.scenario_overrides = overrides;

@@ -10,7 +10,6 @@
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -352,11 +351,20 @@ void CheckProbabilities(io::ReadContext* context, const io::MonteCarloStudySpec&
   } catch (const std::exception&) {
   }
   std::vector<io::Diagnostic> diagnostics = context.diagnostics();
-  static const std::regex kUnknown("'([^']+)' is not a scenario path$");
+  // "… 'PATH' is not a scenario path", found by hand: std::regex matches recursively, a
+  // stack frame per character, and a path of 100,000 characters overflowed the stack. A
+  // path longer than any scenario path by far gets no suggestion (edit distances to every
+  // known path would cost its length times theirs).
+  const std::string tail = "' is not a scenario path";
   for (io::Diagnostic& d : diagnostics) {
-    std::smatch m;
-    if (!std::regex_search(d.message, m, kUnknown)) continue;
-    const std::string guess = SuggestParameterPath(known, m[1].str());
+    const std::string& msg = d.message;
+    if (msg.size() <= tail.size() || msg.compare(msg.size() - tail.size(), tail.size(), tail) != 0)
+      continue;
+    const size_t close = msg.size() - tail.size();
+    const size_t open = msg.rfind('\'', close - 1);
+    if (open == std::string::npos || open + 1 == close) continue;
+    const std::string path = msg.substr(open + 1, close - open - 1);
+    const std::string guess = path.size() > 1000 ? std::string() : SuggestParameterPath(known, path);
     d.message +=
         guess.empty() ? " (see sepsim params SCENARIO)" : " (did you mean '" + guess + "'?)";
   }

@@ -211,6 +211,26 @@ TEST(LoadStudy, ReportsEveryErrorWithItsLocation) {
   }
 }
 
+// A path of 100,000 characters (an explicit YAML key) is an unknown path like any other:
+// it used to overflow the stack of the pattern that finds the path in the message.
+TEST(MonteCarloStudy, AnUnknownPathOfAHundredThousandCharactersIsAnError) {
+  const fs::path dir = TempDir("long_path");
+  const std::string path = "bodies.ball." + std::string(100000, 'x');
+  const fs::path file = WriteStudy(dir, "scenario: " + Cannonball() +
+                                            "\nsamples: 5\ndispersions:\n  ? " + path +
+                                            "\n  : {normal: {mean: 1 slug, sigma: 0.1 slug}}\n");
+  try {
+    LoadStudy(file.string());
+    FAIL() << "expected a LoadError";
+  } catch (const io::LoadError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(file.string() + ":4:5: dispersions." + path + ": '" + path +
+                        "' is not a scenario path (see sepsim params SCENARIO)"),
+              std::string::npos)
+        << what.substr(0, 300);
+  }
+}
+
 // ------------------------------------------------------------------------ determinism
 
 MonteCarloResult RunStudy(const Study& s, const fs::path& dir, int threads, bool resume = false,

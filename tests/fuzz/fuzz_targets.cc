@@ -9,7 +9,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -64,15 +63,32 @@ void SetOutcome(const std::string& message) {
 
 // Every line of an error about a file must say where: "file:LINE:COLUMN: " (or "file:LINE: "
 // for a row of a data file) or the command-line override it came from.
+// Scanned by hand: std::regex matches recursively, one stack frame per character, and a
+// message of a few ten thousand characters (a mutated file that quotes a long line)
+// overflowed the stack.
+bool LineLocated(const std::string& line) {
+  if (line.rfind("--set ", 0) == 0 || line.rfind("--vary ", 0) == 0) return true;
+  auto digits = [&](size_t i) {  // end of a run of digits at i (i when none)
+    while (i < line.size() && line[i] >= '0' && line[i] <= '9') ++i;
+    return i;
+  };
+  for (size_t p = line.find(':'); p != std::string::npos; p = line.find(':', p + 1)) {
+    size_t e = digits(p + 1);
+    if (e == p + 1) continue;
+    if (e < line.size() && line[e] == ':' && digits(e + 1) > e + 1) e = digits(e + 1);
+    if (line.compare(e, 2, ": ") == 0) return true;
+  }
+  return false;
+}
+
 bool Located(const std::string& message) {
-  static const std::regex kLocation(R"(^(--set |--vary |[^\n]*?:[0-9]+(:[0-9]+)?: )[\s\S]*$)");
   std::istringstream lines(message);
   std::string line;
   bool any = false;
   while (std::getline(lines, line)) {
     if (line.empty()) continue;
     any = true;
-    if (!std::regex_match(line, kLocation)) return false;
+    if (!LineLocated(line)) return false;
   }
   return any;
 }
