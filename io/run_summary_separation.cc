@@ -1,8 +1,10 @@
 // The separation figures of the run summary (README "What a run reports"),
 // computed from the recorded samples (output times plus the event times, where the
 // trajectory has a sample before and after each event).
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "io/run_output.h"
 
@@ -18,11 +20,11 @@ struct Extremum {
   int sample = -1;
 };
 
-// Minimum (or maximum of f) over the finite samples.
+// Minimum (or maximum of f) over the finite samples from sample `first` on.
 template <typename F>
-Extremum Extreme(const sim::Trajectory<double>& tr, F f, bool maximum) {
+Extremum Extreme(const sim::Trajectory<double>& tr, F f, bool maximum, size_t first = 0) {
   Extremum e;
-  for (size_t k = 0; k < tr.samples.size(); ++k) {
+  for (size_t k = first; k < tr.samples.size(); ++k) {
     const double v = f(tr.samples[k]);
     if (!std::isfinite(v)) continue;
     if (e.sample < 0 || (maximum ? v > e.value : v < e.value)) {
@@ -36,12 +38,13 @@ Extremum Extreme(const sim::Trajectory<double>& tr, F f, bool maximum) {
 
 // Refines a sampled interior minimum by the parabola through it and its neighbours (with
 // distinct times); kept only if the vertex lies between the neighbours and below the
-// sample. For a smooth clearance the error is then O(Δt³) instead of O(Δt²).
-void RefineMinimum(const sim::Trajectory<double>& tr, int c, Extremum* e) {
+// sample. For a smooth clearance the error is then O(Δt³) instead of O(Δt²). Neighbours
+// before sample `first` are not used.
+void RefineMinimum(const sim::Trajectory<double>& tr, int c, Extremum* e, int first = 0) {
   const int k = e->sample;
-  if (k <= 0 || k + 1 >= static_cast<int>(tr.samples.size())) return;
+  if (k <= first || k + 1 >= static_cast<int>(tr.samples.size())) return;
   int a = k - 1, b = k + 1;
-  while (a > 0 && tr.samples[a][0] == tr.samples[k][0]) --a;
+  while (a > first && tr.samples[a][0] == tr.samples[k][0]) --a;
   while (b + 1 < static_cast<int>(tr.samples.size()) && tr.samples[b][0] == tr.samples[k][0]) ++b;
   const double t0 = tr.samples[a][0], t1 = tr.samples[k][0], t2 = tr.samples[b][0];
   const double y0 = tr.samples[a][c], y1 = tr.samples[k][c], y2 = tr.samples[b][c];
@@ -76,10 +79,18 @@ nlohmann::json SeparationSummary(const sim::Model<double>& model,
   json s;
   // Release times: every joint phase change seen in the samples.
   json releases = json::array();
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  // Per joint: the time from which it is free (NaN: never), for the minima after release.
+  std::vector<double> free_from(model.mechanism.joints.size(), kNaN);
   for (size_t j = 0; j < model.mechanism.joints.size(); ++j) {
     const auto& jm = model.mechanism.joints[j];
     const int c = column(jm.name + ".phase");
     if (c < 0) continue;
+    if (!tr.samples.empty()) {
+      const int p0 = static_cast<int>(tr.samples[0][c]);
+      if (p0 >= 0 && p0 < static_cast<int>(jm.phases.size()) && jm.phases[p0].type == sim::JointType::kFree)
+        free_from[j] = tr.samples[0][0];
+    }
     for (size_t k = 1; k < tr.samples.size(); ++k) {
       const int from = static_cast<int>(tr.samples[k - 1][c]), to = static_cast<int>(tr.samples[k][c]);
       if (from == to) continue;
@@ -88,6 +99,7 @@ nlohmann::json SeparationSummary(const sim::Model<double>& model,
       releases.push_back({{"joint", jm.name}, {"time_s", tr.samples[k][0]}, {"from_phase", from},
                           {"to_phase", to}, {"to_type", std::string(sim::JointTypeName(type))},
                           {"released", type == sim::JointType::kFree}});
+      free_from[j] = type == sim::JointType::kFree ? tr.samples[k][0] : kNaN;
     }
   }
   s["release_times"] = releases;
@@ -101,6 +113,43 @@ nlohmann::json SeparationSummary(const sim::Model<double>& model,
     clearances[mon.channel] = Ext(e, "min_m");
   }
   s["min_clearance"] = clearances;
+  // Minimum clearances after release: from the time the two bodies are free of each other
+  // (every joint between them free; for two bodies not joined to each other, every joint
+  // of either body free: both have left the cluster). Bodies without joints are left out
+  // (their whole-run minimum is the figure); null if that time never comes.
+  json after = json::object();
+  for (const sim::ClearanceMonitorModel& mon : model.geometry.monitors) {
+    const int c = column(mon.channel);
+    if (c < 0 || mon.body < 0 || mon.other < 0) continue;
+    std::vector<size_t> between, touching;
+    for (size_t j = 0; j < model.mechanism.joints.size(); ++j) {
+      const int p = model.mechanism.joints[j].parent, q = model.mechanism.joints[j].child;
+      if ((p == mon.body && q == mon.other) || (p == mon.other && q == mon.body)) between.push_back(j);
+      if (p == mon.body || q == mon.body || p == mon.other || q == mon.other) touching.push_back(j);
+    }
+    const std::vector<size_t>& chosen = between.empty() ? touching : between;
+    if (chosen.empty()) continue;
+    double from = -std::numeric_limits<double>::infinity();
+    for (size_t j : chosen) {
+      if (std::isnan(free_from[j])) {
+        from = kNaN;
+        break;
+      }
+      from = std::max(from, free_from[j]);
+    }
+    if (std::isnan(from)) {
+      after[mon.channel] = nullptr;
+      continue;
+    }
+    size_t first = 0;
+    while (first < tr.samples.size() && tr.samples[first][0] < from) ++first;
+    Extremum e = Extreme(tr, [c](const std::vector<double>& row) { return row[c]; }, false, first);
+    RefineMinimum(tr, c, &e, static_cast<int>(first));
+    json v = Ext(e, "min_m");
+    if (!v.is_null()) v["from_s"] = from;
+    after[mon.channel] = v;
+  }
+  s["min_clearance_after_release"] = after;
   // Peak link loads and hinge reactions (parent on child at the child pivot).
   json loads = json::object();
   for (const auto& jm : model.mechanism.joints) {

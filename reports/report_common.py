@@ -305,7 +305,7 @@ def figure_words(name):
         if last == suf or last.endswith("_" + suf):
             unit = u
     time_of = last == "time_s"
-    if p[0] == "min_clearance" and len(p) >= 5:
+    if p[0] in ("min_clearance", "min_clearance_after_release") and len(p) >= 5:
         ch, kind = p[1:-2], p[-2]
         if kind == "plume_clearance" and len(ch) == 3:
             what = f"minimum clearance of {ch[0]}'s plume {ch[1]} to {ch[2]}"
@@ -313,6 +313,10 @@ def figure_words(name):
             what = f"minimum clearance of {ch[0]}'s point {ch[1]} to {ch[2]}"
         else:
             what = "minimum clearance " + "–".join(ch)
+        if p[0] == "min_clearance_after_release":
+            if last == "from_s":
+                return "release time for the " + what + " after release", "s"
+            what += " after release"
         return (("time of the " + what) if time_of else what), ("s" if time_of else "m")
     if p[0] == "events" and len(p) >= 3 and time_of:
         return f"time of event {'.'.join(p[1:-1])}", "s"

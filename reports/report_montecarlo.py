@@ -20,7 +20,9 @@ def montecarlo_report(src, outdir, version):
 
     def prio(f):
         s = figs[f]
-        return (0 if "clearance" in f else 1 if f.startswith(("events.", "peak", "recontact")) else 2,
+        # Clearances after release first: a joined pair's whole-run minimum is its mated gap.
+        return (0 if f.startswith("min_clearance_after_release") and not f.endswith(("time_s", "from_s"))
+                else 1 if "clearance" in f else 2 if f.startswith(("events.", "peak", "recontact")) else 3,
                 -(s.get("sigma") or 0) / (abs(s.get("mean") or 0) + 1e-30))
 
     def constant(f):

@@ -49,8 +49,19 @@ def min_after(t, v, t_from):
 
 
 def clearance_after_release_rows(hist, resolved, summary):
-    """Rows: each pair clearance's minimum after the pair's release, in the run's unit."""
+    """Rows: each clearance's minimum after the pair's release, from the summary's
+    min_clearance_after_release; for an older summary without it, computed here from the
+    history of each pair clearance the same way."""
     rows = []
+    after = (summary or {}).get("min_clearance_after_release")
+    if isinstance(after, dict):
+        for ch, m in after.items():
+            if not isinstance(m, dict):
+                rows.append((f"min {ch} after release", "not released"))
+            else:
+                rows.append((f"min {ch} after release (t ≥ {m.get('from_s', float('nan')):.4g} s)",
+                             f"{m.get('min_m', float('nan')):.4g} m at {m.get('time_s', 0):.4g} s"))
+        return rows
     if hist is None:
         return rows
     for n in hist.names:

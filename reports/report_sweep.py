@@ -134,8 +134,11 @@ def sweep_report(src, outdir, version, replay_run=None):
         v = [x for x in cols[n] if isinstance(x, float) and math.isfinite(x)]
         return len(v) > 1 and max(v) > min(v)
 
+    # Minimum clearances after release first: they are the figures of a separation (the
+    # whole-run minimum of a joined pair is often its mated gap).
     figs = [n for n in names if n.startswith(("min_clearance", "peak", "events.", "recontact"))
-            and (n.startswith("events.") or not n.endswith(".time_s")) and spread(n)][:6]
+            and (n.startswith("events.") or not n.endswith((".time_s", ".from_s"))) and spread(n)]
+    figs = sorted(figs, key=lambda n: 0 if n.startswith("min_clearance_after_release") else 1)[:6]
     if vary_cols and figs:
         x = np.array([v if isinstance(v, float) else np.nan for v in cols[vary_cols[0]]])
         fig, axes = plt.subplots(len(figs), 1, figsize=(7, 2.0 * len(figs) + 0.8), sharex=True, squeeze=False)

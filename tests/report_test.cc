@@ -127,20 +127,128 @@ TEST(ReportCli, RunReportHasValidReferencedFigures) {
 
 std::map<std::string, std::vector<double>> ReadHistory(const fs::path& path);
 
+// Independently of the summary's code: the sampled minimum of c over t ≥ from, and the
+// vertex of the parabola through it and its two neighbours (Lagrange form, neighbours also
+// at t ≥ from), kept if lower. Returns {value, time}.
+std::pair<double, double> MinimumFrom(const std::vector<double>& t, const std::vector<double>& c, double from) {
+  size_t k = 0;
+  double sampled = INFINITY;
+  for (size_t i = 0; i < t.size(); ++i)
+    if (t[i] >= from && c[i] < sampled) sampled = c[k = i];
+  double expected = sampled, when = t[k];
+  if (k > 0 && k + 1 < t.size() && t[k - 1] >= from && t[k - 1] < t[k] && t[k] < t[k + 1]) {
+    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
+    const double d0 = (c[k] - c[k - 1]) / h0, d1 = (c[k + 1] - c[k]) / h1;
+    const double curvature = (d1 - d0) / (h0 + h1);  // a of a t^2 + b t + c
+    if (curvature > 0) {
+      const double slope_at_k = d0 + curvature * h0;  // derivative of the parabola at t[k]
+      const double dt = -slope_at_k / (2 * curvature);
+      const double vertex = c[k] + slope_at_k * dt + curvature * dt * dt;
+      if (t[k] + dt > t[k - 1] && t[k] + dt < t[k + 1] && vertex < sampled) {
+        expected = vertex;
+        when = t[k] + dt;
+      }
+    }
+  }
+  return {expected, when};
+}
+
+// The scenario with capsule outlines around each CG (the clearance channels exist).
+std::string HingeWithOutlines() {
+  std::string text = ReadBytes(SimpleHinge());
+  for (const auto& [key, radius] : {std::pair<std::string, std::string>{"\n  core:\n", "8 ft"},
+                                    std::pair<std::string, std::string>{"\n  aux:\n", "5 ft"}}) {
+    const size_t at = text.find(key);
+    if (at == std::string::npos) return "";
+    text.insert(at + key.size(), "    geometry: {outline: [{capsule: {from: [40 ft, 0 ft, 0 ft], to: [-60 ft, 0 ft, 0 ft], radius: " +
+                                     radius + "}}]}\n");
+  }
+  return text;
+}
+
+// Every entry of summary.json's min_clearance_after_release against the history: the
+// time the pair is free, found here from resolved.json's joints and the summary's release
+// times (every joint between the two free; if none joins them, every joint of either), and
+// the minimum of the pair's clearance channel in history.csv from then on. history.csv has
+// 12 significant digits, so 1e-9 relative covers the printing. Returns the summary.
+nlohmann::json CheckMinimaAfterRelease(const fs::path& out) {
+  const nlohmann::json summary = nlohmann::json::parse(ReadBytes(out / "summary.json"));
+  const nlohmann::json resolved = nlohmann::json::parse(ReadBytes(out / "resolved.json"));
+  const auto h = ReadHistory(out / "history.csv");
+  const std::string text = ReadBytes(out / "history.csv");
+  const std::string header = text.substr(0, text.find('\n'));
+  std::map<std::string, double> freed;
+  for (const auto& r : summary["release_times"])
+    if (r["released"].get<bool>()) freed[r["joint"]] = r["time_s"].get<double>();
+  const nlohmann::json& after = summary["min_clearance_after_release"];
+  EXPECT_FALSE(after.empty());
+  for (const auto& [channel, m] : after.items()) {
+    // Bodies of the channel: the first and the one before the kind ("A.B.clearance",
+    // "A.POINT.B.clearance", "A.PLUME.B.plume_clearance").
+    std::vector<std::string> parts;
+    std::string part;
+    for (std::istringstream in(channel); std::getline(in, part, '.');) parts.push_back(part);
+    const std::string first = parts.front(), second = parts[parts.size() - 2];
+    std::vector<std::string> between, touching;
+    for (const auto& j : resolved["joints"]) {
+      const std::string p = j["parent"], c = j["child"];
+      if ((p == first && c == second) || (p == second && c == first)) between.push_back(j["name"]);
+      if (p == first || c == first || p == second || c == second) touching.push_back(j["name"]);
+    }
+    double from = -INFINITY;
+    bool released = true;
+    for (const std::string& j : between.empty() ? touching : between) {
+      if (!freed.count(j)) released = false;
+      else from = std::max(from, freed[j]);
+    }
+    EXPECT_EQ(m.is_null(), !released) << channel;
+    if (!released || m.is_null()) continue;
+    EXPECT_EQ(m["from_s"].get<double>(), from) << channel;
+    const bool feet = header.find(channel + " {ft}") != std::string::npos;
+    const auto [value, when] = MinimumFrom(h.at("time"), h.at(channel), from);
+    const double expected = value * (feet ? 0.3048 : 1.0);
+    EXPECT_NEAR(m["min_m"].get<double>(), expected, 1e-9 * std::abs(expected) + 1e-12) << channel;
+    EXPECT_NEAR(m["time_s"].get<double>(), when, 1e-9 * when) << channel;
+    EXPECT_GE(m["min_m"].get<double>(), summary["min_clearance"][channel]["min_m"].get<double>() - 1e-12) << channel;
+    std::printf("%s after release (t >= %.6g s): %.9g m at %.6g s (history %.9g m at %.6g s), whole run %.9g m\n",
+                channel.c_str(), from, m["min_m"].get<double>(), m["time_s"].get<double>(), expected, when,
+                summary["min_clearance"][channel]["min_m"].get<double>());
+  }
+  return summary;
+}
+
+// The hinged pair with outlines (its minimum is after the release, where the capsules
+// overlap); and the three-element case, whose booster-to-booster whole-run minimum is the
+// mated gap at t = 0 while the minimum after both links are free is larger.
+TEST(RunSummary, MinimumClearanceAfterReleaseIsTheHistorysMinimumFromTheRelease) {
+  ASSERT_TRUE(fs::exists(Binary())) << Binary();
+  const fs::path dir = TempDir("after_release");
+  const std::string text = HingeWithOutlines();
+  ASSERT_FALSE(text.empty());
+  std::ofstream(dir / "hinge_outlines.yaml") << text;
+  ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(dir / "hinge_outlines.yaml") + " -o " + Quote(dir / "hinge")), 0);
+  const nlohmann::json hinge = CheckMinimaAfterRelease(dir / "hinge");
+  EXPECT_TRUE(hinge["min_clearance_after_release"]["core.aux.clearance"].is_object());
+  if (testing::SharedDataDir().empty() || !fs::exists(testing::SharedDataDir() / "hl20/HL20_aero.dml"))
+    GTEST_SKIP() << "../shared/data/hl20/HL20_aero.dml is absent: the three-element case flies on the HL-20 model";
+  ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(fs::path(SEPSIM_SOURCE_DIR) / "problems/shuttle_three_element.yaml") +
+                  " -o " + Quote(dir / "shuttle")),
+            0);
+  const nlohmann::json shuttle = CheckMinimaAfterRelease(dir / "shuttle");
+  const double whole = shuttle["min_clearance"]["upper.lower.clearance"]["min_m"];
+  const double after = shuttle["min_clearance_after_release"]["upper.lower.clearance"]["min_m"];
+  EXPECT_EQ(shuttle["min_clearance"]["upper.lower.clearance"]["time_s"].get<double>(), 0.0) << "the mated gap";
+  EXPECT_GT(after, whole + 0.1) << "after release the boosters are further apart than mated";
+}
+
 // The same scenario with outlines (capsules around each CG, body axes): the clearance
 // channels exist, so the clearance figure must appear and the stills draw outlines.
 TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
   ASSERT_TRUE(fs::exists(Binary())) << Binary();
   SKIP_WITHOUT_MATPLOTLIB();
   const fs::path dir = TempDir("outlines");
-  std::string text = ReadBytes(SimpleHinge());
-  for (const auto& [key, radius] : {std::pair<std::string, std::string>{"\n  core:\n", "8 ft"},
-                                    std::pair<std::string, std::string>{"\n  aux:\n", "5 ft"}}) {
-    const size_t at = text.find(key);
-    ASSERT_NE(at, std::string::npos) << key;
-    text.insert(at + key.size(), "    geometry: {outline: [{capsule: {from: [40 ft, 0 ft, 0 ft], to: [-60 ft, 0 ft, 0 ft], radius: " +
-                                     radius + "}}]}\n");
-  }
+  const std::string text = HingeWithOutlines();
+  ASSERT_FALSE(text.empty());
   std::ofstream(dir / "hinge_outlines.yaml") << text;
   ASSERT_EQ(Shell(Quote(Binary()) + " run " + Quote(dir / "hinge_outlines.yaml") + " -o " + Quote(dir / "out")), 0);
   ASSERT_NE(ReadBytes(dir / "out/history.csv").find("core.aux.clearance"), std::string::npos);
@@ -160,27 +268,7 @@ TEST(ReportCli, RunWithOutlinesHasClearanceFigure) {
   const nlohmann::json summary = nlohmann::json::parse(ReadBytes(dir / "out/summary.json"));
   const double released = summary["release_times"][0]["time_s"];
   EXPECT_NEAR(std::stod(m[1]), released, 5e-4 * released);
-  // Independently: the sampled minimum from the release on and the vertex of the parabola
-  // through it and its two neighbours (Lagrange form), kept if lower.
-  const std::vector<double>& t = h.at("time");
-  const std::vector<double>& c = h.at("core.aux.clearance");
-  size_t k = 0;
-  double sampled = INFINITY;
-  for (size_t i = 0; i < t.size(); ++i)
-    if (t[i] >= released && c[i] < sampled) sampled = c[k = i];
-  double expected = sampled;
-  if (k > 0 && k + 1 < t.size() && t[k - 1] >= released && t[k - 1] < t[k] && t[k] < t[k + 1]) {
-    const double h0 = t[k] - t[k - 1], h1 = t[k + 1] - t[k];
-    const double d0 = (c[k] - c[k - 1]) / h0, d1 = (c[k + 1] - c[k]) / h1;
-    const double curvature = (d1 - d0) / (h0 + h1);  // a of a t^2 + b t + c
-    if (curvature > 0) {
-      const double slope_at_k = d0 + curvature * h0;  // derivative of the parabola at t[k]
-      const double dt = -slope_at_k / (2 * curvature);
-      if (t[k] + dt > t[k - 1] && t[k] + dt < t[k + 1])
-        expected = std::min(sampled, c[k] + slope_at_k * dt + curvature * dt * dt);
-    }
-  }
-  expected *= 0.3048;  // history in ft, the page in m
+  const double expected = 0.3048 * MinimumFrom(h.at("time"), h.at("core.aux.clearance"), released).first;
   const double shown = std::stod(m[2]);
   EXPECT_NEAR(shown, expected, 5e-4 * std::abs(expected) + 1e-4) << "4 significant digits";
   EXPECT_GT(expected, summary["min_clearance"]["core.aux.clearance"]["min_m"].get<double>() - 1e-9)

@@ -35,7 +35,12 @@ dispersions:
   bodies.lower.initial.rates.q: {normal: {mean_delta: 0 deg/s, sigma: 0.2 deg/s}}
 
 
+# The whole-run minimum of a joined pair is its mated gap at t = 0 in every sample; the
+# minimum after the pair's release is the figure of the separation.
 figures:
+  - min_clearance_after_release.core.upper.clearance.min_m
+  - min_clearance_after_release.core.lower.clearance.min_m
+  - min_clearance_after_release.upper.lower.clearance.min_m
   - min_clearance.core.upper.clearance.min_m
   - min_clearance.core.lower.clearance.min_m
   - min_clearance.upper.lower.clearance.min_m
