@@ -1,11 +1,17 @@
 #include "cli/montecarlo_command.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <map>
 
+#include "io/atomic_write.h"
+#include "io/run_output.h"
 #include "optimize/batch.h"
+#include "optimize/dispersion.h"
 #include "optimize/montecarlo_study.h"
+#include "sim/dynamics/simulate.h"
 
 namespace sepsim::cli {
 
@@ -139,6 +145,50 @@ bool LoadSample(const std::string& study_file, uint64_t index, std::optional<uin
                   {"fingerprint", study.fingerprint},
                   {"inputs_si", in}};
   return true;
+}
+
+std::optional<std::vector<uint64_t>> WriteSampleRuns(const std::string& study_file,
+                                                     std::optional<uint64_t> selected, uint64_t trails,
+                                                     const fs::path& out_root) {
+  optimize::Study study;
+  try {
+    study = optimize::LoadStudy(study_file, optimize::StudyOptions{});
+  } catch (const std::exception& e) {
+    std::cerr << e.what() << "\n";
+    return std::nullopt;
+  }
+  if (selected && *selected >= study.samples) {
+    std::cerr << "sepsim report: --sample " << *selected << ": the study has samples 0 to "
+              << (study.samples ? study.samples - 1 : 0) << "\n";
+    return std::nullopt;
+  }
+  std::vector<uint64_t> indices;
+  for (uint64_t i = 0; i < std::min(trails, study.samples); ++i) indices.push_back(i);
+  if (selected && *selected >= std::min(trails, study.samples)) indices.push_back(*selected);
+  std::vector<uint64_t> written;
+  for (const uint64_t index : indices) {
+    const fs::path dir = out_root / ("sample_" + std::to_string(index));
+    try {
+      const std::map<std::string, double> inputs = optimize::DrawSample(study.spec, study.seed, index);
+      const sim::Model<double> model = sim::BuildModel(study.problem, sim::Parameters<double>(inputs));
+      optimize::CheckDispersedModel(model);
+      nlohmann::json in = nlohmann::json::object();
+      for (const auto& [path, value] : inputs) in[path] = value;
+      const nlohmann::json description = {{"study", study_file},
+                                          {"index", index},
+                                          {"seed", study.seed},
+                                          {"fingerprint", study.fingerprint},
+                                          {"inputs_si", in}};
+      io::BeginRunOutputs(dir, &study.problem);
+      io::WriteFileAtomic(dir / "sample.json", description.dump(2) + "\n");
+      const sim::SimulationResult<double> result = sim::Simulate(model);
+      io::FinishRunOutputs(dir, model, result, SEPSIM_VERSION);
+      written.push_back(index);
+    } catch (const std::exception& e) {
+      std::cerr << study_file << ": sample " << index << " not replayed: " << e.what() << "\n";
+    }
+  }
+  return written;
 }
 
 }  // namespace sepsim::cli

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -39,5 +40,17 @@ int MonteCarloCommand(const MonteCarloOptions& options);
 bool LoadSample(const std::string& study_file, uint64_t index, std::optional<uint64_t> seed,
                 const std::vector<std::string>& overrides, sim::Problem* problem,
                 sim::Parameters<double>* parameters, nlohmann::json* description);
+
+/// For `sepsim report` of a Monte Carlo folder: re-simulates samples 0 … min(trails,
+/// samples) − 1 and `selected` of the study file (DIR/study.yaml, the study as run; loaded
+/// once) and writes each into out_root/sample_<i>/ as `sepsim run STUDY --sample I` would
+/// (history.csv, summary.json, resolved.json, sample.json): the same run as in the study,
+/// its inputs depending only on (seed, index). A sample that cannot be drawn, built or
+/// written is skipped with a message; one whose run fails keeps its outputs up to the failure.
+/// @return the indices written, or nullopt (printed) if the study cannot be loaded or
+/// `selected` is not one of its samples.
+std::optional<std::vector<uint64_t>> WriteSampleRuns(const std::string& study_file,
+                                                     std::optional<uint64_t> selected, uint64_t trails,
+                                                     const std::filesystem::path& out_root);
 
 }  // namespace sepsim::cli

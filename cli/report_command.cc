@@ -5,10 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <vector>
+
+#include "cli/montecarlo_command.h"
 
 extern char** environ;
 
@@ -74,6 +78,14 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
   cmd->add_option("--run", opt->run, "A sweep's run (its number K, folder run_K) shown in the 3-D replay\n"
                                      "(default: the first that completed)")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--sample", opt->sample,
+                  "A Monte Carlo study's sample shown in the 3-D replay (default: the first\n"
+                  "re-simulated that completed)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--trails", opt->trails,
+                  "Monte Carlo: how many samples (0 … N−1) are re-simulated for the overlaid\n"
+                  "trails of the replay (default 50; 0: the replayed sample only)")
+      ->check(CLI::NonNegativeNumber);
   cmd->footer(
       "The kind of folder is detected: history.csv (run), sweep.csv (sweep), samples.csv +\n"
       "statistics.json (Monte Carlo). A run's report: relative position, angle of attack,\n"
@@ -89,6 +101,11 @@ CLI::App* AddReportCommand(CLI::App* app, ReportOptions* opt) {
       "from disk: bodies, joints, plumes, trails, time slider, camera presets; a sweep's shows\n"
       "the trails of every run, --run K replayed); it needs the page script that\n"
       "scripts/setup.sh builds with node and npm, and the report says so without it.\n"
+      "A Monte Carlo folder keeps no time histories: its report re-simulates samples\n"
+      "0 … N−1 (--trails N, default 50) and the replayed one (--sample I) from the study as\n"
+      "run (DIR/study.yaml; a sample depends only on the seed and its index) into\n"
+      "REPORTDIR/samples/sample_<i>/, checks each against its samples.csv row, and draws\n"
+      "their core-relative trails overlaid in the replay, the replayed sample highlighted.\n"
       "Needs Debian's /usr/bin/python3 with matplotlib and numpy (python3-pil for the GIF;\n"
       "scripts/setup.sh installs them). Environment: SEPSIM_REPORT_SCRIPT (the script,\n"
       "default SOURCE/reports/make_report.py), SEPSIM_REPORT_PYTHON (the interpreter).\n"
@@ -133,6 +150,30 @@ int ReportCommand(const ReportOptions& opt) {
   }
   std::vector<std::string> args = {python, script, opt.out_dir, "--kind", kind,
                                    "--version", std::string("sepsim ") + SEPSIM_VERSION};
+  if (opt.sample >= 0 && kind != "montecarlo") {
+    std::cerr << "sepsim report: --sample chooses a Monte Carlo study's sample; '" << opt.out_dir
+              << "' is a " << kind << " folder\n";
+    return 2;
+  }
+  if (kind == "montecarlo" && fs::exists(fs::path(opt.out_dir) / "study.yaml")) {
+    // The samples' runs, re-simulated for the replay and its trails.
+    const fs::path report_dir = opt.report_dir.empty() ? fs::path(opt.out_dir) / "report" : fs::path(opt.report_dir);
+    const fs::path root = report_dir / "samples";
+    std::error_code ec;
+    fs::remove_all(root, ec);  // runs of an earlier report must not be mistaken for these
+    const std::optional<std::vector<uint64_t>> written =
+        WriteSampleRuns((fs::path(opt.out_dir) / "study.yaml").string(),
+                        opt.sample >= 0 ? std::optional<uint64_t>(opt.sample) : std::nullopt,
+                        static_cast<uint64_t>(opt.trails), root);
+    if (!written) return 2;
+    std::printf("re-simulated %zu Monte Carlo samples for the replay into %s\n", written->size(),
+                root.string().c_str());
+    std::fflush(stdout);
+    if (opt.sample >= 0) {
+      args.push_back("--run");
+      args.push_back(std::to_string(opt.sample));
+    }
+  }
   if (opt.run >= 0) {
     args.push_back("--run");
     args.push_back(std::to_string(opt.run));

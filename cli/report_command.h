@@ -2,6 +2,7 @@
 // folder, made by reports/make_report.py with Debian's matplotlib (/usr/bin/python3).
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,8 @@ struct ReportOptions {
   std::string out_dir;     ///< folder written by sepsim run / sweep / montecarlo
   std::string report_dir;  ///< where report.html goes (default OUTDIR/report)
   int run = -1;            ///< a sweep's run replayed in 3-D (-1: the first that completed)
+  int64_t sample = -1;     ///< a Monte Carlo sample replayed in 3-D (-1: the first that completed)
+  int64_t trails = 50;     ///< Monte Carlo: samples 0 … trails−1 re-simulated for the trails
 };
 
 /// What kind of output folder `dir` is: "run" (history.csv), "sweep" (sweep.csv),

@@ -53,7 +53,8 @@ def main(argv):
     ap.add_argument("outdir", help="folder written by sepsim run / sweep / montecarlo")
     ap.add_argument("--out", help="report folder (default: OUTDIR/report)")
     ap.add_argument("--version", default="", help="tool version when the outputs do not say it")
-    ap.add_argument("--run", type=int, default=None, help="a sweep's run shown in the 3-D replay (default: the first that completed)")
+    ap.add_argument("--run", type=int, default=None, help="a sweep's run, or a Monte Carlo study's re-simulated "
+                    "sample, shown in the 3-D replay (default: the first that completed)")
     ap.add_argument("--kind", choices=["run", "sweep", "montecarlo", "optimize", "calibrate"], help="override detection")
     args = ap.parse_args(argv)
     src = args.outdir
@@ -66,17 +67,20 @@ def main(argv):
               "samples.csv + statistics.json (Monte Carlo), fit.json + estimates.csv (calibration)",
               file=sys.stderr)
         return 2
-    if args.run is not None and kind != "sweep":
-        print(f"sepsim report: --run chooses a sweep's run; '{src}' is a {kind} folder", file=sys.stderr)
+    if args.run is not None and kind not in ("sweep", "montecarlo"):
+        print(f"sepsim report: --run chooses a sweep's run or a Monte Carlo sample; '{src}' is a {kind} folder",
+              file=sys.stderr)
         return 2
     out = args.out or os.path.join(src, "report")
     os.makedirs(out, exist_ok=True)
     for f in os.listdir(out):  # a stale figure must not survive into a new report
-        if f.endswith((".png", ".gif")) or f in ("report.html", "replay.html", "replay.js", "replay_data.js"):
+        if f.endswith((".png", ".gif")) or f in ("report.html", "replay.html", "replay.js", "replay_data.js", "stills.json"):
             os.remove(os.path.join(out, f))
     try:
         if kind == "sweep":
             page = sweep_report(src, out, args.version, args.run)
+        elif kind == "montecarlo":
+            page = montecarlo_report(src, out, args.version, args.run)
         else:
             page = {"run": run_report, "montecarlo": montecarlo_report,
                     "optimize": optimize_report, "calibrate": calibrate_report}[kind](

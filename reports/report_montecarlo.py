@@ -7,10 +7,109 @@ import re
 
 import numpy as np
 
-from report_common import Page, figure_label, figure_words, input_label, load_json, plt, read_csv_table, tool_version
+from report_common import (History, Page, body_names, figure_label, figure_words, input_label, load_json, plt,
+                           read_csv_table, tool_version)
+from report_replay import replay_section, trails_of
 
 
-def montecarlo_report(src, outdir, version):
+def flatten_figures(node, prefix="", out=None):
+    """The scalar figures of a run summary by name, flattened as the Monte Carlo table names
+    them (optimize::SummaryFigures): objects join keys with '.', an array element with a
+    string "name" is keyed by it (a repeat gets #2, #3, …), others by [i]; booleans are 0/1."""
+    out = {} if out is None else out
+    if isinstance(node, dict):
+        for k, v in node.items():
+            if prefix or k != "integrator":
+                flatten_figures(v, f"{prefix}.{k}" if prefix else k, out)
+    elif isinstance(node, list):
+        seen = {}
+        for i, e in enumerate(node):
+            if isinstance(e, dict) and isinstance(e.get("name"), str):
+                key = e["name"]
+                seen[key] = seen.get(key, 0) + 1
+                if seen[key] > 1:
+                    key += f"#{seen[key]}"
+                flatten_figures(e, f"{prefix}.{key}" if prefix else key, out)
+            else:
+                flatten_figures(e, f"{prefix}[{i}]", out)
+    elif isinstance(node, bool):
+        out[prefix] = 1.0 if node else 0.0
+    elif isinstance(node, (int, float)):
+        out[prefix] = float(node)
+    return out
+
+
+def sample_runs(outdir):
+    """{index: folder} of the samples `sepsim report` re-simulated into REPORTDIR/samples/."""
+    root = os.path.join(outdir, "samples")
+    found = {}
+    if os.path.isdir(root):
+        for d in os.listdir(root):
+            if d.startswith("sample_") and d[7:].isdigit() and os.path.exists(os.path.join(root, d, "history.csv")):
+                found[int(d[7:])] = os.path.join(root, d)
+    return dict(sorted(found.items()))
+
+
+def replay_samples(page, src, outdir, figs, cols, selected):
+    """The replay of one re-simulated sample with the core-relative trails of all of them
+    overlaid; each re-run checked against its row of samples.csv."""
+    page.section("3-D replay of the samples")
+    runs = sample_runs(outdir)
+    if not runs:
+        page.note("A Monte Carlo folder keeps no time histories of its samples, and none were re-simulated "
+                  "(the folder has no study.yaml, or `sepsim report` was not given one): no 3-D replay. Replay a "
+                  f"sample with `sepsim run {os.path.join(src, 'study.yaml')} --sample I --out RUN` and "
+                  "`sepsim report RUN`.")
+        page.miss("re-simulated samples (REPORTDIR/samples/) for the 3-D replay")
+        return
+    index_col = cols.get("index") or cols.get("sample") or []
+    row_of = {int(v): i for i, v in enumerate(index_col) if isinstance(v, float) and math.isfinite(v)}
+    status_col = cols.get("status") or []
+    summaries, agree, differ = {}, [], []
+    for k, d in runs.items():
+        p = os.path.join(d, "summary.json")
+        summaries[k] = load_json(p) if os.path.exists(p) else {}
+        i = row_of.get(k)
+        if i is None or (i < len(status_col) and status_col[i] != "ok"):
+            continue
+        mine = flatten_figures(summaries[k])
+        bad = []
+        for f in figs:
+            key = f if f in cols else re.sub(r"\s*\{.*\}$", "", f)
+            want = cols.get(key, [None] * (i + 1))[i]
+            got = mine.get(re.sub(r"\s*\{.*\}$", "", f), mine.get(f))
+            if isinstance(want, float) and math.isfinite(want):
+                # samples.csv prints 12 significant digits
+                if got is None or abs(got - want) > 1e-10 * max(abs(want), 1e-300) + 1e-300:
+                    bad.append(f)
+        (differ if bad else agree).append((k, bad))
+    ok = [k for k in runs if summaries[k].get("status") == "ok"] or list(runs)
+    if selected is not None and selected not in runs:
+        raise ValueError(f"--sample {selected}: it was not re-simulated (re-simulated: "
+                         f"{', '.join(str(k) for k in runs)})")
+    sel = selected if selected is not None else ok[0]
+    hists = {k: History(os.path.join(d, "history.csv")) for k, d in runs.items()}
+    rp = os.path.join(runs[sel], "resolved.json")
+    resolved = load_json(rp) if os.path.exists(rp) else {}
+    bodies = body_names(resolved, hists[sel])
+    if not bodies:
+        page.miss("bodies of the re-simulated sample")
+        return
+    order = list(runs)
+    trails = [trails_of(hists[k], bodies[0], f"sample {k}") for k in order]
+    check = (f"{len(agree)} of {len(agree) + len(differ)} re-simulated samples reproduce their samples.csv row "
+             "(every figure to the table's 12 digits)")
+    if differ:
+        check += "; differing: " + "; ".join(f"sample {k} ({', '.join(b[:3])})" for k, b in differ[:5])
+    replay_section(page, hists[sel], resolved, summaries[sel], runs=trails, selected=order.index(sel),
+                   note=f"It replays sample {sel} (another with <code>sepsim report DIR --sample I</code>) and "
+                        f"draws the core-relative trails of samples {order[0]} to {order[-1]} "
+                        f"({len(order)} re-simulated from the study's seed and each index into "
+                        f"samples/; more or fewer with <code>--trails N</code>), the replayed one highlighted.")
+    page.note(check + ".")
+
+
+def montecarlo_report(src, outdir, version, sample=None):
     stats = load_json(os.path.join(src, "statistics.json"))
     names, units, cols = read_csv_table(os.path.join(src, "samples.csv"))
     page = Page(outdir, stats.get("scenario") or os.path.basename(os.path.abspath(src)),
@@ -52,10 +151,7 @@ def montecarlo_report(src, outdir, version):
                   f"95 % Wilson {p.get('wilson_95')}: {p.get('condition', '')}")
     page.note(f"{stats.get('samples')} samples, {stats.get('ok')} ok, {stats.get('failed')} failed; "
               f"seed {stats.get('seed')}; study {stats.get('study')}.")
-    page.note("A Monte Carlo folder keeps no time histories of its samples, so this report has no 3-D "
-              "replay and no overlaid trails: replay a sample with `sepsim run "
-              f"{os.path.join(src, 'study.yaml')} --sample I --out RUN` and `sepsim report RUN`; a sweep "
-              "(`sepsim sweep`) keeps every run and its report overlays their trails in the replay.")
+    replay_samples(page, src, outdir, list(figs), cols, sample)
 
     def column(n):
         key = n if n in cols else re.sub(r"\s*\{.*\}$", "", n)

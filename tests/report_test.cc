@@ -368,7 +368,9 @@ TEST(ReportCli, ReplaySceneDataAgreesWithEachBodysOwnChannels) {
 
 // A Monte Carlo report of the three-element study (12 samples): figures are named in words
 // with their unit, and the minima that are the mated gap at t = 0 in every sample are said
-// to be constant instead of drawn as a one-bar histogram.
+// to be constant instead of drawn as a one-bar histogram. The report re-simulates samples
+// for the replay's trails: each re-run reproduces its row of samples.csv (to the table's 12
+// digits, compared on the page), a chosen sample is the one replayed.
 TEST(ReportCli, MonteCarloReportNamesFiguresInWordsAndSaysWhatIsConstant) {
   ASSERT_TRUE(fs::exists(Binary())) << Binary();
   SKIP_WITHOUT_MATPLOTLIB();
@@ -384,7 +386,32 @@ TEST(ReportCli, MonteCarloReportNamesFiguresInWordsAndSaysWhatIsConstant) {
   EXPECT_NE(html.find("peak |angle of attack| of upper [deg]"), std::string::npos);
   EXPECT_NE(html.find("time of joint phase change 1 (in time order) [s]"), std::string::npos);
   EXPECT_TRUE(fs::exists(dir / "report/mc_histograms.png"));
-  EXPECT_NE(html.find("keeps no time histories"), std::string::npos) << "says how to replay a sample";
+  EXPECT_NE(html.find("minimum clearance upper–lower after release [m]"), std::string::npos)
+      << "the after-release minimum is a figure of the study";
+  // The samples are re-simulated for the replay (all 12: fewer than the default 50 trails),
+  // and every re-run reproduces its table row.
+  EXPECT_NE(html.find("12 of 12 re-simulated samples reproduce their samples.csv row"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "report/samples/sample_11/history.csv"));
+  // A chosen sample among 4 trails: samples 0–3 and 7 are re-run; the replay's data hold
+  // their 5 trail sets with sample 7 selected. The study's own table is not touched.
+  const std::string table = ReadBytes(dir / "out/samples.csv");
+  std::ofstream(dir / "bundle.js") << "/* the page script */\n";
+  ASSERT_EQ(Shell("SEPSIM_REPLAY_BUNDLE=" + Quote(dir / "bundle.js") + " " + Quote(Binary()) + " report " +
+                  Quote(dir / "out") + " --sample 7 --trails 4 --out " + Quote(dir / "report7")),
+            0);
+  std::string js = ReadBytes(dir / "report7/replay_data.js");
+  const std::string prefix = "window.SEPSIM_REPLAY_DATA = ";
+  ASSERT_EQ(js.rfind(prefix, 0), 0u);
+  const nlohmann::json d = nlohmann::json::parse(js.substr(prefix.size(), js.rfind(';') - prefix.size()));
+  ASSERT_EQ(d["runs"].size(), 5u);
+  EXPECT_EQ(d["runs"][d["selected_run"].get<int>()]["label"], "sample 7");
+  EXPECT_EQ(d["runs"][0]["trails"].size(), 2u) << "upper and lower relative to the core";
+  EXPECT_TRUE(fs::exists(dir / "report7/samples/sample_7/sample.json"));
+  EXPECT_FALSE(fs::exists(dir / "report7/samples/sample_4"));
+  EXPECT_NE(ReadBytes(dir / "report7/report.html").find("5 of 5 re-simulated samples reproduce"), std::string::npos);
+  EXPECT_EQ(ReadBytes(dir / "out/samples.csv"), table);
+  EXPECT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --sample 12 --out " + Quote(dir / "report12"), false), 2)
+      << "a sample the study does not have";
 }
 
 TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {

@@ -248,6 +248,7 @@ function start() {
     D.runs.forEach((run, i) => {
       const g = new THREE.Group();
       g.name = "run:" + i;
+      g.userData = { kind: "run", label: run.label };
       for (const [b, arr] of Object.entries(run.trails)) {
         const c = byName[b] ? byName[b].data.color : "#888888";
         g.add(lineOf(arr, c, 0.35));
@@ -614,7 +615,12 @@ function start() {
     // What the scene graph holds now: one group per body with its mesh count, which plumes
     // and joint glyphs are visible (read from the objects themselves).
     state() {
-      const out = { time, mode, bodies: [], plumes: {}, joints: {}, closest: closestText };
+      // runs: the overlaid trails of a sweep's runs or a Monte Carlo study's samples, each
+      // with its line count and whether it is drawn highlighted (opaque).
+      const out = { time, mode, bodies: [], plumes: {}, joints: {}, closest: closestText, runs: [] };
+      for (const g of spaghetti)
+        out.runs.push({ label: g.userData.label, lines: g.children.length, visible: g.visible && relRoot.visible,
+          highlighted: g.children.length > 0 && g.children.every((l) => l.material.opacity === 1) });
       world.traverse((o) => {
         if (o.userData && o.userData.kind === "body")
           out.bodies.push({ name: o.userData.body, meshes: o.children.filter((c) => c.isMesh && !c.name).length });

@@ -14,7 +14,11 @@
 //     that joint's glyph on the next frame;
 //   * with the flag coast, the run has a plume both shown and hidden (its thrust ends);
 //   * with the flag clock, the end-view preset shows each child body of a joint at its clock
-//     position (the joint's roll) around the core, in its own colour.
+//     position (the joint's roll) around the core, in its own colour;
+//   * with the flags runsN and selK (a sweep's or a Monte Carlo study's replay): the page holds
+//     N overlaid trail groups (read back from its scene), exactly one highlighted, the one
+//     labelled run/sample K, whose trails are the replayed run's own core-relative positions;
+//     and with the flag light only these, the load, errors and network checks are made.
 // Usage: node browser_test.mjs [--chromium PATH] [--shots DIR] REPORTDIR[:NAME[:FLAG,...]]...
 // Exit status 0 all passed, 1 a check failed, 77 no chromium (skipped, with the reason).
 import { spawn } from "node:child_process";
@@ -178,7 +182,10 @@ function hueSat(r, g, b) {
 }
 
 // ---- one page
-async function testPage(dir, name, clock, expectNoThrust) {
+async function testPage(dir, name, flags) {
+  const clock = flags.includes("clock"), expectNoThrust = flags.includes("coast"), light = flags.includes("light");
+  const runsWanted = Number((flags.find((f) => /^runs\d+$/.test(f)) || "runs-1").slice(4));
+  const selWanted = (flags.find((f) => /^sel\d+$/.test(f)) || "").slice(3);
   const file = path.resolve(dir, "replay.html");
   if (!check(fs.existsSync(file), `${name}: ${file} exists`)) return;
   const url = "file://" + file;
@@ -224,6 +231,46 @@ async function testPage(dir, name, clock, expectNoThrust) {
   for (const b of D.bodies) {
     const g = st0.bodies.find((x) => x.name === b.name);
     check(g && g.meshes === b.outline.length, `${name}: ${b.name} has ${b.outline.length} outline meshes (${g && g.meshes})`);
+  }
+
+  // The overlaid trails of the runs or samples, one highlighted: the replayed one.
+  if (runsWanted >= 0) {
+    const runs = st0.runs || [];
+    const lit = runs.map((r, i) => (r.highlighted ? i : -1)).filter((i) => i >= 0);
+    check(runs.length === runsWanted && (D.runs || []).length === runsWanted,
+      `${name}: the page holds ${runsWanted} overlaid trail groups (${runs.length} in the scene, ${(D.runs || []).length} in the data)`);
+    check(runs.every((r) => r.lines === D.bodies.length - 1 && r.visible),
+      `${name}: each group has a visible trail per body other than the core (${runs.map((r) => r.lines)})`);
+    check(lit.length === 1 && lit[0] === D.selected_run,
+      `${name}: exactly one group highlighted, the selected one (${lit} vs ${D.selected_run})`);
+    if (lit.length === 1) {
+      const label = runs[lit[0]].label;
+      if (selWanted) check(new RegExp(`\\b${selWanted}\\b`).test(label), `${name}: the highlighted group is ${selWanted} ('${label}')`);
+      // Its trails are the replayed run's own core-relative positions: first and last points
+      // (both thinned from the same history; 4 decimals in the data → 2e-4 m).
+      for (const b of D.bodies) {
+        if (b.name === D.core) continue;
+        const tr = D.runs[lit[0]].trails[b.name], rel = b.relative;
+        const n = tr.length, m = rel.length;
+        const d0 = Math.max(...[0, 1, 2].map((c) => Math.abs(tr[c] - rel[c])));
+        const d1 = Math.max(...[0, 1, 2].map((c) => Math.abs(tr[n - 3 + c] - rel[m - 3 + c])));
+        check(d0 < 2e-4 && d1 < 2e-4, `${name}: the highlighted trail of ${b.name} is the replayed run's (${d0}, ${d1} m)`);
+      }
+    }
+    // Another selection in the page's run list moves the highlight.
+    const other = (D.selected_run + 1) % Math.max(1, runsWanted);
+    const lit2 = await ev(`(() => { const s = document.querySelector('#runs select'); s.value = '${other}'; s.onchange();
+      return sepsimReplay.state().runs.map((r, i) => r.highlighted ? i : -1).filter(i => i >= 0); })()`);
+    check(lit2.length === 1 && lit2[0] === other, `${name}: choosing group ${other} in the list highlights it alone (${lit2})`);
+  }
+  if (light) {
+    await ev(nextFrame);
+    const foreign = requests.filter((u) => !/^(file|data|blob|about):/.test(u));
+    check(foreign.length === 0, `${name}: no network request (${foreign.slice(0, 3)})`);
+    check(errors.length === 0, `${name}: no console error (${errors.slice(0, 3).join(" | ")})`);
+    listeners.splice(listeners.indexOf(onEvent), 1);
+    await send("Target.closeTarget", { targetId });
+    return;
   }
 
   // Plumes while thrusting, joint glyphs while held, at the samples and around the events.
@@ -361,8 +408,7 @@ const started = Date.now();
 try {
   for (const p of pages) {
     const [dir, name, flags = ""] = p.split(":");
-    const f = flags.split(",");
-    await testPage(dir, name || path.basename(path.dirname(path.resolve(dir))), f.includes("clock"), f.includes("coast"));
+    await testPage(dir, name || path.basename(path.dirname(path.resolve(dir))), flags.split(","));
   }
 } catch (e) {
   check(false, `the browser test stopped: ${e.stack || e}`);
