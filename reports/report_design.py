@@ -8,7 +8,8 @@ import numpy as np
 
 from report_common import (FT, History, Page, body_names, label, load_json, pair_bodies, plt, read_csv_table,
                            run_events, scenario_name, tool_version)
-from report_outlines import Outlines, stills_figures
+from report_outlines import SceneView, stills_figures
+from report_replay import scene_or_reason
 
 
 def optimize_report(src, outdir, version):
@@ -162,8 +163,11 @@ def optimize_report(src, outdir, version):
         others = pair_bodies(ho, core) if core else []
         if core and others:
             page.section("Optimized design: core-relative time-lapse")
-            stills_figures(page, ho, runs["optimum"][2], Outlines(runs["optimum"][2]), core, others,
-                           run_events(runs["optimum"][1]))
+            scene, why = scene_or_reason(ho, runs["optimum"][2], runs["optimum"][1], page.scenario, page.version)
+            if scene is not None:
+                stills_figures(page, SceneView(scene), run_events(runs["optimum"][1]))
+            else:
+                page.miss("stills of the optimum: " + why)
     else:
         page.miss("nominal/ and optimum/ run folders (outputs of an older sepsim optimize): no comparison")
     page.write()

@@ -1,13 +1,16 @@
-"""Body outlines in the core's axes: the outline primitives of resolved.json as point clouds,
-the pose of each body relative to the core from history.csv, the core-relative time-lapse
-stills and the animated GIF (run and design reports).
+"""Body outlines in the core's axes for the core-relative time-lapse, the stills and the
+animated GIF (run and design reports), drawn from the replay's scene data
+(report_replay.scene_data): the same outline primitives and poses as replay.html, so a still
+and the replay at the same instant show the same scene. Outline primitives become point
+clouds whose convex hulls in the core's x–z plane are drawn.
 """
+import json
 import math
 import os
 
 import numpy as np
 
-from report_common import LENGTH_FACTORS, nice_interval, plt, sample_indices
+from report_common import nice_interval, plt, sample_indices
 
 
 def rot321(roll, pitch, yaw):
@@ -57,39 +60,81 @@ def to_body_dir(d, ref):
     return np.array([-d[0], d[1], -d[2]]) if ref else d
 
 
-def primitive_points(prim, ref, cg):
-    """Surface sample points (body axes, SI) of one outline primitive."""
+def primitive_points(prim):
+    """Surface sample points (body axes, SI) of one outline primitive of the scene data
+    (report_replay.primitive_data: already in body axes from the CG)."""
     s = sphere_points()
-    if "capsule" in prim or "sphere" in prim:
-        c = prim.get("capsule") or prim.get("sphere")
-        a = to_body(c.get("from", c.get("center")), ref, cg)
-        b = to_body(c.get("to", c.get("center")), ref, cg)
-        r = float(c["radius"])
+    kind = prim.get("type")
+    if kind == "capsule":
+        a, b, r = np.asarray(prim["from"], float), np.asarray(prim["to"], float), float(prim["radius"])
         return np.vstack([a + r * s, b + r * s])
-    if "frustum" in prim or "cone" in prim:
-        c = prim.get("frustum") or prim.get("cone")
-        a, b = to_body(c["from"], ref, cg), to_body(c["to"], ref, cg)
-        r0, r1 = float(c.get("radius_from", 0)), float(c.get("radius_to", 0))
+    if kind == "frustum":
+        a, b = np.asarray(prim["from"], float), np.asarray(prim["to"], float)
+        r0, r1 = float(prim.get("radius_from", 0)), float(prim.get("radius_to", 0))
         pts = [a[None, :], b[None, :]]
         if r0 > 0:
             pts.append(circle_points(a, b - a, r0))
         if r1 > 0:
             pts.append(circle_points(b, b - a, r1))
         return np.vstack(pts)
-    if "ellipsoid" in prim:
-        c = prim["ellipsoid"]
-        R = euler_of(c.get("euler"))
-        return to_body(c["center"], ref, cg) + (s * np.asarray(c["semi_axes"], float)) @ R.T
-    if "box" in prim:
-        c = prim["box"]
-        R = euler_of(c.get("euler"))
-        h = np.asarray(c["half_extents"], float)
-        r = float(c.get("rounding", 0))
+    if kind == "ellipsoid":
+        R = rot321(*prim.get("euler", [0, 0, 0]))
+        return np.asarray(prim["center"], float) + (s * np.asarray(prim["semi_axes"], float)) @ R.T
+    if kind == "box":
+        R = rot321(*prim.get("euler", [0, 0, 0]))
+        h = np.asarray(prim["half_extents"], float)
+        r = float(prim.get("rounding", 0))
         corners = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)]) * (h - r)
         if r > 0:
             corners = np.vstack([cc + r * s for cc in corners])
-        return to_body(c["center"], ref, cg) + corners @ R.T
+        return np.asarray(prim["center"], float) + corners @ R.T
     return None
+
+
+def rotation_of(q):
+    """Rotation matrix of a unit quaternion [w, x, y, z]."""
+    w, x, y, z = (float(v) for v in q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+                     [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+                     [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)]])
+
+
+class SceneView:
+    """The replay's scene data (report_replay.scene_data) as the stills and the GIF draw
+    it: the same outline primitives and the same per-sample poses as replay.html, seen in
+    the core's axes. Lengths inside in m; `lf` converts to the run's display unit `lu`."""
+
+    def __init__(self, scene):
+        self.scene = scene
+        self.t = np.asarray(scene["t"], float)
+        self.core = scene["core"]
+        self.lf = float(scene.get("length_factor", 1.0))
+        self.lu = scene.get("length_unit", "m")
+        self.names = [b["name"] for b in scene["bodies"]]
+        self._by = {b["name"]: b for b in scene["bodies"]}
+        self.bodies, self.points = {}, {}
+        for b in scene["bodies"]:
+            prims = [primitive_points(p) for p in b.get("outline") or []]
+            if any(p is not None for p in prims):
+                self.bodies[b["name"]] = [p for p in prims if p is not None]
+            self.points[b["name"]] = [(p["name"], np.asarray(p["p"], float)) for p in b.get("points") or []]
+        core = self._by[self.core]
+        self._R_core = [rotation_of(self._unit(core["quaternion"][4 * k:4 * k + 4])) for k in range(len(self.t))]
+
+    def pose(self, body, k):
+        """(d [m], R) of body in the core's axes at scene sample k, from the world poses the
+        page draws: d = R_W,core^T (p_body − p_core), R = R_W,core^T R_W,body."""
+        if body == self.core:
+            return np.zeros(3), np.eye(3)
+        b, c = self._by[body], self._by[self.core]
+        dp = np.asarray(b["position"][3 * k:3 * k + 3], float) - np.asarray(c["position"][3 * k:3 * k + 3], float)
+        return self._R_core[k].T @ dp, self._R_core[k].T @ rotation_of(self._unit(b["quaternion"][4 * k:4 * k + 4]))
+
+    @staticmethod
+    def _unit(q):
+        """The stored quaternion (6 decimals) normalised, as the page's slerp uses it."""
+        q = np.asarray(q, float)
+        return q / np.linalg.norm(q)
 
 
 def convex_hull(pts):
@@ -114,50 +159,18 @@ def convex_hull(pts):
     return np.array(hull + [hull[0]])
 
 
-class Outlines:
-    """Per body, the outline primitives as surface samples in body axes [SI]."""
-
-    def __init__(self, resolved):
-        self.bodies = {}
-        self.points = {}
-        for name, b in ((resolved or {}).get("bodies") or {}).items():
-            g = b.get("geometry") if isinstance(b, dict) else None
-            if not g or not g.get("outline"):
-                continue
-            ref = g.get("coordinates") == "reference"
-            cg = np.asarray(b.get("cg", [0, 0, 0]), float)
-            prims = [primitive_points(p, ref, cg) for p in g["outline"]]
-            self.bodies[name] = [p for p in prims if p is not None]
-            self.points[name] = [(p["name"], to_body(p["position"], ref, cg))
-                                 for p in g.get("clearance_points", []) + g.get("pilot_stations", [])]
-
-
-def pose_at(hist, core, body, k):
-    """(d_A [SI], R_AB) of body relative to core at sample k from the pair channels."""
-    if body == core:
-        return np.zeros(3), np.eye(3)
-    pre = f"{core}.{body}."
-    lf = LENGTH_FACTORS.get(hist.unit(pre + "dx"), 1.0)
-    d = np.array([hist.data[pre + c][k] / lf if hist.has(pre + c) else 0.0 for c in ("dx", "dy", "dz")])
-    ang = []
-    for c in ("dphi", "dtheta", "dpsi"):
-        v = hist.data[pre + c][k] if hist.has(pre + c) else 0.0
-        ang.append(math.radians(v) if hist.unit(pre + c) in ("deg", "") else v)
-    return d, rot321(*ang)
-
-
-def draw_body(ax, outlines, hist, core, body, k, lf, color, alpha=1.0, fill=0.15, lw=1.2,
-              label=None, points=True):
-    d, R = pose_at(hist, core, body, k)
-    if body in outlines.bodies:
-        for i, p in enumerate(outlines.bodies[body]):
+def draw_body(ax, view, body, k, color, alpha=1.0, fill=0.15, lw=1.2, label=None, points=True):
+    d, R = view.pose(body, k)
+    lf = view.lf
+    if body in view.bodies:
+        for i, p in enumerate(view.bodies[body]):
             q = (p @ R.T + d) * lf
             h = convex_hull(np.stack([q[:, 0], -q[:, 2]], axis=1))
             ax.fill(h[:, 0], h[:, 1], color=color, alpha=fill * alpha, lw=0)
             ax.plot(h[:, 0], h[:, 1], color=color, alpha=alpha, lw=lw,
                     label=(label if i == 0 else None))
         if points:
-            for n, pt in outlines.points.get(body, []):
+            for n, pt in view.points.get(body, []):
                 q = (R @ pt + d) * lf
                 ax.plot(q[0], -q[2], "x", color=color, alpha=alpha, ms=4)
     else:
@@ -169,13 +182,14 @@ def draw_body(ax, outlines, hist, core, body, k, lf, color, alpha=1.0, fill=0.15
                 color=color, alpha=alpha)
 
 
-def ax_limits(outlines, hist, core, bodies, ks, lf, margin=0.08):
+def ax_limits(view, bodies, ks, margin=0.08):
     """Common x/(−z) limits of all bodies over the samples ks, with a margin."""
     xs, ys = [], []
+    lf = view.lf
     for k in ks:
         for b in bodies:
-            d, R = pose_at(hist, core, b, k)
-            pts = [p @ R.T + d for p in outlines.bodies.get(b, [])] or [d[None, :]]
+            d, R = view.pose(b, k)
+            pts = [p @ R.T + d for p in view.bodies.get(b, [])] or [d[None, :]]
             for q in pts:
                 xs += [q[:, 0].min() * lf, q[:, 0].max() * lf]
                 ys += [-q[:, 2].max() * lf, -q[:, 2].min() * lf]
@@ -184,34 +198,66 @@ def ax_limits(outlines, hist, core, bodies, ks, lf, margin=0.08):
     return (x0 - margin * span, x1 + margin * span), (y0 - margin * span, y1 + margin * span)
 
 
-def stills_figures(page, hist, resolved, outlines, core, others, events):
-    lu = hist.unit(f"{core}.{others[0]}.dx") if others else "m"
-    lf = LENGTH_FACTORS.get(lu, 1.0)
-    t = hist.t
+def write_stills_poses(page, view, idx, name):
+    """name (JSON beside the figure): the instants of the stills and each body's pose in the
+    core's axes as drawn (CG position [m], quaternion [w, x, y, z] of R_core,body)."""
+    out = {"figure": name.replace(".json", ".png"), "core": view.core, "frame": f"{view.core} body axes",
+           "t_s": [float(view.t[k]) for k in idx], "bodies": {}}
+    for b in view.names:
+        poses = [view.pose(b, k) for k in idx]
+        out["bodies"][b] = {"d_m": [[round(float(x), 6) for x in d] for d, _ in poses],
+                            "quaternion": [[round(float(x), 7) for x in quat(R)] for _, R in poses]}
+    with open(os.path.join(page.outdir, name), "w") as f:
+        json.dump(out, f)
+
+
+def quat(R):
+    """Unit quaternion [w, x, y, z] (w ≥ 0) of a rotation matrix (Shepperd's method)."""
+    t = R[0, 0] + R[1, 1] + R[2, 2]
+    if t > 0:
+        s = 2.0 * math.sqrt(1.0 + t)
+        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
+    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
+        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
+    elif R[1, 1] > R[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
+        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
+    else:
+        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
+        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
+    q = np.array(q) / np.linalg.norm(q)
+    return -q if q[0] < 0 else q
+
+
+def stills_figures(page, view, events):
+    """The core-relative time-lapse and the stills, drawn from the replay's scene data; the
+    stills' instants and poses go to stills.json."""
+    core = view.core
+    others = [b for b in view.names if b != core]
+    lu = view.lu
+    t = view.t
     interval = nice_interval(t[-1] - t[0], 8)
     idx = sample_indices(t, interval)
-    missing_outline = [b for b in [core] + others if b not in outlines.bodies]
+    missing_outline = [b for b in view.names if b not in view.bodies]
     if missing_outline:
         page.note("No outline geometry in resolved.json for " + ", ".join(missing_outline) +
                   ": those bodies are drawn as their CG (o) and body x axis.")
     cmap = plt.get_cmap("viridis")
     colors = plt.get_cmap("tab10")
     fig, ax = plt.subplots(figsize=(9, 6))
-    draw_body(ax, outlines, hist, core, core, 0, lf, "k", label=f"{core} (reference)")
+    draw_body(ax, view, core, 0, "k", label=f"{core} (reference)")
     for j, b in enumerate(others):
         for n, k in enumerate(idx):
             c = cmap(n / max(1, len(idx) - 1))
-            draw_body(ax, outlines, hist, core, b, k, lf, c, fill=0.08,
-                      label=(f"{b} at t = {t[k]:.3g} {hist.unit('time') or 's'}"
-                             if j == 0 else None), points=False)
-            d, _ = pose_at(hist, core, b, k)
+            draw_body(ax, view, b, k, c, fill=0.08,
+                      label=(f"{b} at t = {t[k]:.3g} s" if j == 0 else None), points=False)
     ax.set_aspect("equal", adjustable="datalim")
     ax.grid(alpha=0.3)
     ax.set_xlabel(f"x in {core} axes [{lu}] (forward)")
     ax.set_ylabel(f"−z in {core} axes [{lu}] (up)")
     ax.legend(fontsize=7, loc="best", ncol=2)
-    ax.set_title(f"Time-lapse, {core}-relative side view, every {interval:g} "
-                 f"{hist.unit('time') or 's'} — {page.scenario}", fontsize=10)
+    ax.set_title(f"Time-lapse, {core}-relative side view, every {interval:g} s — {page.scenario}", fontsize=10)
     fig.tight_layout(rect=(0, 0.02, 1, 1))
     page.save(fig, "timelapse.png",
               f"Outlines of {', '.join(others)} relative to {core} (x–z plane of {core}'s body "
@@ -221,13 +267,13 @@ def stills_figures(page, hist, resolved, outlines, core, others, events):
     cols = min(4, n)
     rows = int(math.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(2.6 * cols, 2.3 * rows + 0.6), squeeze=False)
-    xl, yl = ax_limits(outlines, hist, core, [core] + others, idx, lf)
+    xl, yl = ax_limits(view, view.names, idx)
     for a in axes.flat[n:]:
         a.axis("off")
     for a, k in zip(axes.flat, idx):
-        draw_body(a, outlines, hist, core, core, k, lf, "k", lw=0.8, label=core)
+        draw_body(a, view, core, k, "k", lw=0.8, label=core)
         for j, b in enumerate(others):
-            draw_body(a, outlines, hist, core, b, k, lf, colors(j + 1), lw=0.8, label=b)
+            draw_body(a, view, b, k, colors(j + 1), lw=0.8, label=b)
         a.set_title(f"t = {t[k]:.3g} s", fontsize=8)
         a.set_xlim(xl)
         a.set_ylim(yl)
@@ -241,28 +287,31 @@ def stills_figures(page, hist, resolved, outlines, core, others, events):
         a.set_ylabel(f"−z_{core} [{lu}]", fontsize=7)
     fig.suptitle(f"Separation stills ({core}-relative side view) — {page.scenario}", fontsize=10)
     fig.tight_layout(rect=(0, 0.03, 1, 0.96))
-    page.save(fig, "stills.png", f"One panel per still, every {interval:g} s.")
+    page.save(fig, "stills.png", f"One panel per still, every {interval:g} s (the replay's scene data at "
+                                 "these instants; their poses are in stills.json).")
+    write_stills_poses(page, view, idx, "stills.json")
     return idx
 
 
-def make_gif(page, hist, outlines, core, others, frames=25):
+def make_gif(page, view, frames=25):
     try:
         from PIL import Image
     except ImportError:
         page.miss("separation.gif: PIL (python3-pil) is not installed")
         return
-    lu = hist.unit(f"{core}.{others[0]}.dx") if others else "m"
-    lf = LENGTH_FACTORS.get(lu, 1.0)
-    t = hist.t
+    core = view.core
+    others = [b for b in view.names if b != core]
+    lu = view.lu
+    t = view.t
     ks = sorted(set(np.linspace(0, len(t) - 1, min(frames, len(t))).round().astype(int)))
-    xl, yl = ax_limits(outlines, hist, core, [core] + others, ks, lf)
+    xl, yl = ax_limits(view, view.names, ks)
     colors = plt.get_cmap("tab10")
     images = []
     for k in ks:
         fig, ax = plt.subplots(figsize=(5.5, 3.7), dpi=64)
-        draw_body(ax, outlines, hist, core, core, k, lf, "k", label=core)
+        draw_body(ax, view, core, k, "k", label=core)
         for j, b in enumerate(others):
-            draw_body(ax, outlines, hist, core, b, k, lf, colors(j + 1), label=b)
+            draw_body(ax, view, b, k, colors(j + 1), label=b)
         ax.set_xlim(xl)
         ax.set_ylim(yl)
         ax.set_aspect("equal", adjustable="box")
@@ -281,4 +330,5 @@ def make_gif(page, hist, outlines, core, others, frames=25):
     images[0].save(os.path.join(page.outdir, "separation.gif"), save_all=True,
                    append_images=images[1:], duration=duration, loop=0, optimize=True)
     page.raw("<figure><img src='separation.gif' alt='animation'><figcaption>Animation of the "
-             f"separation ({core}-relative side view), {len(ks)} frames.</figcaption></figure>")
+             f"separation ({core}-relative side view, the replay's scene data), {len(ks)} frames."
+             "</figcaption></figure>")

@@ -28,7 +28,7 @@ import shutil
 import numpy as np
 
 from report_common import LENGTH_FACTORS, load_json, run_events
-from report_outlines import rot321, to_body, to_body_dir
+from report_outlines import quat as quat_of, rot321, to_body, to_body_dir
 
 MAX_SAMPLES = 1500
 
@@ -42,25 +42,6 @@ def bundle_path():
     """The built page script, or None: SEPSIM_REPLAY_BUNDLE, else reports/replay/dist/replay.js."""
     p = os.environ.get("SEPSIM_REPLAY_BUNDLE") or os.path.join(HERE, "replay", "dist", "replay.js")
     return p if os.path.isfile(p) else None
-
-
-def quat_of(R):
-    """Unit quaternion [w, x, y, z] of a rotation matrix (Shepperd's method)."""
-    t = R[0, 0] + R[1, 1] + R[2, 2]
-    if t > 0:
-        s = 2.0 * math.sqrt(1.0 + t)
-        q = [0.25 * s, (R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s]
-    elif R[0, 0] > R[1, 1] and R[0, 0] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[0, 0] - R[1, 1] - R[2, 2])
-        q = [(R[2, 1] - R[1, 2]) / s, 0.25 * s, (R[0, 1] + R[1, 0]) / s, (R[0, 2] + R[2, 0]) / s]
-    elif R[1, 1] > R[2, 2]:
-        s = 2.0 * math.sqrt(1.0 + R[1, 1] - R[0, 0] - R[2, 2])
-        q = [(R[0, 2] - R[2, 0]) / s, (R[0, 1] + R[1, 0]) / s, 0.25 * s, (R[1, 2] + R[2, 1]) / s]
-    else:
-        s = 2.0 * math.sqrt(1.0 + R[2, 2] - R[0, 0] - R[1, 1])
-        q = [(R[1, 0] - R[0, 1]) / s, (R[0, 2] + R[2, 0]) / s, (R[1, 2] + R[2, 1]) / s, 0.25 * s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
 
 
 def _angle(hist, name, k):
@@ -381,25 +362,35 @@ def write_replay(outdir, scene, runs=None, selected=0):
     return None
 
 
-def replay_section(page, hist, resolved, summary, runs=None, selected=0, note=""):
-    """The report's link to the replay (or why there is none)."""
-    page.section("3-D replay")
+def scene_or_reason(hist, resolved, summary, scenario, version):
+    """(scene, None) or (None, why the run's outputs make no scene)."""
     try:
-        scene = scene_data(hist, resolved, summary, page.scenario, page.version)
-        why = write_replay(page.outdir, scene, runs, selected)
+        return scene_data(hist, resolved, summary, scenario, version), None
     except (ValueError, KeyError, TypeError, IndexError) as e:
-        why = f"3-D replay (replay.html): its scene could not be made from this run's outputs ({e})"
+        return None, f"its scene could not be made from this run's outputs ({e})"
+
+
+def replay_section(page, hist, resolved, summary, runs=None, selected=0, note="", scene=None):
+    """The report's link to the replay (or why there is none). Returns the scene data (also
+    what the stills and the GIF draw), or None if the run's outputs make no scene."""
+    page.section("3-D replay")
+    why = None
+    if scene is None:
+        scene, why = scene_or_reason(hist, resolved, summary, page.scenario, page.version)
+        why = why and "3-D replay (replay.html): " + why
+    if scene is not None:
+        why = write_replay(page.outdir, scene, runs, selected)
     if why:
         page.note(why + ".")
         page.miss(why)
-        return False
+        return scene
     n = len(scene["t"])
     page.raw("<p id='replay-link'><a href='replay.html'><b>Open the interactive 3-D replay</b></a> (replay.html, opens from "
              f"disk): every body from its outline, joints while they hold, plumes while thrusting, CG trails, "
              f"the closest approach; time slider, events, camera presets. {n} samples, interpolated. "
              "An address such as <code>replay.html#t=2.5</code>, <code>#t=end</code> or "
              "<code>#event=NAME</code> opens it at that instant." + (" " + note if note else "") + "</p>")
-    return True
+    return scene
 
 
 def load_run(src):

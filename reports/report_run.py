@@ -5,7 +5,7 @@ import os
 
 from report_common import (LENGTH_FACTORS, History, Page, body_names, load_json, pair_bodies, run_events, scenario_name,
                            time_figure, tool_version)
-from report_outlines import Outlines, make_gif, stills_figures
+from report_outlines import SceneView, make_gif, stills_figures
 from report_replay import replay_section
 
 
@@ -134,7 +134,7 @@ def run_report(src, outdir, version):
     joints = sorted({n.rsplit(".", 1)[0] for n in hist.names if n.endswith(".theta") and n.count(".") == 1})
     page.section("Summary")
     page.raw(summary_table(summary, hist, resolved) if summary else "<p>No summary.json.</p>")
-    replay_section(page, hist, resolved, summary)
+    scene = replay_section(page, hist, resolved, summary)
     page.section("Time histories")
     if others:
         who = ", ".join(others)
@@ -185,10 +185,13 @@ def run_report(src, outdir, version):
     if pilots:
         time_figure(page, hist, [("pilot specific force", pilots)], "Pilot-station acceleration",
                     "pilot.png", "Specific force at each pilot station, body axes [g].", events)
-    if core and others:
+    if scene is not None and len(scene["bodies"]) > 1:
+        view = SceneView(scene)
         page.section("Core-relative time-lapse")
-        stills_figures(page, hist, resolved, Outlines(resolved), core, others, events)
+        stills_figures(page, view, events)
         page.section("Animation")
-        make_gif(page, hist, Outlines(resolved), core, others)
+        make_gif(page, view)
+    elif core and others:
+        page.miss("core-relative stills and animation: the run's outputs make no scene (see the 3-D replay)")
     page.write()
     return page

@@ -345,6 +345,34 @@ TEST(ReportCli, ReplaySceneDataAgreesWithEachBodysOwnChannels) {
     EXPECT_LT(worst_m, 1e-4) << n;
     EXPECT_LT(worst_rad, 5e-6) << n;
   }
+  // The stills are drawn from the same scene data: stills.json (their instants and each
+  // body's pose in the core's axes as drawn) against the pair channels core.aux.d* of the
+  // history at those instants, an independent record of the relative pose. Limits: the
+  // scene's world positions have 0.1 mm, composed through the core's rotation (≤ 2e-4 m);
+  // its quaternions 1e-6 (≤ 5e-6 rad).
+  const nlohmann::json stills = nlohmann::json::parse(ReadBytes(dir / "report/stills.json"));
+  ASSERT_EQ(stills["core"], "core");
+  const std::vector<double> ts = stills["t_s"].get<std::vector<double>>();
+  ASSERT_GT(ts.size(), 3u);
+  double worst_m = 0, worst_rad = 0;
+  for (size_t n = 0; n < ts.size(); ++n) {
+    size_t k = 0;
+    while (k + 1 < h.at("time").size() && std::abs(h.at("time")[k] - ts[n]) > 1e-9 * std::max(1.0, ts[n])) ++k;
+    ASSERT_NEAR(h.at("time")[k], ts[n], 1e-9 * std::max(1.0, ts[n])) << "a still at a sample of the run";
+    const nlohmann::json& aux = stills["bodies"]["aux"];
+    for (int c = 0; c < 3; ++c) {
+      const std::string axis(1, "xyz"[c]);
+      worst_m = std::max(worst_m, std::abs(aux["d_m"][n][c].get<double>() - h.at("core.aux.d" + axis)[k] * kFt));
+    }
+    const Eigen::Quaterniond q(aux["quaternion"][n][0].get<double>(), aux["quaternion"][n][1].get<double>(),
+                               aux["quaternion"][n][2].get<double>(), aux["quaternion"][n][3].get<double>());
+    const Eigen::Matrix3d own =
+        Rot321(h.at("core.aux.dphi")[k] * kDeg, h.at("core.aux.dtheta")[k] * kDeg, h.at("core.aux.dpsi")[k] * kDeg);
+    worst_rad = std::max(worst_rad, Eigen::AngleAxisd(q.normalized().toRotationMatrix().transpose() * own).angle());
+  }
+  EXPECT_LT(worst_m, 2e-4) << "stills: CG position in the core's axes";
+  EXPECT_LT(worst_rad, 5e-6) << "stills: attitude relative to the core";
+  std::printf("stills against the pair channels: %.2e m, %.2e rad over %zu stills\n", worst_m, worst_rad, ts.size());
   ASSERT_EQ(d["joints"].size(), 1u);
   double released = NAN;
   for (const auto& e : d["events"])

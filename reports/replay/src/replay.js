@@ -344,8 +344,9 @@ function start() {
     const j = Math.min(i + 1, N - 1);
     const p = new THREE.Vector3(P[3 * i], P[3 * i + 1], P[3 * i + 2]);
     p.lerp(new THREE.Vector3(P[3 * j], P[3 * j + 1], P[3 * j + 2]), f);
-    qa.set(Q[4 * i + 1], Q[4 * i + 2], Q[4 * i + 3], Q[4 * i]);
-    qb.set(Q[4 * j + 1], Q[4 * j + 2], Q[4 * j + 3], Q[4 * j]);
+    // The data's quaternions have 6 decimals: normalised, so that the poses are rotations.
+    qa.set(Q[4 * i + 1], Q[4 * i + 2], Q[4 * i + 3], Q[4 * i]).normalize();
+    qb.set(Q[4 * j + 1], Q[4 * j + 2], Q[4 * j + 3], Q[4 * j]).normalize();
     return [p, qa.clone().slerp(qb, f)];
   }
   // Discrete states (thrust on, joint held) are those of the last sample at or before t, so
@@ -648,6 +649,15 @@ function start() {
       return hit ? hit.object.parent.userData.body : null;
     },
     thrust(body) { return byName[body].data.thrust[lastAtOrBefore(time)]; },
+    // A body's pose in the core's axes as the scene graph holds it now: [CG position [m],
+    // quaternion [w, x, y, z] of R_core,body] (for comparing with the report's stills).
+    relativePose(body) {
+      scene.updateMatrixWorld(true);
+      const m = core.group.matrixWorld.clone().invert().multiply(byName[body].group.matrixWorld);
+      const p = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+      m.decompose(p, q, s);
+      return [[p.x, p.y, p.z], [q.w, q.x, q.y, q.z]];
+    },
     canvas() { const r = renderer.domElement.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; },
   };
   requestAnimationFrame(loop);

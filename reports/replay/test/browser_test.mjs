@@ -299,6 +299,34 @@ async function testPage(dir, name, flags) {
   check(Object.keys(released).length > 0, `${name}: the run has release events`);
 
   mark(`${name}: states checked`);
+  // The report's stills (stills.json: the instants and poses they are drawn with) agree with
+  // the page's scene graph at the same instants: both compose the same world poses of the
+  // scene data, so they agree up to the rounding of stills.json (6 decimals in m, 7 in the
+  // quaternion). Drawn from the history's own channels instead, they would differ by the
+  // scene data's rounding (4 decimals in m: ~1e-4 m), which the 1e-5 m limit catches.
+  const stillsFile = path.resolve(dir, "stills.json");
+  if (check(fs.existsSync(stillsFile), `${name}: the report wrote stills.json`)) {
+    const stills = JSON.parse(fs.readFileSync(stillsFile, "utf8"));
+    let worstD = 0, worstA = 0;
+    for (const [n, t] of stills.t_s.entries()) {
+      await ev(`sepsimReplay.setTime(${t})`);
+      for (const [b, v] of Object.entries(stills.bodies)) {
+        const [d, q] = await ev(`sepsimReplay.relativePose(${JSON.stringify(b)})`);
+        const qs = v.quaternion[n];
+        // Angle of qs⁻¹ q: 2 atan2(|vector part|, |w|) (acos of the dot product is
+        // ill-conditioned near 1).
+        const w = qs[0] * q[0] + qs[1] * q[1] + qs[2] * q[2] + qs[3] * q[3];
+        const x = qs[0] * q[1] - q[0] * qs[1] - (qs[2] * q[3] - qs[3] * q[2]);
+        const y = qs[0] * q[2] - q[0] * qs[2] - (qs[3] * q[1] - qs[1] * q[3]);
+        const z = qs[0] * q[3] - q[0] * qs[3] - (qs[1] * q[2] - qs[2] * q[1]);
+        worstD = Math.max(worstD, Math.hypot(d[0] - v.d_m[n][0], d[1] - v.d_m[n][1], d[2] - v.d_m[n][2]));
+        worstA = Math.max(worstA, 2 * Math.atan2(Math.hypot(x, y, z), Math.abs(w)));
+      }
+    }
+    console.log(`  ${name}: stills vs replay: ${worstD.toExponential(2)} m, ${worstA.toExponential(2)} rad`);
+    check(stills.t_s.length > 2 && worstD < 1e-5 && worstA < 1e-5,
+      `${name}: ${stills.t_s.length} stills and the replay at the same instants agree (worst ${worstD.toExponential(2)} m, ${worstA.toExponential(2)} rad)`);
+  }
   // Screenshots of the side view at t = 0 and at the end.
   const [cx0, cy0] = await ev("sepsimReplay.canvas()");
   const shot = async (file) => {
