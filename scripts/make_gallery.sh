@@ -51,10 +51,25 @@ for entry in "${SWEEPS[@]}"; do
     failed+=("$name")
   fi
 done
+# A Monte Carlo study (the three-element dispersion, 50 samples): its report, whose replay
+# overlays the trails of every sample (re-simulated by the report) with sample 0 highlighted.
+# The re-simulated run folders (REPORTDIR/samples/) are not kept in the gallery.
+MC_NAME=shuttle_montecarlo MC_STUDY=problems/examples/montecarlo_shuttle.yaml
+if [ -f "$MC_STUDY" ]; then
+  echo "== $MC_NAME: montecarlo $MC_STUDY --samples 50"
+  if "$SEPSIM" montecarlo "$MC_STUDY" --samples 50 --threads 2 --out "$WORK/$MC_NAME" >/dev/null && \
+     rm -rf "${GALLERY:?}/$MC_NAME" && "$SEPSIM" report "$WORK/$MC_NAME" --out "$GALLERY/$MC_NAME"; then
+    made+=("$MC_NAME")
+  else
+    failed+=("$MC_NAME")
+  fi
+else
+  skipped+=("$MC_NAME (no $MC_STUDY)")
+fi
 # The 3-D replay: screenshots (side view at the start and the end, end view, inertial view)
 # taken by the browser test in Debian's chromium, with its checks; the replay pages
 # themselves are not kept in the gallery (their script is built at set-up, not committed).
-REPLAY_SHOTS=("five_auxiliary_cluster:clock" "shuttle_three_element:")
+REPLAY_SHOTS=("five_auxiliary_cluster:clock" "shuttle_three_element:" "shuttle_montecarlo:light,runs50,sel0")
 for entry in "${REPLAY_SHOTS[@]}"; do
   IFS=':' read -r name flags <<<"$entry"
   [ -f "$GALLERY/$name/replay.html" ] || continue
@@ -68,6 +83,7 @@ for entry in "${REPLAY_SHOTS[@]}"; do
 done
 for d in "$GALLERY"/*/; do
   rm -f "$d/replay.html" "$d/replay.js" "$d/replay_data.js"
+  rm -rf "$d/samples"
   if [ -f "$d/report.html" ]; then
     sed -i "s|<p id='replay-link'>.*</p>|<p id='replay-link'>The interactive 3-D replay (replay.html) is written by <code>sepsim report</code> beside this page; the gallery keeps only its screenshots (replay_*.png where present).</p>|" "$d/report.html"
   fi

@@ -18,7 +18,8 @@
 //   * with the flags runsN and selK (a sweep's or a Monte Carlo study's replay): the page holds
 //     N overlaid trail groups (read back from its scene), exactly one highlighted, the one
 //     labelled run/sample K, whose trails are the replayed run's own core-relative positions;
-//     and with the flag light only these, the load, errors and network checks are made.
+//     and with the flag light only these, the load, errors and network checks are made (and
+//     with --shots one screenshot of the trails at the end).
 // Usage: node browser_test.mjs [--chromium PATH] [--shots DIR] REPORTDIR[:NAME[:FLAG,...]]...
 // Exit status 0 all passed, 1 a check failed, 77 no chromium (skipped, with the reason).
 import { spawn } from "node:child_process";
@@ -264,6 +265,15 @@ async function testPage(dir, name, flags) {
     check(lit2.length === 1 && lit2[0] === other, `${name}: choosing group ${other} in the list highlights it alone (${lit2})`);
   }
   if (light) {
+    if (shots) { // the trails at the end, core-relative side view, names and plumes off
+      await ev("document.getElementById('labels').click(); document.getElementById('plumes').click(); sepsimReplay.preset('side'); sepsimReplay.setTime(sepsimReplay.t1)");
+      await ev(nextFrame);
+      const [x, y] = await ev("sepsimReplay.canvas()");
+      const r = await S("Page.captureScreenshot", { format: "png", clip: { x, y, width: 720, height: 520 - 84, scale: 1 } });
+      fs.mkdirSync(shots, { recursive: true });
+      fs.writeFileSync(path.join(shots, `replay_${name}_trails_end.png`), Buffer.from(r.data, "base64"));
+      await ev("document.getElementById('labels').click(); document.getElementById('plumes').click()");
+    }
     await ev(nextFrame);
     const foreign = requests.filter((u) => !/^(file|data|blob|about):/.test(u));
     check(foreign.length === 0, `${name}: no network request (${foreign.slice(0, 3)})`);
