@@ -150,6 +150,11 @@ int ReportCommand(const ReportOptions& opt) {
   }
   std::vector<std::string> args = {python, script, opt.out_dir, "--kind", kind,
                                    "--version", std::string("sepsim ") + SEPSIM_VERSION};
+  if (opt.run >= 0 && kind != "sweep") {
+    std::cerr << "sepsim report: --run chooses a sweep's run; '" << opt.out_dir << "' is a " << kind
+              << " folder" << (kind == "montecarlo" ? " (a sample: --sample I)" : "") << "\n";
+    return 2;
+  }
   if (opt.sample >= 0 && kind != "montecarlo") {
     std::cerr << "sepsim report: --sample chooses a Monte Carlo study's sample; '" << opt.out_dir
               << "' is a " << kind << " folder\n";

@@ -440,6 +440,8 @@ TEST(ReportCli, MonteCarloReportNamesFiguresInWordsAndSaysWhatIsConstant) {
   EXPECT_EQ(ReadBytes(dir / "out/samples.csv"), table);
   EXPECT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --sample 12 --out " + Quote(dir / "report12"), false), 2)
       << "a sample the study does not have";
+  EXPECT_EQ(Shell(Quote(Binary()) + " report " + Quote(dir / "out") + " --run 1 --out " + Quote(dir / "report12"), false), 2)
+      << "--run is a sweep's";
 }
 
 TEST(ReportCli, SweepReportHasTrajectoriesPerValue) {
