@@ -53,9 +53,9 @@ def sample_runs(outdir):
 def replay_samples(page, src, outdir, figs, cols, selected):
     """The replay of one re-simulated sample with the core-relative trails of all of them
     overlaid; each re-run checked against its row of samples.csv."""
-    page.section("3-D replay of the samples")
     runs = sample_runs(outdir)
     if not runs:
+        page.section("3-D replay")
         page.note("A Monte Carlo folder keeps no time histories of its samples, and none were re-simulated "
                   "(the folder has no study.yaml, or `sepsim report` was not given one): no 3-D replay. Replay a "
                   f"sample with `sepsim run {os.path.join(src, 'study.yaml')} --sample I --out RUN` and "
@@ -93,6 +93,7 @@ def replay_samples(page, src, outdir, figs, cols, selected):
     resolved = load_json(rp) if os.path.exists(rp) else {}
     bodies = body_names(resolved, hists[sel])
     if not bodies:
+        page.section("3-D replay")
         page.miss("bodies of the re-simulated sample")
         return
     order = list(runs)
