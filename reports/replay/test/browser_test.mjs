@@ -11,7 +11,7 @@
 //     of a body that moved and agree around a point of the core (which does not move in
 //     that view);
 //   * going to each release event by the page's address (#event=JOINT.released) hides
-//     that joint's glyph on the next frame;
+//     that joint's glyph on the next frame; #t=end and #t=SECONDS open at those instants;
 //   * with the flag coast, the run has a plume both shown and hidden (its thrust ends);
 //   * with the flag clock, the end-view preset shows each child body of a joint at its clock
 //     position (the joint's roll) around the core, in its own colour;
@@ -402,6 +402,13 @@ async function testPage(dir, name, flags) {
     check(before === true && after[0] === false && Math.abs(after[1] - t) < 1e-9 && after[2] > f0,
       `${name}: #event=${j}.released hides ${j}'s glyph on the next frame (before ${before}, after ${after})`);
   }
+
+  // The address names an instant: #t=end and #t=SECONDS.
+  const tMid = Number(((T[0] + T[T.length - 1]) / 2).toFixed(3));
+  const atEnd = await ev(`location.hash = "#t=end", ${nextFrame}.then(() => sepsimReplay.time)`);
+  const atMid = await ev(`location.hash = "#t=${tMid}", ${nextFrame}.then(() => sepsimReplay.time)`);
+  check(atEnd === T[T.length - 1] && Math.abs(atMid - tMid) < 1e-12,
+    `${name}: #t=end opens at the end (${atEnd} vs ${T[T.length - 1]}) and #t=${tMid} at ${atMid}`);
 
   mark(`${name}: scrubbed`);
   // The end view: each joint's child at its clock position (roll from 12 o'clock, seen from
