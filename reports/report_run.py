@@ -5,7 +5,7 @@ import os
 
 from report_common import (LENGTH_FACTORS, History, Page, body_names, load_json, pair_bodies, run_events, scenario_name,
                            time_figure, tool_version)
-from report_outlines import Outlines, make_gif, stills_figures
+from report_outlines import SceneView, make_gif, stills_figures
 from report_replay import replay_section
 
 
@@ -49,8 +49,19 @@ def min_after(t, v, t_from):
 
 
 def clearance_after_release_rows(hist, resolved, summary):
-    """Rows: each pair clearance's minimum after the pair's release, in the run's unit."""
+    """Rows: each clearance's minimum after the pair's release, from the summary's
+    min_clearance_after_release; for an older summary without it, computed here from the
+    history of each pair clearance the same way."""
     rows = []
+    after = (summary or {}).get("min_clearance_after_release")
+    if isinstance(after, dict):
+        for ch, m in after.items():
+            if not isinstance(m, dict):
+                rows.append((f"min {ch} after release", "not released"))
+            else:
+                rows.append((f"min {ch} after release (t ≥ {m.get('from_s', float('nan')):.4g} s)",
+                             f"{m.get('min_m', float('nan')):.4g} m at {m.get('time_s', 0):.4g} s"))
+        return rows
     if hist is None:
         return rows
     for n in hist.names:
@@ -123,7 +134,7 @@ def run_report(src, outdir, version):
     joints = sorted({n.rsplit(".", 1)[0] for n in hist.names if n.endswith(".theta") and n.count(".") == 1})
     page.section("Summary")
     page.raw(summary_table(summary, hist, resolved) if summary else "<p>No summary.json.</p>")
-    replay_section(page, hist, resolved, summary)
+    scene = replay_section(page, hist, resolved, summary)
     page.section("Time histories")
     if others:
         who = ", ".join(others)
@@ -174,10 +185,13 @@ def run_report(src, outdir, version):
     if pilots:
         time_figure(page, hist, [("pilot specific force", pilots)], "Pilot-station acceleration",
                     "pilot.png", "Specific force at each pilot station, body axes [g].", events)
-    if core and others:
+    if scene is not None and len(scene["bodies"]) > 1:
+        view = SceneView(scene)
         page.section("Core-relative time-lapse")
-        stills_figures(page, hist, resolved, Outlines(resolved), core, others, events)
+        stills_figures(page, view, events)
         page.section("Animation")
-        make_gif(page, hist, Outlines(resolved), core, others)
+        make_gif(page, view)
+    elif core and others:
+        page.miss("core-relative stills and animation: the run's outputs make no scene (see the 3-D replay)")
     page.write()
     return page

@@ -248,6 +248,7 @@ function start() {
     D.runs.forEach((run, i) => {
       const g = new THREE.Group();
       g.name = "run:" + i;
+      g.userData = { kind: "run", label: run.label };
       for (const [b, arr] of Object.entries(run.trails)) {
         const c = byName[b] ? byName[b].data.color : "#888888";
         g.add(lineOf(arr, c, 0.35));
@@ -343,8 +344,9 @@ function start() {
     const j = Math.min(i + 1, N - 1);
     const p = new THREE.Vector3(P[3 * i], P[3 * i + 1], P[3 * i + 2]);
     p.lerp(new THREE.Vector3(P[3 * j], P[3 * j + 1], P[3 * j + 2]), f);
-    qa.set(Q[4 * i + 1], Q[4 * i + 2], Q[4 * i + 3], Q[4 * i]);
-    qb.set(Q[4 * j + 1], Q[4 * j + 2], Q[4 * j + 3], Q[4 * j]);
+    // The data's quaternions have 6 decimals: normalised, so that the poses are rotations.
+    qa.set(Q[4 * i + 1], Q[4 * i + 2], Q[4 * i + 3], Q[4 * i]).normalize();
+    qb.set(Q[4 * j + 1], Q[4 * j + 2], Q[4 * j + 3], Q[4 * j]).normalize();
     return [p, qa.clone().slerp(qb, f)];
   }
   // Discrete states (thrust on, joint held) are those of the last sample at or before t, so
@@ -614,7 +616,12 @@ function start() {
     // What the scene graph holds now: one group per body with its mesh count, which plumes
     // and joint glyphs are visible (read from the objects themselves).
     state() {
-      const out = { time, mode, bodies: [], plumes: {}, joints: {}, closest: closestText };
+      // runs: the overlaid trails of a sweep's runs or a Monte Carlo study's samples, each
+      // with its line count and whether it is drawn highlighted (opaque).
+      const out = { time, mode, bodies: [], plumes: {}, joints: {}, closest: closestText, runs: [] };
+      for (const g of spaghetti)
+        out.runs.push({ label: g.userData.label, lines: g.children.length, visible: g.visible && relRoot.visible,
+          highlighted: g.children.length > 0 && g.children.every((l) => l.material.opacity === 1) });
       world.traverse((o) => {
         if (o.userData && o.userData.kind === "body")
           out.bodies.push({ name: o.userData.body, meshes: o.children.filter((c) => c.isMesh && !c.name).length });
@@ -642,6 +649,15 @@ function start() {
       return hit ? hit.object.parent.userData.body : null;
     },
     thrust(body) { return byName[body].data.thrust[lastAtOrBefore(time)]; },
+    // A body's pose in the core's axes as the scene graph holds it now: [CG position [m],
+    // quaternion [w, x, y, z] of R_core,body] (for comparing with the report's stills).
+    relativePose(body) {
+      scene.updateMatrixWorld(true);
+      const m = core.group.matrixWorld.clone().invert().multiply(byName[body].group.matrixWorld);
+      const p = new THREE.Vector3(), q = new THREE.Quaternion(), s = new THREE.Vector3();
+      m.decompose(p, q, s);
+      return [[p.x, p.y, p.z], [q.w, q.x, q.y, q.z]];
+    },
     canvas() { const r = renderer.domElement.getBoundingClientRect(); return [r.left, r.top, r.width, r.height]; },
   };
   requestAnimationFrame(loop);

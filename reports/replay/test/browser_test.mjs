@@ -11,10 +11,15 @@
 //     of a body that moved and agree around a point of the core (which does not move in
 //     that view);
 //   * going to each release event by the page's address (#event=JOINT.released) hides
-//     that joint's glyph on the next frame;
+//     that joint's glyph on the next frame; #t=end and #t=SECONDS open at those instants;
 //   * with the flag coast, the run has a plume both shown and hidden (its thrust ends);
 //   * with the flag clock, the end-view preset shows each child body of a joint at its clock
-//     position (the joint's roll) around the core, in its own colour.
+//     position (the joint's roll) around the core, in its own colour;
+//   * with the flags runsN and selK (a sweep's or a Monte Carlo study's replay): the page holds
+//     N overlaid trail groups (read back from its scene), exactly one highlighted, the one
+//     labelled run/sample K, whose trails are the replayed run's own core-relative positions;
+//     and with the flag light only these, the load, errors and network checks are made (and
+//     with --shots one screenshot of the trails at the end).
 // Usage: node browser_test.mjs [--chromium PATH] [--shots DIR] REPORTDIR[:NAME[:FLAG,...]]...
 // Exit status 0 all passed, 1 a check failed, 77 no chromium (skipped, with the reason).
 import { spawn } from "node:child_process";
@@ -178,7 +183,10 @@ function hueSat(r, g, b) {
 }
 
 // ---- one page
-async function testPage(dir, name, clock, expectNoThrust) {
+async function testPage(dir, name, flags) {
+  const clock = flags.includes("clock"), expectNoThrust = flags.includes("coast"), light = flags.includes("light");
+  const runsWanted = Number((flags.find((f) => /^runs\d+$/.test(f)) || "runs-1").slice(4));
+  const selWanted = (flags.find((f) => /^sel\d+$/.test(f)) || "").slice(3);
   const file = path.resolve(dir, "replay.html");
   if (!check(fs.existsSync(file), `${name}: ${file} exists`)) return;
   const url = "file://" + file;
@@ -226,6 +234,55 @@ async function testPage(dir, name, clock, expectNoThrust) {
     check(g && g.meshes === b.outline.length, `${name}: ${b.name} has ${b.outline.length} outline meshes (${g && g.meshes})`);
   }
 
+  // The overlaid trails of the runs or samples, one highlighted: the replayed one.
+  if (runsWanted >= 0) {
+    const runs = st0.runs || [];
+    const lit = runs.map((r, i) => (r.highlighted ? i : -1)).filter((i) => i >= 0);
+    check(runs.length === runsWanted && (D.runs || []).length === runsWanted,
+      `${name}: the page holds ${runsWanted} overlaid trail groups (${runs.length} in the scene, ${(D.runs || []).length} in the data)`);
+    check(runs.every((r) => r.lines === D.bodies.length - 1 && r.visible),
+      `${name}: each group has a visible trail per body other than the core (${runs.map((r) => r.lines)})`);
+    check(lit.length === 1 && lit[0] === D.selected_run,
+      `${name}: exactly one group highlighted, the selected one (${lit} vs ${D.selected_run})`);
+    if (lit.length === 1) {
+      const label = runs[lit[0]].label;
+      if (selWanted) check(new RegExp(`\\b${selWanted}\\b`).test(label), `${name}: the highlighted group is ${selWanted} ('${label}')`);
+      // Its trails are the replayed run's own core-relative positions: first and last points
+      // (both thinned from the same history; 4 decimals in the data → 2e-4 m).
+      for (const b of D.bodies) {
+        if (b.name === D.core) continue;
+        const tr = D.runs[lit[0]].trails[b.name], rel = b.relative;
+        const n = tr.length, m = rel.length;
+        const d0 = Math.max(...[0, 1, 2].map((c) => Math.abs(tr[c] - rel[c])));
+        const d1 = Math.max(...[0, 1, 2].map((c) => Math.abs(tr[n - 3 + c] - rel[m - 3 + c])));
+        check(d0 < 2e-4 && d1 < 2e-4, `${name}: the highlighted trail of ${b.name} is the replayed run's (${d0}, ${d1} m)`);
+      }
+    }
+    // Another selection in the page's run list moves the highlight.
+    const other = (D.selected_run + 1) % Math.max(1, runsWanted);
+    const lit2 = await ev(`(() => { const s = document.querySelector('#runs select'); s.value = '${other}'; s.onchange();
+      return sepsimReplay.state().runs.map((r, i) => r.highlighted ? i : -1).filter(i => i >= 0); })()`);
+    check(lit2.length === 1 && lit2[0] === other, `${name}: choosing group ${other} in the list highlights it alone (${lit2})`);
+  }
+  if (light) {
+    if (shots) { // the trails at the end, core-relative side view, names and plumes off
+      await ev("document.getElementById('labels').click(); document.getElementById('plumes').click(); sepsimReplay.preset('side'); sepsimReplay.setTime(sepsimReplay.t1)");
+      await ev(nextFrame);
+      const [x, y] = await ev("sepsimReplay.canvas()");
+      const r = await S("Page.captureScreenshot", { format: "png", clip: { x, y, width: 720, height: 520 - 84, scale: 1 } });
+      fs.mkdirSync(shots, { recursive: true });
+      fs.writeFileSync(path.join(shots, `replay_${name}_trails_end.png`), Buffer.from(r.data, "base64"));
+      await ev("document.getElementById('labels').click(); document.getElementById('plumes').click()");
+    }
+    await ev(nextFrame);
+    const foreign = requests.filter((u) => !/^(file|data|blob|about):/.test(u));
+    check(foreign.length === 0, `${name}: no network request (${foreign.slice(0, 3)})`);
+    check(errors.length === 0, `${name}: no console error (${errors.slice(0, 3).join(" | ")})`);
+    listeners.splice(listeners.indexOf(onEvent), 1);
+    await send("Target.closeTarget", { targetId });
+    return;
+  }
+
   // Plumes while thrusting, joint glyphs while held, at the samples and around the events.
   const times = new Set(T.filter((_, i) => i % Math.max(1, Math.floor(T.length / 40)) === 0));
   for (const e of D.events) for (const dt of [-1e-3, 0, 1e-3]) times.add(Math.min(Math.max(e.t + dt, T[0]), T[T.length - 1]));
@@ -252,6 +309,34 @@ async function testPage(dir, name, clock, expectNoThrust) {
   check(Object.keys(released).length > 0, `${name}: the run has release events`);
 
   mark(`${name}: states checked`);
+  // The report's stills (stills.json: the instants and poses they are drawn with) agree with
+  // the page's scene graph at the same instants: both compose the same world poses of the
+  // scene data, so they agree up to the rounding of stills.json (6 decimals in m, 7 in the
+  // quaternion). Drawn from the history's own channels instead, they would differ by the
+  // scene data's rounding (4 decimals in m: ~1e-4 m), which the 1e-5 m limit catches.
+  const stillsFile = path.resolve(dir, "stills.json");
+  if (check(fs.existsSync(stillsFile), `${name}: the report wrote stills.json`)) {
+    const stills = JSON.parse(fs.readFileSync(stillsFile, "utf8"));
+    let worstD = 0, worstA = 0;
+    for (const [n, t] of stills.t_s.entries()) {
+      await ev(`sepsimReplay.setTime(${t})`);
+      for (const [b, v] of Object.entries(stills.bodies)) {
+        const [d, q] = await ev(`sepsimReplay.relativePose(${JSON.stringify(b)})`);
+        const qs = v.quaternion[n];
+        // Angle of qs⁻¹ q: 2 atan2(|vector part|, |w|) (acos of the dot product is
+        // ill-conditioned near 1).
+        const w = qs[0] * q[0] + qs[1] * q[1] + qs[2] * q[2] + qs[3] * q[3];
+        const x = qs[0] * q[1] - q[0] * qs[1] - (qs[2] * q[3] - qs[3] * q[2]);
+        const y = qs[0] * q[2] - q[0] * qs[2] - (qs[3] * q[1] - qs[1] * q[3]);
+        const z = qs[0] * q[3] - q[0] * qs[3] - (qs[1] * q[2] - qs[2] * q[1]);
+        worstD = Math.max(worstD, Math.hypot(d[0] - v.d_m[n][0], d[1] - v.d_m[n][1], d[2] - v.d_m[n][2]));
+        worstA = Math.max(worstA, 2 * Math.atan2(Math.hypot(x, y, z), Math.abs(w)));
+      }
+    }
+    console.log(`  ${name}: stills vs replay: ${worstD.toExponential(2)} m, ${worstA.toExponential(2)} rad`);
+    check(stills.t_s.length > 2 && worstD < 1e-5 && worstA < 1e-5,
+      `${name}: ${stills.t_s.length} stills and the replay at the same instants agree (worst ${worstD.toExponential(2)} m, ${worstA.toExponential(2)} rad)`);
+  }
   // Screenshots of the side view at t = 0 and at the end.
   const [cx0, cy0] = await ev("sepsimReplay.canvas()");
   const shot = async (file) => {
@@ -318,6 +403,13 @@ async function testPage(dir, name, clock, expectNoThrust) {
       `${name}: #event=${j}.released hides ${j}'s glyph on the next frame (before ${before}, after ${after})`);
   }
 
+  // The address names an instant: #t=end and #t=SECONDS.
+  const tMid = Number(((T[0] + T[T.length - 1]) / 2).toFixed(3));
+  const atEnd = await ev(`location.hash = "#t=end", ${nextFrame}.then(() => sepsimReplay.time)`);
+  const atMid = await ev(`location.hash = "#t=${tMid}", ${nextFrame}.then(() => sepsimReplay.time)`);
+  check(atEnd === T[T.length - 1] && Math.abs(atMid - tMid) < 1e-12,
+    `${name}: #t=end opens at the end (${atEnd} vs ${T[T.length - 1]}) and #t=${tMid} at ${atMid}`);
+
   mark(`${name}: scrubbed`);
   // The end view: each joint's child at its clock position (roll from 12 o'clock, seen from
   // aft: clockwise), in its colour.
@@ -361,8 +453,7 @@ const started = Date.now();
 try {
   for (const p of pages) {
     const [dir, name, flags = ""] = p.split(":");
-    const f = flags.split(",");
-    await testPage(dir, name || path.basename(path.dirname(path.resolve(dir))), f.includes("clock"), f.includes("coast"));
+    await testPage(dir, name || path.basename(path.dirname(path.resolve(dir))), flags.split(","));
   }
 } catch (e) {
   check(false, `the browser test stopped: ${e.stack || e}`);
