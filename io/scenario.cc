@@ -13,6 +13,7 @@
 #include "io/aero_table_file.h"
 #include "io/scenario_geometry.h"
 #include "io/scenario_interference.h"
+#include "io/scenario_mass_model.h"
 #include "io/scenario_propulsion.h"
 #include "io/scenario_sections.h"
 #include "io/text.h"
@@ -612,7 +613,20 @@ void ReadInitial(MapReader m, const EarthProblem& earth, sim::InitialStateProble
 }
 
 void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
-  std::optional<double> mass = m.RequiredQuantity("mass", dim::kMass);
+  // A DAVE-ML mass model gives mass, inertia and CG (io/scenario_mass_model.h).
+  const bool mass_model = m.Has("mass_properties");
+  if (mass_model) {
+    for (const char* key : {"mass", "inertia", "cg"})
+      if (m.Has(key))
+        m.Error(key, ChildPath(m.path(), key) + ": the mass model (mass_properties) gives the "
+                                                "mass properties; remove '" + key + "'");
+    ReadMassModel(m.Map("mass_properties"), b);
+    if (m.Has("aero") && m.Map("aero").Has("reference") &&
+        m.Map("aero").Map("reference").Has("moment_point"))
+      m.Error("aero", ChildPath(m.path(), "aero.reference.moment_point") +
+                          ": the mass model gives the moment reference centre; remove it");
+  }
+  std::optional<double> mass = mass_model ? std::nullopt : m.RequiredQuantity("mass", dim::kMass);
   if (mass) {
     b->mass = *mass;
     if (*mass <= 0.0) {
@@ -622,8 +636,10 @@ void ReadBody(MapReader m, const EarthProblem& earth, BodyProblem* b) {
       CheckRange(m, "mass", *mass, 1e-6, 1e10, "kg", "a body, from a milligram to ten Saturn Vs");
     }
   }
-  ReadInertia(m.RequiredMap("inertia"), b);
-  b->cg_reference = m.Vector<3>("cg", dim::kLength, b->cg_reference);
+  if (!mass_model) {
+    ReadInertia(m.RequiredMap("inertia"), b);
+    b->cg_reference = m.Vector<3>("cg", dim::kLength, b->cg_reference);
+  }
   ReadAero(m.Map("aero"), &b->aero);
   ReadInitial(m.Map("initial"), earth, &b->initial);
   ReadBodyPropulsion(m, b);  // engines, throttle, thrusters
@@ -695,6 +711,26 @@ void ReadEvents(ReadContext* c, const YAML::Node& node, const std::vector<BodyPr
     }
     EventProblem e;
     std::optional<std::string> name = m.RequiredString("name");
+    if (m.Has("after")) {  // a sequence event: `delay` after another event
+      if (name) e.name = *name;
+      if (name && !names.insert(*name).second)
+        m.Error("name", path + ".name: duplicate event name '" + *name + "'");
+      e.after = m.String("after", "");
+      if (e.after.empty()) m.Error("after", path + ".after: expected an event name");
+      const std::optional<double> delay = m.RequiredQuantity("delay", dim::kTime);
+      if (delay) {
+        e.delay = *delay;
+        if (!(*delay > 0.0)) m.Error("delay", path + ".delay: must be positive");
+      }
+      for (const char* key : {"channel", "threshold", "direction"})
+        if (m.Has(key))
+          m.Error(key, ChildPath(path, key) + ": a sequence event (after:) has no " + key);
+      e.stop = m.Bool("stop", false);
+      if (e.stop) m.Error("stop", path + ".stop: a sequence event cannot stop the run");
+      m.CheckUnknownKeys();
+      events->push_back(std::move(e));
+      continue;
+    }
     std::optional<std::string> channel = m.RequiredString("channel");
     e.direction = m.Enum("direction", kDirections, e.direction);
     e.stop = m.Bool("stop", e.stop);
@@ -1027,6 +1063,10 @@ std::string ResolvedScenarioJson(const sim::Problem& p) {
   j["clearance"] = ClearanceJson(p.clearance);
   ordered_json events = ordered_json::array();
   for (const EventProblem& e : p.events) {
+    if (!e.after.empty()) {
+      events.push_back({{"name", e.name}, {"after", e.after}, {"delay", e.delay}});
+      continue;
+    }
     events.push_back({{"name", e.name},
                       {"channel", e.channel},
                       {"threshold", e.threshold},

@@ -8,6 +8,7 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "io/scenario_mass_model.h"
 #include "sim/core/name_table.h"
 
 namespace sepsim::io {
@@ -149,8 +150,21 @@ void ReadList(MapReader& parent, const std::string& key, const std::string& what
 EngineProblem ReadEngine(MapReader m) {
   EngineProblem e;
   e.position_reference = m.Vector<3>("position", dim::kLength, e.position_reference);
-  e.direction_B = ReadDirection(m, "direction", e.direction_B);
-  std::optional<double> thrust = m.RequiredQuantity("vacuum_thrust", dim::kForce);
+  // A DAVE-ML propulsion model gives the thrust (and its direction) and the mass flow.
+  const bool from_model = m.Has("model");
+  if (from_model) {
+    for (const char* key : {"vacuum_thrust", "direction", "isp"})
+      if (m.Has(key))
+        m.Error(key, ChildPath(m.path(), key) + ": given by the engine's model (model.file); "
+                                                "remove it");
+    ReadEngineModel(m.Map("model"), &e);
+  } else {
+    e.direction_B = ReadDirection(m, "direction", e.direction_B);
+  }
+  std::optional<std::string> start = m.String("start_event");
+  if (start) e.start_event = *start;
+  std::optional<double> thrust =
+      from_model ? std::nullopt : m.RequiredQuantity("vacuum_thrust", dim::kForce);
   if (thrust) {
     e.vacuum_thrust = *thrust;
     NonNegative(m, "vacuum_thrust", *thrust);
@@ -183,7 +197,7 @@ EngineProblem ReadEngine(MapReader m) {
   }
   if (isp && !m.Has("tank"))
     m.Error("isp", ChildPath(m.path(), "isp") + ": an engine with an isp needs a tank to draw from");
-  if (m.Has("tank") && !isp)
+  if (m.Has("tank") && !isp && !from_model)
     m.Error("tank", ChildPath(m.path(), "tank") + ": an engine that draws from a tank needs its "
                     "vacuum isp (e.g. isp: 450 s)");
   MapReader c = m.Map("cutoff");
@@ -497,8 +511,12 @@ void ReadBodyPropulsion(MapReader& m, BodyProblem* b) {
   ReadList(m, "tanks", "tanks", [&](MapReader t, size_t) { b->tanks.push_back(ReadTank(t)); });
   if (m.Has("empty") && b->tanks.empty())
     m.Error("empty", ChildPath(m.path(), "empty") + ": empty mass properties need tanks");
+  if (b->mass_model.enabled && m.Has("empty"))
+    m.Error("empty", ChildPath(m.path(), "empty") + ": the mass model (mass_properties) gives "
+                                                    "the mass properties; remove 'empty'");
   ReadEmpty(m.Map("empty"), b);
-  if (!b->tanks.empty()) {
+  SetInitialMassProperties(m, b);  // a mass model's values at the start
+  if (!b->tanks.empty() && !b->mass_model.enabled) {
     double capacity = 0.0;
     for (const TankProblem& t : b->tanks) capacity += t.capacity;
     if (!(capacity < b->mass))
@@ -665,6 +683,8 @@ void CheckPropulsionEvents(const YAML::Node& root, const Problem& problem, ReadC
       const YAML::Node e = en.IsDefined() && en.IsSequence() ? en[i] : YAML::Node();
       check(child(child(e, "cutoff"), "event"), Indexed(bp + ".engines", i) + ".cutoff.event",
             b.engines[i].cutoff_event);
+      check(child(e, "start_event"), Indexed(bp + ".engines", i) + ".start_event",
+            b.engines[i].start_event);
     }
     for (size_t i = 0; i < b.thrusters.size(); ++i) {
       const YAML::Node tn = child(bn, "thrusters");
@@ -674,6 +694,27 @@ void CheckPropulsionEvents(const YAML::Node& root, const Problem& problem, ReadC
     }
     check(child(child(bn, "throttle"), "start_event"), bp + ".throttle.start_event",
           b.throttle.start_event);
+    for (const auto& [input, quantity] : b.mass_model.input_map) {
+      const std::string suffix = ".happened";
+      if (quantity.size() > suffix.size() &&
+          quantity.compare(quantity.size() - suffix.size(), suffix.size(), suffix) == 0)
+        check(child(child(child(bn, "mass_properties"), "inputs"), input),
+              bp + ".mass_properties.inputs." + input,
+              quantity.substr(0, quantity.size() - suffix.size()));
+    }
+  }
+  const YAML::Node events = child(root, "events");
+  for (size_t i = 0; i < problem.events.size(); ++i) {
+    const sim::EventProblem& e = problem.events[i];
+    if (e.after.empty()) continue;
+    const YAML::Node en = events.IsDefined() && events.IsSequence() && i < events.size()
+                              ? child(events[i], "after") : YAML::Node();
+    const std::string path = "events[" + std::to_string(i) + "].after";
+    if (e.after == e.name)
+      context->Error(en.IsDefined() ? en.Mark() : YAML::Mark::null_mark(), path,
+                     path + ": an event cannot follow itself");
+    else
+      check(en, path, e.after);
   }
   const YAML::Node control = child(root, "control");
   for (const ControllerProblem& c : problem.controllers)
@@ -701,6 +742,13 @@ void AddBodyPropulsionJson(const BodyProblem& b, ordered_json* body) {
     for (const TankProblem& t : b.tanks)
       tanks.push_back({{"name", t.name}, {"capacity", t.capacity}, {"propellant", t.propellant}});
     (*body)["tanks"] = tanks;
+  }
+  if (b.mass_model.enabled) {  // mass, inertia and cg above are its values at the start
+    (*body)["mass_properties"] = {{"model", "daveml"},
+                                  {"file", b.mass_model.file},
+                                  {"inputs", b.mass_model.input_map},
+                                  {"outputs", b.mass_model.output_map}};
+  } else if (!b.tanks.empty()) {
     const sim::EmptyMassProblem& e = b.empty;
     (*body)["empty"] = {{"cg", Vec(e.cg_reference)},
                         {"inertia",
@@ -726,9 +774,11 @@ void AddBodyPropulsionJson(const BodyProblem& b, ordered_json* body) {
         j["cutoff"] = c;
       }
       if (!e.tanks.empty()) {
-        j["isp"] = e.isp;
+        if (e.mass_flow > 0.0) j["mass_flow"] = e.mass_flow;  // from the engine's model
+        else j["isp"] = e.isp;
         j["tank"] = e.tanks;
       }
+      if (!e.start_event.empty()) j["start_event"] = e.start_event;
       engines.push_back(j);
     }
     (*body)["engines"] = engines;

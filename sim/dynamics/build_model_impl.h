@@ -278,6 +278,9 @@ void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
     for (size_t i = 0; i < bp.engines.size(); ++i)
       if (!bp.engines[i].cutoff_event.empty() && bp.engines[i].cutoff != EngineProblem::Cutoff::kNone)
         prop.cutoff_trigger[i] = AddTrigger(m, bp.engines[i].cutoff_event, T(0.0));
+    for (size_t i = 0; i < bp.engines.size(); ++i)
+      if (!bp.engines[i].start_event.empty())
+        prop.ignition_trigger[i] = AddTrigger(m, bp.engines[i].start_event, T(0.0));
     for (size_t j = 0; j < bp.thrusters.size(); ++j)
       if (!bp.thrusters[j].fire_event.empty())
         prop.fire_trigger[j] = AddTrigger(m, bp.thrusters[j].fire_event, T(0.0));
@@ -350,6 +353,41 @@ void BuildTanks(const Problem& problem, const ParamsOfBody& params_of_body, int 
         throw std::invalid_argument(pre + ".empty.cg: a moving CG is not supported on a body "
                                     "with geometry");
     }
+  }
+  // DAVE-ML mass models (sim/dynamics/daveml_mass.h): the tanks and switches their inputs
+  // read. The CG moves with the model's output, so the same restrictions as a moving CG.
+  std::vector<std::string> tank_names;
+  for (const TankModel<T>& tank : m->tanks) tank_names.push_back(tank.name);
+  for (size_t b = 0; b < problem.bodies.size(); ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    if (!bp.mass_model.enabled) continue;
+    const std::string pre = "bodies." + bp.name + ".mass_properties";
+    MassPropertiesModel<T>& mm = m->bodies[b].mass_model;
+    mm.enabled = true;
+    mm.cg_moves = true;
+    mm.daveml = std::make_shared<const DavemlMassModel>(BuildDavemlMass(bp.mass_model, bp.name, tank_names));
+    mm.daveml_source.clear();
+    for (const DavemlMassInput& in : mm.daveml->inputs) {
+      int src = -1;
+      if (in.kind == DavemlMassInput::Kind::kEvent) {
+        src = static_cast<int>(m->mass_switches.size());
+        m->mass_switches.push_back({static_cast<int>(b), AddTrigger(m, in.name, T(0.0))});
+      } else if (in.kind != DavemlMassInput::Kind::kConstant) {
+        for (size_t k = 0; k < m->tanks.size(); ++k)
+          if (m->tanks[k].name == in.name) src = static_cast<int>(k);
+      }
+      mm.daveml_source.push_back(src);
+    }
+    for (const JointProblem& jp : problem.joints)
+      if (jp.parent == bp.name || jp.child == bp.name)
+        throw std::invalid_argument(pre + ": a mass model is not supported on a body with joints "
+                                    "(joint '" + jp.name + "')");
+    for (const SpringProblem& sp : problem.springs)
+      if (sp.body_a == bp.name || sp.body_b == bp.name)
+        throw std::invalid_argument(pre + ": a mass model is not supported on a body with "
+                                    "springs (spring '" + sp.name + "')");
+    if (!bp.geometry.empty())
+      throw std::invalid_argument(pre + ": a mass model is not supported on a body with geometry");
   }
   // Engine feeds: tank names in order of use; a tank on another body needs a joint between
   // the two bodies (the cross-feed line is open while one of them is attached).
@@ -503,6 +541,14 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
           build_detail::AddTrigger(&m, cp.enable_event, PC.Get(path + ".enable_delay", cp.enable_delay));
     m.controllers.push_back(c);
   }
+  for (size_t i = 0; i < problem.events.size(); ++i) {
+    const EventProblem& ep = problem.events[i];
+    if (ep.after.empty()) continue;
+    const std::string path = "events[" + std::to_string(i) + "].delay";
+    const T delay = P.Get(path, ep.delay);
+    if (!(ValueOf(delay) > 0.0)) throw std::invalid_argument(path + ": must be positive");
+    m.sequence_events.push_back({ep.name, build_detail::AddTrigger(&m, ep.after, delay)});
+  }
   for (size_t k = 0; k < m.triggers.size(); ++k)
     if (ValueOf(m.triggers[k].delay) != 0.0) m.delayed_triggers.push_back(static_cast<int>(k));
   // Tanks (states after the controllers'), variable mass properties, engine feeds.
@@ -578,6 +624,7 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
                                       "channel '" + cond.channel_name + "'");
       }
   for (const EventProblem& ep : problem.events) {
+    if (!ep.after.empty()) continue;  // a sequence event (Model::sequence_events)
     EventModel e;
     e.name = ep.name;
     for (size_t c = 0; c < channels.size(); ++c)

@@ -33,11 +33,18 @@
 // opposite sense (keeping İ ω alone would spin up a burning body whose exhaust carries its
 // angular momentum away — unphysical), so both are left out together; at the rates of an
 // ascent or a separation (a few deg/s) their moment is below 1 % of the control moments.
+// A body with a DAVE-ML mass model (MassPropertiesModel::daveml, sim/dynamics/daveml_mass.h)
+// takes m, c and I from the model instead, as functions of each tank's propellant used and
+// of configuration flags (mass switches) set at events; the aerodynamic moments are then
+// about the model's moment reference centre, carried to the CG with −p_MrcCg × F. When a
+// flag switches (staging), the CG jumps in the structure and the state's position and
+// velocity move with it (MultibodySystem::SwitchMassModels); ω is unchanged.
 // A depletion is an event (<tank>.depleted): the tank's mass is set to exactly 0 and it
 // feeds nothing more. A moving CG (c_empty ≠ c_full) is refused on a body with joints,
 // springs or geometry (their attachment points are held relative to the full CG).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -62,6 +69,7 @@
 #include "sim/propulsion/body_propulsion.h"
 #include "sim/propulsion/spring.h"           // springs
 #include "sim/dynamics/geometry_model.h"
+#include "sim/dynamics/daveml_mass.h"
 
 namespace sepsim::sim {
 
@@ -120,6 +128,21 @@ struct MassPropertiesModel {
   Matrix3<T> I_full_B, I_empty_B;  ///< [kg m^2] about the respective CGs, body axes
   Vector3<T> cg_empty_B = Vector3<T>::Zero();  ///< [m] empty CG from the full CG, body axes
   bool inertia_diagonal = false;   ///< both inertias diagonal
+  /// A DAVE-ML mass model instead of the interpolation (sim/dynamics/daveml_mass.h), or
+  /// null. Its inputs' sources: per input, the tank (index into Model::tanks) of a
+  /// .consumed/.propellant input, or the switch (index into Model::mass_switches) of a
+  /// .happened input (−1 for constants).
+  std::shared_ptr<const DavemlMassModel> daveml;
+  std::vector<int> daveml_source;
+};
+
+/// A configuration flag of a DAVE-ML mass model (an input bound to "<event>.happened"):
+/// 0 until the event is handled, 1 from then on (Data::mass_switch_on). When it switches,
+/// the body's CG moves in its structure at once (staging: the first stage is dropped):
+/// the state's position and velocity follow the CG (multibody_system_impl.h).
+struct MassSwitchModel {
+  int body = -1;
+  int trigger = -1;  ///< index into Model::triggers (the event and its delay)
 };
 
 template <typename T>
@@ -166,6 +189,13 @@ struct EventModel {
   int recontact_monitor = -1;  ///< armed only after this pair's release (else −1)
 };
 
+/// A sequence event (EventProblem::after): at its trigger's time (the event it follows plus
+/// its delay) the name is emitted, as a model event's would be.
+struct SequenceEventModel {
+  std::string name;
+  int trigger = -1;  ///< index into Model::triggers (a delayed one)
+};
+
 /// A spring between two bodies (sim/propulsion/spring.h).
 template <typename T>
 struct BodySpringModel {
@@ -205,6 +235,9 @@ struct Model {
   /// Propellant tanks (states after the controllers'); their depletion events follow the
   /// delayed triggers' in the event list.
   std::vector<TankModel<T>> tanks;
+  std::vector<SequenceEventModel> sequence_events;
+  /// Configuration flags of DAVE-ML mass models (MassSwitchModel).
+  std::vector<MassSwitchModel> mass_switches;
 
   int StateSize() const {
     return kBodyStateSize * static_cast<int>(bodies.size()) + extra_state_size;
@@ -263,6 +296,12 @@ struct BodyData : RigidBodyMotion<T> {
   Matrix3<T> I_B_now;
   Vector3<T> cg_shift_B = Vector3<T>::Zero();
   T propellant{0.0};                ///< [kg] Σ of its tanks
+  /// DAVE-ML mass model: its workspace, its inputs (SI) and the CG from the aerodynamic
+  /// moment reference centre the model gives (body axes; the aerodynamic moments are
+  /// carried from that centre to the CG with −p_MrcCg_B × F).
+  DavemlWorkspace<T> mass_ws;
+  std::vector<T> mass_inputs;
+  Vector3<T> p_MrcCg_B = Vector3<T>::Zero();
   /// Per engine (BodyModel::engine_feeds non-empty): the tank it draws from now (−1:
   /// starved, or no tank) and whether it is fed (PropulsionCommands::engine_fed).
   std::vector<int> engine_tank;
@@ -293,6 +332,51 @@ SEPSIM_FLATTEN void SetMassProperties(const MassPropertiesModel<T>& mm, const T&
   }
   // c − c_full = (1 − f)(c_empty − c_full), body axes.
   if (mm.cg_moves) bd->cg_shift_B = (T(1.0) - f) * mm.cg_empty_B;
+}
+
+/// The current mass properties of a body with a DAVE-ML mass model (daveml_mass.h) at state
+/// x and switches `switch_on`: mass, inertia, the CG from the body's CG at the start
+/// (cg_shift_B; BodyModel::p_RefCg_Ref is that CG) and from the moment reference centre.
+template <typename T>
+DavemlStatus SetDavemlMassProperties(const Model<T>& model, const BodyModel<T>& body,
+                                     const VectorX<T>& x, const std::vector<char>& switch_on,
+                                     BodyData<T>* bd) {
+  const MassPropertiesModel<T>& mm = body.mass_model;
+  const DavemlMassModel& dm = *mm.daveml;
+  for (size_t i = 0; i < dm.inputs.size(); ++i) {
+    const int src = mm.daveml_source[i];
+    switch (dm.inputs[i].kind) {
+      case DavemlMassInput::Kind::kConstant: break;
+      case DavemlMassInput::Kind::kEvent:
+        bd->mass_inputs[i] = T(switch_on[src] ? 1.0 : 0.0);
+        break;
+      case DavemlMassInput::Kind::kPropellant:
+        bd->mass_inputs[i] = x[model.tanks[src].state];
+        break;
+      case DavemlMassInput::Kind::kConsumed:
+        bd->mass_inputs[i] = model.tanks[src].capacity - x[model.tanks[src].state];
+        break;
+    }
+  }
+  DavemlMassValues<T> v;
+  const DavemlStatus s = EvaluateDavemlMass(dm, bd->mass_inputs, &bd->mass_ws, &v);
+  if (!s.ok) return s;
+  T propellant(0.0);
+  for (const int k : mm.tanks) propellant += x[model.tanks[k].state];
+  bd->propellant = propellant;
+  bd->mass_now.mass = v.mass;
+  bd->mass_now.inertia_diagonal = v.inertia_diagonal;
+  bd->I_B_now = v.I_B;
+  if (v.inertia_diagonal) {
+    bd->mass_now.I_inv_B.setZero();
+    for (int i = 0; i < 3; ++i) bd->mass_now.I_inv_B(i, i) = T(1.0) / v.I_B(i, i);
+  } else {
+    bd->mass_now.I_inv_B = v.I_B.inverse();
+  }
+  const Vector3<T> d = v.p_RefCg_Ref - body.p_RefCg_Ref;  // reference → body axes
+  bd->cg_shift_B = Vector3<T>(-d[0], d[1], -d[2]);
+  bd->p_MrcCg_B = v.p_MrcCg_B;
+  return s;
 }
 
 /// The bodies of a Model and a Data as the joint solver sees them (JointBodiesOf,
@@ -335,9 +419,17 @@ struct Data {
       tank_dry[k] = ValueOf(model.tanks[k].initial) <= 0.0 ? 1 : 0;
     // Bodies with tanks: their mass properties at the tanks' initial loads, for whatever
     // reads them before the first evaluation (the joint solver's assembly and settling).
+    mass_switch_on.assign(model.mass_switches.size(), 0);
     for (size_t b = 0; b < bodies.size(); ++b) {
       const MassPropertiesModel<T>& mm = model.bodies[b].mass_model;
       if (!mm.enabled) continue;
+      if (mm.daveml) {
+        bodies[b].mass_ws = DavemlWorkspace<T>(*mm.daveml->daveml);
+        bodies[b].mass_inputs.assign(mm.daveml->inputs.size(), T(0.0));
+        if (model.x0.size() == model.StateSize())
+          (void)SetDavemlMassProperties(model, model.bodies[b], model.x0, mass_switch_on, &bodies[b]);
+        continue;
+      }
       T propellant(0.0);
       for (const int k : mm.tanks) propellant += model.tanks[k].initial;
       SetMassProperties(mm, propellant, &bodies[b]);
@@ -353,6 +445,8 @@ struct Data {
   std::vector<TriggerState<T>> triggers;
   /// Per tank: it ran dry (its depletion event was handled, or it started empty).
   std::vector<char> tank_dry;
+  /// Per mass switch (Model::mass_switches): its event was handled.
+  std::vector<char> mass_switch_on;
 };
 
 /// The first trigger listening for `event`, or −1.

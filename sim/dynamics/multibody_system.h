@@ -133,6 +133,11 @@ class MultibodySystem final : public OdeSystem<T> {
   // Fires the triggers listening for `name` at event time t; returns
   // how many fired.
   int FireTriggers(const std::string& name, const T& t);
+  // HandleEvent without the mass switches.
+  EventAction HandleEventAt(int k, const T& t, VectorX<T>* x);
+  // DAVE-ML mass-model switches whose event has been handled at event k: switched on, the
+  // body's position and velocity moved to the new CG; returns whether any switched.
+  bool SwitchMassModels(int k, VectorX<T>* x);
   std::vector<int> phases_before_;  ///< joint phases before SettleJoints (names it emitted)
 };
 

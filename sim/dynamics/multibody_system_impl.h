@@ -46,11 +46,15 @@ SEPSIM_FLATTEN Vector3<T> ForceToWorld(const Matrix3<T>& R_WB, const Vector3<T>&
 /// The current mass, inertia and CG of a body with tanks from its tanks' propellant in x
 /// (SetMassProperties, model.h).
 template <typename T>
-SEPSIM_FLATTEN void UpdateMassProperties(const Model<T>& model, const BodyModel<T>& body,
-                                         const VectorX<T>& x, BodyData<T>* bd) {
+SEPSIM_FLATTEN DavemlStatus UpdateMassProperties(const Model<T>& model, const BodyModel<T>& body,
+                                                 const VectorX<T>& x, const Data<T>& data,
+                                                 BodyData<T>* bd) {
+  if (body.mass_model.daveml)
+    return SetDavemlMassProperties(model, body, x, data.mass_switch_on, bd);
   T propellant(0.0);
   for (const int k : body.mass_model.tanks) propellant += x[model.tanks[k].state];
   SetMassProperties(body.mass_model, propellant, bd);
+  return DavemlStatus{};
 }
 
 /// Which tank each engine of body b draws from now: its first feed whose tank is not dry
@@ -101,7 +105,10 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
 
   // 0. Variable mass: current mass properties and engine feeds (bodies with tanks or
   //    engines that draw from them only).
-  if (body.mass_model.enabled) multibody_detail::UpdateMassProperties(model, body, x, &bd);
+  if (body.mass_model.enabled) {
+    const DavemlStatus s = multibody_detail::UpdateMassProperties(model, body, x, *data, &bd);
+    if (!s.ok) return RhsStatus{false, "body '" + body.name + "' mass properties: " + s.message};
+  }
   if (!body.engine_feeds.empty()) multibody_detail::UpdateEngineFeeds(model, body, *data, &bd);
 
   // 1–2. Kinematics and environment at the body.
@@ -166,8 +173,10 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   }
   // 4c'. A moving CG: the models' moment arms are from the full CG; about the current
   //      one, M = M_full − s × F with s the current CG from the full CG.
+  //      A DAVE-ML mass model gives the CG from the aerodynamic moment reference centre
+  //      (the aerodynamics' moment point is then the start CG, a zero arm).
   if (body.mass_model.cg_moves) {
-    bd.M_aero_B -= bd.cg_shift_B.cross(bd.F_aero_B);
+    bd.M_aero_B -= (body.mass_model.daveml ? bd.p_MrcCg_B : bd.cg_shift_B).cross(bd.F_aero_B);
     if (!prop.empty()) bd.propulsion.M_B -= bd.cg_shift_B.cross(bd.propulsion.F_B);
   }
   bd.F_total_W = multibody_detail::ForceToWorld(
@@ -216,6 +225,8 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
   for (int k : model.delayed_triggers) {
     EventSpec spec;
     spec.name = model.triggers[k].event + "+delay";
+    for (const SequenceEventModel& se : model.sequence_events)
+      if (se.trigger == k) spec.name = se.name;
     spec.direction = EventDirection::kRising;
     event_specs_.push_back(spec);
   }
@@ -524,8 +535,8 @@ RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) 
     // The joint solver's masses of the bodies with tanks at this state (joints.h).
     for (const BodyModel<T>& body : model_.bodies)
       if (body.mass_model.enabled)
-        multibody_detail::UpdateMassProperties(model_, body, *x,
-                                               &data_.bodies[&body - model_.bodies.data()]);
+        (void)multibody_detail::UpdateMassProperties(model_, body, *x, data_,
+                                                     &data_.bodies[&body - model_.bodies.data()]);
     status = ProjectOntoJoints(model_, t, x, &data_, changed);
   }
   *changed = *changed || normalized;
@@ -534,6 +545,44 @@ RhsStatus MultibodySystem<T>::Project(const T& t, VectorX<T>* x, bool* changed) 
 
 template <typename T>
 EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
+  const EventAction action = HandleEventAt(k, t, x);
+  if (action == EventAction::kStop || model_.mass_switches.empty()) return action;
+  return SwitchMassModels(k, x) ? EventAction::kRestart : action;
+}
+
+template <typename T>
+bool MultibodySystem<T>::SwitchMassModels(int k, VectorX<T>* x) {
+  const int first_delayed =
+      static_cast<int>(model_.events.size() + model_.mechanism.events.size());
+  const int nd = static_cast<int>(model_.delayed_triggers.size());
+  const int delayed = k >= first_delayed && k < first_delayed + nd
+                          ? model_.delayed_triggers[k - first_delayed] : -1;
+  bool any = false;
+  for (size_t s = 0; s < model_.mass_switches.size(); ++s) {
+    const MassSwitchModel& sw = model_.mass_switches[s];
+    if (data_.mass_switch_on[s] || !data_.triggers[sw.trigger].fired) continue;
+    if (sw.trigger != delayed && ValueOf(model_.triggers[sw.trigger].delay) != 0.0) continue;
+    // The CG before and after the switch, at this state: the state follows the CG, whose
+    // velocity is the structure's at the new point (v + ω × Δ; the rates are unchanged).
+    const BodyModel<T>& body = model_.bodies[sw.body];
+    BodyData<T>& bd = data_.bodies[sw.body];
+    (void)multibody_detail::UpdateMassProperties(model_, body, *x, data_, &bd);
+    const Vector3<T> before_B = bd.cg_shift_B;
+    data_.mass_switch_on[s] = 1;
+    (void)multibody_detail::UpdateMassProperties(model_, body, *x, data_, &bd);
+    const Vector3<T> d_B = bd.cg_shift_B - before_B;
+    const int o = model_.BodyOffset(sw.body);
+    const Matrix3<T> R_WB = RotationFromQuaternion(Vector4<T>(x->template segment<4>(o + 6)));
+    const Vector3<T> w_B = x->template segment<3>(o + 10);
+    x->template segment<3>(o) += R_WB * d_B;
+    x->template segment<3>(o + 3) += R_WB * w_B.cross(d_B);
+    any = true;
+  }
+  return any;
+}
+
+template <typename T>
+EventAction MultibodySystem<T>::HandleEventAt(int k, const T& t, VectorX<T>* x) {
   const int nm = static_cast<int>(model_.events.size());
   const int ne = static_cast<int>(model_.mechanism.events.size());
   if (k < nm) {
@@ -557,8 +606,17 @@ EventAction MultibodySystem<T>::HandleEvent(int k, const T& t, VectorX<T>* x) {
     if (!model_.mechanism.joints.empty()) SettleJoints(t, *x, {name});
     return EventAction::kRestart;
   }
-  // A delayed trigger's time: the right-hand side switches there.
-  if (k >= nm + ne) return EventAction::kRestart;
+  // A delayed trigger's time: the right-hand side switches there; a sequence event on it
+  // emits its name (triggers, joint phases).
+  if (k >= nm + ne) {
+    const int trigger = model_.delayed_triggers[k - nm - ne];
+    for (const SequenceEventModel& se : model_.sequence_events) {
+      if (se.trigger != trigger) continue;
+      FireTriggers(se.name, t);
+      if (!model_.mechanism.joints.empty()) SettleJoints(t, *x, {se.name});
+    }
+    return EventAction::kRestart;
+  }
   // A joint condition fired: next phase (type change or release), then the
   // conditions it triggers; the rows change, so the integrator restarts.
   const JointEventRef& ref = model_.mechanism.events[k - nm];

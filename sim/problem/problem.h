@@ -144,6 +144,9 @@ struct BodyProblem {
   /// (bodies.<name>.empty…; propulsion_problem.h). Without tanks the mass is constant.
   std::vector<TankProblem> tanks;
   EmptyMassProblem empty;
+  /// A DAVE-ML mass model instead of the full/empty pair (bodies.<name>.mass_properties);
+  /// then mass, inertia and cg above are the model's values at the start (io fills them).
+  MassModelProblem mass_model;
   GeometryProblem geometry;  ///< [geometry] bodies.<name>.geometry (geometry_problem.h)
 };
 
@@ -154,6 +157,10 @@ struct EventProblem {
   double threshold = 0.0;  ///< [SI unit of the channel]
   enum class Direction { kRising, kFalling, kEither } direction = Direction::kEither;
   bool stop = true;
+  /// A sequence event instead of a channel crossing: it happens `delay` after the event
+  /// named `after` (e.g. staging 96.79 s after "stage1.depleted"); channel unused.
+  std::string after;
+  double delay = 0.0;  ///< [s] > 0: events[i].delay
 };
 
 /// The core's performance penalty (io/SCENARIO.md, "performance"): the body `core` gets

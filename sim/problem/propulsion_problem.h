@@ -4,6 +4,8 @@
 #pragma once
 
 #include <array>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -40,9 +42,32 @@ struct EngineProblem {
   /// [s] vacuum specific impulse: .isp. With tanks: mass flow ṁ = n τ m_c T_vac / (g0 Isp),
   /// g0 = 9.80665 m/s² (0: an engine without propellant bookkeeping, the default).
   double isp = 0.0;
+  /// [kg/s] mass flow at full thrust: .mass_flow. With tanks, instead of the Isp:
+  /// ṁ = n τ m_c mass_flow (0: from the Isp). Set from a DAVE-ML propulsion model's
+  /// massDot (io reads the model; sim/dynamics/daveml_mass.h for the mass side).
+  double mass_flow = 0.0;
   /// The tanks it draws from, by name (TankProblem::name, any body), in order of use: the
   /// next one once a tank is dry or its cross-feed line is cut (empty: no tank).
   std::vector<std::string> tanks;
+  /// Ignition: the engine is off (no thrust, no flow) until this event (empty: lit from
+  /// the start), e.g. a staging event.
+  std::string start_event;
+};
+
+class DavemlModel;  // sim/aero/daveml_model.h
+
+/// Mass properties of a body from a DAVE-ML mass model (bodies.<body>.mass_properties;
+/// sim/dynamics/daveml_mass.h): instead of the linear full/empty interpolation.
+struct MassModelProblem {
+  bool enabled = false;
+  std::string file;  ///< resolved path
+  std::shared_ptr<const DavemlModel> daveml;  ///< loaded by io
+  /// Model variable (name or varID) → "<tank>.consumed", "<tank>.propellant",
+  /// "<event>.happened" or a number (a constant in the variable's units).
+  std::map<std::string, std::string> input_map;
+  /// Output key (mass, xx, yy, zz, xy, xz, yz, moment_reference, cg_x, cg_y, cg_z) → model
+  /// variable; unlisted keys use the AIAA standard names.
+  std::map<std::string, std::string> output_map;
 };
 
 /// A propellant tank of a body: bodies.<body>.tanks[i].… Its propellant mass is a state.

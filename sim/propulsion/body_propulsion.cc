@@ -32,7 +32,9 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
       out->thrust_each[i] = T(0.0);
       out->gimbal_each[i] = {in.gimbal_pitch, in.gimbal_yaw};
     }
-    if (cmd.engine_fed != nullptr && !cmd.engine_fed[i]) {  // starved: no thrust, no flow
+    const int ig = model.ignition_trigger[i];
+    const bool unlit = ig >= 0 && !(cmd.triggers != nullptr && cmd.triggers[ig].Active(t));
+    if (unlit || (cmd.engine_fed != nullptr && !cmd.engine_fed[i])) {  // off or starved
       if (flows) out->mass_flow[i] = T(0.0);
       continue;
     }
@@ -156,6 +158,7 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
     m.gimbal_gain.push_back({P.Get(Path(p + ".gimbal_gain", 0), ep.gimbal_gain[0]),
                              P.Get(Path(p + ".gimbal_gain", 1), ep.gimbal_gain[1])});
     m.cutoff_trigger.push_back(-1);
+    m.ignition_trigger.push_back(-1);
   }
   // Engines that draw from tanks carry their flow per thrust, 1 / (g0 Isp).
   bool any_tank = false;
@@ -167,6 +170,14 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
       const std::string p = Path(b + ".engines", static_cast<int>(i));
       if (ep.tanks.empty()) {
         m.flow_per_thrust.push_back(T(0.0));
+        continue;
+      }
+      if (ep.mass_flow > 0.0) {  // the flow at full thrust given (a DAVE-ML massDot)
+        const T flow = P.Get(p + ".mass_flow", ep.mass_flow);
+        if (!(ValueOf(flow) > 0.0)) throw std::invalid_argument(p + ".mass_flow: must be positive");
+        if (!(ValueOf(m.engines[i].vacuum_thrust) > 0.0))
+          throw std::invalid_argument(p + ".mass_flow: needs a positive vacuum_thrust");
+        m.flow_per_thrust.push_back(flow / m.engines[i].vacuum_thrust);
         continue;
       }
       const T isp = P.Get(p + ".isp", ep.isp);

@@ -9,7 +9,9 @@
 // Propellant flow of an engine that draws from a tank (EngineProblem::isp, tanks):
 //   ṁ_i = n_i m_c τ T_vac / (g0 Isp),   g0 = 9.80665 m/s² (the definition of Isp)
 // — the vacuum thrust sets the flow; the back-pressure loss p_a A_e lowers the thrust, not
-// the flow. An engine whose tanks are all dry (or cut off by a released cross-feed) is
+// the flow. An engine given its flow at full thrust (EngineProblem::mass_flow, e.g. a DAVE-ML
+// model's massDot) has ṁ_i = n_i m_c τ mass_flow instead. An engine with an ignition event
+// (EngineProblem::start_event) gives no thrust and no flow until its trigger is active. An engine whose tanks are all dry (or cut off by a released cross-feed) is
 // starved: no thrust and no flow (PropulsionCommands::engine_fed; sim/dynamics decides).
 // Ambient pressure at the CG rather than at the nozzle: the nozzles are within tens of
 // metres of the CG, where the pressure differs by < 1 % at any separation altitude.
@@ -44,6 +46,7 @@ struct BodyPropulsionModel {
   int throttle_state = -1;  ///< index of the level τ in the system state (−1: none)
   // Event-started parts: indices into the model's triggers (−1: timed, sim/core/trigger.h).
   std::vector<int> cutoff_trigger;  ///< per engine: cutoff commanded by a trigger
+  std::vector<int> ignition_trigger;  ///< per engine: off (no thrust, no flow) until a trigger
   std::vector<int> fire_trigger;    ///< per thruster: fired by a trigger
   int start_trigger = -1;           ///< throttle schedule started by a trigger
   /// [kg/(N s)] per engine: 1 / (g0 Isp), 0 for an engine without a tank; empty when no
