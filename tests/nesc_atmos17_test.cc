@@ -365,7 +365,7 @@ TEST(NescAtmos17, BadInputsAreLocatedErrors) {
        "given by the engine's model"},
       {"inputs: {stage1firing_flag: 1, stage2firing_flag: 0}", "inputs: {stage1firing_flag: 0, stage2firing_flag: 0}",
        "the model gives no thrust at these inputs"},
-      {"inputs: {stage1firing_flag: 1, stage2firing_flag: 0}", "inputs: {stage1firing: on}",
+      {"inputs: {stage1firing_flag: 1, stage2firing_flag: 0}", "inputs: {stg1firing: on}",
        "expected a number"},
       {"    mass_properties:\n", "    mass: 1000 kg\n    mass_properties:\n", "remove 'mass'"},
       {"        area: 7 m^2\n", "        area: 7 m^2\n        moment_point: [0 m, 0 m, 0 m]\n",
