@@ -125,15 +125,20 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   const std::string b = "bodies." + bp.name;
   BodyModel<T> m;
   m.name = bp.name;
-  m.mass = P.Get(b + ".mass", bp.mass);
+  // A DAVE-ML mass model gives mass, inertia and CG (bp holds its values at the start): no
+  // paths of their own, so a study that sets one is told the path is not read.
+  const bool own = !bp.mass_model.enabled;
+  m.mass = own ? P.Get(b + ".mass", bp.mass) : T(bp.mass);
   const std::string in = b + ".inertia";
-  const T Ixx = P.Get(in + ".xx", bp.Ixx), Iyy = P.Get(in + ".yy", bp.Iyy),
-          Izz = P.Get(in + ".zz", bp.Izz), Ixy = P.Get(in + ".xy", bp.Ixy),
-          Ixz = P.Get(in + ".xz", bp.Ixz), Iyz = P.Get(in + ".yz", bp.Iyz);
+  auto get = [&](const std::string& path, double v) { return own ? P.Get(path, v) : T(v); };
+  const T Ixx = get(in + ".xx", bp.Ixx), Iyy = get(in + ".yy", bp.Iyy),
+          Izz = get(in + ".zz", bp.Izz), Ixy = get(in + ".xy", bp.Ixy),
+          Ixz = get(in + ".xz", bp.Ixz), Iyz = get(in + ".yz", bp.Iyz);
   m.I_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
   m.I_inv_B = m.I_B.inverse();
   m.inertia_diagonal = IsExactlyZero(Ixy) && IsExactlyZero(Ixz) && IsExactlyZero(Iyz);
-  m.p_RefCg_Ref = Vec3(P, b + ".cg", bp.cg_reference);
+  m.p_RefCg_Ref = own ? Vec3(P, b + ".cg", bp.cg_reference)
+                      : Vector3<T>(T(bp.cg_reference[0]), T(bp.cg_reference[1]), T(bp.cg_reference[2]));
   const AeroProblem& a = bp.aero;
   const std::string ap = b + ".aero";
   m.aero.enabled = a.model == AeroProblem::Model::kConstant;
@@ -324,6 +329,7 @@ void BuildTanks(const Problem& problem, const ParamsOfBody& params_of_body, int 
       mm.tanks.push_back(static_cast<int>(m->tanks.size()));
       m->tanks.push_back(tank);
     }
+    if (bp.mass_model.enabled) continue;  // the DAVE-ML model gives the mass properties (below)
     mm.empty_mass = body.mass - mm.capacity;
     if (!(ValueOf(mm.empty_mass) > 0.0))
       throw std::invalid_argument(pre + ": the tanks' capacity leaves no empty mass (mass " +
