@@ -125,15 +125,20 @@ BodyModel<T> BuildBody(const BodyProblem& bp, const Parameters<T>& P) {
   const std::string b = "bodies." + bp.name;
   BodyModel<T> m;
   m.name = bp.name;
-  m.mass = P.Get(b + ".mass", bp.mass);
+  // A DAVE-ML mass model gives mass, inertia and CG (bp holds its values at the start): no
+  // paths of their own, so a study that sets one is told the path is not read.
+  const bool own = !bp.mass_model.enabled;
+  m.mass = own ? P.Get(b + ".mass", bp.mass) : T(bp.mass);
   const std::string in = b + ".inertia";
-  const T Ixx = P.Get(in + ".xx", bp.Ixx), Iyy = P.Get(in + ".yy", bp.Iyy),
-          Izz = P.Get(in + ".zz", bp.Izz), Ixy = P.Get(in + ".xy", bp.Ixy),
-          Ixz = P.Get(in + ".xz", bp.Ixz), Iyz = P.Get(in + ".yz", bp.Iyz);
+  auto get = [&](const std::string& path, double v) { return own ? P.Get(path, v) : T(v); };
+  const T Ixx = get(in + ".xx", bp.Ixx), Iyy = get(in + ".yy", bp.Iyy),
+          Izz = get(in + ".zz", bp.Izz), Ixy = get(in + ".xy", bp.Ixy),
+          Ixz = get(in + ".xz", bp.Ixz), Iyz = get(in + ".yz", bp.Iyz);
   m.I_B << Ixx, -Ixy, -Ixz, -Ixy, Iyy, -Iyz, -Ixz, -Iyz, Izz;
   m.I_inv_B = m.I_B.inverse();
   m.inertia_diagonal = IsExactlyZero(Ixy) && IsExactlyZero(Ixz) && IsExactlyZero(Iyz);
-  m.p_RefCg_Ref = Vec3(P, b + ".cg", bp.cg_reference);
+  m.p_RefCg_Ref = own ? Vec3(P, b + ".cg", bp.cg_reference)
+                      : Vector3<T>(T(bp.cg_reference[0]), T(bp.cg_reference[1]), T(bp.cg_reference[2]));
   const AeroProblem& a = bp.aero;
   const std::string ap = b + ".aero";
   m.aero.enabled = a.model == AeroProblem::Model::kConstant;
@@ -278,6 +283,9 @@ void BuildPropulsionTriggers(const Problem& problem, Model<T>* m) {
     for (size_t i = 0; i < bp.engines.size(); ++i)
       if (!bp.engines[i].cutoff_event.empty() && bp.engines[i].cutoff != EngineProblem::Cutoff::kNone)
         prop.cutoff_trigger[i] = AddTrigger(m, bp.engines[i].cutoff_event, T(0.0));
+    for (size_t i = 0; i < bp.engines.size(); ++i)
+      if (!bp.engines[i].start_event.empty())
+        prop.ignition_trigger[i] = AddTrigger(m, bp.engines[i].start_event, T(0.0));
     for (size_t j = 0; j < bp.thrusters.size(); ++j)
       if (!bp.thrusters[j].fire_event.empty())
         prop.fire_trigger[j] = AddTrigger(m, bp.thrusters[j].fire_event, T(0.0));
@@ -321,6 +329,7 @@ void BuildTanks(const Problem& problem, const ParamsOfBody& params_of_body, int 
       mm.tanks.push_back(static_cast<int>(m->tanks.size()));
       m->tanks.push_back(tank);
     }
+    if (bp.mass_model.enabled) continue;  // the DAVE-ML model gives the mass properties (below)
     mm.empty_mass = body.mass - mm.capacity;
     if (!(ValueOf(mm.empty_mass) > 0.0))
       throw std::invalid_argument(pre + ": the tanks' capacity leaves no empty mass (mass " +
@@ -350,6 +359,41 @@ void BuildTanks(const Problem& problem, const ParamsOfBody& params_of_body, int 
         throw std::invalid_argument(pre + ".empty.cg: a moving CG is not supported on a body "
                                     "with geometry");
     }
+  }
+  // DAVE-ML mass models (sim/dynamics/daveml_mass.h): the tanks and switches their inputs
+  // read. The CG moves with the model's output, so the same restrictions as a moving CG.
+  std::vector<std::string> tank_names;
+  for (const TankModel<T>& tank : m->tanks) tank_names.push_back(tank.name);
+  for (size_t b = 0; b < problem.bodies.size(); ++b) {
+    const BodyProblem& bp = problem.bodies[b];
+    if (!bp.mass_model.enabled) continue;
+    const std::string pre = "bodies." + bp.name + ".mass_properties";
+    MassPropertiesModel<T>& mm = m->bodies[b].mass_model;
+    mm.enabled = true;
+    mm.cg_moves = true;
+    mm.daveml = std::make_shared<const DavemlMassModel>(BuildDavemlMass(bp.mass_model, bp.name, tank_names));
+    mm.daveml_source.clear();
+    for (const DavemlMassInput& in : mm.daveml->inputs) {
+      int src = -1;
+      if (in.kind == DavemlMassInput::Kind::kEvent) {
+        src = static_cast<int>(m->mass_switches.size());
+        m->mass_switches.push_back({static_cast<int>(b), AddTrigger(m, in.name, T(0.0))});
+      } else if (in.kind != DavemlMassInput::Kind::kConstant) {
+        for (size_t k = 0; k < m->tanks.size(); ++k)
+          if (m->tanks[k].name == in.name) src = static_cast<int>(k);
+      }
+      mm.daveml_source.push_back(src);
+    }
+    for (const JointProblem& jp : problem.joints)
+      if (jp.parent == bp.name || jp.child == bp.name)
+        throw std::invalid_argument(pre + ": a mass model is not supported on a body with joints "
+                                    "(joint '" + jp.name + "')");
+    for (const SpringProblem& sp : problem.springs)
+      if (sp.body_a == bp.name || sp.body_b == bp.name)
+        throw std::invalid_argument(pre + ": a mass model is not supported on a body with "
+                                    "springs (spring '" + sp.name + "')");
+    if (!bp.geometry.empty())
+      throw std::invalid_argument(pre + ": a mass model is not supported on a body with geometry");
   }
   // Engine feeds: tank names in order of use; a tank on another body needs a joint between
   // the two bodies (the cross-feed line is open while one of them is attached).
@@ -503,6 +547,14 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
           build_detail::AddTrigger(&m, cp.enable_event, PC.Get(path + ".enable_delay", cp.enable_delay));
     m.controllers.push_back(c);
   }
+  for (size_t i = 0; i < problem.events.size(); ++i) {
+    const EventProblem& ep = problem.events[i];
+    if (ep.after.empty()) continue;
+    const std::string path = "events[" + std::to_string(i) + "].delay";
+    const T delay = P.Get(path, ep.delay);
+    if (!(ValueOf(delay) > 0.0)) throw std::invalid_argument(path + ": must be positive");
+    m.sequence_events.push_back({ep.name, build_detail::AddTrigger(&m, ep.after, delay)});
+  }
   for (size_t k = 0; k < m.triggers.size(); ++k)
     if (ValueOf(m.triggers[k].delay) != 0.0) m.delayed_triggers.push_back(static_cast<int>(k));
   // Tanks (states after the controllers'), variable mass properties, engine feeds.
@@ -578,6 +630,7 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
                                       "channel '" + cond.channel_name + "'");
       }
   for (const EventProblem& ep : problem.events) {
+    if (!ep.after.empty()) continue;  // a sequence event (Model::sequence_events)
     EventModel e;
     e.name = ep.name;
     for (size_t c = 0; c < channels.size(); ++c)
