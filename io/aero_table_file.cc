@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -218,6 +219,9 @@ namespace {
 // three-element case: three bodies on the HL-20, 25–45 ms to read each) share the
 // immutable model, and so do the specialisations cached per model. The key includes the
 // file's size and modification time, so a file rewritten during the process is read again.
+// The last kKeep models read stay loaded after their last user is gone, so a process that
+// loads scenarios one after another (a notebook, the fuzz targets, Python threads) reads
+// each file once, not once per scenario (the HL-20 tables: 2.4 MB of YAML).
 template <typename Model, typename Read>
 std::shared_ptr<const Model> SharedDatabase(const std::string& path, Read&& read) {
   std::error_code ec;
@@ -238,6 +242,10 @@ std::shared_ptr<const Model> SharedDatabase(const std::string& path, Read&& read
   std::weak_ptr<const Model>& slot = cache[key];
   if (std::shared_ptr<const Model> other = slot.lock()) return other;  // another thread won
   slot = model;
+  constexpr size_t kKeep = 16;
+  static std::deque<std::shared_ptr<const Model>> recent;
+  recent.push_back(model);
+  if (recent.size() > kKeep) recent.pop_front();
   return model;
 }
 

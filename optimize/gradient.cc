@@ -150,11 +150,12 @@ GradientResult GradientDriver::Evaluate(const Eigen::VectorXd& p, const Gradient
       if (reference.size() != M)
         throw std::logic_error("GradientDriver: reference values have the wrong size");
       const double floor = 1e-3 * std::max(reference.cwiseAbs().maxCoeff(), 1e-300);
+      const double tolerance = std::max(options.value_tolerance, 1e3 * problem_.integrator.rtol);
       for (int m = 0; m < M; ++m) {
         const double d =
             std::abs(out[m].a - reference[m]) / std::max(std::abs(reference[m]), floor);
         g.max_value_mismatch = std::max(g.max_value_mismatch, d);
-        if (!(d <= options.value_tolerance)) {
+        if (!(d <= tolerance)) {
           std::ostringstream msg;
           msg.precision(17);
           msg << "gradient driver: output " << m << " of Jet pass " << k << " has value "

@@ -92,9 +92,14 @@ struct GradientOptions {
   /// Jet passes: compare the value parts of every pass with a double run (or with the
   /// reference values given to Evaluate) and throw std::logic_error when they differ.
   bool check_values = true;
-  /// [-] allowed |jet value − double value| / max(|double value|, max_m |double value_m|·1e-3).
-  /// The two runs execute the same double operations on the values, so they agree to the
-  /// last bits; 1e-9 leaves room for compilers that contract Jet and double code differently.
+  /// [-] allowed |jet value − double value| / max(|double value|, max_m |double value_m|·1e-3),
+  /// at least 1e3 times the scenario's rtol. The two runs execute nearly the same double
+  /// operations on the values (a Jet quotient is a·(1/b), not a/b), so they differ at
+  /// rounding; where the right-hand side has many kinks (piecewise-linear tables) that can
+  /// flip accept/reject decisions of the step control and move the solution by its
+  /// integration error: the abort case on the exported HL-20 tables moves its final α by
+  /// 1.7e-7 relative when a mass changes by 1e-15 (DAVE-ML: 3e-10). A derivative-dependent
+  /// branch moves a value by far more.
   double value_tolerance = 1e-9;
   double relative_step = 1e-6;  ///< [-] central differences: h = relative_step·|p|
   double absolute_step = 1e-6;  ///< [unit of p] central differences: h when p = 0

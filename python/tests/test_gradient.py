@@ -84,9 +84,7 @@ class GradientTest(unittest.TestCase):
         # The README's example: release time of the abort case with respect to the release
         # angle and the auxiliary's mass, against central differences of sepsim.run.
         # The case releases when the booster's angle of attack reaches 20 deg. Flown on the
-        # DAVE-ML model (needs ../shared/data): on the tables the Jet run's release time
-        # differs from the double run's by 6e-8 relative, beyond the driver's value check
-        # (not diagnosed).
+        # DAVE-ML model (needs ../shared/data); on the tables below.
         if not os.path.exists(os.path.join(SOURCE, "..", "shared", "data", "hl20", "HL20_aero.dml")):
             raise unittest.SkipTest("the HL-20 DAVE-ML model is not in ../shared/data")
         sc = sepsim.load(ABORT, set=DAVEML)
@@ -99,6 +97,20 @@ class GradientTest(unittest.TestCase):
         # relative between rtol 1e-9 and 1e-12 (measured): 1e-3 is that with margin.
         d_mass = central(ABORT, ABORT_RELEASE, "bodies.aux.mass", mass, "kg", mass * 1e-3, DAVEML)
         self.assertAlmostEqual(g.gradient["bodies.aux.mass"] / d_mass, 1.0, places=3)
+
+    def test_abort_case_release_time_on_the_tables(self):
+        # The same on the exported tables the case flies by default. Their piecewise-linear
+        # cells make the run sensitive at its integration error (a 1e-15 change of a mass
+        # moves the final alpha by 1.7e-7 relative), so the Jet run may take other
+        # accept/reject decisions than the double run: the driver's value check allows 1e3
+        # rtol. Central differences: the angle step 0.01 deg agrees to 1e-7 (measured), the
+        # mass step 1e-3 to 4e-4 (measured; the cells' kinks inside the step): 1e-5 and 2e-3.
+        g = sepsim.gradient(ABORT, figure=ABORT_RELEASE, wrt=[THRESHOLD, "bodies.aux.mass"])
+        d_angle = central(ABORT, ABORT_RELEASE, THRESHOLD, 20.0, "deg", 1e-2)
+        self.assertAlmostEqual(g.gradient[THRESHOLD] * math.pi / 180.0 / d_angle, 1.0, delta=1e-5)
+        mass = sepsim.load(ABORT).parameters()["bodies.aux.mass"]
+        d_mass = central(ABORT, ABORT_RELEASE, "bodies.aux.mass", mass, "kg", mass * 1e-3)
+        self.assertAlmostEqual(g.gradient["bodies.aux.mass"] / d_mass, 1.0, delta=2e-3)
 
     def test_scenario_key_release_angle(self):
         # wrt takes the joint shorthand's key as --set does: the simple hinge is written
