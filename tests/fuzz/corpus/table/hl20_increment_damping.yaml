@@ -21,11 +21,11 @@ axes:  # values below are row-major: the last axis varies fastest
 outputs:
   - name: "Cmq"
     units: "nd"
-    values: [
-      0, 0, 
-      0, 0]
+    values: |
+      0 0
+      0 0
   - name: "CL"
     units: "nd"
-    values: [
-      -0.092806, -0.0038724, 
-      -0.060376, 0.0622156]
+    values: |
+      -0.092806 -0.0038724
+      -0.060376 0.0622156
