@@ -317,6 +317,26 @@ TEST(FaultReports, StepSizeCollapseAtAPoleOfTheModelFailsNamingTheStateAndTime) 
   EXPECT_GT(HistoryTimes(dir / "out").back(), 11.0);
 }
 
+TEST(FaultReports, StepSizeCollapseUnderCvodeNamesTheStateAndTime) {
+  // The same pole flown by CVODE (Adams, its own error test): it also fails between the
+  // bounds above, and its message names the component of its largest weighted local error
+  // estimate — the vertical velocity again.
+  const fs::path dir = TempDir("pole_cvode");
+  Write(dir / "pole.dml", kPoleModel);
+  Write(dir / "drop.yaml", Scenario("{model: daveml, file: pole.dml, " + std::string(kReference) + "}"));
+  const CliRun r = Sepsim("run " + (dir / "drop.yaml").string() + " --set integrator.method=cvode -o " +
+                              (dir / "out").string(),
+                          dir);
+  const nlohmann::json s = Summary(dir / "out");
+  ExpectFailedWithOutputs(r, dir / "out", s);
+  const std::string m = s["message"];
+  EXPECT_NE(m.find("CVODE"), std::string::npos) << m;
+  EXPECT_NE(m.find("largest error estimate in ball.vx"), std::string::npos) << m;
+  const double t = MessageTime(m);
+  EXPECT_GT(t, 11.7) << m;
+  EXPECT_LT(t, 15.3) << m;
+}
+
 // CD = [h < 8000 m] · 1e307 / (q̄ + 1 Pa) on a 14.59 m² reference: a drag of 1.46e308 N
 // (finite) on a ball of 1.459 kg below 8,000 m, an acceleration of 1e308 m/s².
 const char kOverflowModel[] = R"(<?xml version="1.0"?>

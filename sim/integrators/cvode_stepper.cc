@@ -95,11 +95,14 @@ class CvodeStepper final : public Stepper<double> {
       } else if ((flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE) &&
                  std::abs(h_cur) <= 2.0 * options_.min_step) {
         m = "step size underflow at t = " + FormatTime(t_cur) + " s (CVODE " +
-            CVodeGetReturnFlagName(flag) + ": " + cvode_message_ + ")";
+            CVodeGetReturnFlagName(flag) + ": " + cvode_message_ + ")" + WorstComponentNote();
       } else {
         m = std::string("CVODE failed at t = ") + FormatTime(t_cur) +
             " s: " + CVodeGetReturnFlagName(flag) +
-            (cvode_message_.empty() ? "" : ": " + cvode_message_);
+            (cvode_message_.empty() ? "" : ": " + cvode_message_) +
+            (flag == CV_ERR_FAILURE || flag == CV_CONV_FAILURE || flag == CV_TOO_MUCH_ACC
+                 ? WorstComponentNote()
+                 : std::string());
       }
       return Failed(m, message);
     }
@@ -126,6 +129,33 @@ class CvodeStepper final : public Stepper<double> {
   }
 
  private:
+  // "; largest error estimate in NAME": the component with the largest weighted local error
+  // estimate |e_i|·w_i of CVODE's last attempted step (CVodeGetEstLocalErrors, ...ErrWeights),
+  // the one that stopped the step; empty when CVODE has no estimate.
+  std::string WorstComponentNote() {
+    N_Vector ele = N_VNew_Serial(n_, ctx_);
+    N_Vector ewt = N_VNew_Serial(n_, ctx_);
+    std::string note;
+    if (ele != nullptr && ewt != nullptr && CVodeGetEstLocalErrors(mem_, ele) == CV_SUCCESS &&
+        CVodeGetErrWeights(mem_, ewt) == CV_SUCCESS) {
+      const double* e = N_VGetArrayPointer(ele);
+      const double* w = N_VGetArrayPointer(ewt);
+      int worst = -1;
+      double largest = 0.0;
+      for (int i = 0; i < n_; ++i) {
+        const double v = std::abs(e[i] * w[i]);
+        if (v > largest) {  // NaN never wins
+          largest = v;
+          worst = i;
+        }
+      }
+      if (worst >= 0) note = "; largest error estimate in " + system_.StateName(worst);
+    }
+    if (ele != nullptr) N_VDestroy(ele);
+    if (ewt != nullptr) N_VDestroy(ewt);
+    return note;
+  }
+
   static bool Failed(const std::string& m, std::string* message) {
     *message = m;
     return false;
