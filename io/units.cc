@@ -460,20 +460,23 @@ std::string OutputUnit(const Dimension& d, UnitSystem system) {
 }
 
 int EditDistance(const std::string& a, const std::string& b) {
+  // Three rows of the (n + 1) x (m + 1) table: the transposition reaches two rows back.
   const size_t n = a.size(), m = b.size();
-  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
-  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
-  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  std::vector<int> back2(m + 1), back1(m + 1), row(m + 1);
+  for (size_t j = 0; j <= m; ++j) back1[j] = static_cast<int>(j);
   for (size_t i = 1; i <= n; ++i) {
+    row[0] = static_cast<int>(i);
     for (size_t j = 1; j <= m; ++j) {
       const int cost = a[i - 1] == b[j - 1] ? 0 : 1;
-      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      row[j] = std::min({back1[j] + 1, row[j - 1] + 1, back1[j - 1] + cost});
       if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) {
-        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+        row[j] = std::min(row[j], back2[j - 2] + 1);
       }
     }
+    std::swap(back2, back1);
+    std::swap(back1, row);
   }
-  return d[n][m];
+  return back1[m];
 }
 
 }  // namespace sepsim::io

@@ -156,6 +156,9 @@ std::string ClosestMatch(const std::string& word, const Range& candidates) {
   for (const auto& candidate : candidates) {
     const std::string c(candidate);
     if (c == word) return "";  // not a typo
+    // The distance is at least the difference of the lengths, and no match is accepted
+    // beyond 2: skip those without computing (a mistyped 100,000-character key).
+    if (c.size() > w.size() + 2 || w.size() > c.size() + 2) continue;
     const int d = EditDistance(w, lower(c));  // case slips cost nothing
     if (d < best_distance) {
       best_distance = d;

@@ -1,6 +1,8 @@
 #include "io/units.h"
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <stdexcept>
 
 #include <gtest/gtest.h>
@@ -179,6 +181,35 @@ TEST(Units, DidYouMean) {
   EXPECT_EQ(ClosestMatch("mas", std::vector<std::string>{"mass", "inertia"}), "mass");
   EXPECT_EQ(ClosestMatch("Mass", std::vector<std::string>{"mass"}), "mass");
   EXPECT_EQ(ClosestMatch("zzz", std::vector<std::string>{"mass"}), "");
+  EXPECT_EQ(ClosestMatch(std::string(100000, 'm'), std::vector<std::string>{"mass"}), "");
+}
+
+// The optimal-string-alignment distance on the whole (n + 1) x (m + 1) table, written
+// directly from its recurrence: the reference for the three-row version.
+int FullTableDistance(const std::string& a, const std::string& b) {
+  const size_t n = a.size(), m = b.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1, 0));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  for (size_t i = 1; i <= n; ++i)
+    for (size_t j = 1; j <= m; ++j) {
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1]) d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
+    }
+  return d[n][m];
+}
+
+TEST(Units, EditDistanceEqualsTheFullTableOnRandomWords) {
+  // Three letters, lengths 0..9: repeats and adjacent swaps are frequent, so transpositions
+  // two rows back are exercised; the distance is an integer, so equality is exact.
+  unsigned state = 12345u;
+  auto next = [&state] { return (state = state * 1103515245u + 12345u) >> 16; };
+  for (int k = 0; k < 3000; ++k) {
+    std::string a(next() % 10, 'a'), b(next() % 10, 'a');
+    for (char& c : a) c = static_cast<char>('a' + next() % 3);
+    for (char& c : b) c = static_cast<char>('a' + next() % 3);
+    ASSERT_EQ(EditDistance(a, b), FullTableDistance(a, b)) << "'" << a << "' vs '" << b << "'";
+  }
 }
 
 }  // namespace

@@ -8,11 +8,14 @@
 //                      [--artifacts DIR]
 //
 // A crash (under ASan/UBSan: their report), a finding of the target (an error without a
-// location) or an input that takes longer than --timeout (10 s) writes the input to
+// location) or an input that takes longer than --timeout (10 s of CPU time, all threads:
+// a loaded machine does not make an input a hang; 6 times as long in wall time ends one
+// that waits without computing) writes the input to
 // ARTIFACTS/TARGET-crash.input or TARGET-hang.input and ends the process with a non-zero
 // status. Otherwise it prints its figures and exits 0.
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -68,7 +71,7 @@ void Keep(const char* path) {
 void OnCrash() { Keep(g_crash_path); }
 
 void OnSignal(int number) {
-  if (number == SIGALRM) {
+  if (number == SIGALRM || number == SIGPROF) {
     const char note[] = "\n==sepsim-fuzz== an input ran longer than the timeout\n";
     (void)!::write(2, note, sizeof note - 1);
     Keep(g_hang_path);
@@ -77,6 +80,21 @@ void OnSignal(int number) {
   Keep(g_crash_path);
   ::signal(number, SIG_DFL);
   ::raise(number);
+}
+
+// CPU time of the process (every thread) [s].
+double CpuSeconds() {
+  timespec t{};
+  ::clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// SIGPROF after `seconds` of CPU time, SIGALRM after 6 × `seconds` of wall time (0: off).
+void SetTimers(unsigned seconds) {
+  itimerval cpu{};
+  cpu.it_value.tv_sec = seconds;
+  ::setitimer(ITIMER_PROF, &cpu, nullptr);
+  ::alarm(6 * seconds);
 }
 
 std::string ReadFile(const fs::path& p) {
@@ -247,11 +265,11 @@ int Fuzz(const Target& target, const Options& o) {
   double slowest = 0.0;
   auto run = [&](const std::string& input) {
     g_current = input;
-    const auto t0 = std::chrono::steady_clock::now();
-    alarm(o.timeout);
+    const double t0 = CpuSeconds();
+    SetTimers(o.timeout);
     target.run(input, &counts);
-    alarm(0);
-    slowest = std::max(slowest, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    SetTimers(0);
+    slowest = std::max(slowest, CpuSeconds() - t0);
     ++counts.inputs;
     return outcomes.insert(sepsim::fuzz::LastOutcome()).second;
   };
@@ -268,7 +286,7 @@ int Fuzz(const Target& target, const Options& o) {
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   std::printf("%-12s %8llu inputs in %7.1f s: %llu accepted and run (%llu of the %zu seeds), %llu rejected with a "
-              "location, %llu refused by the model; %zu outcomes, corpus %zu; slowest input %.2f s\n",
+              "location, %llu refused by the model; %zu outcomes, corpus %zu; slowest input %.2f s of CPU\n",
               target.name, static_cast<unsigned long long>(counts.inputs), elapsed,
               static_cast<unsigned long long>(counts.accepted),
               static_cast<unsigned long long>(on_seeds.accepted), seeds,
@@ -297,6 +315,7 @@ int main(int argc, char** argv) {
     else return Usage();
   }
   ::signal(SIGALRM, OnSignal);
+  ::signal(SIGPROF, OnSignal);
   ::signal(SIGABRT, OnSignal);
 #if defined(__SANITIZE_ADDRESS__)
   // ASan reports SIGSEGV and SIGFPE itself (with the stack); it calls back to keep the input.
