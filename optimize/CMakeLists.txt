@@ -16,12 +16,14 @@ endif()
 add_library(sepsim::optimize ALIAS sepsim_optimize)
 # Monte Carlo draws must not change with the instruction set: no FMA contraction in the
 # distribution code (optimize/random.h).
+# (Its own flags: no precompiled header built with others.)
 set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/random.cc PROPERTIES
-                            COMPILE_OPTIONS -ffp-contract=off)
+                            COMPILE_OPTIONS -ffp-contract=off SKIP_PRECOMPILE_HEADERS ON)
 if(optimize_sources)
   target_include_directories(sepsim_optimize PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
   target_link_libraries(sepsim_optimize PUBLIC sepsim::io sepsim::sim Ceres::ceres NLopt::nlopt
                         Threads::Threads sepsim_options)
+  sepsim_precompile(sepsim_optimize lib)
 endif()
 
 if(SEPSIM_BUILD_TESTS)

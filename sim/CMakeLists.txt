@@ -15,6 +15,7 @@ target_include_directories(sepsim_sim PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_
 target_link_libraries(sepsim_sim
   PUBLIC Eigen3::Eigen Ceres::ceres glog::glog sepsim_options
   PRIVATE SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
+sepsim_precompile(sepsim_sim lib)
 
 if(SEPSIM_BUILD_TESTS)
   foreach(folder ${SEPSIM_SIM_FOLDERS})
@@ -42,8 +43,10 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang" AND NOT SEPSIM_SANITIZE)
     ${CMAKE_CURRENT_SOURCE_DIR}/mechanics/joint_phases_jet.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/dynamics/multibody_jet.cc
     ${CMAKE_CURRENT_SOURCE_DIR}/integrators/explicit_rk_jet.cc)
+  # Their own EIGEN_STRONG_INLINE: Eigen parsed here, not from the precompiled header.
   set_source_files_properties(${sepsim_jet_hot_sources}
-    PROPERTIES COMPILE_DEFINITIONS "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))")
+    PROPERTIES COMPILE_DEFINITIONS "EIGEN_STRONG_INLINE=inline __attribute__((always_inline))"
+               SKIP_PRECOMPILE_HEADERS ON)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     set_source_files_properties(${sepsim_jet_hot_sources}
       PROPERTIES COMPILE_OPTIONS "--param=large-function-growth=400;--param=inline-unit-growth=400")

@@ -8,7 +8,7 @@ target_link_libraries(sepsim_reference PUBLIC Eigen3::Eigen sepsim_options)
 
 file(GLOB reference_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/reference/*_test.cc)
 if(reference_tests)
-  sepsim_add_test(reference_test SOURCES ${reference_tests} LIBS sepsim_reference)
+  sepsim_add_test(reference_test SOURCES ${reference_tests} LIBS sepsim_reference NO_PCH)
 endif()
 
 file(GLOB cross_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
