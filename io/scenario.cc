@@ -114,6 +114,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"error_pitch", dim::kAngle},  {"error_yaw", dim::kAngle},
       {"integral_roll", Dimension(0, 0, 1, 0, 1)}, {"integral_pitch", Dimension(0, 0, 1, 0, 1)},
       {"integral_yaw", Dimension(0, 0, 1, 0, 1)},  {"active", dim::kDimensionless},
+      {"sensed_acceleration", dim::kAcceleration}, {"throttle_command", dim::kDimensionless},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
   return JointChannelDimension(q);  // <joint>.theta, <a>.<b>.dx, ...

@@ -32,10 +32,12 @@ const std::vector<std::pair<std::string, EngineProblem::Cutoff>> kCutoffs = {
     {"linear", EngineProblem::Cutoff::kLinear}};
 const std::vector<std::pair<std::string, ControllerProblem::Law>> kLaws = {
     {"three_axis", ControllerProblem::Law::kThreeAxis},
-    {"pd_elevon", ControllerProblem::Law::kPdElevon}};
+    {"pd_elevon", ControllerProblem::Law::kPdElevon},
+    {"acceleration_limit", ControllerProblem::Law::kAccelerationLimit}};
 const std::vector<std::pair<std::string, ControllerProblem::Effector>> kEffectors = {
     {"gimbal", ControllerProblem::Effector::kGimbal},
-    {"surfaces", ControllerProblem::Effector::kSurfaces}};
+    {"surfaces", ControllerProblem::Effector::kSurfaces},
+    {"throttle", ControllerProblem::Effector::kThrottle}};
 const char* kAxes[3] = {"roll", "pitch", "yaw"};
 
 std::string Format(double v) {
@@ -352,7 +354,14 @@ ControllerProblem ReadController(MapReader m, const std::string& name, const Pro
     b = FindBody(problem, *body);
   }
   c.law = m.Enum("law", kLaws, c.law);
-  c.effector = m.Enum("effector", kEffectors, c.effector);
+  const bool limit = c.law == ControllerProblem::Law::kAccelerationLimit;
+  c.effector = m.Enum("effector", kEffectors,
+                      limit ? ControllerProblem::Effector::kThrottle : c.effector);
+  if (limit != (c.effector == ControllerProblem::Effector::kThrottle))
+    m.Error("effector", ChildPath(m.path(), "effector") +
+                            (limit ? ": an acceleration_limit drives the body's throttle "
+                                     "(effector: throttle, the default)"
+                                   : ": only an acceleration_limit drives the throttle"));
   auto check_surface = [&](MapReader& r, const std::string& key, const std::string& s) {
     if (!b) return;
     if (std::find(b->aero.controls.begin(), b->aero.controls.end(), s) != b->aero.controls.end())
@@ -382,6 +391,24 @@ ControllerProblem ReadController(MapReader m, const std::string& name, const Pro
     if (ref) {
       c.reference_from_initial = false;
       c.reference_euler = *ref;
+    }
+  } else if (limit) {
+    const std::optional<double> a = m.RequiredQuantity("a_max", dim::kAcceleration);
+    if (a) {
+      c.acceleration_limit = *a;
+      Positive(m, "a_max", *a);
+    }
+    if (b) {
+      const bool throttled = std::any_of(b->engines.begin(), b->engines.end(),
+                                         [](const EngineProblem& e) { return e.throttled; });
+      if (!throttled)
+        m.Error("body", ChildPath(m.path(), "body") + ": body '" + b->name +
+                            "' has no throttled engine for the acceleration limit to throttle "
+                            "(engines with throttled: true)");
+      for (const ControllerProblem& o : problem.controllers)
+        if (o.law == ControllerProblem::Law::kAccelerationLimit && o.body == b->name)
+          m.Error("body", ChildPath(m.path(), "body") + ": body '" + b->name +
+                              "' already has an acceleration limit ('" + o.name + "')");
     }
   } else {
     c.k_alpha = m.Quantity("k_alpha", dim::kDimensionless, c.k_alpha);
@@ -658,6 +685,11 @@ void CheckPropulsionEvents(const YAML::Node& root, const Problem& problem, ReadC
   for (const sim::EventProblem& e : problem.events) known.push_back(e.name);
   for (const BodyProblem& b : problem.bodies)
     for (const TankProblem& t : b.tanks) known.push_back(t.name + ".depleted");
+  for (const ControllerProblem& c : problem.controllers)
+    if (c.law == ControllerProblem::Law::kAccelerationLimit) {
+      known.push_back(c.name + ".engaged");
+      known.push_back(c.name + ".disengaged");
+    }
   for (const sim::JointProblem& j : problem.joints) {
     known.push_back(j.name + ".released");
     for (size_t k = 1; k < j.phases.size(); ++k) known.push_back(j.name + ".phase" + std::to_string(k));
@@ -854,6 +886,8 @@ ordered_json ControlJson(const Problem& problem) {
         j["surfaces"] = s;
       }
       if (!c.reference_from_initial) j["reference"] = Vec(c.reference_euler);
+    } else if (c.law == ControllerProblem::Law::kAccelerationLimit) {
+      j["a_max"] = c.acceleration_limit;
     } else {
       j["k_alpha"] = c.k_alpha;
       j["k_q"] = c.k_q;

@@ -226,7 +226,7 @@ TEST(ScenarioPropulsionErrors, DirectionsTablesAndValues) {
             "(angle)");
   EXPECT_EQ(OnlyError(Replace(kBase, "    effector: gimbal\n", "    effector: gimble\n")),
             "test.yaml:43:15: control.tvc.effector: unknown effector 'gimble' (choose gimbal, "
-            "surfaces; did you mean 'gimbal'?)");
+            "surfaces, throttle; did you mean 'gimbal'?)");
   EXPECT_EQ(OnlyError(Replace(kBase, "        count: 2\n", "        count: 2\n        colour: red\n")),
             "test.yaml:15:9: unknown key 'colour' in bodies.core.engines[0]");
 }
@@ -247,6 +247,66 @@ TEST(ScenarioPropulsionErrors, EffectorsAndTriggers) {
             "test.yaml:28:21: bodies.aux.thrusters[0]: give either fire_time or fire_event, not both");
   EXPECT_EQ(OnlyError(Replace(kBase, "    enable_event: sep\n", "")),
             "test.yaml:45:19: control.tvc.enable_delay: needs an enable_event");
+}
+
+// The acceleration limit: keys, units, the resolved output, the path of a_max, the
+// default throttle state it gets, and its errors at their lines.
+TEST(ScenarioPropulsion, AccelerationLimitKeysAndErrors) {
+  const std::string limit = Replace(
+      kBase,
+      "    law: three_axis\n    effector: gimbal\n"
+      "    pitch: {kd: 2, kr: 0.5 s, ki: 0.1 1/s, rate_limit: 10 deg/s, min: -8, max: 8}\n",
+      "    law: acceleration_limit\n    a_max: 3 g0\n\n\n");
+  std::string good = Replace(limit, "channel: tvc.delta_pitch, threshold: 5 deg",
+                             "channel: tvc.sensed_acceleration, threshold: 96.5 ft/s^2");
+  good = Replace(good, "    throttle:\n      start_time: 1 s\n"
+                       "      command: {times: [0 s, 2 s], values: [100 %, 10 %]}\n"
+                       "      rate_limit: 35 %/s\n",
+                 "\n\n\n\n");
+  const sim::Problem p = LoadScenarioFromString(good, "test.yaml");
+  ASSERT_EQ(p.controllers.size(), 1u);
+  const sim::ControllerProblem& c = p.controllers[0];
+  EXPECT_EQ(c.law, sim::ControllerProblem::Law::kAccelerationLimit);
+  EXPECT_EQ(c.effector, sim::ControllerProblem::Effector::kThrottle);
+  EXPECT_DOUBLE_EQ(c.acceleration_limit, 3 * 9.80665);
+  EXPECT_DOUBLE_EQ(p.events[1].threshold, 96.5 * kFt);  // checked as an acceleration
+  const std::string json = ResolvedScenarioJson(p);
+  EXPECT_EQ(ResolvedScenarioJson(LoadScenarioFromString(json, "test.yaml")), json);
+  sim::Parameters<double> P;
+  P.Set("control.tvc.a_max", 25.0);
+  const sim::Model<double> m = sim::BuildModel(p, P);
+  EXPECT_TRUE(P.Unused().empty());
+  EXPECT_DOUBLE_EQ(m.controllers[0].acceleration_limit.a_max, 25.0);
+  // No throttle section: the body gets the default schedule's level as a state.
+  EXPECT_EQ(m.extra_state_size, 1);
+  EXPECT_EQ(m.bodies[0].propulsion.acceleration_limit, 0);
+  EXPECT_TRUE(m.bodies[0].propulsion.has_throttle);
+
+  EXPECT_EQ(OnlyError(Replace(good, "a_max: 3 g0", "a_max: 3 g")),
+            "test.yaml:43:12: control.tvc.a_max: expected an acceleration, got 'g' (mass)");
+  EXPECT_EQ(OnlyError(Replace(good, "a_max: 3 g0", "a_max: -3 g0")),
+            "test.yaml:43:12: control.tvc.a_max: must be positive, got -29.41995");
+  EXPECT_EQ(OnlyError(Replace(good, "    a_max: 3 g0\n", "\n")),
+            "test.yaml:41:5: missing required key 'a_max' in control.tvc");
+  EXPECT_EQ(OnlyError(Replace(good, "    a_max: 3 g0\n", "    a_max: 3 g0\n    effector: gimbal\n")),
+            "test.yaml:44:15: control.tvc.effector: an acceleration_limit drives the body's "
+            "throttle (effector: throttle, the default)");
+  EXPECT_EQ(OnlyError(Replace(good, "    body: core\n", "    body: aux\n")),
+            "test.yaml:41:11: control.tvc.body: body 'aux' has no throttled engine for the "
+            "acceleration limit to throttle (engines with throttled: true)");
+  EXPECT_EQ(OnlyError(Replace(good, "        count: 2\n", "        count: 2\n        throttled: false\n")),
+            "test.yaml:42:11: control.tvc.body: body 'core' has no throttled engine for the "
+            "acceleration limit to throttle (engines with throttled: true)");
+  EXPECT_EQ(OnlyError(Replace(good, "    enable_delay: 0.5 s\n",
+                              "    enable_delay: 0.5 s\n"
+                              "  tvc2: {body: core, law: acceleration_limit, a_max: 4 g0}\n")),
+            "test.yaml:48:16: control.tvc2.body: body 'core' already has an acceleration limit ('tvc')");
+  // The gains of another law are unknown keys here.
+  EXPECT_EQ(OnlyError(Replace(good, "    a_max: 3 g0\n", "    a_max: 3 g0\n    k_alpha: 2\n")),
+            "test.yaml:44:5: unknown key 'k_alpha' in control.tvc");
+  // A surface or gimbal law cannot take the throttle.
+  EXPECT_EQ(OnlyError(Replace(kBase, "    effector: gimbal\n", "    effector: throttle\n")),
+            "test.yaml:43:15: control.tvc.effector: only an acceleration_limit drives the throttle");
 }
 
 }  // namespace
@@ -387,6 +447,23 @@ TEST(ScenarioTanks, ExampleBoosterBurnReportsBurnout) {
   // runs at the default rtol = atol = 1e-9, whose global error over the burn is ~1e-8
   // relative (1.2e-8 measured): 1e-7 (tests/variable_mass_test.cc holds 1e-9 at 1e-11).
   const double dv = 453.5 * 9.80665 * std::log(2755722.0 / 435728.0);
+  EXPECT_NEAR(r.integration.x_final[3], dv, 1e-7 * dv);
+}
+
+// The 3 g example: the limit engages where T/m = 3 g0, m = T_vac/(3 g0) (in lbm: T in lbf
+// over 3), at (GLOW − m)/ṁ with ṁ = T_vac/Isp lbm/s; then the burnout, and Δv from the
+// rocket equation whatever the throttle did (rtol 1e-9 of the file: 1e-7 as above).
+TEST(ScenarioTanks, ExampleOrbiterThreeGLimit) {
+  const sim::Problem p = LoadScenario(std::string(SEPSIM_SOURCE_DIR) +
+                                      "/problems/examples/lgbb_orbiter_3g_limit.yaml");
+  const sim::SimulationResult<double> r = sim::Simulate(sim::BuildModel(p, sim::Parameters<double>()));
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  ASSERT_EQ(r.integration.events.size(), 2u);
+  EXPECT_EQ(r.integration.events[0].name, "three_g.engaged");
+  EXPECT_EQ(r.integration.events[1].name, "orbiter_main.depleted");
+  const double t_e = (2896596.0 - 4446469.0 / 3.0) / (4446469.0 / 453.5);  // 144.26 s
+  EXPECT_NEAR(r.integration.events[0].time, t_e, 1e-7 * t_e);
+  const double dv = 453.5 * 9.80665 * std::log(2896596.0 / 576602.0);
   EXPECT_NEAR(r.integration.x_final[3], dv, 1e-7 * dv);
 }
 

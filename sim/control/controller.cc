@@ -13,6 +13,8 @@ void EvaluateController(const ControllerModel<T>& c, bool active, const Matrix3<
                         const Vector3<T>& w_B, const AeroInputs<T>& air, const T* states,
                         ControllerData<T>* out) {
   out->active = active;
+  // Senses after the accelerations (sim/dynamics: UpdateAccelerationLimit).
+  if (c.law == ControllerProblem::Law::kAccelerationLimit) return;
   if (c.law == ControllerProblem::Law::kThreeAxis) {
     using States = typename ThreeAxisLaw<T>::States;
     const States x = Eigen::Map<const States>(states);
@@ -45,7 +47,7 @@ void ControllerRates(const ControllerModel<T>& c, const ControllerData<T>& d, co
     for (int i = 0; i < ThreeAxisLaw<T>::kStateSize; ++i) rates[i] = xdot[i];
     return;
   }
-  if (c.pd.StateSize() == 0) return;
+  if (c.law == ControllerProblem::Law::kAccelerationLimit || c.pd.StateSize() == 0) return;
   typename PdElevonLaw<T>::States x;
   x[0] = states[0];
   rates[0] = c.pd.Derivative(d.pd_in, x)[0];
@@ -56,7 +58,7 @@ void ControllerInitialStates(const ControllerModel<T>& c, T* states) {
   if (c.law == ControllerProblem::Law::kThreeAxis) {
     const typename ThreeAxisLaw<T>::States x0 = c.three_axis.InitialState();
     for (int i = 0; i < ThreeAxisLaw<T>::kStateSize; ++i) states[i] = x0[i];
-  } else if (c.pd.StateSize() == 1) {
+  } else if (c.law == ControllerProblem::Law::kPdElevon && c.pd.StateSize() == 1) {
     states[0] = c.pd.InitialState()[0];
   }
 }
@@ -96,6 +98,10 @@ ControllerModel<T> BuildController(const ControllerProblem& cp, const BodyProble
     if (cp.effector == ControllerProblem::Effector::kSurfaces)
       for (int i = 0; i < 3 && i < static_cast<int>(cp.surfaces.size()); ++i)
         m.surface[i] = surface_index(cp.surfaces[i]);
+  } else if (cp.law == ControllerProblem::Law::kAccelerationLimit) {
+    m.acceleration_limit.a_max = P.Get(p + ".a_max", cp.acceleration_limit);
+    const std::string e = ValidateAccelerationLimitLaw(m.acceleration_limit);
+    if (!e.empty()) throw std::invalid_argument(p + ": " + e);
   } else {
     PdElevonLaw<T>& l = m.pd;
     l.k_alpha = P.Get(p + ".k_alpha", cp.k_alpha);

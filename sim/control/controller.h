@@ -10,8 +10,10 @@
 // Driven: `surfaces` — AeroInputs::delta entries (AeroProblem::controls names) per axis;
 // `gimbal` — the body's engines: gimbal (pitch, yaw) += gimbal_gain · (δ_pitch, δ_yaw)
 // (body_propulsion.h). Roll has no gimbal effector (a single gimbal makes no roll moment).
+// acceleration_limit — the sensed acceleration |a − g| after the joint reactions, in the
+// state derivative (sim/dynamics); it drives the body's throttle level.
 // Inactive (before its enable trigger's time): the law is frozen (states constant,
-// deflection at the initial / held value).
+// deflection at the initial / held value; acceleration_limit: no limit).
 //
 // Defined, and instantiated for the scalar list (sim/core/default_scalars.h), in controller.cc.
 #pragma once
@@ -20,6 +22,7 @@
 #include <string>
 
 #include "sim/aero/aero_model.h"
+#include "sim/control/acceleration_limit.h"
 #include "sim/control/pd_elevon_law.h"
 #include "sim/control/three_axis_law.h"
 #include "sim/core/eigen_types.h"
@@ -37,6 +40,7 @@ struct ControllerModel {
   ControllerProblem::Effector effector = ControllerProblem::Effector::kGimbal;
   ThreeAxisLaw<T> three_axis;
   PdElevonLaw<T> pd;
+  AccelerationLimitLaw<T> acceleration_limit;
   Matrix3<T> R_WRef = Matrix3<T>::Identity();  ///< attitude reference, fixed in W
   bool reference_from_initial = true;
   Vector3<T> reference_euler = Vector3<T>::Zero();  ///< [rad] w.r.t. NED (if not initial)
@@ -46,6 +50,7 @@ struct ControllerModel {
   int state = -1;           ///< index of the first state in the system state (−1: none)
 
   int StateSize() const {
+    if (law == ControllerProblem::Law::kAccelerationLimit) return 0;  // drives the throttle state
     return law == ControllerProblem::Law::kThreeAxis ? ThreeAxisLaw<T>::kStateSize
                                                      : pd.StateSize();
   }
@@ -59,6 +64,9 @@ struct ControllerData {
   PdElevonInputs<T> pd_in;        ///< pd_elevon: α, q
   Vector3<T> deflection = Vector3<T>::Zero();  ///< [rad] (roll, pitch, yaw); pd: [1]
   Vector3<T> error = Vector3<T>::Zero();       ///< [rad] e per axis; pd: [1] = α_cmd − α
+  /// acceleration_limit (sim/dynamics computes them after the accelerations):
+  T sensed_acceleration{0.0};  ///< [m/s^2] a_s = |a − g|
+  T throttle_command{1.0};     ///< [-] c_lim (the maximum level while inactive)
 };
 
 /// Senses and computes the deflections at one evaluation. `states` points at the

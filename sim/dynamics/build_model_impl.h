@@ -523,6 +523,21 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
     }
   m.start_time = P.Get("start_time", problem.start_time);
   m.stop_time = problem.stop_time;
+  // An acceleration limit drives its body's throttle level: a body without a schedule gets
+  // the default one (level 1, no table, throttle.h), so that its level is a state.
+  for (size_t c = 0; c < problem.controllers.size(); ++c) {
+    const ControllerProblem& cp = problem.controllers[c];
+    if (cp.law != ControllerProblem::Law::kAccelerationLimit) continue;
+    const std::string path = "control." + cp.name;
+    BodyPropulsionModel<T>& prop = m.bodies[build_detail::BodyIndex(m, cp.body, path + ".body")].propulsion;
+    if (prop.acceleration_limit >= 0)
+      throw std::invalid_argument(path + ": body '" + cp.body + "' has another acceleration limit ('" +
+                                  problem.controllers[prop.acceleration_limit].name + "')");
+    if (std::none_of(prop.throttled.begin(), prop.throttled.end(), [](char t) { return t != 0; }))
+      throw std::invalid_argument(path + ".body: body '" + cp.body + "' has no throttled engine");
+    prop.acceleration_limit = static_cast<int>(c);
+    prop.has_throttle = true;
+  }
   // Throttle levels are states after the bodies'.
   const int extra_base = kBodyStateSize * static_cast<int>(m.bodies.size());
   for (BodyModel<T>& body : m.bodies)

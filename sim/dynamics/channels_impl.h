@@ -107,7 +107,10 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
     auto add = [&](const std::string& q, const char* si, double si_s, const char* us, double us_s) {
       c.push_back({ct.name + "." + q, si, si_s, us, us_s});
     };
-    if (ct.law == ControllerProblem::Law::kThreeAxis) {
+    if (ct.law == ControllerProblem::Law::kAccelerationLimit) {
+      add("sensed_acceleration", "m/s^2", 1.0, "ft/s^2", kFt);
+      add("throttle_command", "-", 1.0, "-", 1.0);
+    } else if (ct.law == ControllerProblem::Law::kThreeAxis) {
       for (const char* a : {"delta_roll", "delta_pitch", "delta_yaw"}) add(a, "deg", kDeg, "deg", kDeg);
       for (const char* a : {"error_roll", "error_pitch", "error_yaw"}) add(a, "deg", kDeg, "deg", kDeg);
       for (const char* a : {"integral_roll", "integral_pitch", "integral_yaw"})
@@ -167,12 +170,14 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   // With joints the loads need the whole right-hand side, which evaluates every
   // body first: evaluate it once here and read the bodies from it (each body on its own
   // only when the right-hand side stopped early at a body it could not evaluate).
+  // An acceleration limit senses the accelerations: they are evaluated here too.
   const bool joints = !model.mechanism.joints.empty();
+  bool limits = false;
+  for (const ControllerModel<T>& ct : model.controllers)
+    limits = limits || ct.law == ControllerProblem::Law::kAccelerationLimit;
   bool bodies_done = false;
-  if (joints) {
-    bodies_done = EvaluateAccelerations(model, t, x, data).ok;
-    UpdateJointKinematics(model, t, x, data, bodies_done);
-  }
+  if (joints || limits) bodies_done = EvaluateAccelerations(model, t, x, data).ok;
+  if (joints) UpdateJointKinematics(model, t, x, data, bodies_done);
   for (int b = 0; b < static_cast<int>(model.bodies.size()); ++b) {
     if (!bodies_done) EvaluateBody(model, b, t, x, data);
     const BodyData<T>& bd = data->bodies[b];
@@ -239,7 +244,11 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
   for (size_t ci = 0; ci < model.controllers.size(); ++ci) {
     const ControllerModel<T>& ct = model.controllers[ci];
     const ControllerData<T>& cd = data->controllers[ci];
-    if (ct.law == ControllerProblem::Law::kThreeAxis) {
+    if (ct.law == ControllerProblem::Law::kAccelerationLimit) {
+      if (bodies_done) UpdateAccelerationLimit(model, static_cast<int>(ci), t, x, data);
+      out[k++] = cd.sensed_acceleration;
+      out[k++] = cd.throttle_command;
+    } else if (ct.law == ControllerProblem::Law::kThreeAxis) {
       for (int i = 0; i < 3; ++i) out[k++] = cd.deflection[i];
       for (int i = 0; i < 3; ++i) out[k++] = cd.error[i];
       for (int i = 0; i < 3; ++i) out[k++] = x[ct.state + 3 + i];

@@ -48,6 +48,26 @@ template <typename T>
 RhsStatus EvaluateAccelerations(const Model<T>& model, const T& t, const VectorX<T>& x,
                                 Data<T>* data, bool joint_loads = true);
 
+/// An acceleration limit (controller c, law acceleration_limit) at (t, x), after the
+/// accelerations of EvaluateAccelerations at the same (t, x): its sensed acceleration
+/// |a − g| at the body's CG, joint reactions included, and its throttle command c_lim
+/// (sim/control/acceleration_limit.h; the maximum level while inactive) into
+/// data->controllers[c].
+template <typename T>
+void UpdateAccelerationLimit(const Model<T>& model, int c, const T& t, const VectorX<T>& x,
+                             Data<T>* data) {
+  const ControllerModel<T>& cm = model.controllers[c];
+  ControllerData<T>& cd = data->controllers[c];
+  const BodyData<T>& bd = data->bodies[cm.body];
+  const BodyPropulsionModel<T>& prop = model.bodies[cm.body].propulsion;
+  cd.active = cm.enable_trigger < 0 || data->triggers[cm.enable_trigger].Active(t);
+  cd.sensed_acceleration = SafeNorm(Vector3<T>(bd.a_W - bd.g_W));
+  cd.throttle_command = cd.active ? cm.acceleration_limit.Command(T(x[prop.throttle_state]),
+                                                                 cd.sensed_acceleration,
+                                                                 prop.throttle.max_level)
+                                  : prop.throttle.max_level;
+}
+
 /// Loads of every spring at state x into data->springs (needs every body's
 /// R_WB in data->bodies, i.e. EvaluateBody for all bodies first). Allocates nothing.
 template <typename T>

@@ -156,7 +156,8 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
   //    complete them (ComputeChannels).
   AeroInputs<T>& in = bd.aero_in;
   bool air_data = body.aero.enabled || body.aero_db.enabled || !body.interference.empty();
-  for (const ControllerModel<T>& cm : model.controllers) air_data = air_data || cm.body == b;
+  for (const ControllerModel<T>& cm : model.controllers)
+    air_data = air_data || (cm.body == b && cm.effector != ControllerProblem::Effector::kThrottle);
   if (air_data) EvaluateAirData(model, b, x, &bd);
 
   // 3b. the body's controllers (sense, deflect; WIRING.md). Their deflections feed
@@ -174,7 +175,7 @@ RhsStatus EvaluateBody(const Model<T>& model, int b, const T& t, const VectorX<T
     if (cm.effector == ControllerProblem::Effector::kSurfaces) {
       for (int i = 0; i < 3; ++i)
         if (cm.surface[i] >= 0) in.delta[cm.surface[i]] = cd.deflection[i];
-    } else {
+    } else if (cm.effector == ControllerProblem::Effector::kGimbal) {
       commands.gimbal_pitch = cd.deflection[1];
       commands.gimbal_yaw = cd.deflection[2];
     }
@@ -273,6 +274,17 @@ MultibodySystem<T>::MultibodySystem(const Model<T>& model)
     spec.name = tank.name + ".depleted";
     spec.direction = EventDirection::kFalling;
     event_specs_.push_back(spec);
+  }
+  // Two per acceleration limit, after the tanks': it starts and stops limiting (the kink of
+  // the throttle command min(C, c_lim), located so that no step straddles it).
+  for (const ControllerModel<T>& c : model.controllers) {
+    if (c.law != ControllerProblem::Law::kAccelerationLimit) continue;
+    for (const char* what : {".engaged", ".disengaged"}) {
+      EventSpec spec;
+      spec.name = c.name + what;
+      spec.direction = what[1] == 'e' ? EventDirection::kRising : EventDirection::kFalling;
+      event_specs_.push_back(spec);
+    }
   }
   phases_before_.resize(model.mechanism.joints.size());
   if (!model.mechanism.joints.empty() && model.x0.size() == model.StateSize())
@@ -567,12 +579,19 @@ RhsStatus MultibodySystem<T>::Derivative(const T& t, const VectorX<T>& x, Vector
         QuaternionRate(Vector4<T>(x.template segment<4>(o + 6)), w_B);
     xdot->template segment<3>(o + 10) = bd.alpha_B;
     // 7b. throttle level τ̇ (rate-limited follower of the schedule, started
-    //     at its trigger's time if it has one).
+    //     at its trigger's time if it has one; of min(schedule, c_lim) under an
+    //     acceleration limit, which senses the accelerations of steps 5–6).
     const BodyPropulsionModel<T>& prop = model_.bodies[b].propulsion;
-    if (prop.throttle_state >= 0)
+    if (prop.throttle_state >= 0) {
+      const T* limit = nullptr;
+      if (prop.acceleration_limit >= 0) {
+        UpdateAccelerationLimit(model_, prop.acceleration_limit, t, x, &data_);
+        limit = &data_.controllers[prop.acceleration_limit].throttle_command;
+      }
       (*xdot)[prop.throttle_state] = ThrottleLevelRate(
           prop, t, T(x[prop.throttle_state]),
-          data_.triggers.empty() ? nullptr : data_.triggers.data());
+          data_.triggers.empty() ? nullptr : data_.triggers.data(), limit);
+    }
   }
   // 7d. propellant: each tank loses the flow of the engines it feeds now (any body).
   if (!model_.tanks.empty()) {
@@ -630,6 +649,31 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
   for (size_t k = 0; k < model_.tanks.size(); ++k)
     (*g)[nm + ne + nd + static_cast<int>(k)] =
         data_.tank_dry[k] ? T(1.0) : T(x[model_.tanks[k].state]);
+  // Acceleration limits: C_eff·a_s − τ·a_max [m/s^2], C_eff = min(C(t), τ_max), positive
+  // while the limit binds (c_lim < C_eff); −1 while inactive.
+  int e = nm + ne + nd + static_cast<int>(model_.tanks.size());
+  bool evaluated = false;
+  for (size_t c = 0; c < model_.controllers.size(); ++c) {
+    const ControllerModel<T>& cm = model_.controllers[c];
+    if (cm.law != ControllerProblem::Law::kAccelerationLimit) continue;
+    if (!evaluated) EvaluateAccelerations(model_, t, x, &data_, /*joint_loads=*/false);
+    evaluated = true;
+    UpdateAccelerationLimit(model_, static_cast<int>(c), t, x, &data_);
+    const ControllerData<T>& cd = data_.controllers[c];
+    const BodyPropulsionModel<T>& prop = model_.bodies[cm.body].propulsion;
+    T value(-1.0);
+    if (cd.active) {
+      const int k = prop.start_trigger;
+      const bool started = k < 0 || data_.triggers[k].fired;
+      const T command = prop.throttle.CommandFrom(
+          t, started, k >= 0 && started ? data_.triggers[k].time : prop.throttle.start_time);
+      const T& top = prop.throttle.max_level;
+      const T c_eff = ValueOf(command) < ValueOf(top) ? command : top;
+      value = c_eff * cd.sensed_acceleration - T(x[prop.throttle_state]) * cm.acceleration_limit.a_max;
+    }
+    (*g)[e++] = value;
+    (*g)[e++] = value;
+  }
 }
 
 template <typename T>
@@ -708,9 +752,18 @@ EventAction MultibodySystem<T>::HandleEventAt(int k, const T& t, VectorX<T>* x) 
       return EventAction::kRestart;
     return fired > 0 ? EventAction::kRestart : EventAction::kContinue;
   }
+  // An acceleration limit starts or stops limiting: the command's branch changes; what
+  // listens for <controller>.engaged / .disengaged starts.
+  const int nd = static_cast<int>(model_.delayed_triggers.size());
+  const int nt = static_cast<int>(model_.tanks.size());
+  if (k >= nm + ne + nd + nt) {
+    const std::string& name = event_specs_[k].name;
+    FireTriggers(name, t);
+    if (!model_.mechanism.joints.empty()) SettleJoints(t, *x, {name});
+    return EventAction::kRestart;
+  }
   // A tank ran dry: exactly empty from now on, its engines draw from their next tank or
   // are starved; what listens for <tank>.depleted starts (triggers, joint phases).
-  const int nd = static_cast<int>(model_.delayed_triggers.size());
   if (k >= nm + ne + nd) {
     const int tank = k - nm - ne - nd;
     data_.tank_dry[tank] = 1;

@@ -139,10 +139,13 @@ struct AxisGainsProblem {
 struct ControllerProblem {
   std::string name;
   std::string body;
-  /// three_axis: the first paper's Figure 5; pd_elevon: the second paper's Table 5 law.
-  enum class Law { kThreeAxis, kPdElevon } law = Law::kThreeAxis;
-  /// gimbal: the body's engines (core); surfaces: aero controls (auxiliary).
-  enum class Effector { kGimbal, kSurfaces } effector = Effector::kGimbal;
+  /// three_axis: the first paper's Figure 5; pd_elevon: the second paper's Table 5 law;
+  /// acceleration_limit: the second paper's 3 g limit by throttling
+  /// (sim/control/acceleration_limit.h).
+  enum class Law { kThreeAxis, kPdElevon, kAccelerationLimit } law = Law::kThreeAxis;
+  /// gimbal: the body's engines (core); surfaces: aero controls (auxiliary); throttle: the
+  /// body's throttle level (acceleration_limit only, and its only effector).
+  enum class Effector { kGimbal, kSurfaces, kThrottle } effector = Effector::kGimbal;
   /// Aero control names the deflections drive (AeroProblem::controls): roll, pitch, yaw
   /// for three_axis, one name for pd_elevon.
   std::vector<std::string> surfaces;
@@ -156,6 +159,8 @@ struct ControllerProblem {
   double held_deflection = 0.0;           ///< [rad] .held
   double actuator_time_constant = 0.0;    ///< [s] .actuator.time_constant (0: none)
   double actuator_rate_limit = 1.0;       ///< [rad/s] .actuator.rate_limit
+  /// [m/s^2] acceleration_limit: the limit on the sensed acceleration |a − g|: .a_max
+  double acceleration_limit = 0.0;
   /// Activation: active from the start, or after an event (e.g. "aux1_hinge.released")
   /// plus a delay. Inactive: frozen at the initial/held deflection.
   std::string enable_event;       ///< empty: active from the start

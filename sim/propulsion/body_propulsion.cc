@@ -1,4 +1,5 @@
 #include "sim/propulsion/body_propulsion.h"
+#include "sim/control/saturation.h"
 #include "sim/core/default_scalars.h"
 
 #include <stdexcept>
@@ -82,12 +83,19 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
 
 template <typename T>
 T ThrottleLevelRate(const BodyPropulsionModel<T>& model, const T& t, const T& level,
-                    const TriggerState<T>* triggers) {
+                    const TriggerState<T>* triggers, const T* limit_command) {
   const int k = model.start_trigger;
-  if (k < 0) return model.throttle.LevelRate(t, level);
-  const bool started = triggers != nullptr && triggers[k].fired;
-  return model.throttle.LevelRateFrom(t, level, started,
-                                      started ? triggers[k].time : model.throttle.start_time);
+  const ThrottleSchedule<T>& s = model.throttle;
+  if (limit_command == nullptr) {
+    if (k < 0) return s.LevelRate(t, level);
+    const bool started = triggers != nullptr && triggers[k].fired;
+    return s.LevelRateFrom(t, level, started, started ? triggers[k].time : s.start_time);
+  }
+  const bool started = k < 0 || (triggers != nullptr && triggers[k].fired);
+  const T& start = k >= 0 && started ? triggers[k].time : s.start_time;
+  const T command = s.CommandFrom(t, started, start);
+  const T c = ValueOf(*limit_command) < ValueOf(command) ? *limit_command : command;
+  return RateLimitedFollowerRate(c, level, s.time_constant, s.rate_limit, s.min_level, s.max_level);
 }
 
 namespace {
@@ -222,7 +230,7 @@ BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem& body, const Vector
                                        const T&, BodyPropulsionLoads<T>*,                       \
                                        const PropulsionCommands<T>&);                           \
   template T ThrottleLevelRate(const BodyPropulsionModel<T>&, const T&, const T&,               \
-                               const TriggerState<T>*);                                         \
+                               const TriggerState<T>*, const T*);                               \
   template BodyPropulsionModel<T> BuildBodyPropulsion(const BodyProblem&, const Vector3<T>&,   \
                                                       const Parameters<T>&);
 SEPSIM_FOR_EACH_SCALAR(SEPSIM_INSTANTIATE_BODY_PROPULSION)

@@ -49,6 +49,9 @@ struct BodyPropulsionModel {
   std::vector<int> ignition_trigger;  ///< per engine: off (no thrust, no flow) until a trigger
   std::vector<int> fire_trigger;    ///< per thruster: fired by a trigger
   int start_trigger = -1;           ///< throttle schedule started by a trigger
+  /// Index into the model's controllers of the acceleration limit on this body's throttle
+  /// (sim/control/acceleration_limit.h), −1: none.
+  int acceleration_limit = -1;
   /// [kg/(N s)] per engine: 1 / (g0 Isp), 0 for an engine without a tank; empty when no
   /// engine of the body has one (then nothing of the flow is computed).
   std::vector<T> flow_per_thrust;
@@ -94,9 +97,11 @@ void EvaluateBodyPropulsion(const BodyPropulsionModel<T>& model, const T& t, con
                             const PropulsionCommands<T>& commands = PropulsionCommands<T>());
 
 /// τ̇ [1/s] of the body's throttle level (its schedule, started by its trigger if any).
+/// With `limit_command` (an acceleration limit's c_lim [-]) the level follows
+/// min(C(t), c_lim) instead of C(t).
 template <typename T>
 T ThrottleLevelRate(const BodyPropulsionModel<T>& model, const T& t, const T& level,
-                    const TriggerState<T>* triggers);
+                    const TriggerState<T>* triggers, const T* limit_command = nullptr);
 
 /// Builds the body's propulsion from the scenario. Positions are given in the body's
 /// reference coordinates (station aft, butt line right, waterline up) and become body
