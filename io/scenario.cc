@@ -102,7 +102,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"thrust", dim::kForce},       {"thruster_thrust", dim::kForce},
       {"throttle", dim::kDimensionless},
       {"mass", dim::kMass},          {"propellant", dim::kMass},
-      {"mass_flow", dim::kMassFlow},
+      {"mass_flow", dim::kMassFlow}, {"inertial_speed", dim::kVelocity},
       {"prop_fx", dim::kForce},      {"prop_fy", dim::kForce},      {"prop_fz", dim::kForce},
       {"prop_l", dim::kEnergy},      {"prop_m", dim::kEnergy},      {"prop_n", dim::kEnergy},
       {"aero_fx", dim::kForce},      {"aero_fy", dim::kForce},      {"aero_fz", dim::kForce},

@@ -467,5 +467,36 @@ TEST(ScenarioTanks, ExampleOrbiterThreeGLimit) {
   EXPECT_NEAR(r.integration.x_final[3], dv, 1e-7 * dv);
 }
 
+// The insertion example: the cutoff event where the inertial speed reaches 25,855 ft/s, its
+// threshold a parameter path; after the linear tail-off the propellant left gives the
+// final speed by the rocket equation from the start (rtol 1e-9 of the file: 1e-7).
+TEST(ScenarioTanks, ExampleOrbiterInsertionCutoff) {
+  const sim::Problem p = LoadScenario(std::string(SEPSIM_SOURCE_DIR) +
+                                      "/problems/examples/lgbb_orbiter_insertion.yaml");
+  sim::Parameters<double> P;
+  const sim::Model<double> m = sim::BuildModel(p, P);
+  EXPECT_TRUE(P.Known().count("events[0].threshold"));
+  const sim::SimulationResult<double> r = sim::Simulate(m);
+  ASSERT_TRUE(r.ok()) << r.integration.message;
+  // The limit lets go during the tail-off, as the thrust decays below 3 g.
+  ASSERT_EQ(r.integration.events.size(), 3u);
+  EXPECT_EQ(r.integration.events[0].name, "three_g.engaged");
+  EXPECT_EQ(r.integration.events[1].name, "insertion");
+  EXPECT_EQ(r.integration.events[2].name, "three_g.disengaged");
+  const double t_c = r.integration.events[1].time;
+  EXPECT_GT(r.integration.events[2].time, t_c);
+  EXPECT_LT(r.integration.events[2].time, t_c + 0.1);
+  std::printf("insertion cutoff at %.6f s\n", t_c);
+  EXPECT_GT(t_c, 270.0);
+  EXPECT_LT(t_c, 275.0);
+  const double v0 = 3741.0 * kFt, c = 453.5 * 9.80665;
+  const double m_final = r.integration.x_final[m.tanks[0].state] + 576602.0 * 0.45359237;
+  const double v_final = r.integration.x_final.segment<3>(3).norm();
+  EXPECT_NEAR(v_final, v0 + c * std::log(2896596.0 * 0.45359237 / m_final), 1e-7 * v_final);
+  // Past the target by the tail-off only: a few ft/s.
+  EXPECT_GT(v_final, 25855.0 * kFt);
+  EXPECT_LT(v_final, 25855.0 * kFt + 10.0 * kFt);
+}
+
 }  // namespace
 }  // namespace sepsim::io

@@ -658,6 +658,15 @@ Model<T> BuildModel(const Problem& problem_in, const Parameters<T>& P) {
     e.stop = ep.stop;
     m.events.push_back(e);
   }
+  // Thresholds as T: the scenario's events at their paths, the geometry's (recontact) as
+  // they are.
+  for (const EventModel& e : m.events) m.event_threshold.push_back(T(e.threshold));
+  size_t k = m.events.size();
+  for (size_t i = problem.events.size(); i-- > 0;) {
+    if (!problem.events[i].after.empty()) continue;
+    --k;
+    m.event_threshold[k] = P.Get("events[" + std::to_string(i) + "].threshold", problem.events[i].threshold);
+  }
   return m;
 }
 

@@ -89,7 +89,12 @@ std::vector<Channel> ModelChannels(const Model<T>& model) {
       add("mass", "kg", 1.0, "lbm", kLbm);
       add("propellant", "kg", 1.0, "lbm", kLbm);
     }
-    if (!body.engine_feeds.empty()) add("mass_flow", "kg/s", 1.0, "lbm/s", kLbm);
+    // A body whose engines draw from tanks (an ascent vehicle): its inertial speed |v|
+    // in the simulation frame (ECI for a round Earth), what an insertion cutoff reads.
+    if (!body.engine_feeds.empty()) {
+      add("mass_flow", "kg/s", 1.0, "lbm/s", kLbm);
+      add("inertial_speed", "m/s", 1.0, "ft/s", kFt);
+    }
   }
   // Per tank: its propellant.
   for (const TankModel<T>& tank : model.tanks)
@@ -229,7 +234,10 @@ void ComputeChannels(const Model<T>& model, const T& t, const VectorX<T>& x, Dat
       out[k++] = bd.mass_now.mass;
       out[k++] = bd.propellant;
     }
-    if (!model.bodies[b].engine_feeds.empty()) out[k++] = bd.propulsion.total_mass_flow;
+    if (!model.bodies[b].engine_feeds.empty()) {
+      out[k++] = bd.propulsion.total_mass_flow;
+      out[k++] = SafeNorm(Vector3<T>(x.template segment<3>(o + 3)));
+    }
   }
   for (const TankModel<T>& tank : model.tanks) out[k++] = x[tank.state];
   // Springs (every body's R_WB is current).

@@ -238,6 +238,9 @@ struct Model {
   std::vector<SequenceEventModel> sequence_events;
   /// Configuration flags of DAVE-ML mass models (MassSwitchModel).
   std::vector<MassSwitchModel> mass_switches;
+  /// [SI] per event (index of events): its threshold, the scenario's events at their
+  /// paths events[i].threshold (an insertion target carries derivatives).
+  std::vector<T> event_threshold;
 
   int StateSize() const {
     return kBodyStateSize * static_cast<int>(bodies.size()) + extra_state_size;

@@ -621,13 +621,13 @@ void MultibodySystem<T>::EventFunctions(const T& t, const VectorX<T>& x, VectorX
       if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
         (*g)[k] = T(1.0);  // counts only after the pair's release
       else
-        (*g)[k] = MonitorClearance(model_, x, event_monitor_[k]) - T(e.threshold);
+        (*g)[k] = MonitorClearance(model_, x, event_monitor_[k]) - model_.event_threshold[k];
     }
   } else if (nm > 0) {
     ComputeChannels(model_, t, x, &data_, channel_buffer_.data());
     for (int k = 0; k < nm; ++k) {
       const EventModel& e = model_.events[k];
-      (*g)[k] = channel_buffer_[e.channel] - T(e.threshold);
+      (*g)[k] = channel_buffer_[e.channel] - model_.event_threshold[k];
       if (e.recontact_monitor >= 0 && !RecontactArmed(model_, data_, e.recontact_monitor))
         (*g)[k] = T(1.0);  // recontact counts only after the pair's release
     }
