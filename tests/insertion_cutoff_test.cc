@@ -116,8 +116,10 @@ Flight Fly(const std::string& channel, double threshold, bool vertical, bool jet
 
 // Tolerances: the event is located to event_tolerance = 1e-12 s on dense output of a
 // DOPRI5 solution at rtol = atol = 1e-11 (VacuumProblem), whose speed and distance carry a
-// global error of a few 1e-11 relative over the ~20 steps of the burn; at v̇ = T/m ≈ 30 m/s²
-// a 1e-9 relative speed error moves the crossing by < 1e-10 s: the time within 1e-9 s.
+// global error of at most a few 1e-11 relative over the burn; a relative error ε of the
+// speed moves the crossing by ε·v/v̇ (2000 m/s over ≈ 33 m/s²: 60 s per unit ε), of the
+// distance by ε·h/v (30 km over ≈ 1,300 m/s: 23 s): with ε ≤ 3e-11 the times within 2e-9 s
+// (measured: 5e-10 s and 2e-10 s).
 // The derivative is the Newton step's −(∂g/∂v_t)/ġ = 1/v̇ with ġ from the dense output
 // (a central difference over 1e-4 of the step: relative error ~1e-8): within 1e-6
 // relative, and the central difference of the runs (h = 1 m/s: truncation (h/2)²·v⃛/v̇
@@ -132,7 +134,7 @@ TEST(InsertionCutoff, SpeedTargetLocatedWithItsDerivative) {
                      Fly("stage.inertial_speed", kTarget - h, false, false).t_c) / (2 * h);
   std::printf("cutoff %.12f s (closed form %.12f); dt/dv Jet %.10e, central %.10e, m/T %.10e\n",
               r.t_c, t_c, r.dt_dthreshold, fd, dt_dv);
-  EXPECT_NEAR(r.t_c, t_c, 1e-9);
+  EXPECT_NEAR(r.t_c, t_c, 2e-9);
   EXPECT_NEAR(r.dt_dthreshold, dt_dv, 1e-6 * dt_dv);
   EXPECT_NEAR(fd, dt_dv, 1e-6 * dt_dv);
   // The tail-off: ṁ t_tail / 2 more propellant, the rocket equation from the cutoff on.
@@ -151,7 +153,7 @@ TEST(InsertionCutoff, AltitudeTargetLocatedWithItsDerivative) {
   const double t_h = rk.TimeOfDistance(target);
   std::printf("cutoff at altitude: %.12f s (closed form %.12f); dt/dh Jet %.10e, 1/v %.10e\n",
               r.t_c, t_h, r.dt_dthreshold, 1.0 / rk.Speed(t_h));
-  EXPECT_NEAR(r.t_c, t_h, 1e-9);
+  EXPECT_NEAR(r.t_c, t_h, 2e-9);
   EXPECT_NEAR(r.dt_dthreshold, 1.0 / rk.Speed(t_h), 1e-6 / rk.Speed(t_h));
 }
 
