@@ -102,7 +102,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"thrust", dim::kForce},       {"thruster_thrust", dim::kForce},
       {"throttle", dim::kDimensionless},
       {"mass", dim::kMass},          {"propellant", dim::kMass},
-      {"mass_flow", dim::kMassFlow},
+      {"mass_flow", dim::kMassFlow}, {"inertial_speed", dim::kVelocity},
       {"prop_fx", dim::kForce},      {"prop_fy", dim::kForce},      {"prop_fz", dim::kForce},
       {"prop_l", dim::kEnergy},      {"prop_m", dim::kEnergy},      {"prop_n", dim::kEnergy},
       {"aero_fx", dim::kForce},      {"aero_fy", dim::kForce},      {"aero_fz", dim::kForce},
@@ -114,6 +114,7 @@ std::optional<Dimension> ChannelDimension(const std::string& channel) {
       {"error_pitch", dim::kAngle},  {"error_yaw", dim::kAngle},
       {"integral_roll", Dimension(0, 0, 1, 0, 1)}, {"integral_pitch", Dimension(0, 0, 1, 0, 1)},
       {"integral_yaw", Dimension(0, 0, 1, 0, 1)},  {"active", dim::kDimensionless},
+      {"sensed_acceleration", dim::kAcceleration}, {"throttle_command", dim::kDimensionless},
   };
   if (auto it = kChannels.find(q); it != kChannels.end()) return it->second;
   return JointChannelDimension(q);  // <joint>.theta, <a>.<b>.dx, ...
