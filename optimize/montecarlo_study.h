@@ -146,6 +146,20 @@ void WriteStudyCopy(const Study& study, const std::string& path);
 
 // ------------------------------------------------------------------------------ running
 
+/// The records of a study in index order: calls `visit` once for each. A source may be
+/// asked for its records more than once (the statistics of a large study take two passes).
+using RecordVisitor = std::function<void(const SampleRecord&)>;
+using RecordSource = std::function<void(const RecordVisitor& visit)>;
+
+/// Studies of at most this many samples get exact statistics (every value kept: sorted
+/// percentiles, ranks for Spearman); larger ones get bounded-memory estimators with a stated
+/// error (README.md "Monte Carlo"). At 10⁵ samples the exact buffers are ≈ 8 bytes × columns
+/// × 10⁵ (a few tens of MB); beyond it, the sketch's guaranteed rank error (≈ 10⁻³ n) is
+/// still small against the scatter of a percentile between studies, and its actual rank
+/// error, which the second pass counts, is usually within that scatter
+/// (√(n p (1 − p)) ≈ 31 ranks for the 1 % percentile at 10⁵).
+constexpr uint64_t kExactStatisticsSamples = 100000;
+
 struct MonteCarloOptions {
   std::string out_dir;
   int threads = 1;      ///< 0 = all cores
@@ -193,6 +207,15 @@ std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study,
 /// README.md "Monte Carlo" for the content.
 nlohmann::json StudyStatistics(const Study& study,
                                const std::map<uint64_t, SampleRecord>& records);
+
+/// The statistics of a study's records read from `records` (index order; records of
+/// index ≥ samples are ignored). Exact, and the same bytes as StudyStatistics of a map,
+/// when study.samples ≤ exact_samples; otherwise streaming: moments by Welford (one pass),
+/// min/max and probabilities exact, percentiles from a QuantileSketch with their rank error
+/// bound, Spearman's ρ from SketchSpearman with its error bound, each stated in the json
+/// ("estimators", "percentile_rank_error", "spearman_error").
+nlohmann::json StudyStatistics(const Study& study, const RecordSource& records,
+                               uint64_t exact_samples = kExactStatisticsSamples);
 
 /// The percentiles of the statistics, by name ("p05" → 0.05), in the order of their columns.
 const std::vector<std::pair<std::string, double>>& StudyPercentiles();
