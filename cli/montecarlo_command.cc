@@ -76,6 +76,7 @@ int MonteCarloCommand(const MonteCarloOptions& opt) {
   mo.resume = opt.resume;
   mo.rank = rank;
   mo.ranks = ranks;
+  mo.keep_records = false;  // the outputs are on disk
   optimize::ProgressLine line(stderr);
   if (rank == 0) mo.progress = [&line](const optimize::BatchProgress& p) { line(p); };
   optimize::MonteCarloResult r;
@@ -90,15 +91,14 @@ int MonteCarloCommand(const MonteCarloOptions& opt) {
   line.Finish();
   if (rank != 0) return 0;
   const fs::path out = fs::absolute(opt.out_dir);
-  size_t failed = 0;
-  for (const auto& [index, record] : r.records) failed += record.ok ? 0 : 1;
+  const nlohmann::json& stats = r.statistics;
+  const size_t failed = stats["failed"].get<size_t>();
   const double rate = r.batch.elapsed_s > 0 ? static_cast<double>(r.batch.ran) / r.batch.elapsed_s : 0;
   std::printf("%s: %llu samples (%llu found done, %llu run here in %.2f s, %.1f samples/s%s), %zu failed\n",
               study.problem.name.c_str(), static_cast<unsigned long long>(study.samples),
               static_cast<unsigned long long>(r.resumed),
               static_cast<unsigned long long>(r.batch.ran), r.batch.elapsed_s, rate,
               ranks > 1 ? (" on rank 0 of " + std::to_string(ranks)).c_str() : "", failed);
-  const nlohmann::json stats = optimize::StudyStatistics(study, r.records);
   for (const optimize::Condition& c : study.probabilities) {
     const nlohmann::json& p = stats["probabilities"][c.name];
     std::printf("  P(%s) = %zu/%zu = %.4g, 95 %% CI [%.4g, %.4g] (Wilson)   %s\n", c.name.c_str(),

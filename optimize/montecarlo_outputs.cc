@@ -21,9 +21,19 @@ std::string JsonNum(const nlohmann::json& j) {
 
 void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord>& records,
                        const std::string& out_dir) {
+  WriteStudyOutputs(
+      study,
+      [&records](const RecordVisitor& visit) {
+        for (const auto& [index, record] : records) visit(record);
+      },
+      out_dir, kExactStatisticsSamples);
+}
+
+nlohmann::json WriteStudyOutputs(const Study& study, const RecordSource& records,
+                                 const std::string& out_dir, uint64_t exact_samples) {
   const fs::path dir(out_dir);
   WriteSampleTable((dir / "samples.csv").string(), study.Columns(), records);
-  const nlohmann::json s = StudyStatistics(study, records);
+  const nlohmann::json s = StudyStatistics(study, records, exact_samples);
   io::WriteFileAtomic(dir / "statistics.json", s.dump(2) + "\n");
 
   std::string csv = "kind,name,count,missing,mean,sigma,min";
@@ -82,6 +92,7 @@ void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord
     }
   }
   io::WriteFileAtomic(dir / "convergence.csv", conv);
+  return s;
 }
 
 }  // namespace sepsim::optimize

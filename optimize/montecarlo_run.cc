@@ -31,7 +31,30 @@ std::vector<fs::path> StudyLogs(const std::string& out_dir) {
   return logs;
 }
 
+// Indices in [0, samples) held by any of the logs.
+uint64_t CountRecorded(const Study& study, const std::vector<std::string>& columns,
+                       const std::string& out_dir) {
+  IndexSet seen;
+  for (const fs::path& p : StudyLogs(out_dir)) {
+    ScanSampleLog(p.string(), columns, study.fingerprint, [&](SampleRecord&& r) {
+      if (r.index < study.samples) seen.Insert(r.index);
+    });
+  }
+  return seen.size();
+}
+
+// Pending indices are handed to the thread pool this many at a time, so that the list does
+// not grow with the study (each batch ends when its slowest sample does: a few samples'
+// time per 65,536).
+constexpr uint64_t kPendingBatch = uint64_t{1} << 16;
+
 }  // namespace
+
+std::vector<std::string> StudyLogPaths(const std::string& out_dir) {
+  std::vector<std::string> out;
+  for (const fs::path& p : StudyLogs(out_dir)) out.push_back(p.string());
+  return out;
+}
 
 std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study, const std::string& out_dir) {
   std::vector<LogContents> logs;
@@ -62,11 +85,11 @@ MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& opti
   }
   const std::vector<std::string> columns = study.Columns();
   // Records of the other logs (other ranks, earlier runs with another rank count).
-  std::set<uint64_t> done_elsewhere;
+  IndexSet done_elsewhere;
   for (const fs::path& p : StudyLogs(dir.string())) {
     if (p.filename() == own.filename()) continue;
-    for (const auto& [index, record] : ReadSampleLog(p.string(), columns, study.fingerprint).records)
-      done_elsewhere.insert(index);
+    ScanSampleLog(p.string(), columns, study.fingerprint,
+                  [&](SampleRecord&& r) { done_elsewhere.Insert(r.index); });
   }
   SampleLog::Options log_options;
   log_options.fsync = options.fsync;
@@ -74,21 +97,23 @@ MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& opti
   if (options.rank == 0) WriteStudyCopy(study, (dir / "study.yaml").string());
 
   MonteCarloResult result;
-  std::vector<uint64_t> pending;
-  uint64_t mine_total = 0, mine_done = 0;
+  const uint64_t ranks = static_cast<uint64_t>(options.ranks);
+  const uint64_t rank = static_cast<uint64_t>(options.rank);
+  auto done = [&](uint64_t i) { return log.IsDone(i) || done_elsewhere.Contains(i); };
+  uint64_t mine_total = 0, mine_done = 0, mine_pending = 0;
   for (uint64_t i = 0; i < study.samples; ++i) {
-    const bool done = log.IsDone(i) || done_elsewhere.count(i) > 0;
-    if (done) ++result.resumed;
-    if (i % static_cast<uint64_t>(options.ranks) != static_cast<uint64_t>(options.rank)) continue;
+    const bool d = done(i);
+    if (d) ++result.resumed;
+    if (i % ranks != rank) continue;
     ++mine_total;
-    if (done) {
+    if (d) {
       ++mine_done;
     } else {
-      pending.push_back(i);
+      ++mine_pending;
     }
   }
-  const bool limited = options.limit > 0 && pending.size() > options.limit;
-  if (limited) pending.resize(options.limit);
+  const bool limited = options.limit > 0 && mine_pending > options.limit;
+  const uint64_t to_run = limited ? options.limit : mine_pending;
 
   BatchOptions batch;
   batch.threads = options.threads;
@@ -100,13 +125,29 @@ MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& opti
     return values;
   };
   batch.progress = options.progress;
-  batch.already_done = mine_done;
   batch.total = mine_total;
   batch.cancel = options.cancel;
   const SampleFunction fn = [&study](uint64_t index) { return RunSample(study, index); };
-  result.batch = RunBatch(pending, fn, batch);
+  // The pending indices of this rank, in order, a batch at a time.
+  std::vector<uint64_t> pending;
+  uint64_t next = rank, handed = 0;
+  bool cancelled = false;
+  while (handed < to_run && !cancelled) {
+    pending.clear();
+    for (; next < study.samples && handed < to_run && pending.size() < kPendingBatch; next += ranks) {
+      if (done(next)) continue;
+      pending.push_back(next);
+      ++handed;
+    }
+    batch.already_done = mine_done + result.batch.ran;
+    const BatchSummary part = RunBatch(pending, fn, batch);
+    result.batch.ran += part.ran;
+    result.batch.failed += part.failed;
+    result.batch.elapsed_s += part.elapsed_s;
+    cancelled = options.cancel && options.cancel->load() && part.ran < pending.size();
+  }
   log.Sync();
-  if (options.cancel && options.cancel->load() && result.batch.ran < pending.size()) {
+  if (cancelled) {
     result.cancelled = true;
     return result;
   }
@@ -116,25 +157,29 @@ MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& opti
   }
   // Rank 0: wait for the other ranks' parts, then merge.
   for (;;) {
-    std::map<uint64_t, SampleRecord> records;
+    uint64_t recorded = 0;
     try {
-      records = ReadStudyRecords(study, dir.string());
+      recorded = CountRecorded(study, columns, dir.string());
     } catch (const std::exception&) {
       if (options.ranks == 1) throw;
       // Another rank may be writing its header right now: read again.
     }
-    if (records.size() == study.samples) {
-      result.records = std::move(records);
-      result.complete = true;
-      break;
-    }
+    if (recorded == study.samples) break;
     if (options.ranks == 1) {
-      throw std::runtime_error("study incomplete after the run: " + std::to_string(records.size()) +
+      throw std::runtime_error("study incomplete after the run: " + std::to_string(recorded) +
                                " of " + std::to_string(study.samples) + " samples recorded");
     }
     std::this_thread::sleep_for(std::chrono::duration<double>(options.merge_poll_s));
   }
-  WriteStudyOutputs(study, result.records, dir.string());
+  result.complete = true;
+  const MergedLogs merged(StudyLogPaths(dir.string()), columns, study.fingerprint, study.samples,
+                          dir.string(), options.merge_run_records);
+  const RecordSource source = [&merged](const RecordVisitor& visit) { merged.ForEach(visit); };
+  result.statistics =
+      WriteStudyOutputs(study, source, dir.string(), options.exact_statistics_samples);
+  if (options.keep_records && study.samples <= options.exact_statistics_samples) {
+    merged.ForEach([&result](const SampleRecord& r) { result.records.emplace(r.index, r); });
+  }
   result.wrote_outputs = true;
   return result;
 }

@@ -206,10 +206,15 @@ nlohmann::json StreamingStatistics(const Study& study, const RecordSource& sourc
     for (size_t i = 0; i < num_inputs; ++i) spearman.emplace_back(&summaries[i], &summaries[num_inputs + f]);
   }
   size_t ok_seen = 0;
+  std::vector<double> ranks(num_columns);  // of this record's values, from the sketches
   source([&](const SampleRecord& r) {
     if (r.index >= study.samples || !r.ok) return;
     ++ok_seen;
-    for (size_t k = 0; k < num_columns; ++k) columns[k].Rank(Value(r, k));
+    for (size_t k = 0; k < num_columns; ++k) {
+      const double x = Value(r, k);
+      columns[k].Rank(x);
+      ranks[k] = std::isnan(x) ? kNaN : summaries[k].MidRank(x);
+    }
     for (size_t f = 0; f < running.size(); ++f) {
       const double y = Value(r, num_inputs + f);
       if (std::isnan(y)) continue;
@@ -222,8 +227,7 @@ nlohmann::json StreamingStatistics(const Study& study, const RecordSource& sourc
         ++run.next;
       }
       for (size_t i = 0; i < num_inputs; ++i) {
-        const double x = Value(r, i);
-        if (!std::isnan(x)) spearman[f * num_inputs + i].Add(x, y);
+        if (!std::isnan(ranks[i])) spearman[f * num_inputs + i].AddRanks(ranks[i], ranks[num_inputs + f]);
       }
     }
     for (size_t c = 0; c < running_events.size(); ++c) {

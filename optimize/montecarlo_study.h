@@ -155,9 +155,9 @@ using RecordSource = std::function<void(const RecordVisitor& visit)>;
 /// percentiles, ranks for Spearman); larger ones get bounded-memory estimators with a stated
 /// error (README.md "Monte Carlo"). At 10⁵ samples the exact buffers are ≈ 8 bytes × columns
 /// × 10⁵ (a few tens of MB); beyond it, the sketch's guaranteed rank error (≈ 10⁻³ n) is
-/// still small against the scatter of a percentile between studies, and its actual rank
-/// error, which the second pass counts, is usually within that scatter
-/// (√(n p (1 − p)) ≈ 31 ranks for the 1 % percentile at 10⁵).
+/// of the order of the scatter of a percentile's rank between studies (√(n p (1 − p)):
+/// 44 to 220 ranks at 2·10⁵), and its actual error, which the second pass counts, is
+/// smaller (NESC example at 2·10⁵: bound 160 ranks, actual at most 79).
 constexpr uint64_t kExactStatisticsSamples = 100000;
 
 struct MonteCarloOptions {
@@ -176,6 +176,13 @@ struct MonteCarloOptions {
   FsyncPolicy fsync = FsyncPolicy::kPeriodic;
   /// rank 0 polls the other ranks' logs this often until the study is complete.
   double merge_poll_s = 0.1;
+  /// Studies of at most this many samples get exact statistics (StudyStatistics).
+  uint64_t exact_statistics_samples = kExactStatisticsSamples;
+  /// Records sorted in memory at a time when the logs are merged (MergedLogs); 0 = about
+  /// 16 MB of records. Small values are for tests of the external merge.
+  size_t merge_run_records = 0;
+  /// Fill MonteCarloResult::records (studies of at most exact_statistics_samples samples).
+  bool keep_records = true;
 };
 
 struct MonteCarloResult {
@@ -184,8 +191,15 @@ struct MonteCarloResult {
   bool complete = false;            ///< every sample 0..N−1 is recorded
   bool cancelled = false;           ///< stopped by MonteCarloOptions::cancel
   bool wrote_outputs = false;       ///< the table and statistics were written (rank 0)
-  std::map<uint64_t, SampleRecord> records;  ///< all records (rank 0, when complete)
+  /// All records (rank 0, when complete), with keep_records and if the study has at most
+  /// exact_statistics_samples samples: a larger study keeps none in memory (read
+  /// samples.csv or MergedLogs).
+  std::map<uint64_t, SampleRecord> records;
+  nlohmann::json statistics;        ///< statistics.json (rank 0, when written)
 };
+
+/// The logs of a study in `out_dir` (samples.log, samples.rank*.log), sorted by name.
+std::vector<std::string> StudyLogPaths(const std::string& out_dir);
 
 /// Runs (or resumes) a study into options.out_dir:
 ///   samples.log or samples.rank<k>.log  the crash-safe log (optimize/sample_store.h)
@@ -194,12 +208,16 @@ struct MonteCarloResult {
 ///   statistics.json, statistics.csv, probabilities.csv, sensitivity.csv, convergence.csv
 /// Every process counts as done the records of all logs in out_dir. Rank k computes the
 /// pending indices i ≡ k (mod ranks); rank 0 then waits until every index is in some log,
-/// merges the logs and writes the table and statistics.
+/// merges the logs and writes the table and statistics. Memory does not grow with the
+/// study beyond one bit per sample (the indices done) and, up to exact_statistics_samples,
+/// the exact statistics' values: the logs are merged in sorted runs on disk (MergedLogs)
+/// and the table and statistics are written from them as they stream by.
 /// @throws std::runtime_error on I/O errors, an existing study without `resume`, or a log
 /// of another study.
 MonteCarloResult RunMonteCarlo(const Study& study, const MonteCarloOptions& options);
 
-/// All records of the logs in `out_dir` (samples.log, samples.rank*.log), merged.
+/// All records of the logs in `out_dir` (samples.log, samples.rank*.log), merged (held in
+/// memory: for a large study use MergedLogs over StudyLogPaths).
 std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study,
                                                   const std::string& out_dir);
 
@@ -207,6 +225,7 @@ std::map<uint64_t, SampleRecord> ReadStudyRecords(const Study& study,
 /// README.md "Monte Carlo" for the content.
 nlohmann::json StudyStatistics(const Study& study,
                                const std::map<uint64_t, SampleRecord>& records);
+
 
 /// The statistics of a study's records read from `records` (index order; records of
 /// index ≥ samples are ignored). Exact, and the same bytes as StudyStatistics of a map,
@@ -223,5 +242,10 @@ const std::vector<std::pair<std::string, double>>& StudyPercentiles();
 /// Writes samples.csv, statistics.json and the CSV views of the statistics into `out_dir`.
 void WriteStudyOutputs(const Study& study, const std::map<uint64_t, SampleRecord>& records,
                        const std::string& out_dir);
+/// The same from records in index order (e.g. MergedLogs::ForEach), with the statistics
+/// exact up to `exact_samples` samples (StudyStatistics). @return the statistics written.
+nlohmann::json WriteStudyOutputs(const Study& study, const RecordSource& records,
+                                 const std::string& out_dir,
+                                 uint64_t exact_samples = kExactStatisticsSamples);
 
 }  // namespace sepsim::optimize

@@ -279,6 +279,48 @@ TEST(MonteCarlo, TableIsByteIdenticalForOneAndTwoThreadsAndForRanks) {
   EXPECT_EQ(one.records.at(17).values, r.values);
 }
 
+TEST(MonteCarlo, StreamingStatisticsAndMergeOnDiskAreTheSameForThreadsRanksAndResume) {
+  // The large-study path on a small study: exact statistics only up to 10 samples and the
+  // logs merged in runs of 8 records on disk. The table must be the bytes of the in-memory
+  // path, and the streaming statistics the same for 1 and 2 threads, 2 ranks and a resume.
+  const fs::path dir = TempDir("streaming");
+  const Study s = LoadStudy(WriteStudy(dir, StudyText(40)).string());
+  RunStudy(s, dir / "memory", 1);
+  auto run = [&](const fs::path& out, int threads, int rank, int ranks, bool resume, uint64_t limit) {
+    MonteCarloOptions o;
+    o.out_dir = out.string();
+    o.threads = threads;
+    o.rank = rank;
+    o.ranks = ranks;
+    o.resume = resume;
+    o.limit = limit;
+    o.fsync = FsyncPolicy::kNever;
+    o.exact_statistics_samples = 10;
+    o.merge_run_records = 8;
+    return RunMonteCarlo(s, o);
+  };
+  const MonteCarloResult one = run(dir / "one", 1, 0, 1, false, 0);
+  EXPECT_TRUE(one.records.empty()) << "a study beyond the exact threshold keeps no records";
+  EXPECT_TRUE(one.statistics.contains("estimators"));
+  run(dir / "two", 2, 0, 1, false, 0);
+  run(dir / "resumed", 2, 0, 1, false, 13);
+  run(dir / "resumed", 1, 0, 1, true, 0);
+  MonteCarloResult r1;
+  std::thread t1([&] { r1 = run(dir / "ranks", 1, 1, 2, false, 0); });
+  run(dir / "ranks", 1, 0, 2, false, 0);
+  t1.join();
+  const std::string table = ReadBytes(dir / "memory/samples.csv");
+  const std::string stats = ReadBytes(dir / "one/statistics.json");
+  EXPECT_NE(stats, ReadBytes(dir / "memory/statistics.json"));
+  for (const char* name : {"one", "two", "resumed", "ranks"}) {
+    SCOPED_TRACE(name);
+    EXPECT_EQ(ReadBytes(dir / name / "samples.csv"), table);
+    EXPECT_EQ(ReadBytes(dir / name / "statistics.json"), stats);
+    EXPECT_EQ(ReadBytes(dir / name / "sensitivity.csv"), ReadBytes(dir / "one/sensitivity.csv"));
+    for (const auto& e : fs::directory_iterator(dir / name)) EXPECT_NE(e.path().extension(), ".tmp");
+  }
+}
+
 TEST(MonteCarlo, RefusesToOverwriteAStudyWithoutResume) {
   const fs::path dir = TempDir("refuse");
   const Study s = LoadStudy(WriteStudy(dir, StudyText(4)).string());

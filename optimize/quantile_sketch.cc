@@ -89,8 +89,7 @@ QuantileSummary QuantileSketch::Summary() const {
   return QuantileSummary(std::move(weighted), rank_error_bound());
 }
 
-void SketchSpearman::Add(double x, double y) {
-  const double u = x_->MidRank(x), v = y_->MidRank(y);
+void SketchSpearman::AddRanks(double u, double v) {
   ++n_;
   const double n = static_cast<double>(n_);
   const double du = u - mean_u_;

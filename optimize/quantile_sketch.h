@@ -108,7 +108,9 @@ double CorrelationPerturbationBound(double rho_hat, double cov_hat, double su_ha
 class SketchSpearman {
  public:
   SketchSpearman(const QuantileSummary* x, const QuantileSummary* y) : x_(x), y_(y) {}
-  void Add(double x, double y);
+  void Add(double x, double y) { AddRanks(x_->MidRank(x), y_->MidRank(y)); }
+  /// Add with the ranks already looked up (x_->MidRank(x), y_->MidRank(y)).
+  void AddRanks(double u, double v);
   uint64_t count() const { return n_; }
   /// NaN for fewer than two pairs or a constant sample.
   double value() const;

@@ -33,9 +33,18 @@
 //
 // MPI: each rank keeps its own log (e.g. samples.rank3.log); ReadSampleLog reads any log
 // and MergeRecords unites them for the table.
+//
+// Memory. An open log remembers which indices it holds as one bit per index (IndexSet),
+// not the records. MergedLogs unites and sorts the logs of a large study without holding
+// them: it reads each log line by line (ScanSampleLog), keeps the first record of each
+// index, sorts runs of at most `run_records` records in memory and writes each to a
+// temporary binary file beside the logs (samples.merge.<pid>.<k>.tmp, removed when done),
+// then merges the runs (a k-way merge, at most 128 files at a time) whenever the records
+// are wanted in index order. A study whose records fit in one run is sorted in memory.
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <string>
@@ -74,6 +83,26 @@ struct LogContents {
   std::map<uint64_t, SampleRecord> records;
   LogReadReport report;
 };
+
+/// A set of sample indices, one bit per index up to the largest inserted (1.25 MB per 10⁷).
+class IndexSet {
+ public:
+  /// @return true if `index` was not in the set.
+  bool Insert(uint64_t index);
+  bool Contains(uint64_t index) const { return index < bits_.size() && bits_[index]; }
+  size_t size() const { return size_; }
+
+ private:
+  std::vector<bool> bits_;
+  size_t size_ = 0;
+};
+
+/// Reads a log line by line (memory does not grow with its length) and calls `visit` with
+/// each valid record that is the first of its index in this log, in file order. Same
+/// checks, exceptions and report as ReadSampleLog. A missing file gives no records.
+LogReadReport ScanSampleLog(const std::string& path, const std::vector<std::string>& columns,
+                            const std::string& fingerprint,
+                            const std::function<void(SampleRecord&&)>& visit);
 
 /// Reads a log. @throws std::runtime_error if the header (when present) has another
 /// fingerprint or other columns than expected, or is itself damaged while records follow.
@@ -117,7 +146,8 @@ class SampleLog {
   bool IsDone(uint64_t index) const;
   /// Number of stored records.
   size_t size() const;
-  /// A copy of the stored records, by index (call when no thread is appending).
+  /// The stored records, by index, read back from the file (call when no thread is
+  /// appending).
   std::map<uint64_t, SampleRecord> records() const;
   const std::vector<std::string>& columns() const { return columns_; }
   /// What the resume found in the existing file.
@@ -130,7 +160,7 @@ class SampleLog {
   Options options_;
   int fd_ = -1;
   mutable std::mutex mutex_;
-  std::map<uint64_t, SampleRecord> records_;
+  IndexSet done_;
   LogReadReport report_;
   double last_sync_s_ = 0.0;  ///< steady-clock time of the last fsync
 };
@@ -138,10 +168,46 @@ class SampleLog {
 /// Encodes one record as a log line (with checksum and newline).
 std::string EncodeRecordLine(const SampleRecord& record, size_t num_columns);
 
+/// The records of several logs (in the order given: the first record of an index wins)
+/// with index < `samples`, in index order, in bounded memory (see the file comment).
+class MergedLogs {
+ public:
+  /// @param scratch_dir  where the sorted runs go (the logs' folder).
+  /// @param run_records  records sorted in memory at a time; 0 = about 16 MB of records.
+  /// @throws what ScanSampleLog throws, or std::runtime_error on I/O errors.
+  MergedLogs(const std::vector<std::string>& logs, std::vector<std::string> columns,
+             const std::string& fingerprint, uint64_t samples, const std::string& scratch_dir,
+             size_t run_records = 0);
+  ~MergedLogs();
+  MergedLogs(const MergedLogs&) = delete;
+  MergedLogs& operator=(const MergedLogs&) = delete;
+  /// Distinct indices found.
+  uint64_t size() const { return size_; }
+  /// Temporary run files in use (0 when the records were sorted in memory).
+  size_t runs() const { return runs_.size(); }
+  /// Calls `visit` for each record in index order; may be called again.
+  void ForEach(const std::function<void(const SampleRecord&)>& visit) const;
+
+ private:
+  void WriteRun(std::vector<SampleRecord>* chunk);
+  std::string RunPath();
+  std::vector<std::string> columns_;
+  std::string scratch_dir_;
+  uint64_t size_ = 0;
+  size_t next_run_ = 0;
+  std::vector<SampleRecord> memory_;  // sorted, when no run was written
+  std::vector<std::string> runs_;     // sorted run files
+};
+
 /// Writes the per-sample table: header `index,status,<columns>,reason`, one row per record
 /// sorted by index, CSV quoting for the reason. Atomic (temporary file + rename).
 /// @throws std::runtime_error on I/O errors.
 void WriteSampleTable(const std::string& path, const std::vector<std::string>& columns,
                       const std::map<uint64_t, SampleRecord>& records);
+/// The same from records given in index order by `for_each` (e.g. MergedLogs::ForEach),
+/// written as they come.
+void WriteSampleTable(
+    const std::string& path, const std::vector<std::string>& columns,
+    const std::function<void(const std::function<void(const SampleRecord&)>&)>& for_each);
 
 }  // namespace sepsim::optimize

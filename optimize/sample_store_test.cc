@@ -10,10 +10,12 @@
 #include <atomic>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <mutex>
 #include <numeric>
+#include <random>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -297,6 +299,57 @@ TEST(SampleTable, MergedRankLogsEqualTheSingleLog) {
   WriteSampleTable(table, kColumns, MergeRecords(logs));
   EXPECT_EQ(ReadBytes(table), reference);
   std::remove(table.c_str());
+}
+
+TEST(MergedLogs, SortedRunsOnDiskGiveTheTableOfTheRecordsInMemory) {
+  // Three logs in shuffled order: even indices; odd ones plus a second copy of the first
+  // 40 (ignored: the first log wins); and 150..209, of which 200.. are beyond the study,
+  // ending in a torn line. Merged in memory, in runs of 7 records (29 files), and in runs
+  // of one record (200 files: merged 128 at a time first), the table is the same bytes.
+  const std::string reference = UninterruptedTable();
+  const std::string dir = TempPath("merge_dir");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::vector<uint64_t> order(210);
+  std::iota(order.begin(), order.end(), uint64_t{0});
+  std::shuffle(order.begin(), order.end(), std::mt19937(5));
+  const std::vector<std::string> paths = {dir + "/a.log", dir + "/b.log", dir + "/c.log"};
+  {
+    SampleLog a(paths[0], kColumns, kFingerprint), b(paths[1], kColumns, kFingerprint),
+        c(paths[2], kColumns, kFingerprint);
+    for (uint64_t i : order) {
+      if (i < kSamples && i % 2 == 0) a.Append(Recorded(i));
+      if ((i < kSamples && i % 2 == 1) || i < 40) b.Append(Recorded(i));
+      if (i >= 150) c.Append(Recorded(i));
+    }
+  }
+  std::ofstream(paths[2], std::ios::app | std::ios::binary) << "17,ok,1,2";  // torn
+  for (const size_t run_records : {size_t{0}, size_t{7}, size_t{1}}) {
+    SCOPED_TRACE(run_records);
+    std::string table;
+    {
+      const MergedLogs merged(paths, kColumns, kFingerprint, kSamples, dir, run_records);
+      EXPECT_EQ(merged.size(), kSamples);
+      EXPECT_EQ(merged.runs(), run_records == 0 ? 0u : run_records == 7 ? 29u : 73u);
+      table = TempPath("merged_runs.csv");
+      WriteSampleTable(table, kColumns, [&](const std::function<void(const SampleRecord&)>& visit) {
+        merged.ForEach(visit);
+      });
+      EXPECT_EQ(ReadBytes(table), reference);
+      uint64_t count = 0, last = 0;  // a second pass gives the records again, in order
+      merged.ForEach([&](const SampleRecord& r) {
+        EXPECT_TRUE(count == 0 || r.index > last);
+        last = r.index;
+        ++count;
+      });
+      EXPECT_EQ(count, kSamples);
+    }
+    std::remove(table.c_str());
+    size_t files = 0;  // the runs are removed with the MergedLogs
+    for (const auto& e : std::filesystem::directory_iterator(dir)) files += e.path().extension() == ".tmp";
+    EXPECT_EQ(files, 0u);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 // ------------------------------------------------------------------------------- runner

@@ -220,6 +220,7 @@ py::dict MonteCarlo(const std::string& study_file, const std::string& out_dir,
   mo.out_dir = out_dir;
   mo.threads = threads;
   mo.resume = resume;
+  mo.keep_records = false;  // the Python result names the output folder, not the records
   mo.cancel = &cancel;
   mo.progress = [&](const optimize::BatchProgress& p) {
     std::lock_guard<std::mutex> lock(m);
