@@ -120,7 +120,7 @@ TEST(QuantileSketch, DependsOnlyOnTheValuesInOrder) {
 TEST(SketchSpearman, WithinItsBoundOfTheExactCorrelation) {
   // y = x + noise (ρ_s ≈ 0.9), y with ties (rounded), and y missing for 10 % of the pairs
   // (the summary of x then holds values that have no pair: the bound's m_x term).
-  const size_t n = 100000;
+  const size_t n = 30000;  // > k: the default sketch compacts too (3 levels)
   for (const size_t k : {size_t{64}, QuantileSketch::kDefaultCapacity}) {
     for (int variant = 0; variant < 3; ++variant) {
       SCOPED_TRACE(::testing::Message() << "k " << k << " variant " << variant);
