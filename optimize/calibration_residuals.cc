@@ -179,8 +179,8 @@ class CaptiveSource final : public ResidualSource {
       // Allowed: |Δr| ≤ 1e4 rtol · 1e-3 max|y|/σ, i.e. simulated values within 10 rtol of
       // their scale (1e-6 of the residual scale at rtol 1e-10, 1e-5 at 1e-9; never below
       // 1e-6): a rounding difference can flip one accept/reject decision
-      // of the step control and shift the solution by a few rtol; a derivative-dependent
-      // branch moves it by far more.
+      // of the step control and shift the solution by a few rtol; a code path chosen
+      // differently where only derivatives differ moves it by far more.
       const double rtol = driver_->problem().integrator.rtol;
       const double limit = std::max(1e-6, 1e4 * rtol);
       const double floor = std::max(1e-3 * scale, 1e-3 * ref.cwiseAbs().maxCoeff());

@@ -98,8 +98,8 @@ struct GradientOptions {
   /// rounding; where the right-hand side has many kinks (piecewise-linear tables) that can
   /// flip accept/reject decisions of the step control and move the solution by its
   /// integration error: the abort case on the exported HL-20 tables moves its final α by
-  /// 1.7e-7 relative when a mass changes by 1e-15 (DAVE-ML: 3e-10). A derivative-dependent
-  /// branch moves a value by far more.
+  /// 1.7e-7 relative when a mass changes by 1e-15 (DAVE-ML: 3e-10). A code path chosen
+  /// differently where only derivatives differ moves a value by far more.
   double value_tolerance = 1e-9;
   double relative_step = 1e-6;  ///< [-] central differences: h = relative_step·|p|
   double absolute_step = 1e-6;  ///< [unit of p] central differences: h when p = 0

@@ -139,6 +139,17 @@ struct ColumnStream {
 
 double Value(const SampleRecord& r, size_t k) { return k < r.values.size() ? r.values[k] : kNaN; }
 
+// The keys statistics.json opens with: which study, scenario, inputs and draws it is of.
+nlohmann::json StatisticsHeader(const Study& study) {
+  nlohmann::json s;
+  s["study"] = fs::path(study.file).filename().string();
+  s["scenario"] = study.problem.name;
+  s["fingerprint"] = study.fingerprint;
+  s["seed"] = study.seed;
+  s["samples"] = study.samples;
+  return s;
+}
+
 // The statistics of a study too large to keep its values: two passes over the records in
 // index order (the first for moments, sketches and counts; the second for the running
 // estimates, whose checkpoints need the counts, and the rank correlations, which need the
@@ -146,12 +157,7 @@ double Value(const SampleRecord& r, size_t k) { return k < r.values.size() ? r.v
 nlohmann::json StreamingStatistics(const Study& study, const RecordSource& source,
                                    uint64_t exact_samples) {
   using nlohmann::json;
-  json s;
-  s["study"] = fs::path(study.file).filename().string();
-  s["scenario"] = study.problem.name;
-  s["fingerprint"] = study.fingerprint;
-  s["seed"] = study.seed;
-  s["samples"] = study.samples;
+  json s = StatisticsHeader(study);
   const size_t num_inputs = study.inputs.size(), num_columns = num_inputs + study.figures.size();
   std::vector<size_t> condition_column;
   for (const Condition& c : study.probabilities) {
@@ -305,12 +311,7 @@ nlohmann::json StudyStatistics(const Study& study, const RecordSource& records,
 
 nlohmann::json StudyStatistics(const Study& study, const std::map<uint64_t, SampleRecord>& records) {
   using nlohmann::json;
-  json s;
-  s["study"] = fs::path(study.file).filename().string();
-  s["scenario"] = study.problem.name;
-  s["fingerprint"] = study.fingerprint;
-  s["seed"] = study.seed;
-  s["samples"] = study.samples;
+  json s = StatisticsHeader(study);
   std::vector<const SampleRecord*> ok;
   size_t failed = 0;
   json first_failures = json::array();
